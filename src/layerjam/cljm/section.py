@@ -1,0 +1,121 @@
+"""The CLJM section law (Section 3.2 of the paper, Eq. 3–9, 20): critical shear forces, the slip boundary
+y_s(Q), the section state and the shear stress τ(y) through the height, vectorised over any shape.
+
+Units: forces N, lengths mm, stresses MPa. y runs from −h/2 (bottom) to h/2 (top).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..result import FULL_JAMMING, FULL_SLIPPING, HALF_SLIPPING
+
+
+@dataclass(frozen=True)
+class SectionLaw:
+    """Section of width b, height h (mm) made of n layers, friction μ, vacuum pressure p (MPa)."""
+
+    width: float
+    height: float
+    layers: int
+    friction: float
+    pressure: float
+
+    @classmethod
+    def of(cls, problem) -> SectionLaw:
+        beam = problem.beam
+        return cls(beam.width, beam.height, beam.layers, beam.friction, problem.pressure)
+
+    @property
+    def delta(self) -> float:
+        """Layer thickness δ = h/n, mm."""
+        return self.height / self.layers
+
+    @property
+    def mu_p(self) -> float:
+        """Largest interlayer shear stress μ·p, MPa."""
+        return self.friction * self.pressure
+
+    @property
+    def q_slip(self) -> float:
+        """Shear force at which the mid-height starts to slip, N."""
+        return 2.0 / 3.0 * self.mu_p * self.width * self.height  # Eq. 5
+
+    @property
+    def q_max(self) -> float:
+        """Shear force at which only the outer layers stay jammed (y_s = h/2 − δ), N."""
+        h, d = self.height, self.delta
+        return self.mu_p * self.width * (3 * h**2 - 6 * d * h + 4 * d**2) / (3 * (h - d))  # Eq. 6
+
+    @property
+    def y_s_max(self) -> float:
+        """Slip boundary in full slipping, h/2 − δ, mm."""
+        return self.height / 2 - self.delta
+
+    @property
+    def q_admissible(self) -> float:
+        """Largest |Q| for which the full-slipping quadratic keeps |τ| ≤ μp, N (see MODEL-NOTES)."""
+        return self.mu_p * self.width * (self.height - 2 * self.delta / 3)
+
+    def slip_boundary(self, shear: np.ndarray) -> np.ndarray:
+        """y_s(Q) ≥ 0 in mm: 0 in full jamming, Eq. 9 in half slipping, h/2 − δ in full slipping."""
+        q = np.abs(np.asarray(shear, dtype=float))
+        if self.mu_p == 0:
+            return np.full(q.shape, self.y_s_max)
+        a = 2 * self.mu_p * self.area
+        arg = 3 * np.maximum(3 * q - a, 0.0) * (q + a)
+        y_s = (3 * q - a + np.sqrt(arg)) / (8 * self.mu_p * self.width)  # Eq. 9, written with |Q|
+        y_s = np.where(q <= self.q_slip, 0.0, y_s)
+        return np.where(q >= self.q_max, self.y_s_max, np.minimum(y_s, self.y_s_max))
+
+    @property
+    def area(self) -> float:
+        return self.width * self.height
+
+    def state(self, shear: np.ndarray) -> np.ndarray:
+        """Section state code per shear force: FULL_JAMMING, HALF_SLIPPING or FULL_SLIPPING."""
+        q = np.abs(np.asarray(shear, dtype=float))
+        if self.mu_p == 0:
+            return np.full(q.shape, FULL_SLIPPING, dtype=np.int8)
+        code = np.where(q <= self.q_slip, FULL_JAMMING, HALF_SLIPPING)
+        return np.where(q >= self.q_max, FULL_SLIPPING, code).astype(np.int8)
+
+    def shear_stress(self, shear: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """τ(Q, y) in MPa; `shear` (N) and `y` (mm) broadcast against each other (Eq. 3, 4, 7, 8)."""
+        q = np.asarray(shear, dtype=float)
+        y = np.asarray(y, dtype=float)
+        h, b, mu_p = self.height, self.width, self.mu_p
+        qa = np.abs(q)
+        sign = np.sign(q)
+        y_s = self.slip_boundary(q)
+        r2 = 4 * y**2 / h**2
+        jam = 1.5 * q / self.area * (1 - r2)  # Eq. 3
+        with np.errstate(divide="ignore", invalid="ignore"):
+            outer = sign * mu_p * (1 - r2) / (1 - 4 * y_s**2 / h**2)  # Eq. 7, third line (Eq. 4)
+            ys = self.y_s_max
+            cube = b * (h - 2 * ys) ** 3
+            c2 = 12 * (mu_p * b * h + 2 * mu_p * b * ys - 2 * qa) / cube  # Eq. 8, sign of c2 corrected
+            c1 = 4 * (3 * qa * h + 6 * qa * ys - 2 * mu_p * b * h**2 - 4 * mu_p * b * h * ys
+                      - 8 * mu_p * b * ys**2) / cube  # Eq. 8
+            c0 = h * (mu_p * b * h**2 + 2 * mu_p * b * h * ys + 16 * mu_p * b * ys**2 - 12 * qa * ys) / cube  # Eq. 8
+        ay = np.abs(y)
+        full = sign * (c2 * ay**2 + c1 * ay + c0)  # Eq. 7, fourth line, even in y
+        core = sign * mu_p
+        slipping = np.where(ay <= y_s, core, np.where(qa >= self.q_max, full, outer))
+        return np.where(qa <= self.q_slip, jam, slipping)
+
+    def inertia(self, y_s: np.ndarray, kind: str = "paper") -> np.ndarray:
+        """Bending inertia of the section at slip boundary y_s, mm⁴.
+
+        kind "paper": Eq. 20 with the factor b restored, the jamming region's second moment;
+        kind "blocks": (b/12)(h + y_s)(h − 2y_s)², the stiffness implied by Eq. 10 and Eq. 12.
+        """
+        y_s = np.asarray(y_s, dtype=float)
+        b, h = self.width, self.height
+        if kind == "paper":
+            return np.where(y_s == 0, b * h**3 / 12, 2 * b / 3 * ((h / 2) ** 3 - y_s**3))  # Eq. 20
+        if kind == "blocks":
+            return b / 12 * (h + y_s) * (h - 2 * y_s) ** 2  # Eq. 12
+        raise ValueError(f"inertia kind must be 'paper' or 'blocks', got {kind!r}")

@@ -1,0 +1,34 @@
+"""Exceptions of layerjam: every message is one line that says what is wrong and how to fix it."""
+
+
+class LayerjamError(Exception):
+    """Base class of the package's own errors."""
+
+
+class InputError(LayerjamError, ValueError):
+    """An input value is invalid; the message names the field, the value and what is allowed."""
+
+    def __init__(self, field: str, message: str):
+        self.field = field
+        super().__init__(f"{field} {message}" if field else message)
+
+
+class UnsupportedFeatureError(InputError):
+    """A model was asked to solve a problem with a feature it does not support."""
+
+    def __init__(self, model: str, feature: str, hint: str = ""):
+        self.model = model
+        self.feature = feature
+        tail = f"; {hint}" if hint else ""
+        super().__init__("", f"model '{model}' does not support {feature}{tail}")
+
+
+class SolverError(LayerjamError, RuntimeError):
+    """A solver could not go on; says which model, the load factor reached, why and what to change."""
+
+    def __init__(self, model: str, load_factor: float, reason: str, hint: str = ""):
+        self.model = model
+        self.load_factor = load_factor
+        self.reason = reason
+        tail = f"; {hint}" if hint else ""
+        super().__init__(f"model '{model}' stopped at load factor {load_factor:.6g}: {reason}{tail}")

@@ -1,0 +1,55 @@
+"""Shape and internal forces of a cantilever centre line under dead loads (Eq. 1–2).
+
+The centre line is sampled at arc lengths s (mm, s[0] = 0 at the clamp, which sits at the origin). For dead
+(fixed-direction) loads, Eq. 1–2 integrated from the free end equal the resultant F_out of all loads outboard
+of s projected on the tangent t = (cos θ, sin θ) and normal n = (−sin θ, cos θ):
+N = F_out·t (tension positive), Q = −F_out·n, and M the counter-clockwise moment of the outboard loads about
+the point s, so that dM/ds = Q. For a straight cantilever with a downward tip force F: Q = +F, M = −F(L − s).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .problem import Loads
+
+
+def cumulative(f: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """∫_0^s f dξ by the trapezoidal rule, same length as s (first entry 0)."""
+    out = np.empty_like(f, dtype=float)
+    out[0] = 0.0
+    np.cumsum(0.5 * (f[1:] + f[:-1]) * np.diff(s), out=out[1:])
+    return out
+
+
+def outboard(f: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """∫_s^L f dξ by the trapezoidal rule (last entry 0)."""
+    c = cumulative(f, s)
+    return c[-1] - c
+
+
+def centre_line(s: np.ndarray, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Positions (x, y) in mm of the centre line with tangent angle θ(s), clamp at the origin."""
+    return cumulative(np.cos(theta), s), cumulative(np.sin(theta), s)
+
+
+def internal_forces(s: np.ndarray, theta: np.ndarray, x: np.ndarray, y: np.ndarray, loads: Loads,
+                    alpha: float, q: tuple[np.ndarray, np.ndarray] | None = None):
+    """N, Q (N) and M (N·mm) along s for the loads scaled by load factor `alpha` on the shape (θ, x, y).
+
+    `q` are the distributed load's global components at s (N/mm) at load factor 1, if any (Eq. 1–2).
+    """
+    fx, fy = alpha * loads.tip_force[0], alpha * loads.tip_force[1]
+    gx = np.full_like(s, fx)
+    gy = np.full_like(s, fy)
+    moment = (x[-1] - x) * fy - (y[-1] - y) * fx + alpha * loads.tip_moment
+    if q is not None:
+        qx, qy = alpha * q[0], alpha * q[1]
+        gx = gx + outboard(qx, s)
+        gy = gy + outboard(qy, s)
+        # moment about s of the outboard distributed load: ∫ (r(ξ) − r(s)) × q(ξ) dξ
+        moment = moment + outboard(x * qy - y * qx, s) - (x * outboard(qy, s) - y * outboard(qx, s))
+    c, sn = np.cos(theta), np.sin(theta)
+    normal = gx * c + gy * sn  # Eq. 2: N = F_out·t
+    shear = gx * sn - gy * c  # Eq. 2: Q = −F_out·n
+    return normal, shear, moment

@@ -1,0 +1,84 @@
+"""The registry of models: each takes a Problem and its options and returns a Result.
+
+A model module registers a `Model` with the name used in case files (`[solver] model = "..."`) and in
+`layerjam compare --models`. Variants are written `name:value` (a value of one of the model's choice
+options, e.g. `cljm:blocks`) or `name:key=value,key=value`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+from .errors import InputError
+from .options import parse_options, suggest
+
+#: model name -> module that defines `MODEL`
+_MODULES = {"cljm": "layerjam.cljm", "layers": "layerjam.layers", "calculix": "layerjam.fea"}
+
+
+@dataclass(frozen=True)
+class Model:
+    """A solver: `solve(problem, options, progress=None) -> Result`; `options_type` is its options dataclass.
+
+    `progress`, if given, is called as progress(load_factor, message) while the model solves.
+    """
+
+    name: str
+    options_type: type
+    solve: Callable[..., Any]
+    summary: str
+
+
+def names() -> list[str]:
+    return list(_MODULES)
+
+
+def get(name: str) -> Model:
+    if name not in _MODULES:
+        raise InputError("solver.model", f"must be one of {', '.join(map(repr, _MODULES))}, got {name!r}"
+                         f"{suggest(name, _MODULES)}")
+    return importlib.import_module(_MODULES[name]).MODEL
+
+
+def owner_of(key: str) -> str | None:
+    """The model whose options include `key`, if any (for errors that name the model a key belongs to)."""
+    for name in _MODULES:
+        try:
+            model = get(name)
+        except ImportError:
+            continue
+        if key in [f.name for f in dataclasses.fields(model.options_type)]:
+            return name
+    return None
+
+
+def parse_variant(spec: str) -> tuple[Model, Any, str]:
+    """'cljm', 'cljm:blocks' or 'layers:elements=200' -> (model, options, label)."""
+    name, _, rest = spec.strip().partition(":")
+    model = get(name)
+    values: dict[str, Any] = {}
+    for token in filter(None, (t.strip() for t in rest.split(","))):
+        if "=" in token:
+            key, _, raw = token.partition("=")
+            values[key.strip()] = _literal(raw.strip())
+            continue
+        owners = [f.name for f in dataclasses.fields(model.options_type)
+                  if f.metadata.get("choices") and token in f.metadata["choices"]]
+        if len(owners) != 1:
+            raise InputError("--models", f"variant '{token}' of model '{name}' is not a value of exactly one of "
+                             f"its options; write it as key=value")
+        values[owners[0]] = token
+    return model, parse_options(model.options_type, values, section=f"--models {name}"), spec.strip()
+
+
+def _literal(raw: str) -> Any:
+    for convert in (int, float):
+        try:
+            return convert(raw)
+        except ValueError:
+            pass
+    return {"true": True, "false": False}.get(raw.lower(), raw)
