@@ -1,0 +1,52 @@
+"""Options of the continuum model, with the defaults that give step-converged answers (docs/cljm.md)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..options import check_options, option
+
+
+@dataclass(frozen=True)
+class CljmOptions:
+    """Options of the CLJM solver (the paper's Algorithm with bounded step control)."""
+
+    formulation: str = option("paper", "'paper': the paper's CLJM as published (Eq. 9 slip boundary)",
+                              choices=("paper",))
+    inertia: str = option("paper", "'paper': I_J of Eq. 20; 'blocks': (b/12)(h + y_s)(h − 2y_s)², the value "
+                          "implied by Eq. 10 and 12", choices=("paper", "blocks"))
+    geometry: str = option("large", "'large': the Algorithm on the current shape; 'small': the same "
+                           "increments with forces on the initial shape and linear kinematics",
+                           choices=("large", "small"))
+    sections: int = option(401, "number of sections along s", integer=True, low=3, high=200001)
+    step_rule: str = option("trapezoid", "compliance over a step: 'trapezoid' averages 1/(E·I_J) at its two "
+                            "ends (second order); 'explicit' uses the start of the step, as printed",
+                            choices=("trapezoid", "explicit"))
+    initial_step: float = option(0.01, "α⁰: first load-factor increment", low=0.0, low_open=True, high=1.0)
+    step_factor: float = option(1.5, "β_α: the step grows by this factor after an accepted step and shrinks "
+                                "by it after a rejected one", low=1.0, low_open=True, high=10.0)
+    slip_step: float = option(0.4, "β_δ: largest change of y_s in one step, in layer thicknesses δ",
+                              low=0.0, low_open=True)
+    slip_step_floor: float = option(0.02, "the change of y_s in one step is always allowed up to this "
+                                    "fraction of h, so that thin layers do not cost more (0 = paper)", low=0.0)
+    max_step: float = option(0.05, "largest load-factor increment", low=0.0, low_open=True, high=1.0)
+    max_rotation_step: float = option(0.05, "largest change of θ anywhere in one step, rad",
+                                      low=0.0, low_open=True)
+    min_step: float = option(1e-9, "smallest load-factor increment before the solver gives up",
+                             low=0.0, low_open=True)
+    max_steps: int = option(200000, "largest number of trial steps before the solver gives up",
+                            integer=True, low=1)
+    max_iterations: int = option(50, "largest number of shape iterations in one step (geometry 'large')",
+                                 integer=True, low=1)
+
+    def __post_init__(self):
+        check_options(self)
+        if self.min_step > self.max_step:
+            from ..errors import InputError
+
+            raise InputError("solver.min_step", f"must not exceed solver.max_step = {self.max_step:g}, "
+                             f"got {self.min_step:g}")
+
+    @property
+    def label(self) -> str:
+        return f"cljm:{self.formulation}:{self.inertia}:{self.geometry}"

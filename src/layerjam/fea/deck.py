@@ -1,0 +1,194 @@
+"""Write the CalculiX input deck of a layer jamming cantilever: one brick mesh per layer, frictional contact.
+
+The plane-stress beam of width b is modelled as a slab of thickness t (`model_thickness`, one element across,
+u_z = 0 on the face z = 0, the other face free, so σ_zz ≈ 0). E, p, the contact penalty and the stick slope are
+multiplied by b/t so that forces per unit length along the beam are those of the real width; the tip force is
+kept. E, the penalty and the stick slope are further multiplied by `stiffness_scale` k with p and F kept, so
+the model's displacements and rotations are k times smaller; the parser multiplies displacements back by k.
+Stresses in the model are b/t times the real ones. Units: mm, N, MPa.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..problem import Problem
+from .options import FeaOptions
+
+#: brick faces (ccx numbering for C3D8 with nodes 1–4 at z = 0, 5–8 at z = t, counter-clockwise in x–y)
+FACE_BOTTOM, FACE_TOP = 3, 5
+
+
+@dataclass(frozen=True)
+class Leg:
+    """One ccx step of the tip-force ramp: total time t0 → t1 (s of solver time), load factor a0 → a1."""
+
+    t0: float
+    t1: float
+    a0: float
+    a1: float
+
+    def load_factor(self, t: float) -> float:
+        return self.a0 + (self.a1 - self.a0) * (t - self.t0) / (self.t1 - self.t0)
+
+
+@dataclass
+class Deck:
+    """A written deck and what the parser needs to read its output back.
+
+    `x` (mm): node positions along the beam; `column_nodes[i]`: ids of the z = 0 nodes at x[i] (all layers);
+    `tip_nodes`: ids of the nodes loaded by the tip force; `profile_elements[station]`: (element ids from
+    bottom to top, their y-range (mm), x-range (mm)); `legs`: the load steps after the pressure step (whose
+    total time runs 0 → 1); `length_scale`: real/model displacement; `stress_scale`: real/model stress; `slave_nodes`: contact slave node
+    id -> (interface index from the bottom, column index along x).
+    """
+
+    text: str
+    x: np.ndarray
+    column_nodes: list[list[int]]
+    tip_nodes: list[int]
+    profile_elements: dict[float, tuple[list[int], np.ndarray, tuple[float, float]]]
+    legs: list[Leg]
+    length_scale: float
+    stress_scale: float
+    friction: float
+    pressure_model: float
+    slave_nodes: dict[int, tuple[int, int]] = field(default_factory=dict)
+
+    def load_factor(self, time: float) -> float | None:
+        """Load factor at ccx total time `time`; None inside the pressure step (time < 1)."""
+        if time < 1 - 1e-9:
+            return None
+        for leg in self.legs:
+            if time <= leg.t1 + 1e-9:
+                return leg.load_factor(time)
+        return self.legs[-1].a1
+
+
+def legs_of(problem: Problem) -> list[Leg]:
+    """Split the load path into ccx steps that end on every path vertex and every profile load factor."""
+    legs, t = [], 1.0
+    marks = set(problem.profile_load_factors)
+    for a, b in zip(problem.path, problem.path[1:], strict=False):
+        lo, hi = min(a, b), max(a, b)
+        inner = sorted((m for m in marks if lo < m < hi), reverse=b < a)
+        for a0, a1 in zip([a, *inner], [*inner, b], strict=True):
+            legs.append(Leg(t, t + abs(a1 - a0), a0, a1))
+            t += abs(a1 - a0)
+    return legs
+
+
+def write(problem: Problem, options: FeaOptions) -> Deck:
+    """The ccx deck of `problem` (a straight cantilever with a y tip force) under `options`."""
+    beam = problem.beam
+    n, ny = beam.layers, options.elements_per_layer
+    nx = max(1, math.ceil(beam.length / options.mesh_size - 1e-9))
+    delta = beam.layer_thickness
+    t = options.model_thickness
+    width_scale = beam.width / t
+    k = options.stiffness_scale
+    xs = np.linspace(0.0, beam.length, nx + 1)
+    ys_layer = np.linspace(0.0, delta, ny + 1)
+    per_layer = 2 * (nx + 1) * (ny + 1)
+
+    def node(layer: int, i: int, j: int, z: int) -> int:
+        return 1 + layer * per_layer + (z * (ny + 1) + j) * (nx + 1) + i
+
+    def element(layer: int, i: int, j: int) -> int:
+        return 1 + layer * nx * ny + j * nx + i
+
+    out: list[str] = ["*HEADING", f"layerjam calculix model: {n} layers, {nx} x {ny} elements per layer", "*NODE"]
+    for layer in range(n):
+        y0 = -beam.height / 2 + layer * delta
+        for z in (0, 1):
+            for j in range(ny + 1):
+                y = y0 + ys_layer[j]
+                out.extend(f"{node(layer, i, j, z)},{xs[i]:.12g},{y:.12g},{z * t:.12g}" for i in range(nx + 1))
+    for layer in range(n):
+        out.append(f"*ELEMENT,TYPE={options.element_type},ELSET=L{layer + 1}")
+        for j in range(ny):
+            for i in range(nx):
+                ids = [node(layer, i, j, 0), node(layer, i + 1, j, 0), node(layer, i + 1, j + 1, 0),
+                       node(layer, i, j + 1, 0), node(layer, i, j, 1), node(layer, i + 1, j, 1),
+                       node(layer, i + 1, j + 1, 1), node(layer, i, j + 1, 1)]
+                out.append(f"{element(layer, i, j)}," + ",".join(map(str, ids)))
+    out.append("*ELSET,ELSET=EALL")
+    out.extend(f"L{layer + 1}" for layer in range(n))
+
+    clamp = [node(layer, 0, j, z) for layer in range(n) for j in range(ny + 1) for z in (0, 1)]
+    tip = [node(layer, nx, j, z) for layer in range(n) for j in range(ny + 1) for z in (0, 1)]
+    face0 = [node(layer, i, j, 0) for layer in range(n) for j in range(ny + 1) for i in range(nx + 1)]
+    out += _nset("CLAMP", clamp) + _nset("TIP", tip) + _nset("ZFACE", face0)
+
+    for layer in range(n):
+        out.append(f"*SURFACE,NAME=TOP{layer + 1},TYPE=ELEMENT")
+        out.extend(f"{element(layer, i, ny - 1)},S{FACE_TOP}" for i in range(nx))
+        out.append(f"*SURFACE,NAME=BOT{layer + 1},TYPE=ELEMENT")
+        out.extend(f"{element(layer, i, 0)},S{FACE_BOTTOM}" for i in range(nx))
+
+    e_model = beam.youngs_modulus * width_scale * k
+    stiff = beam.youngs_modulus / delta * width_scale * k
+    out += ["*MATERIAL,NAME=SHEET", "*ELASTIC", f"{e_model:.12g},{options.poisson:.12g}",
+            "*SOLID SECTION,ELSET=EALL,MATERIAL=SHEET"]
+    pressure_model = problem.pressure * width_scale
+    out += ["*SURFACE INTERACTION,NAME=INTERLAYER", "*SURFACE BEHAVIOR,PRESSURE-OVERCLOSURE=LINEAR",
+            f"{options.penalty * stiff:.12g},{1e-6 * pressure_model:.12g}"]
+    if beam.friction > 0:
+        out += ["*FRICTION", f"{beam.friction:.12g},{options.stick_slope * stiff:.12g}"]
+    kind = "NODE TO SURFACE" if options.contact == "node-to-surface" else "SURFACE TO SURFACE"
+    for layer in range(n - 1):
+        out += [f"*CONTACT PAIR,INTERACTION=INTERLAYER,TYPE={kind}", f"BOT{layer + 2},TOP{layer + 1}"]
+    out += ["*BOUNDARY", "CLAMP,1,2", "ZFACE,3,3"]
+
+    stations = sorted(set(problem.stations))
+    profile_elements = {}
+    element_sets = []
+    for s in stations:
+        i = min(nx - 1, int(np.searchsorted(xs, s, side="right")) - 1)
+        ids = [element(layer, i, j) for layer in range(n) for j in range(ny)]
+        yr = np.array([(-beam.height / 2 + layer * delta + ys_layer[j], -beam.height / 2 + layer * delta
+                        + ys_layer[j + 1]) for layer in range(n) for j in range(ny)])
+        profile_elements[s] = (ids, yr, (float(xs[i]), float(xs[i + 1])))
+        element_sets.extend(ids)
+    if element_sets:
+        out += ["*ELSET,ELSET=PROFILE"] + _lines(sorted(set(element_sets)))
+
+    # step 1: vacuum pressure on the outer faces, held afterwards
+    out += ["*STEP,INC=10000", "*STATIC", "0.25,1.0,1e-6,0.25", "*DLOAD"]
+    out.extend(f"{element(0, i, 0)},P{FACE_BOTTOM},{pressure_model:.12g}" for i in range(nx))
+    out.extend(f"{element(n - 1, i, ny - 1)},P{FACE_TOP},{pressure_model:.12g}" for i in range(nx))
+    out += _outputs(element_sets) + ["*END STEP"]
+
+    legs = legs_of(problem)
+    fy = problem.loads.tip_force[1] / len(tip)
+    for leg in legs:
+        span = leg.t1 - leg.t0
+        inc = min(options.max_increment, span)
+        out += ["*STEP,INC=10000", "*STATIC", f"{inc:.12g},{span:.12g},{1e-6 * span:.6g},{inc:.12g}", "*CLOAD"]
+        out.extend(f"{nid},2,{fy * leg.a1:.12g}" for nid in tip)
+        out += _outputs(element_sets) + ["*END STEP"]
+
+    return Deck(text="\n".join(out) + "\n", x=xs, column_nodes=[[node(layer, i, j, 0) for layer in range(n)
+                                                                  for j in range(ny + 1)] for i in range(nx + 1)],
+                tip_nodes=tip, profile_elements=profile_elements, legs=legs, length_scale=k,
+                stress_scale=1 / width_scale, friction=beam.friction, pressure_model=pressure_model,
+                slave_nodes={node(layer + 1, i, 0, z): (layer, i) for layer in range(n - 1) for i in range(nx + 1)
+                             for z in (0, 1)})
+
+
+def _outputs(element_sets: list[int]) -> list[str]:
+    out = ["*NODE PRINT,NSET=ZFACE", "U", "*NODE PRINT,NSET=TIP", "U", "*CONTACT PRINT", "CSTR"]
+    if element_sets:
+        out += ["*EL PRINT,ELSET=PROFILE", "S"]
+    return out
+
+
+def _nset(name: str, ids: list[int]) -> list[str]:
+    return [f"*NSET,NSET={name}"] + _lines(ids)
+
+
+def _lines(ids: list[int], per_line: int = 16) -> list[str]:
+    return [",".join(map(str, ids[i:i + per_line])) for i in range(0, len(ids), per_line)]

@@ -1,0 +1,43 @@
+"""Options of the CalculiX model (`[solver]` table with model = "calculix")."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..options import check_options, option
+
+
+@dataclass(frozen=True)
+class FeaOptions:
+    """Mesh, element, contact, scaling and run controls of the CalculiX model (lengths in mm, times in s)."""
+
+    mesh_size: float = option(0.5, "element length along the beam, mm", low=0, low_open=True, dimension="length")
+    elements_per_layer: int = option(1, "elements through the thickness of each layer", low=1, integer=True)
+    element_type: str = option("C3D8I", "brick element of the slab: C3D8I (incompatible modes, no shear "
+                               "locking) or C3D8 (full integration, locks in bending; for checks only)",
+                               choices=("C3D8I", "C3D8"))
+    contact: str = option("node-to-surface", "ccx contact formulation between adjacent layers; "
+                          "surface-to-surface is much slower", choices=("node-to-surface", "surface-to-surface"))
+    penalty: float = option(10.0, "normal contact penalty as a multiple of E/δ (linear pressure–overclosure "
+                            "slope K = penalty·E/δ, N/mm³)", low=0, low_open=True)
+    stick_slope: float = option(10.0, "Coulomb stick slope as a multiple of E/δ (tangential stiffness "
+                                "λ = stick_slope·E/δ before slip, N/mm³)", low=0, low_open=True)
+    poisson: float = option(0.3, "Poisson's ratio ν of the sheets", low=0, high=0.49)
+    model_thickness: float = option(0.5, "out-of-plane thickness of the one-element slab, mm; E, p, the "
+                                    "penalty and the stick slope are scaled by b / model_thickness",
+                                    low=0, low_open=True, dimension="length")
+    stiffness_scale: float = option(1000.0, "factor on E, penalty and stick slope (p and F kept, displacements "
+                                    "divided back) that makes rotations negligible where ccx evaluates contact "
+                                    "on the deformed geometry; 1 switches the geometrically linear guard off",
+                                    low=1)
+    max_increment: float = option(0.05, "largest load-factor increment of the automatic incrementation",
+                                  low=0, low_open=True, high=1)
+    time_limit: float = option(1800.0, "wall-clock limit of one ccx run, s", low=0, low_open=True)
+    threads: int = option(0, "threads for ccx (OMP_NUM_THREADS); 0 uses every CPU core", low=0, integer=True)
+    geometry: str = option("small", "kinematics; only 'small' (geometrically linear) is supported",
+                           choices=("small", "large"))
+    keep_files: bool = option(False, "keep the ccx working folder (its path goes to result.info['workdir'])",
+                              kind=bool)
+
+    def __post_init__(self):
+        check_options(self)
