@@ -1,0 +1,98 @@
+"""The `calculix` model: a 2D finite-element check of a layer jamming cantilever with frictional contact,
+solved by CalculiX ccx (2.20), geometrically linear.
+
+Each layer is its own mesh of bricks (a plane-stress slab, see `deck`); adjacent layers touch through
+node-to-surface contact with a linear penalty and Coulomb friction μ; the vacuum pressure p acts on the top and
+bottom faces, is applied first and held; the tip force (y only) is shared by all free-end nodes and ramped along
+the load path. See docs/fea.md for what a user must know (scaling, defaults, limits).
+
+Result: `tip_dx`, `tip_dy` (mm, mean of the free-end nodes), fields `x`, `y` (mm, mean over the layers at each
+node column), `theta` (rad, dy/dx, small rotations) and `state` (0 no interface slips at that x, 1 some, 2 all),
+profiles of σ_xx and τ_xy (MPa) at the integration-point heights of the elements at each station.
+extras: `friction_ratio` (per step, the largest |τ|/(μ·p_c) over slave nodes in contact; NaN for μ = 0),
+`slip_fraction` (steps × interfaces, share of each interface's slave nodes that slip).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+
+import numpy as np
+
+from ..cljm.section import SectionLaw
+from ..errors import SolverError, UnsupportedFeatureError
+from ..models import Model
+from ..problem import Problem
+from ..result import Result
+from . import deck as deck_module
+from . import parse as parse_module
+from .options import FeaOptions
+from .runner import MODEL as NAME
+from .runner import run
+
+#: a result whose friction ratio exceeds this is flagged
+FRICTION_TOLERANCE = 1.02
+#: largest rotation (rad) inside the scaled ccx model before the deformed-geometry contact artefact matters
+ROTATION_LIMIT = 1e-3
+
+
+def check_supported(problem: Problem, options: FeaOptions) -> None:
+    """Raise UnsupportedFeatureError for what the FE model does not represent."""
+    beam, loads = problem.beam, problem.loads
+    if options.geometry == "large":
+        raise UnsupportedFeatureError(NAME, "geometry 'large'", "the FE model is geometrically linear by "
+                                      "construction (see docs/fea.md); use geometry = 'small', or the cljm or layers "
+                                      "model for large deflections")
+    if not beam.is_straight:
+        raise UnsupportedFeatureError(NAME, "initial curvature (beam.arc_radius / beam.initial_angle)",
+                                      "the deck meshes a straight stack")
+    if loads.has_distributed:
+        raise UnsupportedFeatureError(NAME, "a distributed load (load.distributed)", "use a tip force")
+    if loads.tip_moment != 0:
+        raise UnsupportedFeatureError(NAME, "a tip moment (load.tip_moment)", "use a tip force")
+    if loads.tip_force[0] != 0:
+        raise UnsupportedFeatureError(NAME, "an x tip force (load.tip_force[0])",
+                                      "only a transverse (y) tip force is modelled")
+
+
+def solve(problem: Problem, options: FeaOptions | None = None, progress=None) -> Result:
+    """Solve `problem` with ccx; `progress(load_factor, message)` is called while ccx runs."""
+    options = options or FeaOptions()
+    check_supported(problem, options)
+    start = time.perf_counter()
+    deck = deck_module.write(problem, options)
+    output = run(deck.text, deck.load_factor, time_limit=options.time_limit, threads=options.threads,
+                 progress=progress, keep=options.keep_files)
+    parsed = parse_module.parse(output.dat, deck, problem.profile_load_factors)
+    if parsed.load_factor.size == 0 or abs(parsed.load_factor[-1] - problem.path[-1]) > 1e-9:
+        reached = float(parsed.load_factor[-1]) if parsed.load_factor.size else 0.0
+        raise SolverError(NAME, reached, "ccx stopped before the end of the load path", "see the ccx log")
+    law = SectionLaw.of(problem)
+    flags = []
+    ratio = parsed.friction_ratio
+    if np.any(ratio > FRICTION_TOLERANCE):
+        flags.append(f"friction law violated: |τ|/(μ·p_c) reaches {np.nanmax(ratio):.3f} > {FRICTION_TOLERANCE} "
+                     f"(first at load factor {parsed.load_factor[np.argmax(ratio > FRICTION_TOLERANCE)]:.4g}); "
+                     "not trustworthy, refine solver.max_increment or raise solver.stick_slope")
+    rotation = float(np.nanmax(np.abs(parsed.theta), initial=0.0)) / deck.length_scale
+    if rotation > ROTATION_LIMIT:
+        flags.append(f"rotations inside the ccx model reach {rotation:.2g} rad > {ROTATION_LIMIT:g}: contact on the "
+                     "deformed geometry couples the layers artificially; raise solver.stiffness_scale")
+    return Result(
+        model=NAME, problem=problem, s=deck.x.copy(), load_factor=parsed.load_factor, tip_dx=parsed.tip_dx,
+        tip_dy=parsed.tip_dy,
+        fields={"x": parsed.x, "y": parsed.y, "theta": parsed.theta, "state": parsed.state},
+        profiles=parsed.profiles, q_slip=law.q_slip, q_max=law.q_max,
+        extras={"friction_ratio": ratio, "slip_fraction": parsed.slip_fraction}, flags=flags,
+        info={"run_time_s": time.perf_counter() - start, "ccx_time_s": output.seconds,
+              "increments": output.increments, "options": dataclasses.asdict(options),
+              "elements": (len(deck.x) - 1) * problem.beam.layers * options.elements_per_layer,
+              **({"workdir": str(output.workdir)} if output.workdir else {})},
+    )
+
+
+MODEL = Model(name=NAME, options_type=FeaOptions, solve=solve,
+              summary="CalculiX 2D FE with frictional contact between layers (geometrically linear)")
+
+__all__ = ["MODEL", "FeaOptions", "solve", "check_supported"]

@@ -42,8 +42,8 @@ class Deck:
     `x` (mm): node positions along the beam; `column_nodes[i]`: ids of the z = 0 nodes at x[i] (all layers);
     `tip_nodes`: ids of the nodes loaded by the tip force; `profile_elements[station]`: (element ids from
     bottom to top, their y-range (mm), x-range (mm)); `legs`: the load steps after the pressure step (whose
-    total time runs 0 → 1); `length_scale`: real/model displacement; `stress_scale`: real/model stress; `slave_nodes`: contact slave node
-    id -> (interface index from the bottom, column index along x).
+    total time runs 0 → 1); `length_scale`: real/model displacement; `stress_scale`: real/model stress;
+    `slave_nodes`: contact slave node id -> (interface index from the bottom, column index along x).
     """
 
     text: str

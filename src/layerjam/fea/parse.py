@@ -1,0 +1,197 @@
+"""Read ccx's .dat output back into the shared Result pieces (real units: mm, MPa).
+
+The deck prints, at every converged increment, U of the z = 0 face (set ZFACE) and of the tip nodes (TIP),
+the contact stresses of every slave node (CSTR: pressure and two tangential tractions) and, where profiles
+are asked for, the stresses at the integration points of the elements at the stations (set PROFILE).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..result import FULL_JAMMING, FULL_SLIPPING, HALF_SLIPPING, Profile
+from .deck import Deck
+
+_HEADER = re.compile(r"^\s*(displacements|contact stress|stresses)\b.*\band time\s+(\S+)\s*$")
+_SET = re.compile(r"\bfor set (\S+)")
+#: a slave node slips when its traction ratio |τ|/(μ·p_c) reaches this value
+SLIP_RATIO = 0.99
+#: contact pressures below this fraction of the applied pressure are left out of the friction check
+PRESSURE_FLOOR = 1e-2
+_GAUSS = 1 / math.sqrt(3)
+
+
+@dataclass
+class Block:
+    """One table of the .dat file: kind ('U', 'CSTR' or 'S'), node/element set, total time, rows."""
+
+    kind: str
+    name: str
+    time: float
+    rows: np.ndarray
+
+
+@dataclass
+class Increment:
+    """Everything printed at one converged increment (ccx total time `time`)."""
+
+    time: float
+    u: dict[str, np.ndarray]
+    cstr: np.ndarray | None
+    stress: np.ndarray | None
+
+
+def read_dat(text: str) -> list[Block]:
+    """Split a ccx .dat file into its tables."""
+    blocks: list[Block] = []
+    kind = name = None
+    time = 0.0
+    rows: list[list[float]] = []
+
+    def close():
+        if kind is not None:
+            width = max((len(r) for r in rows), default=0)
+            blocks.append(Block(kind, name or "", time, np.array(rows, dtype=float).reshape(len(rows), width)))
+
+    for line in text.splitlines():
+        match = _HEADER.match(line)
+        if match:
+            close()
+            kind = {"displacements": "U", "contact stress": "CSTR", "stresses": "S"}[match.group(1)]
+            named = _SET.search(line)
+            name, time, rows = named.group(1).upper() if named else "", float(match.group(2)), []
+        elif kind is not None and line.strip():
+            try:
+                rows.append([float(v) for v in line.split()])
+            except ValueError:
+                close()
+                kind = None
+    close()
+    return blocks
+
+
+def increments(blocks: list[Block]) -> list[Increment]:
+    """Group tables by increment (same total time, in file order)."""
+    out: list[Increment] = []
+    for block in blocks:
+        if not out or abs(out[-1].time - block.time) > 1e-12 * max(1.0, abs(block.time)):
+            out.append(Increment(block.time, {}, None, None))
+        inc = out[-1]
+        if block.kind == "U":
+            inc.u[block.name] = block.rows
+        elif block.kind == "CSTR":
+            inc.cstr = block.rows
+        else:
+            inc.stress = block.rows
+    return out
+
+
+@dataclass
+class Parsed:
+    """The curve, fields along s and friction checks of one run (real units)."""
+
+    load_factor: np.ndarray
+    tip_dx: np.ndarray
+    tip_dy: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    theta: np.ndarray
+    state: np.ndarray
+    friction_ratio: np.ndarray
+    slip_fraction: np.ndarray
+    profiles: list[Profile]
+
+
+def parse(text: str, deck: Deck, profile_load_factors: tuple[float, ...] = ()) -> Parsed:
+    """Turn the .dat text of a run of `deck` into load factors, tip displacements, fields and profiles.
+
+    The first kept increment is the end of the pressure step (load factor 0); increments inside the
+    pressure step are dropped.
+    """
+    incs = [inc for inc in increments(read_dat(text)) if deck.load_factor(inc.time) is not None]
+    k = deck.length_scale
+    lf, dx, dy, xs, ys, ratio, states, fractions, profiles = [], [], [], [], [], [], [], [], []
+    ids_by_column = deck.column_nodes
+    for step, inc in enumerate(incs):
+        a = deck.load_factor(inc.time)
+        lf.append(a)
+        tip = _by_id(inc.u.get("TIP"), deck.tip_nodes)
+        dx.append(k * tip[:, 0].mean())
+        dy.append(k * tip[:, 1].mean())
+        face = inc.u.get("ZFACE")
+        table = dict(zip(face[:, 0].astype(int), face[:, 1:3], strict=True)) if face is not None else {}
+        columns = np.array([np.mean([table[i] for i in ids], axis=0) if table else (np.nan, np.nan)
+                            for ids in ids_by_column])
+        xs.append(deck.x + k * columns[:, 0])
+        ys.append(k * columns[:, 1])
+        r, slipping = _friction(inc.cstr, deck)
+        ratio.append(r)
+        fractions.append(slipping.mean(axis=1) if slipping.size else np.zeros(0))
+        states.append(_state(slipping, len(deck.x)))
+        if inc.stress is not None and any(abs(a - m) <= 1e-9 for m in profile_load_factors):
+            profiles += _profiles(step, a, inc.stress, deck)
+    y = np.array(ys)
+    return Parsed(load_factor=np.array(lf), tip_dx=np.array(dx), tip_dy=np.array(dy), x=np.array(xs), y=y,
+                  theta=np.gradient(y, deck.x, axis=1) if len(y) else y, state=np.array(states, dtype=np.int8),
+                  friction_ratio=np.array(ratio), slip_fraction=np.array(fractions), profiles=profiles)
+
+
+def _by_id(rows: np.ndarray | None, ids: list[int]) -> np.ndarray:
+    if rows is None:
+        return np.full((1, 3), np.nan)
+    wanted = set(ids)
+    return rows[[int(i) in wanted for i in rows[:, 0]]][:, 1:4]
+
+
+def _friction(cstr: np.ndarray | None, deck: Deck) -> tuple[float, np.ndarray]:
+    """Largest |τ|/(μ·p_c) over slave nodes in contact and the (interface, column) slip map."""
+    interfaces = 1 + max((i for i, _ in deck.slave_nodes.values()), default=-1)
+    slipping = np.zeros((interfaces, len(deck.x)), dtype=bool)
+    if cstr is None or cstr.size == 0 or deck.friction == 0:
+        return math.nan, slipping
+    press = cstr[:, 1]
+    tang = np.hypot(cstr[:, 2], cstr[:, 3])
+    active = press > PRESSURE_FLOOR * deck.pressure_model
+    ratios = np.where(active, tang / (deck.friction * np.where(active, press, 1.0)), 0.0)
+    for nid, r in zip(cstr[:, 0].astype(int), ratios, strict=True):
+        where = deck.slave_nodes.get(nid)
+        if where is not None and r >= SLIP_RATIO:
+            slipping[where] = True
+    return float(ratios.max(initial=0.0)), slipping
+
+
+def _state(slipping: np.ndarray, columns: int) -> np.ndarray:
+    """0 where no interface slips at a column, 2 where all do, 1 in between."""
+    if slipping.size == 0:
+        return np.zeros(columns, dtype=np.int8)
+    count = slipping.sum(axis=0)
+    return np.where(count == 0, FULL_JAMMING, np.where(count == slipping.shape[0], FULL_SLIPPING,
+                                                        HALF_SLIPPING)).astype(np.int8)
+
+
+def _profiles(step: int, load_factor: float, stress: np.ndarray, deck: Deck) -> list[Profile]:
+    """σ_xx and τ_xy at the integration-point heights of the elements at each station, interpolated along x
+    between the two Gauss columns of the element (mean over the slab's two Gauss planes)."""
+    by_element: dict[int, np.ndarray] = {}
+    for row in stress:
+        by_element.setdefault(int(row[0]), np.zeros((8, 2)))[int(row[1]) - 1] = (row[2], row[5])
+    out = []
+    for s, (ids, yr, (x0, x1)) in deck.profile_elements.items():
+        w = (s - (x0 + x1) / 2) / ((x1 - x0) / 2 * _GAUSS)  # −1, +1 at the Gauss columns
+        ys, sig, tau = [], [], []
+        for eid, (y0, y1) in zip(ids, yr, strict=True):
+            # integration points: ξ fastest, then η, then ζ (ccx ordering of C3D8/C3D8I)
+            v = by_element[eid].reshape(2, 2, 2, 2).mean(axis=0)  # (η, ξ, component)
+            for j, eta in enumerate((-_GAUSS, _GAUSS)):
+                ys.append((y0 + y1) / 2 + eta * (y1 - y0) / 2)
+                lo, hi = v[j, 0], v[j, 1]
+                val = (lo + hi) / 2 + w * (hi - lo) / 2
+                sig.append(val[0] * deck.stress_scale)
+                tau.append(-val[1] * deck.stress_scale)  # τ = −σ_xy has the sign of Q (MODEL-NOTES)
+        out.append(Profile(step=step, s=float(s), load_factor=float(load_factor), y=np.array(ys),
+                           tau=np.array(tau), sigma=np.array(sig)))
+    return out
