@@ -86,25 +86,30 @@ class SectionLaw:
         """τ(Q, y) in MPa; `shear` (N) and `y` (mm) broadcast against each other (Eq. 3, 4, 7, 8)."""
         q = np.asarray(shear, dtype=float)
         y = np.asarray(y, dtype=float)
-        h, b, mu_p = self.height, self.width, self.mu_p
-        qa = np.abs(q)
+        h, mu_p = self.height, self.mu_p
+        qa, ay = np.abs(q), np.abs(y)
         sign = np.sign(q)
         y_s = self.slip_boundary(q)
         r2 = 4 * y**2 / h**2
         jam = 1.5 * q / self.area * (1 - r2)  # Eq. 3
         with np.errstate(divide="ignore", invalid="ignore"):
             outer = sign * mu_p * (1 - r2) / (1 - 4 * y_s**2 / h**2)  # Eq. 7, third line (Eq. 4)
-            ys = self.y_s_max
-            cube = b * (h - 2 * ys) ** 3
-            c2 = 12 * (mu_p * b * h + 2 * mu_p * b * ys - 2 * qa) / cube  # Eq. 8, sign of c2 corrected
-            c1 = 4 * (3 * qa * h + 6 * qa * ys - 2 * mu_p * b * h**2 - 4 * mu_p * b * h * ys
-                      - 8 * mu_p * b * ys**2) / cube  # Eq. 8
-            c0 = h * (mu_p * b * h**2 + 2 * mu_p * b * h * ys + 16 * mu_p * b * ys**2 - 12 * qa * ys) / cube  # Eq. 8
-        ay = np.abs(y)
-        full = sign * (c2 * ay**2 + c1 * ay + c0)  # Eq. 7, fourth line, even in y
+        full = sign * self._full_slip_quadratic(qa, ay)  # Eq. 7, fourth line, even in y
         core = sign * mu_p
         slipping = np.where(ay <= y_s, core, np.where(qa >= self.q_max, full, outer))
         return np.where(qa <= self.q_slip, jam, slipping)
+
+    def _full_slip_quadratic(self, qa: np.ndarray, ay: np.ndarray) -> np.ndarray:
+        """|τ| in the outer jamming layer in full slipping (Eq. 8): the quadratic with τ(h/2) = 0,
+        τ(y_s) = μp and ∫τ·b dy = |Q|, written about y_s (t = |y| − y_s) so that it stays accurate when the
+        layer is thin; it is the same polynomial as c2·y² + c1·y + c0 of Eq. 8 with c2's sign corrected."""
+        mu_p, ys = self.mu_p, self.y_s_max
+        d = self.height / 2 - ys
+        rest = qa / (2 * self.width) - mu_p * ys  # ∫ over the outer layer of τ dy
+        a2 = (3 * mu_p * d - 6 * rest) / d**3
+        a1 = -(mu_p + a2 * d**2) / d
+        t = ay - ys
+        return mu_p + a1 * t + a2 * t**2
 
     def inertia(self, y_s: np.ndarray, kind: str = "paper") -> np.ndarray:
         """Bending inertia of the section at slip boundary y_s, mm⁴.

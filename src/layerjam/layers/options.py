@@ -1,0 +1,37 @@
+"""Options of the layer-wise stick–slip model (docs/layers.md)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..options import check_options, option
+
+#: default stick stiffness k_t = AUTO_STICK_FACTOR·E/δ (N/mm³) when `stick_stiffness` is 0
+AUTO_STICK_FACTOR = 1000.0
+
+
+@dataclass(frozen=True)
+class LayersOptions:
+    """Options of the `layers` model: n Euler–Bernoulli layers with elastic–perfectly-plastic interfaces."""
+
+    geometry: str = option("small", "'small': linear kinematics, loads on the initial shape (the only one "
+                           "implemented; 'large' is rejected)", choices=("small", "large"))
+    stick_stiffness: float = option(0.0, "k_t, interface shear stiffness per unit area while it sticks, N/mm³; "
+                                    f"0 = automatic, {AUTO_STICK_FACTOR:g}·E/δ", low=0.0,
+                                    dimension="stiffness_per_area")
+    elements: int = option(200, "number of beam elements along s (Hermite w, linear u_i)", integer=True,
+                           low=1, high=100000)
+    steps: int = option(50, "initial number of load steps per segment of load.path", integer=True, low=1)
+    max_iterations: int = option(25, "largest number of Newton iterations in one load step before it is cut",
+                                 integer=True, low=1)
+    tolerance: float = option(1e-9, "Newton tolerance: residual norm relative to the norm of the load vector "
+                              "at load factor 1", low=0.0, low_open=True, high=1e-2)
+    max_cuts: int = option(12, "largest number of successive halvings of a load step before the solver stops",
+                           integer=True, low=0, high=60)
+
+    def __post_init__(self):
+        check_options(self)
+
+    @property
+    def label(self) -> str:
+        return f"layers:{self.geometry}"

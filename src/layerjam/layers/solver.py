@@ -1,0 +1,157 @@
+"""Incremental solution of the layer-wise stick–slip model along an arbitrary load path.
+
+Each load step solves R(u) = f_int(u) − λ·f = 0 by Newton–Raphson. The interface law is elastic–perfectly
+plastic with a return mapping at every Gauss point (history: plastic slip g_p per point):
+
+    τ_trial = k_t·(g − g_p,old);  |τ_trial| ≤ μp: τ = τ_trial (stick, tangent k_t);
+    else τ = μp·sign(τ_trial), g_p = g − τ/k_t (slip, consistent tangent 0).
+
+The tangent is the layers' constant stiffness plus Σ c·k·Bᵀ·B over the sticking points, a symmetric positive
+definite banded matrix factorised by Cholesky (LAPACK pbtrf) only when the stick set changes. A step that does
+not converge within `max_iterations` is halved, up to `max_cuts` times in a row; it then grows back.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+
+import numpy as np
+from scipy.linalg import cho_solve_banded, cholesky_banded
+
+from ..errors import SolverError, UnsupportedFeatureError
+from ..problem import Problem
+from .mesh import Mesh
+from .options import AUTO_STICK_FACTOR, LayersOptions
+from .output import History
+
+NAME = "layers"
+
+
+def check_supported(problem: Problem, options: LayersOptions) -> None:
+    """Reject what the model does not do, naming the feature."""
+    if options.geometry == "large":
+        raise UnsupportedFeatureError(NAME, "geometry = 'large' (large deflections of the shared centre line)",
+                                      "use geometry = 'small', or the cljm model for large deflections")
+    if not problem.beam.is_straight:
+        raise UnsupportedFeatureError(NAME, "an initially curved beam (beam.arc_radius or beam.initial_angle)",
+                                      "give a straight beam")
+
+
+def stick_stiffness(problem: Problem, options: LayersOptions) -> float:
+    """k_t in N/mm³: the option, or AUTO_STICK_FACTOR·E/δ when it is 0."""
+    if options.stick_stiffness > 0:
+        return options.stick_stiffness
+    beam = problem.beam
+    return AUTO_STICK_FACTOR * beam.youngs_modulus / beam.layer_thickness
+
+
+def load_targets(problem: Problem, steps: int) -> list[float]:
+    """Load factors to land on, in order: `steps` equal steps per path segment, plus every vertex and every
+    requested profile load factor each time a segment passes it."""
+    targets: list[float] = []
+    for a, b in zip(problem.path[:-1], problem.path[1:], strict=True):
+        grid = list(np.linspace(a, b, steps + 1)[1:])
+        lo, hi = min(a, b), max(a, b)
+        tol = 1e-9 * abs(b - a)
+        extra = [f for f in problem.profile_load_factors if lo < f < hi]
+        grid = [g for g in grid if all(abs(g - f) > tol for f in extra)] + extra
+        grid.sort(reverse=b < a)
+        grid[-1] = b
+        targets.extend(grid)
+    return targets
+
+
+class Solver:
+    """State of one incremental solve: mesh, operators, displacement, interface history."""
+
+    def __init__(self, problem: Problem, options: LayersOptions, progress=None):
+        self.problem, self.options, self.progress = problem, options, progress
+        self.mesh = mesh = Mesh(problem, options.elements)
+        self.kt = stick_stiffness(problem, options)
+        self.mu_p = problem.beam.friction * problem.pressure
+        self.bulk_band, self.bulk = mesh.bulk_matrix()
+        self.slip_op, self.weight, self.band_map = mesh.interface_operator()
+        self.slip_op_t = self.slip_op.T.tocsr()
+        self.force = mesh.load_vector(problem)
+        self.force_norm = float(np.linalg.norm(self.force)) or 1.0
+        self.u = np.zeros(mesh.ndof)
+        self.gp = np.zeros(self.slip_op.shape[0])
+        self.factor = None
+        self.factor_stick = None
+        self.factorisations = 0
+        self.iterations = 0
+        self.cuts = 0
+
+    def interface(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Return mapping at every Gauss point: slip g, traction τ (MPa), new plastic slip, stick mask."""
+        g = self.slip_op @ u
+        trial = self.kt * (g - self.gp)
+        stick = np.abs(trial) <= self.mu_p
+        tau = np.where(stick, trial, self.mu_p * np.sign(trial))
+        gp = np.where(stick, self.gp, g - tau / self.kt)
+        return g, tau, gp, stick
+
+    def residual(self, u: np.ndarray, tau: np.ndarray, load_factor: float) -> np.ndarray:
+        return self.bulk @ u + self.slip_op_t @ (self.weight * tau) - load_factor * self.force
+
+    def solve_tangent(self, stick: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+        if self.factor is None or not np.array_equal(stick, self.factor_stick):
+            band = self.bulk_band + (self.band_map @ (self.kt * stick)).reshape(self.bulk_band.shape)
+            self.factor = cholesky_banded(band, lower=False, check_finite=False)
+            self.factor_stick = stick.copy()
+            self.factorisations += 1
+        return cho_solve_banded((self.factor, False), rhs, check_finite=False)
+
+    def step(self, load_factor: float):
+        """Newton iterations at `load_factor` from the last converged state; the converged (u, τ, g_p, g,
+        stick) or None if it did not converge."""
+        u = self.u.copy()
+        limit = self.options.tolerance * self.force_norm
+        for _ in range(self.options.max_iterations + 1):
+            g, tau, gp, stick = self.interface(u)
+            r = self.residual(u, tau, load_factor)
+            if np.linalg.norm(r) <= limit:
+                return u, tau, gp, g, stick
+            self.iterations += 1
+            u = u - self.solve_tangent(stick, r)
+        return None
+
+
+def solve(problem: Problem, options: LayersOptions | None = None, progress=None):
+    """Solve `problem` with the layer-wise stick–slip model (see the package docstring)."""
+    options = options or LayersOptions()
+    check_supported(problem, options)
+    started = time.perf_counter()
+    run = Solver(problem, options, progress)
+    history = History(run)
+    current = 0.0
+    for target in load_targets(problem, options.steps):
+        increment = target - current
+        cuts = 0
+        while current != target:
+            trial = target if abs(target - current) <= abs(increment) * (1 + 1e-12) else current + increment
+            state = run.step(trial)
+            if state is None:
+                cuts += 1
+                run.cuts += 1
+                if cuts > options.max_cuts:
+                    raise SolverError(NAME, current, f"Newton did not converge in {options.max_iterations} "
+                                      f"iterations after {options.max_cuts} step halvings",
+                                      "raise solver.max_iterations or solver.max_cuts, or lower "
+                                      "solver.stick_stiffness")
+                increment /= 2
+                continue
+            u, tau, gp, g, stick = state
+            dissipated = float(np.sum(run.weight * run.mu_p * np.abs(gp - run.gp)))
+            run.u, run.gp = u, gp
+            current = trial
+            history.record(current, u, tau, g, dissipated)
+            if cuts:
+                increment *= 2
+            if progress is not None:
+                progress(current, f"{history.steps} steps, {run.factorisations} factorisations")
+    info = {"run_time_s": time.perf_counter() - started, "options": dataclasses.asdict(options),
+            "stick_stiffness": run.kt, "newton_iterations": run.iterations, "factorisations": run.factorisations,
+            "step_cuts": run.cuts, "dofs": run.mesh.ndof, "half_bandwidth": run.mesh.kd}
+    return history.result(info)
