@@ -2,9 +2,9 @@
 
 import numpy as np
 import pytest
-from conftest import exact_integral
 from scipy.integrate import solve_bvp
 
+from conftest import exact_integral
 from layerjam import Beam, Loads, Problem, paper_experiment, paper_fea
 from layerjam.cljm import CljmOptions, solve
 from layerjam.cljm.normal import normal_stress
@@ -94,12 +94,13 @@ def test_equilibrium_of_normal_stress_on_jammed_and_slipping_sections():
     jammed = half = 0
     for i, station in enumerate(problem.stations):
         profile = result.profile(station, 1.0)
-        sigma = lambda y, p=profile: np.interp(y, p.y, p.sigma)  # noqa: E731
         tol = 1e-6 * (abs(N[i]) + abs(M[i]) / h)
         if y_s[i] == 0:
             jammed += 1
-            axial = exact_integral(lambda y: sigma(y) * b, -h / 2, h / 2, breaks=profile.y)
-            moment = exact_integral(lambda y: sigma(y) * y * b, -h / 2, h / 2, breaks=profile.y)
+            axial = exact_integral(lambda y, p=profile: np.interp(y, p.y, p.sigma) * b, -h / 2, h / 2,
+                                   profile.y)
+            moment = exact_integral(lambda y, p=profile: np.interp(y, p.y, p.sigma) * y * b, -h / 2, h / 2,
+                                    profile.y)
             assert axial == pytest.approx(N[i], abs=tol)
             assert moment == pytest.approx(-M[i], abs=tol)
         else:
@@ -114,9 +115,11 @@ def test_equilibrium_of_normal_stress_on_jammed_and_slipping_sections():
 def test_moment_balance_of_jamming_blocks_in_half_slipping():
     b, h = 20.0, 5.0
     for y_s in (0.3, 1.0, 2.0):
-        sig = lambda y, ys=y_s: normal_stress(y, 0.7, -12.0, ys, b, h)  # noqa: E731
-        moment = exact_integral(lambda y: sig(y) * y * b * (np.abs(y) >= y_s), -h / 2, h / 2, breaks=(-y_s, y_s))
-        axial = exact_integral(lambda y: sig(y) * b * (np.abs(y) >= y_s), -h / 2, h / 2, breaks=(-y_s, y_s))
+        def jammed_sigma(y, ys=y_s):
+            return normal_stress(y, 0.7, -12.0, ys, b, h) * (np.abs(y) >= ys)
+
+        moment = exact_integral(lambda y, f=jammed_sigma: f(y) * y * b, -h / 2, h / 2, breaks=(-y_s, y_s))
+        axial = exact_integral(lambda y, f=jammed_sigma: f(y) * b, -h / 2, h / 2, breaks=(-y_s, y_s))
         assert moment == pytest.approx(12.0, rel=1e-12)
         assert axial == pytest.approx(0.7, rel=1e-12)
 
