@@ -151,17 +151,20 @@ def _friction(cstr: np.ndarray | None, deck: Deck) -> tuple[float, np.ndarray]:
     """Largest |τ|/(μ·p_c) over slave nodes in contact and the (interface, column) slip map."""
     interfaces = 1 + max((i for i, _ in deck.slave_nodes.values()), default=-1)
     slipping = np.zeros((interfaces, len(deck.x)), dtype=bool)
-    if cstr is None or cstr.size == 0 or deck.friction == 0:
+    if cstr is None or cstr.size == 0:
         return math.nan, slipping
     press = cstr[:, 1]
     tang = np.hypot(cstr[:, 2], cstr[:, 3])
     active = press > PRESSURE_FLOOR * deck.pressure_model
-    ratios = np.where(active, tang / (deck.friction * np.where(active, press, 1.0)), 0.0)
+    if deck.friction == 0:  # frictionless: every node in contact slips, the ratio is undefined
+        ratios = np.where(active, np.inf, 0.0)
+    else:
+        ratios = np.where(active, tang / (deck.friction * np.where(active, press, 1.0)), 0.0)
     for nid, r in zip(cstr[:, 0].astype(int), ratios, strict=True):
         where = deck.slave_nodes.get(nid)
         if where is not None and r >= SLIP_RATIO:
             slipping[where] = True
-    return float(ratios.max(initial=0.0)), slipping
+    return (math.nan if deck.friction == 0 else float(ratios.max(initial=0.0))), slipping
 
 
 def _state(slipping: np.ndarray, columns: int) -> np.ndarray:

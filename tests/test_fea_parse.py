@@ -1,0 +1,138 @@
+"""CalculiX model without the solver: deck writer, .dat parser on a stored run, runner error paths, rejections."""
+
+from __future__ import annotations
+
+import stat
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import layerjam as lj
+from layerjam.errors import InputError, SolverError, UnsupportedFeatureError
+from layerjam.fea import FeaOptions, deck, parse, runner, solve
+from layerjam.models import get
+
+DATA = Path(__file__).parent / "data" / "fea"
+
+
+def fixture_problem() -> lj.Problem:
+    """The problem of tests/data/fea/two_layers.{inp,dat} (written with mesh_size=8, max_increment=0.25)."""
+    return lj.paper_fea(layers=2, tip_force=4.0, stations=(10.0,), profile_load_factors=(0.5,))
+
+
+FIXTURE_OPTIONS = FeaOptions(mesh_size=8.0, max_increment=0.25)
+
+
+def test_registered_and_imports_without_plotting():
+    assert get("calculix").name == "calculix"
+    assert get("calculix").options_type is FeaOptions
+
+
+def test_deck_writer_reproduces_stored_deck():
+    written = deck.write(fixture_problem(), FIXTURE_OPTIONS).text
+    assert written == (DATA / "two_layers.inp").read_text()
+
+
+def test_deck_contents():
+    text = deck.write(fixture_problem(), FIXTURE_OPTIONS).text
+    assert "TYPE=NODE TO SURFACE" in text and "*FRICTION\n0.5," in text
+    assert "PRESSURE-OVERCLOSURE=LINEAR" in text and "CLAMP,1,2" in text and "ZFACE,3,3" in text
+    # E scaled by b/t = 40 and by stiffness_scale 1000; p by b/t only
+    assert "*ELASTIC\n12000000,0.3" in text and ",P3,4\n" in text
+    frictionless = lj.Problem(beam=lj.Beam(40, 20, 5, 2, 300, 0.0), pressure=0.1, loads=lj.Loads((0, -1)))
+    assert "*FRICTION" not in deck.write(frictionless, FIXTURE_OPTIONS).text
+
+
+def test_legs_land_on_vertices_and_profile_levels():
+    problem = lj.paper_fea(layers=2, path=(0, 1, 0.25, 1), profile_load_factors=(0.5,), stations=(1.0,))
+    legs = deck.legs_of(problem)
+    ends = [leg.a1 for leg in legs]
+    assert ends == [0.5, 1.0, 0.5, 0.25, 0.5, 1.0]
+    assert legs[0].t0 == 1.0 and legs[-1].t1 == pytest.approx(1 + 1 + 0.75 + 0.75)
+    d = deck.write(problem, FIXTURE_OPTIONS)
+    assert d.load_factor(0.5) is None and d.load_factor(2.25) == pytest.approx(0.75)
+
+
+def test_parser_round_trip_on_stored_output():
+    d = deck.write(fixture_problem(), FIXTURE_OPTIONS)
+    parsed = parse.parse((DATA / "two_layers.dat").read_text(), d, (0.5,))
+    np.testing.assert_allclose(parsed.load_factor, [0, 0.25, 0.5, 0.75, 1.0])
+    # stuck branch: deflection proportional to load (1.3488 mm/N·4 N·load factor), then slip at 4 N
+    np.testing.assert_allclose(parsed.tip_dy[:4], [0.0, -0.3372024, -0.6744047, -1.0116333], atol=1e-6)
+    assert parsed.tip_dy[-1] == pytest.approx(-2.0399658, abs=1e-6)
+    assert parsed.y.shape == (5, 6) and parsed.x.shape == (5, 6)
+    assert parsed.y[-1, -1] == pytest.approx(parsed.tip_dy[-1], rel=0.01)
+    assert np.all(parsed.friction_ratio <= 1.02) and parsed.friction_ratio[-1] == pytest.approx(1.0, abs=1e-5)
+    assert parsed.slip_fraction.shape == (5, 1)
+    (profile,) = parsed.profiles
+    assert profile.step == 2 and profile.s == 10.0 and profile.load_factor == 0.5
+    assert profile.y.shape == (4,) and np.all(np.diff(profile.y) > 0)
+    # downward force: top fibres in tension, τ with the sign of Q = +F, ∫τ·b dy ≈ Q for 2 N
+    assert profile.sigma[-1] > 0 > profile.sigma[0]
+    assert np.all(profile.tau > 0)
+    assert np.mean(profile.tau) * 20 * 5 == pytest.approx(2.0, rel=0.02)
+
+
+def test_read_dat_tables():
+    blocks = parse.read_dat((DATA / "two_layers.dat").read_text())
+    kinds = {b.kind for b in blocks}
+    assert kinds == {"U", "CSTR", "S"}
+    assert {b.name for b in blocks if b.kind == "U"} == {"ZFACE", "TIP"}
+    assert blocks[0].time == 0.25 and blocks[-1].time == 2.0
+
+
+@pytest.mark.parametrize("change, feature", [
+    (dict(beam=lj.Beam(40, 20, 5, 2, 300, 0.5, arc_radius=100.0)), "initial curvature"),
+    (dict(loads=lj.Loads((0, -1), distributed=(0, -0.1))), "distributed load"),
+    (dict(loads=lj.Loads((0, -1), tip_moment=1.0)), "tip moment"),
+    (dict(loads=lj.Loads((1.0, -1))), "x tip force"),
+])
+def test_unsupported_features(change, feature):
+    fields = dict(beam=lj.Beam(40, 20, 5, 2, 300, 0.5), pressure=0.1, loads=lj.Loads((0, -1)))
+    fields.update(change)
+    with pytest.raises(UnsupportedFeatureError, match=feature) as info:
+        solve(lj.Problem(**fields))
+    assert "calculix" in str(info.value)
+
+
+def test_large_geometry_rejected():
+    with pytest.raises(UnsupportedFeatureError, match="geometrically linear"):
+        solve(fixture_problem(), FeaOptions(geometry="large"))
+
+
+def test_options_validated():
+    with pytest.raises(InputError, match="element_type"):
+        FeaOptions(element_type="CPS4")
+    with pytest.raises(InputError, match="stiffness_scale"):
+        FeaOptions(stiffness_scale=0.5)
+    assert FeaOptions(mesh_size="1 mm").mesh_size == 1.0
+
+
+def test_missing_ccx_says_how_to_install(monkeypatch):
+    monkeypatch.delenv("LAYERJAM_CCX", raising=False)
+    monkeypatch.setattr(runner.shutil, "which", lambda name: None)
+    with pytest.raises(SolverError, match="apt-get install calculix-ccx"):
+        solve(fixture_problem(), FIXTURE_OPTIONS)
+
+
+def _script(tmp_path: Path, body: str) -> Path:
+    path = tmp_path / "fake-ccx"
+    path.write_text("#!/bin/sh\n" + body)
+    path.chmod(path.stat().st_mode | stat.S_IEXEC)
+    return path
+
+
+def test_solver_failure_quotes_last_lines(tmp_path, monkeypatch):
+    fake = _script(tmp_path, 'echo "starting"\necho " *ERROR in contact: too many cutbacks"\n'
+                             'echo "best solution so far"\nexit 3\n')
+    monkeypatch.setenv("LAYERJAM_CCX", str(fake))
+    with pytest.raises(SolverError, match="exit code 3.*too many cutbacks"):
+        solve(fixture_problem(), FIXTURE_OPTIONS)
+
+
+def test_time_limit(tmp_path, monkeypatch):
+    fake = _script(tmp_path, "sleep 30\n")
+    monkeypatch.setenv("LAYERJAM_CCX", str(fake))
+    with pytest.raises(SolverError, match="time limit of 0.5 s"):
+        solve(fixture_problem(), FeaOptions(mesh_size=8.0, time_limit=0.5))
