@@ -2,10 +2,10 @@
 
 import numpy as np
 import pytest
-from conftest import exact_integral
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from conftest import exact_integral
 from layerjam.cljm.section import SectionLaw
 from layerjam.result import FULL_JAMMING, FULL_SLIPPING, HALF_SLIPPING
 

@@ -2,7 +2,7 @@
 
 A model module registers a `Model` with the name used in case files (`[solver] model = "..."`) and in
 `layerjam compare --models`. Variants are written `name:value` (a value of one of the model's choice
-options, e.g. `cljm:blocks`) or `name:key=value,key=value`.
+options, e.g. `cljm:blocks`) or `name:key=value`, several joined by `+` (`cljm:blocks+geometry=small`).
 """
 
 from __future__ import annotations
@@ -57,11 +57,11 @@ def owner_of(key: str) -> str | None:
 
 
 def parse_variant(spec: str) -> tuple[Model, Any, str]:
-    """'cljm', 'cljm:blocks' or 'layers:elements=200' -> (model, options, label)."""
+    """'cljm', 'cljm:blocks' or 'layers:elements=200+geometry=small' -> (model, options, label)."""
     name, _, rest = spec.strip().partition(":")
     model = get(name)
     values: dict[str, Any] = {}
-    for token in filter(None, (t.strip() for t in rest.split(","))):
+    for token in filter(None, (t.strip() for t in rest.split("+"))):
         if "=" in token:
             key, _, raw = token.partition("=")
             values[key.strip()] = _literal(raw.strip())

@@ -179,6 +179,12 @@ class _Run:
             sigma = normal_stress(y, N_J, M, y_s, beam.width, beam.height, level, row)
             self.profiles.append(Profile(step, float(station), self.alpha, y, law.shear_stress(Q, y), sigma))
 
+    def _force(self, step: int) -> str:
+        """'load factor α (tip force F N)' of a recorded step, for messages."""
+        alpha = self.load_factor[step]
+        force = self.problem.loads.tip_force_magnitude
+        return f"load factor {alpha:.4g}" + (f" (tip force {alpha * force:.4g} N)" if force else "")
+
     def result(self, run_time: float) -> Result:
         fields = {k: np.array(v) for k, v in self.history.items()}
         law = self.law
@@ -186,12 +192,12 @@ class _Run:
         flags = []
         slipping = np.flatnonzero((fields["state"] == FULL_SLIPPING).any(axis=1))
         if slipping.size:
-            flags.append(f"full slipping from load factor {self.load_factor[slipping[0]]:.4g}: the CLJM is known "
-                         "to be poor there (see docs/cljm.md)")
+            flags.append(f"full slipping from {self._force(slipping[0])}: the CLJM is known to be poor there "
+                         "(see docs/cljm.md)")
         bad = np.flatnonzero(inadmissible.any(axis=1))
         if bad.size:
-            flags.append(f"|Q| above μ·p·b·(h − 2δ/3) = {law.q_admissible:.4g} N from load factor "
-                         f"{self.load_factor[bad[0]]:.4g}: the paper's full-slip shear law gives |τ| > μp there")
+            flags.append(f"|Q| above μ·p·b·(h − 2δ/3) = {law.q_admissible:.4g} N from {self._force(bad[0])}: the "
+                         "paper's full-slip shear law gives |τ| > μp in the outer layers there")
         rotation = np.max(np.abs(fields["theta"] - self.theta0))
         if self.small and rotation > 0.1:
             flags.append(f"geometry 'small' with rotations up to {rotation:.3g} rad: use geometry 'large'")

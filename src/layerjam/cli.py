@@ -1,0 +1,186 @@
+"""The `layerjam` command: run a case file, compare models, run the paper's demo, list options.
+
+Bad input ends with one line on stderr and exit code 2; a solver that cannot go on, exit code 3; Ctrl-C,
+exit code 130. Results are written atomically: a failed or interrupted run leaves earlier results untouched.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import click
+
+from .errors import InputError, LayerjamError, SolverError
+
+EXIT_INPUT, EXIT_SOLVER, EXIT_INTERRUPTED = 2, 3, 130
+
+
+class _Progress:
+    """A tqdm bar over the load path that appears only on solves longer than a second."""
+
+    def __init__(self, label: str, problem):
+        from tqdm import tqdm
+
+        self.total = sum(abs(b - a) for a, b in zip(problem.path, problem.path[1:], strict=False))
+        self.done, self.last = 0.0, 0.0
+        self.bar = tqdm(total=1000, desc=label, delay=1.0, leave=False, file=sys.stderr,
+                        bar_format="{desc}: {percentage:3.0f}%|{bar}| {elapsed} {postfix}")
+
+    def __call__(self, load_factor: float, message: str = "") -> None:
+        self.done += abs(load_factor - self.last)
+        self.last = load_factor
+        self.bar.n = min(1000, int(1000 * self.done / self.total))
+        self.bar.set_postfix_str(f"α = {load_factor:.4g} {message}".strip(), refresh=False)
+        self.bar.refresh()
+
+    def close(self) -> None:
+        self.bar.close()
+
+
+def _solve(model, options, problem, label):
+    progress = _Progress(label, problem)
+    try:
+        return model.solve(problem, options, progress=progress)
+    finally:
+        progress.close()
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(package_name="layerjam")
+def cli():
+    """Layer jamming beams: the continuum layer jamming model and its layer-wise and FE references."""
+
+
+@cli.command()
+@click.argument("case", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--out", "out", type=click.Path(file_okay=False, path_type=Path), required=True,
+              help="folder for curve.csv, profiles.csv, fields.csv, summary.json and figures")
+@click.option("--no-figures", is_flag=True, help="skip the PNG figures")
+def run(case: Path, out: Path, no_figures: bool):
+    """Solve the case file CASE and write its results into the folder OUT."""
+    from .config import load_case
+    from .export import save
+
+    parsed = load_case(case)
+    result = _solve(parsed.model, parsed.options, parsed.problem, parsed.model.name)
+    save(result, out, figures=parsed.output.figures and not no_figures)
+    _report(result, out)
+
+
+@cli.command()
+@click.argument("case", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--models", "specs", default="cljm,layers", show_default=True,
+              help="comma-separated models; a variant is model:value or model:key=value, several joined by + "
+                   "(e.g. cljm:blocks+small, layers:elements=400)")
+@click.option("--out", "out", type=click.Path(file_okay=False, path_type=Path), required=True,
+              help="folder for the side-by-side results and figures")
+@click.option("--no-figures", is_flag=True, help="skip the PNG figures")
+def compare(case: Path, specs: str, out: Path, no_figures: bool):
+    """Solve CASE with several models and compare their curves and profiles."""
+    from . import models
+    from .compare import default_levels, deflection_table, format_table
+    from .config import load_case
+    from .export import atomic_directory, write_result
+
+    parsed = load_case(case)
+    variants = _split_models(specs, models)
+    results = []
+    for model, options, label in variants:
+        result = _solve(model, options, parsed.problem, label)
+        result.model = label
+        results.append(result)
+    levels = parsed.problem.profile_load_factors or default_levels(results[0])
+    rows = deflection_table(results, levels)
+    table = format_table(results, rows)
+    with atomic_directory(out) as work:
+        for r in results:
+            write_result(r, work, figures=False, prefix=f"{_slug(r.model)}_")
+        (work / "comparison.txt").write_text(table + "\n", encoding="utf-8")
+        if parsed.output.figures and not no_figures:
+            from .plot import comparison_figures
+
+            comparison_figures(results, work)
+    click.echo(table)
+    for r in results:
+        click.echo(f"{r.model}: {r.info.get('run_time_s', float('nan')):.3g} s" +
+                   "".join(f"\n  note: {f}" for f in r.flags))
+    click.echo(f"results in {out}")
+
+
+def _split_models(specs: str, models):
+    tokens = [t.strip() for t in specs.split(",")]
+    if not tokens or any(not t for t in tokens):
+        raise InputError("--models", f"must list models such as cljm,layers,cljm:blocks, got {specs!r}")
+    return [models.parse_variant(t) for t in tokens]
+
+
+@cli.command()
+@click.option("--out", "out", type=click.Path(file_okay=False, path_type=Path), default=Path("layerjam-demo"),
+              show_default=True, help="folder for the demo's figures and tables")
+def demo(out: Path):
+    """Run the paper's two cases (the FEA case with n = 10 and 25, the experiment) and draw them."""
+    from .demo import run_demo
+
+    click.echo(run_demo(out))
+
+
+@cli.command()
+@click.argument("model", required=False)
+def options(model: str | None):
+    """List the options of MODEL (or of every model), with their defaults."""
+    from . import models
+    from .options import describe
+
+    for name in [model] if model else models.names():
+        spec = models.get(name)
+        click.echo(f"[solver] model = \"{name}\"  ({spec.summary})")
+        for key, default, doc in describe(spec.options_type):
+            click.echo(f"  {key} = {default!r}\n      {doc}")
+
+
+def _report(result, out: Path) -> None:
+    click.echo(f"model {result.model}: Q_slip = {result.q_slip:.4g} N, Q_max = {result.q_max:.4g} N")
+    click.echo(f"final load factor {result.load_factor[-1]:.4g}: tip displacement "
+               f"({result.tip_dx[-1]:.5g}, {result.tip_dy[-1]:.5g}) mm in {result.steps - 1} steps, "
+               f"{result.info.get('run_time_s', float('nan')):.3g} s")
+    for flag in result.flags:
+        click.echo(f"note: {flag}")
+    click.echo(f"results in {out}")
+
+
+def _slug(text: str) -> str:
+    return "".join(c if c.isalnum() else "-" for c in text)
+
+
+def main(argv=None) -> int:
+    """Entry point: run the command line and turn the package's errors into one-line messages."""
+    try:
+        cli.main(args=argv, prog_name="layerjam", standalone_mode=False)
+    except click.exceptions.Abort:
+        click.echo("layerjam: interrupted; no results were written", err=True)
+        return EXIT_INTERRUPTED
+    except KeyboardInterrupt:
+        click.echo("layerjam: interrupted; no results were written", err=True)
+        return EXIT_INTERRUPTED
+    except click.ClickException as exc:
+        exc.show()
+        return EXIT_INPUT
+    except InputError as exc:
+        click.echo(f"layerjam: error: {exc}", err=True)
+        return EXIT_INPUT
+    except SolverError as exc:
+        click.echo(f"layerjam: solver error: {exc}", err=True)
+        return EXIT_SOLVER
+    except LayerjamError as exc:
+        click.echo(f"layerjam: error: {exc}", err=True)
+        return EXIT_INPUT
+    return 0
+
+
+def entry() -> None:
+    sys.exit(main())
+
+
+if __name__ == "__main__":
+    entry()

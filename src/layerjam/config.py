@@ -1,0 +1,199 @@
+"""TOML case files -> Problem, model, options and output request. Every error names the key and the fix.
+
+Quantities are strings with units ("40 mm", "60 kPa") or bare numbers in the core units (mm, N, MPa).
+See docs/case-files.md for every key.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import models
+from .errors import InputError
+from .options import suggest
+from .problem import Beam, Loads, Problem
+from .units import to_core
+
+BEAM_KEYS = ("length", "width", "height", "layers", "youngs_modulus", "friction", "arc_radius", "initial_angle")
+LOAD_KEYS = ("pressure", "tip_force", "distributed", "tip_moment", "path")
+OUTPUT_KEYS = ("stations", "load_factors", "figures")
+SECTIONS = {"beam": BEAM_KEYS, "load": LOAD_KEYS, "solver": None, "output": OUTPUT_KEYS}
+REQUIRED_BEAM = ("length", "width", "height", "layers", "youngs_modulus", "friction")
+
+
+@dataclass(frozen=True)
+class Output:
+    """What to write besides curve, fields and summary: figures (PNG) or not."""
+
+    figures: bool = True
+
+
+@dataclass(frozen=True)
+class Case:
+    """A parsed case file: the problem, the model to solve it with and its options, the output request."""
+
+    problem: Problem
+    model: models.Model
+    options: Any
+    output: Output = field(default_factory=Output)
+    source: str = ""
+
+
+def load_case(path: str | Path) -> Case:
+    """Read and validate a TOML case file."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise InputError("case file", f"{str(path)!r} does not exist; give the path of a .toml case file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError("case file", f"{str(path)!r} cannot be read as UTF-8 text ({type(exc).__name__})") from None
+    return parse_case(text, source=str(path))
+
+
+def parse_case(text: str, source: str = "<string>") -> Case:
+    """Parse the text of a TOML case file."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError("case file", f"is not valid TOML: {exc}") from None
+    return case_from_mapping(data, source)
+
+
+def case_from_mapping(data: dict[str, Any], source: str = "<mapping>") -> Case:
+    """Build a Case from the mapping of a case file's tables."""
+    for table, value in data.items():
+        if table not in SECTIONS:
+            raise InputError(table, f"is not a table of a case file (tables: beam, load, solver, output)"
+                             f"{suggest(table, SECTIONS)}")
+        if not isinstance(value, dict):
+            raise InputError(table, f"must be a table such as [{table}], got {value!r}")
+    for table in ("beam", "load"):
+        if table not in data:
+            raise InputError(f"[{table}]", "is missing; every case file needs the tables [beam] and [load]")
+    beam = _beam(_known(data["beam"], "beam", BEAM_KEYS))
+    load = _known(data["load"], "load", LOAD_KEYS)
+    output = _known(data.get("output", {}), "output", OUTPUT_KEYS)
+    model, options = _solver(dict(data.get("solver", {})))
+    problem = Problem(
+        beam=beam,
+        pressure=_required(load, "pressure", "load", lambda v: to_core(v, "pressure", "load.pressure")),
+        loads=Loads(
+            tip_force=_vector(load.get("tip_force", [0, 0]), "force", "load.tip_force"),
+            distributed=_vector(load.get("distributed", [0, 0]), "force_per_length", "load.distributed"),
+            tip_moment=to_core(load.get("tip_moment", 0.0), "moment", "load.tip_moment"),
+        ),
+        path=tuple(_numbers(load.get("path", [0, 1]), "load.path", allow_empty=False)),
+        stations=tuple(to_core(v, "length", f"output.stations[{i}]")
+                       for i, v in enumerate(_list(output.get("stations", []), "output.stations"))),
+        profile_load_factors=tuple(_numbers(output.get("load_factors", []), "output.load_factors")),
+    )
+    _nonempty(output, "stations")
+    _nonempty(output, "load_factors")
+    figures = output.get("figures", True)
+    if not isinstance(figures, bool):
+        raise InputError("output.figures", f"must be true or false, got {figures!r}")
+    return Case(problem=problem, model=model, options=options, output=Output(figures=figures), source=source)
+
+
+def _known(table: dict, name: str, keys) -> dict:
+    for key in table:
+        if key not in keys:
+            raise InputError(f"{name}.{key}", f"is not a key of [{name}] (keys: {', '.join(keys)})"
+                             f"{suggest(key, keys)}")
+    return table
+
+
+def _required(table: dict, key: str, name: str, convert):
+    if key not in table:
+        raise InputError(f"{name}.{key}", "is missing; it is required")
+    return convert(table[key])
+
+
+def _beam(table: dict) -> Beam:
+    for key in REQUIRED_BEAM:
+        if key not in table:
+            raise InputError(f"beam.{key}", "is missing; it is required")
+    layers = table["layers"]
+    if isinstance(layers, bool) or not isinstance(layers, int):
+        raise InputError("beam.layers", f"must be an integer ≥ 2, got {layers!r}")
+    friction = table["friction"]
+    if isinstance(friction, bool) or not isinstance(friction, int | float):
+        raise InputError("beam.friction", f"must be a number ≥ 0, got {friction!r}")
+    lengths = {k: to_core(table[k], "length", f"beam.{k}") for k in ("length", "width", "height")}
+    arc = table.get("arc_radius")
+    return Beam(
+        **lengths, layers=layers, youngs_modulus=to_core(table["youngs_modulus"], "pressure", "beam.youngs_modulus"),
+        friction=float(friction), arc_radius=None if arc is None else to_core(arc, "length", "beam.arc_radius"),
+        initial_angle=_initial_angle(table.get("initial_angle"), lengths["length"]),
+    )
+
+
+def _initial_angle(spec, length: float):
+    """{s = [...], angle = [...]} -> θ0(s) by linear interpolation (angles with units such as "10 deg")."""
+    if spec is None:
+        return None
+    key = "beam.initial_angle"
+    if not isinstance(spec, dict) or set(spec) != {"s", "angle"}:
+        raise InputError(key, "must be a table { s = [\"0 mm\", ...], angle = [\"0 deg\", ...] }")
+    s = [to_core(v, "length", f"{key}.s[{i}]") for i, v in enumerate(_list(spec["s"], f"{key}.s"))]
+    angle = [to_core(v, "angle", f"{key}.angle[{i}]") for i, v in enumerate(_list(spec["angle"], f"{key}.angle"))]
+    if len(s) < 2 or len(s) != len(angle):
+        raise InputError(key, f"needs two or more points and as many angles as positions, got {len(s)} and "
+                         f"{len(angle)}")
+    if np.any(np.diff(s) <= 0) or s[0] > 0 or s[-1] < length:
+        raise InputError(f"{key}.s", f"must increase strictly and cover 0 … {length:g} mm, got {s}")
+    s_points, angles = np.array(s), np.array(angle)
+    return lambda x: np.interp(x, s_points, angles)
+
+
+def _list(value, key: str) -> list:
+    if not isinstance(value, list):
+        raise InputError(key, f"must be a list such as [1, 2], got {value!r}")
+    return value
+
+
+def _nonempty(table: dict, key: str) -> None:
+    if key in table and not table[key]:
+        raise InputError(f"output.{key}", "must not be an empty list; leave the key out instead")
+
+
+def _numbers(value, key: str, allow_empty: bool = True) -> list[float]:
+    items = _list(value, key)
+    if not items and not allow_empty:
+        raise InputError(key, "must not be empty")
+    out = []
+    for i, v in enumerate(items):
+        if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+            raise InputError(f"{key}[{i}]", f"must be a finite number, got {v!r}")
+        out.append(float(v))
+    return out
+
+
+def _vector(value, dimension: str, key: str) -> tuple[float, float]:
+    items = _list(value, key)
+    if len(items) != 2:
+        raise InputError(key, f"must have two components [x, y], got {value!r}")
+    return tuple(to_core(v, dimension, f"{key}[{i}]") for i, v in enumerate(items))
+
+
+def _solver(table: dict) -> tuple[models.Model, Any]:
+    name = table.pop("model", "cljm")
+    if not isinstance(name, str):
+        raise InputError("solver.model", f"must be a model name such as \"cljm\", got {name!r}")
+    model = models.get(name)
+    own = {f for f in model.options_type.__dataclass_fields__}
+    for key in table:
+        if key not in own:
+            owner = models.owner_of(key)
+            if owner:
+                raise InputError(f"solver.{key}", f"is an option of model '{owner}', not of '{name}'; remove it or "
+                                 f"set solver.model = \"{owner}\"")
+            raise InputError(f"solver.{key}", f"is not an option of model '{name}'{suggest(key, own)}")
+    return model, model.options_type(**table)

@@ -1,0 +1,69 @@
+"""`layerjam demo`: the paper's two cases solved with every model that runs in seconds, with figures."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from . import models
+from .cases import paper_experiment, paper_fea
+from .export import atomic_directory, write_result
+
+FEA_LOADS = (3.0, 4.0, 5.5)
+EXPERIMENT_LOADS = (1.0, 2.0, 3.0, 4.0)
+
+
+def _variants():
+    """(label, model, options) of the demo: the CLJM as in the paper, and the layer-wise model if present."""
+    cljm = models.get("cljm")
+    out = [("cljm (paper, large)", cljm, cljm.options_type()),
+           ("cljm (paper, small)", cljm, cljm.options_type(geometry="small"))]
+    try:
+        layers = models.get("layers")
+    except ImportError:
+        return out
+    out.append(("layers (small)", layers, layers.options_type(geometry="small")))
+    return out
+
+
+def run_demo(out: Path) -> str:
+    """Solve the demo cases, write figures and tables into `out` atomically, return the printed table."""
+    cases = [
+        ("fea_n10", "FEA case, n = 10", paper_fea(10, FEA_LOADS[-1], stations=(1.0, 10.0, 30.0),
+                                                   profile_load_factors=tuple(f / FEA_LOADS[-1] for f in FEA_LOADS)),
+         FEA_LOADS),
+        ("fea_n25", "FEA case, n = 25", paper_fea(25, FEA_LOADS[-1], stations=(1.0, 10.0, 30.0),
+                                                   profile_load_factors=tuple(f / FEA_LOADS[-1] for f in FEA_LOADS)),
+         FEA_LOADS),
+        ("experiment", "experiment, n = 20", paper_experiment(EXPERIMENT_LOADS[-1]), EXPERIMENT_LOADS),
+    ]
+    lines = []
+    with atomic_directory(out) as work:
+        from .plot import comparison_figures
+
+        for tag, title, problem, loads in cases:
+            results = []
+            for label, model, options in _variants():
+                started = time.perf_counter()
+                result = model.solve(problem, options)
+                result.model = label
+                result.info["wall_time_s"] = time.perf_counter() - started
+                results.append(result)
+                folder = work / tag
+                folder.mkdir(exist_ok=True)
+                write_result(result, folder, figures=False, prefix=f"{_slug(label)}_")
+            comparison_figures(results, work / tag)
+            first = results[0]
+            lines.append(f"{title}: Q_slip = {first.q_slip:.4f} N, Q_max = {first.q_max:.4f} N")
+            lines.append(f"  {'model':<22}" + "".join(f"{f'd({F:g} N)':>12}" for F in loads) + f"{'time':>10}")
+            for r in results:
+                cells = "".join(f"{r.deflection_at(F / loads[-1]):>9.4f} mm" for F in loads)
+                lines.append(f"  {r.model:<22}{cells}{1e3 * r.info['wall_time_s']:>7.1f} ms")
+            for r in results:
+                lines.extend(f"  note ({r.model}): {flag}" for flag in r.flags)
+    lines.append(f"figures and tables in {out}/")
+    return "\n".join(lines)
+
+
+def _slug(text: str) -> str:
+    return "-".join("".join(c if c.isalnum() else " " for c in text).split())

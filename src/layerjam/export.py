@@ -1,0 +1,151 @@
+"""Results to files: CSV tables and a JSON summary, written as one set that replaces the target folder
+only when complete (an interrupted or failed run leaves earlier results untouched)."""
+
+from __future__ import annotations
+
+import contextlib
+import csv
+import dataclasses
+import json
+import math
+import os
+import shutil
+import tempfile
+from collections.abc import Callable, Iterator
+from pathlib import Path
+
+import numpy as np
+
+from .result import STATE_NAMES, Result
+
+CURVE_COLUMNS = ("step", "load_factor", "tip_force_N", "tip_dx_mm", "tip_dy_mm", "tip_deflection_mm",
+                 "dissipated_Nmm")
+PROFILE_COLUMNS = ("step", "s_mm", "load_factor", "y_mm", "tau_MPa", "sigma_MPa")
+FIELD_UNITS = {"theta": "rad", "x": "mm", "y": "mm", "N": "N", "Q": "N", "M": "Nmm", "y_s": "mm", "state": ""}
+
+
+@contextlib.contextmanager
+def atomic_directory(target: str | Path) -> Iterator[Path]:
+    """Yield a fresh temporary folder beside `target`; on success it replaces `target` as a whole."""
+    target = Path(target).resolve()
+    target.parent.mkdir(parents=True, exist_ok=True)
+    work = Path(tempfile.mkdtemp(prefix=f".{target.name}.partial-", dir=target.parent))
+    try:
+        yield work
+    except BaseException:
+        shutil.rmtree(work, ignore_errors=True)
+        raise
+    old = None
+    if target.exists():
+        old = target.parent / f".{target.name}.old-{os.getpid()}"
+        os.replace(target, old)
+    os.replace(work, target)
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
+
+
+def write_curve(result: Result, path: Path) -> None:
+    dissipated = result.dissipated if result.dissipated is not None else np.full(result.steps, np.nan)
+    rows = zip(range(result.steps), result.load_factor, result.tip_force, result.tip_dx, result.tip_dy,
+               result.tip_deflection, dissipated, strict=True)
+    _write_csv(path, CURVE_COLUMNS, rows)
+
+
+def write_profiles(result: Result, path: Path) -> None:
+    rows = ((p.step, p.s, p.load_factor, y, t, s) for p in result.profiles
+            for y, t, s in zip(p.y, p.tau, p.sigma, strict=True))
+    _write_csv(path, PROFILE_COLUMNS, rows)
+
+
+def write_fields(result: Result, path: Path) -> None:
+    names = [n for n in FIELD_UNITS if n in result.fields]
+    header = ["step", "load_factor", "s_mm"] + [f"{n}_{FIELD_UNITS[n]}".rstrip("_") for n in names]
+    rows = ((k, result.load_factor[k], result.s[i], *(result.fields[n][k, i] for n in names))
+            for k in range(result.steps) for i in range(len(result.s)))
+    _write_csv(path, header, rows)
+
+
+def summary(result: Result) -> dict:
+    """The inputs as understood (N, mm, MPa) and the headline numbers of a result, JSON-ready."""
+    problem = result.problem
+    beam = problem.beam
+    loads = problem.loads
+    states = result.fields.get("state")
+    return _clean({
+        "model": result.model,
+        "q_slip_N": result.q_slip,
+        "q_max_N": result.q_max,
+        "inputs": {
+            "beam": {"length_mm": beam.length, "width_mm": beam.width, "height_mm": beam.height,
+                     "layers": beam.layers, "layer_thickness_mm": beam.layer_thickness,
+                     "youngs_modulus_MPa": beam.youngs_modulus, "friction": beam.friction,
+                     "arc_radius_mm": beam.arc_radius, "initial_angle": beam.initial_angle is not None},
+            "load": {"pressure_MPa": problem.pressure, "tip_force_N": list(loads.tip_force),
+                     "distributed_N_per_mm": None if callable(loads.distributed) else list(loads.distributed),
+                     "tip_moment_Nmm": loads.tip_moment, "path": list(problem.path)},
+            "output": {"stations_mm": list(problem.stations), "load_factors": list(problem.profile_load_factors)},
+            "options": result.info.get("options", {}),
+        },
+        "final": {"load_factor": result.load_factor[-1], "tip_dx_mm": result.tip_dx[-1],
+                  "tip_dy_mm": result.tip_dy[-1],
+                  "state_counts": None if states is None else
+                  {STATE_NAMES[c]: int(np.sum(states[-1] == c)) for c in STATE_NAMES}},
+        "steps": result.steps,
+        "dissipated_Nmm": None if result.dissipated is None else result.dissipated[-1],
+        "flags": result.flags,
+        "run_time_s": result.info.get("run_time_s"),
+    })
+
+
+def write_result(result: Result, folder: Path, figures: bool = True, prefix: str = "") -> None:
+    """Write one result's files into an existing folder (use inside `atomic_directory`)."""
+    write_curve(result, folder / f"{prefix}curve.csv")
+    write_profiles(result, folder / f"{prefix}profiles.csv")
+    write_fields(result, folder / f"{prefix}fields.csv")
+    (folder / f"{prefix}summary.json").write_text(json.dumps(summary(result), indent=2), encoding="utf-8")
+    if figures:
+        from . import plot
+
+        plot.result_figures(result, folder, prefix)
+
+
+def save(result: Result, target: str | Path, figures: bool = True,
+         extra: Callable[[Path], None] | None = None) -> Path:
+    """Write a result's full set of files to folder `target` atomically; returns the folder."""
+    with atomic_directory(target) as work:
+        write_result(result, work, figures)
+        if extra is not None:
+            extra(work)
+    return Path(target)
+
+
+def _write_csv(path: Path, header, rows) -> None:
+    with path.open("w", newline="", encoding="utf-8") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(header)
+        for row in rows:
+            writer.writerow([_fmt(v) for v in row])
+
+
+def _fmt(value) -> str:
+    if isinstance(value, int | np.integer):
+        return str(int(value))
+    value = float(value)
+    return "" if math.isnan(value) else f"{value:.10g}"
+
+
+def _clean(value):
+    """Make numpy scalars, arrays and dataclasses JSON-ready; NaN becomes null."""
+    if isinstance(value, dict):
+        return {str(k): _clean(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_clean(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return _clean(value.tolist())
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return _clean(dataclasses.asdict(value))
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, float | np.floating):
+        return None if not math.isfinite(value) else float(value)
+    return value

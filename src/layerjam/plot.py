@@ -1,0 +1,148 @@
+"""Figures of one or more results (matplotlib, imported only when a figure is drawn).
+
+Each `plot_*` function draws on a given Axes (or a new figure) and returns the Axes; `result_figures` and
+`comparison_figures` write the standard PNG set of a run or a comparison.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .result import STATE_NAMES, Result
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _axes(ax):
+    if ax is None:
+        _, ax = _pyplot().subplots(figsize=(6, 4.2), constrained_layout=True)
+    return ax
+
+
+def plot_curve(results: list[Result] | Result, ax=None, reference=None):
+    """Tip force (N) against tip deflection along the force (mm); `reference`: [(label, deflection, force)]."""
+    ax = _axes(ax)
+    for r in _listed(results):
+        ax.plot(r.tip_deflection, r.tip_force, label=r.model, lw=1.6)
+    for label, d, f in reference or []:
+        ax.plot(d, f, "k.", ms=3, label=label)
+    first = _listed(results)[0]
+    for value, name in ((first.q_slip, "$Q_{slip}$"), (first.q_max, "$Q_{max}$")):
+        ax.axhline(value, color="0.6", lw=0.8, ls=":")
+        ax.annotate(name, (0, value), textcoords="offset points", xytext=(2, 2), fontsize=8, color="0.4")
+    ax.set_xlabel("tip deflection along the force (mm)")
+    ax.set_ylabel("tip force (N)")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    return ax
+
+
+def plot_shapes(result: Result, ax=None, count: int = 6):
+    """Deformed centre lines (mm) at `count` load levels."""
+    ax = _axes(ax)
+    if "x" not in result.fields:
+        ax.text(0.5, 0.5, f"{result.model}: no shape recorded", ha="center", transform=ax.transAxes)
+        return ax
+    steps = np.unique(np.linspace(0, result.steps - 1, count).round().astype(int))
+    cmap = _pyplot().get_cmap("viridis")
+    for i, k in enumerate(steps):
+        ax.plot(result.fields["x"][k], result.fields["y"][k], color=cmap(i / max(len(steps) - 1, 1)),
+                label=f"{result.tip_force[k]:.3g} N")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("y (mm)")
+    ax.set_title(f"deformed shapes, {result.model}", fontsize=9)
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    return ax
+
+
+def plot_state_map(result: Result, ax=None):
+    """Section state over arc length s (mm) and tip force (N)."""
+    ax = _axes(ax)
+    plt = _pyplot()
+    if "state" not in result.fields:
+        ax.text(0.5, 0.5, f"{result.model}: no section states", ha="center", transform=ax.transAxes)
+        return ax
+    from matplotlib.colors import ListedColormap
+
+    cmap = ListedColormap(["#9ecae1", "#fdae6b", "#e6550d"])
+    force = result.tip_force
+    mesh = ax.pcolormesh(result.s, force, result.fields["state"], cmap=cmap, vmin=-0.5, vmax=2.5, shading="nearest")
+    bar = plt.colorbar(mesh, ax=ax, ticks=list(STATE_NAMES))
+    bar.ax.set_yticklabels(list(STATE_NAMES.values()), fontsize=8)
+    ax.set_xlabel("arc length s (mm)")
+    ax.set_ylabel("tip force (N)")
+    ax.set_title(f"section state, {result.model}", fontsize=9)
+    return ax
+
+
+def plot_profiles(results: list[Result] | Result, quantity: str = "tau", axes=None):
+    """τ or σ (MPa) through the height at every recorded station and load level; one panel a station."""
+    results = _listed(results)
+    stations = sorted({p.s for r in results for p in r.profiles})
+    plt = _pyplot()
+    if axes is None:
+        _, axes = plt.subplots(1, max(len(stations), 1), figsize=(3.2 * max(len(stations), 1), 3.8),
+                               sharey=True, constrained_layout=True, squeeze=False)
+        axes = axes[0]
+    styles = ["-", "--", ":", "-."]
+    for j, s in enumerate(stations):
+        ax = axes[j]
+        for i, r in enumerate(results):
+            for p in (p for p in r.profiles if p.s == s):
+                ax.plot(getattr(p, quantity), p.y, styles[i % len(styles)],
+                        label=f"{r.model}, {p.load_factor * r.problem.loads.tip_force_magnitude:.3g} N")
+        ax.set_title(f"s = {s:g} mm", fontsize=9)
+        ax.set_xlabel("τ (MPa)" if quantity == "tau" else "σ (MPa)")
+        ax.grid(alpha=0.3)
+    if len(stations):
+        axes[0].set_ylabel("y (mm)")
+        axes[-1].legend(fontsize=6)
+    return axes
+
+
+def result_figures(result: Result, folder: Path, prefix: str = "") -> list[Path]:
+    """Write curve, shapes, state map and profile figures of one result as PNG files."""
+    return comparison_figures([result], folder, prefix)
+
+
+def comparison_figures(results: list[Result], folder: Path, prefix: str = "", reference=None) -> list[Path]:
+    """The standard figures, with every result overlaid where that makes sense."""
+    plt = _pyplot()
+    written = []
+
+    def save(fig, name):
+        path = Path(folder) / f"{prefix}{name}.png"
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        written.append(path)
+
+    ax = plot_curve(results, reference=reference)
+    save(ax.figure, "curve")
+    for r in results:
+        tag = "" if len(results) == 1 else f"_{_slug(r.model)}"
+        save(plot_shapes(r).figure, f"shapes{tag}")
+        save(plot_state_map(r).figure, f"states{tag}")
+    if any(r.profiles for r in results):
+        for quantity in ("tau", "sigma"):
+            axes = plot_profiles(results, quantity)
+            save(axes[0].figure, f"profiles_{quantity}")
+    return written
+
+
+def _slug(text: str) -> str:
+    return "-".join("".join(c if c.isalnum() else " " for c in text).split())
+
+
+def _listed(results) -> list[Result]:
+    return [results] if isinstance(results, Result) else list(results)
