@@ -30,9 +30,8 @@ class _Progress:
     def __call__(self, load_factor: float, message: str = "") -> None:
         self.done += abs(load_factor - self.last)
         self.last = load_factor
-        self.bar.n = min(1000, int(1000 * self.done / self.total))
         self.bar.set_postfix_str(f"α = {load_factor:.4g} {message}".strip(), refresh=False)
-        self.bar.refresh()
+        self.bar.update(min(1000, int(1000 * self.done / self.total)) - self.bar.n)
 
     def close(self) -> None:
         self.bar.close()

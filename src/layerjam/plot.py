@@ -52,7 +52,9 @@ def plot_shapes(result: Result, ax=None, count: int = 6):
     if "x" not in result.fields:
         ax.text(0.5, 0.5, f"{result.model}: no shape recorded", ha="center", transform=ax.transAxes)
         return ax
-    steps = np.unique(np.linspace(0, result.steps - 1, count).round().astype(int))
+    force = np.abs(result.tip_force) if np.any(result.tip_force) else np.abs(result.load_factor)
+    targets = np.linspace(0, force.max(), count)
+    steps = np.unique([int(np.argmin(np.abs(force - t))) for t in targets])
     cmap = _pyplot().get_cmap("viridis")
     for i, k in enumerate(steps):
         ax.plot(result.fields["x"][k], result.fields["y"][k], color=cmap(i / max(len(steps) - 1, 1)),

@@ -49,4 +49,5 @@ class CljmOptions:
 
     @property
     def label(self) -> str:
-        return f"cljm:{self.formulation}:{self.inertia}:{self.geometry}"
+        inertia = ":blocks" if self.inertia == "blocks" else ""
+        return f"cljm:{self.formulation}{inertia}:{self.geometry}"
