@@ -17,11 +17,11 @@ DATA = Path(__file__).parent / "data" / "fea"
 
 
 def fixture_problem() -> lj.Problem:
-    """The problem of tests/data/fea/two_layers.{inp,dat} (written with mesh_size=8, max_increment=0.25)."""
+    """The problem of tests/data/fea/two_layers.{inp,dat} (ccx 2.20, written with FIXTURE_OPTIONS)."""
     return lj.paper_fea(layers=2, tip_force=4.0, stations=(10.0,), profile_load_factors=(0.5,))
 
 
-FIXTURE_OPTIONS = FeaOptions(mesh_size=8.0, max_increment=0.25)
+FIXTURE_OPTIONS = FeaOptions(mesh_size=8.0, max_increment=0.25, stiffness_scale=1000.0)
 
 
 def test_registered_and_imports_without_plotting():

@@ -34,7 +34,7 @@ from .runner import run
 #: a result whose friction ratio exceeds this is flagged
 FRICTION_TOLERANCE = 1.02
 #: largest rotation (rad) inside the scaled ccx model before the deformed-geometry contact artefact matters
-ROTATION_LIMIT = 1e-3
+ROTATION_LIMIT = 2e-4
 
 
 def check_supported(problem: Problem, options: FeaOptions) -> None:

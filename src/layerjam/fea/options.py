@@ -26,7 +26,7 @@ class FeaOptions:
     model_thickness: float = option(0.5, "out-of-plane thickness of the one-element slab, mm; E, p, the "
                                     "penalty and the stick slope are scaled by b / model_thickness",
                                     low=0, low_open=True, dimension="length")
-    stiffness_scale: float = option(1000.0, "factor on E, penalty and stick slope (p and F kept, displacements "
+    stiffness_scale: float = option(1e4, "factor on E, penalty and stick slope (p and F kept, displacements "
                                     "divided back) that makes rotations negligible where ccx evaluates contact "
                                     "on the deformed geometry; 1 switches the geometrically linear guard off",
                                     low=1)
