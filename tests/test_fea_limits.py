@@ -30,8 +30,10 @@ def test_solid_limit():
     """μ·p far above the interface shear: the stack is one beam, F·L³/(3EI) plus the Timoshenko shear term."""
     beam = lj.Beam(length=L, width=B, height=5.0, layers=2, youngs_modulus=E, friction=50.0)
     problem = lj.Problem(beam=beam, pressure=1.0, loads=lj.Loads((0.0, -1.0)))
-    result = solve(problem, FeaOptions(mesh_size=1.0))
+    seen = []
+    result = solve(problem, FeaOptions(mesh_size=1.0), progress=lambda a, message: seen.append((a, message)))
     assert result.tip_deflection[-1] == pytest.approx(timoshenko(1.0, 5.0), rel=0.02)
+    assert seen and all(0 <= a <= 1 for a, _ in seen) and "increments" in seen[-1][1]
     assert not result.flags
     assert np.nanmax(result.extras["friction_ratio"]) < 0.5
 

@@ -33,7 +33,8 @@ class FeaOptions:
     max_increment: float = option(0.05, "largest load-factor increment of the automatic incrementation",
                                   low=0, low_open=True, high=1)
     time_limit: float = option(1800.0, "wall-clock limit of one ccx run, s", low=0, low_open=True)
-    threads: int = option(0, "threads for ccx (OMP_NUM_THREADS); 0 uses every CPU core", low=0, integer=True)
+    threads: int = option(1, "threads for ccx (OMP_NUM_THREADS); 0 uses every CPU core; more than 1 helps only "
+                          "on an idle machine (2 threads ran 5x slower with one core busy)", low=0, integer=True)
     geometry: str = option("small", "kinematics; only 'small' (geometrically linear) is supported",
                            choices=("small", "large"))
     keep_files: bool = option(False, "keep the ccx working folder (its path goes to result.info['workdir'])",

@@ -53,7 +53,7 @@ class Run:
     workdir: Path | None
 
 
-def run(deck_text: str, load_factor_at: Callable[[float], float | None], *, time_limit: float, threads: int = 0,
+def run(deck_text: str, load_factor_at: Callable[[float], float | None], *, time_limit: float, threads: int = 1,
         progress: Callable[[float, str], None] | None = None, keep: bool = False) -> Run:
     """Run ccx on `deck_text`; `load_factor_at(total_time)` maps solver time to the load factor for messages.
 
@@ -92,6 +92,8 @@ def run(deck_text: str, load_factor_at: Callable[[float], float | None], *, time
         if proc.returncode != 0 or "*ERROR" in log or not dat_path.exists():
             raise SolverError(MODEL, a, f"ccx failed (exit code {proc.returncode}): " + _tail(log),
                               "see docs/fea.md; a smaller solver.max_increment or a softer penalty often helps")
+        if progress is not None:
+            progress(a, f"ccx finished: {done} increments in {seconds:.1f} s, load factor {a:.4g}")
         return Run(dat_path.read_text(errors="replace"), log, seconds, done, folder if keep else None)
     finally:
         if not keep:
