@@ -6,7 +6,6 @@ See docs/case-files.md for every key.
 
 from __future__ import annotations
 
-import math
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -15,9 +14,9 @@ from typing import Any
 import numpy as np
 
 from . import models
-from .errors import InputError
+from .errors import InputError, shown
 from .options import suggest
-from .problem import Beam, Loads, Problem
+from .problem import Beam, Loads, Problem, finite_real
 from .units import to_core
 
 BEAM_KEYS = ("length", "width", "height", "layers", "youngs_modulus", "friction", "arc_radius", "initial_angle")
@@ -49,7 +48,7 @@ def load_case(path: str | Path) -> Case:
     """Read and validate a TOML case file."""
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = path.read_text(encoding="utf-8-sig")
     except FileNotFoundError:
         raise InputError("case file", f"{str(path)!r} does not exist; give the path of a .toml case file") from None
     except (OSError, UnicodeDecodeError) as exc:
@@ -59,21 +58,27 @@ def load_case(path: str | Path) -> Case:
 
 def parse_case(text: str, source: str = "<string>") -> Case:
     """Parse the text of a TOML case file."""
+    if not isinstance(text, str):
+        raise InputError("case file", f"must be TOML text, got {shown(text)}")
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise InputError("case file", f"is not valid TOML: {exc}") from None
+    except RecursionError:
+        raise InputError("case file", "nests arrays or tables too deeply to be a case file") from None
     return case_from_mapping(data, source)
 
 
 def case_from_mapping(data: dict[str, Any], source: str = "<mapping>") -> Case:
     """Build a Case from the mapping of a case file's tables."""
+    if not isinstance(data, dict):
+        raise InputError("case file", f"must be a mapping of tables such as {{'beam': {{...}}}}, got {shown(data)}")
     for table, value in data.items():
         if table not in SECTIONS:
             raise InputError(table, f"is not a table of a case file (tables: beam, load, solver, output)"
                              f"{suggest(table, SECTIONS)}")
         if not isinstance(value, dict):
-            raise InputError(table, f"must be a table such as [{table}], got {value!r}")
+            raise InputError(table, f"must be a table such as [{table}], got {shown(value)}")
     for table in ("beam", "load"):
         if table not in data:
             raise InputError(f"[{table}]", "is missing; every case file needs the tables [beam] and [load]")
@@ -96,9 +101,12 @@ def case_from_mapping(data: dict[str, Any], source: str = "<mapping>") -> Case:
     )
     _nonempty(output, "stations")
     _nonempty(output, "load_factors")
+    if "stations" in output and "load_factors" not in output:
+        raise InputError("output.load_factors", "is missing; give the load factors at which to record the "
+                         "profiles at output.stations, such as [0.5, 1.0]")
     figures = output.get("figures", True)
     if not isinstance(figures, bool):
-        raise InputError("output.figures", f"must be true or false, got {figures!r}")
+        raise InputError("output.figures", f"must be true or false, got {shown(figures)}")
     return Case(problem=problem, model=model, options=options, output=Output(figures=figures), source=source)
 
 
@@ -120,17 +128,12 @@ def _beam(table: dict) -> Beam:
     for key in REQUIRED_BEAM:
         if key not in table:
             raise InputError(f"beam.{key}", "is missing; it is required")
-    layers = table["layers"]
-    if isinstance(layers, bool) or not isinstance(layers, int):
-        raise InputError("beam.layers", f"must be an integer ≥ 2, got {layers!r}")
-    friction = table["friction"]
-    if isinstance(friction, bool) or not isinstance(friction, int | float):
-        raise InputError("beam.friction", f"must be a number ≥ 0, got {friction!r}")
     lengths = {k: to_core(table[k], "length", f"beam.{k}") for k in ("length", "width", "height")}
     arc = table.get("arc_radius")
     return Beam(
-        **lengths, layers=layers, youngs_modulus=to_core(table["youngs_modulus"], "pressure", "beam.youngs_modulus"),
-        friction=float(friction), arc_radius=None if arc is None else to_core(arc, "length", "beam.arc_radius"),
+        **lengths, layers=table["layers"],
+        youngs_modulus=to_core(table["youngs_modulus"], "pressure", "beam.youngs_modulus"),
+        friction=table["friction"], arc_radius=None if arc is None else to_core(arc, "length", "beam.arc_radius"),
         initial_angle=_initial_angle(table.get("initial_angle"), lengths["length"]),
     )
 
@@ -140,8 +143,12 @@ def _initial_angle(spec, length: float):
     if spec is None:
         return None
     key = "beam.initial_angle"
-    if not isinstance(spec, dict) or set(spec) != {"s", "angle"}:
-        raise InputError(key, "must be a table { s = [\"0 mm\", ...], angle = [\"0 deg\", ...] }")
+    if not isinstance(spec, dict):
+        raise InputError(key, f"must be a table {{ s = [\"0 mm\", ...], angle = [\"0 deg\", ...] }}, got {shown(spec)}")
+    _known(spec, key, ("s", "angle"))
+    for name in ("s", "angle"):
+        if name not in spec:
+            raise InputError(f"{key}.{name}", "is missing; give both s = [\"0 mm\", ...] and angle = [\"0 deg\", ...]")
     s = [to_core(v, "length", f"{key}.s[{i}]") for i, v in enumerate(_list(spec["s"], f"{key}.s"))]
     angle = [to_core(v, "angle", f"{key}.angle[{i}]") for i, v in enumerate(_list(spec["angle"], f"{key}.angle"))]
     if len(s) < 2 or len(s) != len(angle):
@@ -155,7 +162,7 @@ def _initial_angle(spec, length: float):
 
 def _list(value, key: str) -> list:
     if not isinstance(value, list):
-        raise InputError(key, f"must be a list such as [1, 2], got {value!r}")
+        raise InputError(key, f"must be a list such as [1, 2], got {shown(value)}")
     return value
 
 
@@ -170,23 +177,24 @@ def _numbers(value, key: str, allow_empty: bool = True) -> list[float]:
         raise InputError(key, "must not be empty")
     out = []
     for i, v in enumerate(items):
-        if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
-            raise InputError(f"{key}[{i}]", f"must be a finite number, got {v!r}")
-        out.append(float(v))
+        number = finite_real(v)
+        if number is None:
+            raise InputError(f"{key}[{i}]", f"must be a finite number, got {shown(v)}")
+        out.append(number)
     return out
 
 
 def _vector(value, dimension: str, key: str) -> tuple[float, float]:
     items = _list(value, key)
     if len(items) != 2:
-        raise InputError(key, f"must have two components [x, y], got {value!r}")
+        raise InputError(key, f"must have two components [x, y], got {shown(value)}")
     return tuple(to_core(v, dimension, f"{key}[{i}]") for i, v in enumerate(items))
 
 
 def _solver(table: dict) -> tuple[models.Model, Any]:
     name = table.pop("model", "cljm")
     if not isinstance(name, str):
-        raise InputError("solver.model", f"must be a model name such as \"cljm\", got {name!r}")
+        raise InputError("solver.model", f"must be a model name such as \"cljm\", got {shown(name)}")
     model = models.get(name)
     own = {f for f in model.options_type.__dataclass_fields__}
     for key in table:

@@ -7,6 +7,7 @@ from pathlib import Path
 
 from . import models
 from .cases import paper_experiment, paper_fea
+from .errors import InputError
 from .export import atomic_directory, write_result
 
 FEA_LOADS = (3.0, 4.0, 5.5)
@@ -20,7 +21,7 @@ def _variants():
            ("cljm (paper, small)", cljm, cljm.options_type(geometry="small"))]
     try:
         layers = models.get("layers")
-    except ImportError:
+    except InputError:  # the layer-wise model is not installed
         return out
     out.append(("layers (small)", layers, layers.options_type(geometry="small")))
     return out

@@ -1,6 +1,12 @@
 """Exceptions of layerjam: every message is one line that says what is wrong and how to fix it."""
 
 
+def shown(value, limit: int = 60) -> str:
+    """repr(value) cut to `limit` characters, for messages that must stay one short line."""
+    text = repr(value)
+    return text if len(text) <= limit else f"{text[:limit - 1]}…"
+
+
 class LayerjamError(Exception):
     """Base class of the package's own errors."""
 

@@ -13,7 +13,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-from .errors import InputError
+from .errors import InputError, shown
 from .options import parse_options, suggest
 
 #: model name -> module that defines `MODEL`
@@ -38,10 +38,14 @@ def names() -> list[str]:
 
 
 def get(name: str) -> Model:
-    if name not in _MODULES:
-        raise InputError("solver.model", f"must be one of {', '.join(map(repr, _MODULES))}, got {name!r}"
+    """The registered model `name`; an InputError if it is unknown or its module cannot be imported."""
+    if not isinstance(name, str) or name not in _MODULES:
+        raise InputError("solver.model", f"must be one of {', '.join(map(repr, _MODULES))}, got {shown(name)}"
                          f"{suggest(name, _MODULES)}")
-    return importlib.import_module(_MODULES[name]).MODEL
+    try:
+        return importlib.import_module(_MODULES[name]).MODEL
+    except ImportError as exc:
+        raise InputError("solver.model", f"'{name}' is not available in this installation ({exc})") from None
 
 
 def owner_of(key: str) -> str | None:
@@ -49,7 +53,7 @@ def owner_of(key: str) -> str | None:
     for name in _MODULES:
         try:
             model = get(name)
-        except ImportError:
+        except InputError:
             continue
         if key in [f.name for f in dataclasses.fields(model.options_type)]:
             return name

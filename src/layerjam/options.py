@@ -9,9 +9,11 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import math
+import numbers
+from collections.abc import Hashable
 from typing import Any
 
-from .errors import InputError
+from .errors import InputError, shown
 from .units import to_core
 
 
@@ -35,27 +37,35 @@ def check_options(obj, section: str = "solver") -> None:
 def _check(f: dataclasses.Field, value: Any, key: str) -> Any:
     m = f.metadata
     if m.get("choices") is not None:
-        if value not in m["choices"]:
+        if not isinstance(value, Hashable) or value not in m["choices"]:
             allowed = ", ".join(repr(c) for c in m["choices"])
-            raise InputError(key, f"must be one of {allowed}, got {value!r}")
+            raise InputError(key, f"must be one of {allowed}, got {shown(value)}")
         return value
     if m.get("kind") is bool:
         if not isinstance(value, bool):
-            raise InputError(key, f"must be true or false, got {value!r}")
+            raise InputError(key, f"must be true or false, got {shown(value)}")
         return value
     if m.get("dimension") and isinstance(value, str):
         value = to_core(value, m["dimension"], key)
     if m.get("integer"):
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise InputError(key, f"must be an integer{_range(m)}, got {value!r}")
-    elif isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise InputError(key, f"must be a finite number{_range(m)}, got {value!r}")
+        if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+            raise InputError(key, f"must be an integer{_range(m)}, got {shown(value)}")
+        value = int(value)
+    elif isinstance(value, bool) or not isinstance(value, numbers.Real) or not _finite(value):
+        raise InputError(key, f"must be a finite number{_range(m)}, got {shown(value)}")
     low, high = m.get("low"), m.get("high")
     if low is not None and (value < low or (m.get("low_open") and value == low)):
-        raise InputError(key, f"must be{_range(m)}, got {value!r}")
+        raise InputError(key, f"must be{_range(m)}, got {shown(value)}")
     if high is not None and value > high:
-        raise InputError(key, f"must be{_range(m)}, got {value!r}")
+        raise InputError(key, f"must be{_range(m)}, got {shown(value)}")
     return value if m.get("integer") else float(value)
+
+
+def _finite(value) -> bool:
+    try:
+        return math.isfinite(value)
+    except OverflowError:  # an integer too large for a float
+        return False
 
 
 def _range(m) -> str:
@@ -77,14 +87,17 @@ def option_names(cls) -> list[str]:
 def parse_options(cls, mapping: dict[str, Any], section: str = "solver"):
     """Build options dataclass `cls` from `mapping`; unknown keys are errors with the closest key."""
     names = option_names(cls)
+    if not isinstance(mapping, dict):
+        raise InputError(section, f"must be a table of options, got {shown(mapping)}")
     for key in mapping:
         if key not in names:
             raise InputError(f"{section}.{key}", f"is not an option of this model{suggest(key, names)}")
     return cls(**mapping)
 
 
-def suggest(key: str, names) -> str:
-    close = difflib.get_close_matches(key, list(names), n=1)
+def suggest(key, names) -> str:
+    """'; did you mean 'x'?' for the name closest to `key`, or ''."""
+    close = difflib.get_close_matches(str(key), [str(n) for n in names], n=1)
     return f"; did you mean '{close[0]}'?" if close else ""
 
 

@@ -7,27 +7,55 @@ angles in rad). The dataclasses are frozen and validate themselves, so a Problem
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import InputError
+from .errors import InputError, shown
 
 AngleFunction = Callable[[np.ndarray], np.ndarray]
 LoadFunction = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
 
 
-def _positive(name: str, value: float) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value) or value <= 0:
-        raise InputError(name, f"must be a finite number > 0, got {value!r}")
-    return float(value)
+def finite_real(value) -> float | None:
+    """`value` as a float if it is a finite real number (not a bool), else None."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        return None
+    try:
+        number = float(value)
+    except (OverflowError, TypeError, ValueError):
+        return None
+    return number if math.isfinite(number) else None
 
 
-def _finite(name: str, value: float) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise InputError(name, f"must be a finite number, got {value!r}")
-    return float(value)
+def _positive(name: str, value, unit: str) -> float:
+    number = finite_real(value)
+    if number is None or number <= 0:
+        raise InputError(name, f"must be a finite number > 0 ({unit}), got {shown(value)}")
+    return number
+
+
+def _finite(name: str, value, unit: str = "") -> float:
+    number = finite_real(value)
+    if number is None:
+        raise InputError(name, f"must be a finite number{f' ({unit})' if unit else ''}, got {shown(value)}")
+    return number
+
+
+def _numbers(name: str, value, unit: str = "", length: int | None = None) -> tuple[float, ...]:
+    """A sequence of finite numbers (exactly `length` of them if given)."""
+    what = "two components [x, y]" if length == 2 else "a list of numbers"
+    if isinstance(value, str | bytes | dict):
+        raise InputError(name, f"must be {what}, got {shown(value)}")
+    try:
+        items = tuple(value)
+    except TypeError:
+        raise InputError(name, f"must be {what}, got {shown(value)}") from None
+    if length is not None and len(items) != length:
+        raise InputError(name, f"must be {what}, got {shown(value)}")
+    return tuple(_finite(f"{name}[{i}]", v, unit) for i, v in enumerate(items))
 
 
 @dataclass(frozen=True)
@@ -48,26 +76,27 @@ class Beam:
     initial_angle: AngleFunction | None = None
 
     def __post_init__(self):
-        for name in ("length", "width", "height", "youngs_modulus"):
-            object.__setattr__(self, name, _positive(f"beam.{name}", getattr(self, name)))
-        if isinstance(self.layers, bool) or not isinstance(self.layers, int | np.integer) or self.layers < 2:
-            raise InputError("beam.layers", f"must be an integer ≥ 2, got {self.layers!r}")
+        for name, unit in (("length", "mm"), ("width", "mm"), ("height", "mm"), ("youngs_modulus", "MPa")):
+            object.__setattr__(self, name, _positive(f"beam.{name}", getattr(self, name), unit))
+        if isinstance(self.layers, bool) or not isinstance(self.layers, numbers.Integral) or self.layers < 2:
+            raise InputError("beam.layers", f"must be an integer ≥ 2, got {shown(self.layers)}")
         object.__setattr__(self, "layers", int(self.layers))
-        friction = self.friction
-        if isinstance(friction, bool) or not isinstance(friction, int | float) or not math.isfinite(friction) \
-                or friction < 0:
-            raise InputError("beam.friction", f"must be a finite number ≥ 0, got {friction!r}")
-        object.__setattr__(self, "friction", float(friction))
+        friction = finite_real(self.friction)
+        if friction is None or friction < 0:
+            raise InputError("beam.friction", f"must be a finite number ≥ 0, got {shown(self.friction)}")
+        object.__setattr__(self, "friction", friction)
         if self.arc_radius is not None:
-            radius = _finite("beam.arc_radius", self.arc_radius)
-            if radius == 0 or abs(radius) < self.height / 2:
-                raise InputError("beam.arc_radius", f"must be larger than half the height in magnitude, got {radius!r}")
+            radius = _finite("beam.arc_radius", self.arc_radius, "mm")
+            if abs(radius) <= self.height / 2:
+                raise InputError("beam.arc_radius", f"must exceed half the height, {self.height / 2:g} mm, in "
+                                 f"magnitude, got {radius:g} mm")
             object.__setattr__(self, "arc_radius", radius)
         if self.initial_angle is not None:
             if self.arc_radius is not None:
                 raise InputError("beam.initial_angle", "cannot be given together with beam.arc_radius; give one")
             if not callable(self.initial_angle):
-                raise InputError("beam.initial_angle", f"must be a function θ0(s) in rad, got {self.initial_angle!r}")
+                raise InputError("beam.initial_angle",
+                                 f"must be a function θ0(s) in rad, got {shown(self.initial_angle)}")
 
     @property
     def layer_thickness(self) -> float:
@@ -116,16 +145,11 @@ class Loads:
     tip_moment: float = 0.0
 
     def __post_init__(self):
-        if len(self.tip_force) != 2:
-            raise InputError("load.tip_force", f"must be two components [x, y], got {self.tip_force!r}")
-        fx, fy = (_finite(f"load.tip_force[{i}]", v) for i, v in enumerate(self.tip_force))
-        object.__setattr__(self, "tip_force", (fx, fy))
+        object.__setattr__(self, "tip_force", _numbers("load.tip_force", self.tip_force, "N", length=2))
         if not callable(self.distributed):
-            if len(self.distributed) != 2:
-                raise InputError("load.distributed", f"must be two components [x, y], got {self.distributed!r}")
-            q = tuple(_finite(f"load.distributed[{i}]", v) for i, v in enumerate(self.distributed))
+            q = _numbers("load.distributed", self.distributed, "N/mm", length=2)
             object.__setattr__(self, "distributed", q)
-        object.__setattr__(self, "tip_moment", _finite("load.tip_moment", self.tip_moment))
+        object.__setattr__(self, "tip_moment", _finite("load.tip_moment", self.tip_moment, "N·mm"))
 
     def distributed_at(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Global components (qx, qy) of the distributed load at s, N/mm."""
@@ -170,10 +194,14 @@ class Problem:
     profile_load_factors: tuple[float, ...] = ()
 
     def __post_init__(self):
-        object.__setattr__(self, "pressure", _positive("load.pressure", self.pressure))
+        if not isinstance(self.beam, Beam):
+            raise InputError("beam", f"must be a layerjam.Beam, got {shown(self.beam)}")
+        if not isinstance(self.loads, Loads):
+            raise InputError("loads", f"must be a layerjam.Loads, got {shown(self.loads)}")
+        object.__setattr__(self, "pressure", _positive("load.pressure", self.pressure, "MPa"))
         if not isinstance(self.support, Cantilever):
-            raise InputError("support", f"must be a Cantilever, got {self.support!r}")
-        path = tuple(_finite(f"load.path[{i}]", v) for i, v in enumerate(self.path))
+            raise InputError("support", f"must be a Cantilever, got {shown(self.support)}")
+        path = _numbers("load.path", self.path)
         if len(path) < 2:
             raise InputError("load.path", f"must list at least two load factors such as [0, 1], got {list(path)}")
         if path[0] != 0:
@@ -181,13 +209,13 @@ class Problem:
         if any(a == b for a, b in zip(path, path[1:], strict=False)):
             raise InputError("load.path", f"must not repeat a load factor twice in a row, got {list(path)}")
         object.__setattr__(self, "path", path)
-        stations = tuple(_finite(f"output.stations[{i}]", v) for i, v in enumerate(self.stations))
+        stations = _numbers("output.stations", self.stations, "mm")
         for i, s in enumerate(stations):
             if not 0 <= s <= self.beam.length:
                 raise InputError(f"output.stations[{i}]",
                                  f"must lie on the beam, 0 mm ≤ s ≤ {self.beam.length:g} mm, got {s:g} mm")
         object.__setattr__(self, "stations", stations)
-        factors = tuple(_finite(f"output.load_factors[{i}]", v) for i, v in enumerate(self.profile_load_factors))
+        factors = _numbers("output.load_factors", self.profile_load_factors)
         lo, hi = min(path), max(path)
         for i, a in enumerate(factors):
             if not lo <= a <= hi:
@@ -200,3 +228,20 @@ class Problem:
         """True when the path only loads in one sense, without any reversal."""
         steps = np.diff(self.path)
         return bool(np.all(steps > 0) or np.all(steps < 0))
+
+    @property
+    def caveats(self) -> list[str]:
+        """One-line notes on valid inputs outside what the models represent well (reported with the results)."""
+        beam, loads, notes = self.beam, self.loads, []
+        if beam.length < 10 * beam.height:
+            notes.append(f"beam.length / beam.height = {beam.length / beam.height:.3g} < 10: beam theory "
+                         "(plane sections, no shear deformation) is rough for so short a beam")
+        if beam.arc_radius is not None and beam.length > 2 * math.pi * abs(beam.arc_radius):
+            notes.append(f"the initial arc turns by {beam.length / abs(beam.arc_radius):.3g} rad, more than a full "
+                         "circle: the beam would pass through itself")
+        if self.pressure > 0.01 * beam.youngs_modulus:
+            notes.append(f"load.pressure is {self.pressure / beam.youngs_modulus:.2g} of beam.youngs_modulus: the "
+                         "through-thickness compression of the sheets, which the models neglect, is not small")
+        if loads.tip_force == (0.0, 0.0) and loads.tip_moment == 0 and not loads.has_distributed:
+            notes.append("every load is zero: the beam keeps its initial shape")
+        return notes

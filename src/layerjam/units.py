@@ -1,14 +1,19 @@
 """Quantities with units at the edge: "60 kPa", "40 mm" -> floats in the core units N, mm, MPa.
 
-pint is imported lazily so that the core stays importable with numpy and scipy alone.
+A quantity is a number followed by a unit expression ("0.3 GPa", "3 N/mm**3", "10 deg"); a bare number, or a
+string holding only a number, is taken in the core unit. The text is checked against that grammar before pint
+sees it, so that no input can make pint evaluate arbitrary arithmetic. pint is imported lazily so that the
+core stays importable with numpy and scipy alone.
 """
 
 from __future__ import annotations
 
 import math
+import numbers
+import re
 from functools import cache
 
-from .errors import InputError
+from .errors import InputError, shown
 
 #: core unit of each physical dimension used in inputs
 CORE_UNITS = {
@@ -22,12 +27,30 @@ CORE_UNITS = {
     "time": "s",
 }
 
+#: pint's names of the units accepted for angles (pint counts angles as dimensionless, like "%")
+ANGLE_UNITS = {"radian", "degree", "arcminute", "arcsecond", "turn", "milliradian", "microradian", "gradian"}
+
+_NUMBER = r"[+-]?(?:(?:\d[\d_]*(?:\.[\d_]*)?|\.\d[\d_]*)(?:[eE][+-]?\d+)?|inf|infinity|nan)"
+_FACTOR = r"(?:[^\W\d]\w*|%|°)(?:\s*(?:\*\*|\^)\s*[+-]?\d{1,2})?"
+_QUANTITY = re.compile(rf"\s*(?P<number>{_NUMBER})\s*(?P<unit>(?:{_FACTOR})(?:\s*[*/·]?\s*{_FACTOR})*)?\s*",
+                       re.IGNORECASE)
+_MAX_TEXT = 100
+
 
 @cache
 def _registry():
     import pint
 
     return pint.UnitRegistry()
+
+
+@cache
+def _units(text: str):
+    """The pint unit of a unit expression that matched the grammar, or None if pint does not know it."""
+    try:  # pint raises assorted exception types on unknown names
+        return _registry().parse_units(text.replace("·", "*"))
+    except Exception:
+        return None
 
 
 def to_core(value, dimension: str, field: str) -> float:
@@ -37,33 +60,46 @@ def to_core(value, dimension: str, field: str) -> float:
     """
     unit = CORE_UNITS[dimension]
     if isinstance(value, bool):
-        raise InputError(field, f"must be a quantity in {unit} such as \"5 {unit}\", got {value!r}")
-    if isinstance(value, int | float):
-        number = float(value)
+        raise InputError(field, f"must be a quantity in {unit} such as \"5 {unit}\", got {shown(value)}")
+    if isinstance(value, numbers.Real):
+        number = _float(value)
     elif isinstance(value, str):
         number = _parse(value, unit, dimension, field)
     else:
-        raise InputError(field, f"must be a quantity such as \"5 {unit}\" or a number in {unit}, got {value!r}")
+        raise InputError(field, f"must be a quantity such as \"5 {unit}\" or a number in {unit}, got {shown(value)}")
     if not math.isfinite(number):
-        raise InputError(field, f"must be finite, got {value!r}")
+        raise InputError(field, f"must be a finite quantity such as \"5 {unit}\", got {shown(value)}")
     return number
 
 
-def _parse(text: str, unit: str, dimension: str, field: str) -> float:
-    import pint
-
-    ureg = _registry()
-    example = f"must be a quantity such as \"5 {unit}\", got {text!r}"
-    try:  # pint's parser raises assorted exception types on garbage text
-        quantity = ureg.Quantity(text.strip())
-    except Exception:
-        raise InputError(field, example) from None
-    if quantity.dimensionless and quantity.units == ureg.dimensionless:
-        return float(quantity.magnitude)
+def _float(value) -> float:
+    """float(value), or infinity for an integer too large for a float."""
     try:
-        return float(quantity.to(unit).magnitude)
-    except pint.errors.DimensionalityError:
-        kind = dimension.replace("_", " ")
-        raise InputError(field, f"must be a {kind} such as \"5 {unit}\", got {text!r}") from None
-    except Exception:
+        return float(value)
+    except OverflowError:
+        return math.inf
+
+
+def _parse(text: str, unit: str, dimension: str, field: str) -> float:
+    example = f"must be a quantity such as \"5 {unit}\", got {shown(text)}"
+    match = _QUANTITY.fullmatch(text) if len(text) <= _MAX_TEXT else None
+    if match is None:
+        raise InputError(field, example)
+    try:
+        number = float(match["number"])
+    except ValueError:  # misplaced underscores such as "1__0"
         raise InputError(field, example) from None
+    if match["unit"] is None:
+        return number
+    units = _units(match["unit"])
+    if units is None:
+        raise InputError(field, f"has an unknown unit in {shown(text)}; write it such as \"5 {unit}\"")
+    kind = dimension.replace("_", " ")
+    article = "an" if kind[0] in "aeiou" else "a"
+    wrong = InputError(field, f"must be {article} {kind} such as \"5 {unit}\", got {shown(text)}")
+    if dimension == "angle" and str(units) not in ANGLE_UNITS:
+        raise wrong
+    try:
+        return _float(_registry().Quantity(number, units).to(unit).magnitude)
+    except Exception:  # DimensionalityError, or offset units such as degC
+        raise wrong from None
