@@ -8,7 +8,6 @@ from conftest import exact_integral
 from layerjam import Beam, Loads, Problem, paper_experiment, paper_fea
 from layerjam.cljm import CljmOptions, solve
 from layerjam.cljm.normal import normal_stress
-from layerjam.errors import UnsupportedFeatureError
 from layerjam.result import FULL_JAMMING, HALF_SLIPPING
 
 
@@ -179,12 +178,6 @@ def test_flags_full_slipping_beyond_admissible_shear():
     assert result.extras["inadmissible"][-1].all()
     assert not result.extras["inadmissible"][result.step_at(result.load_factor[result.load_factor <= 4 / 5.5][-1])
                                              ].any()
-
-
-def test_unloading_path_is_rejected_by_the_paper_formulation():
-    problem = paper_fea(10, 4.0, path=(0.0, 1.0, 0.0))
-    with pytest.raises(UnsupportedFeatureError, match="cljm"):
-        solve(problem)
 
 
 def test_thin_layers_cost_about_the_same():

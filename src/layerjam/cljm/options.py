@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from ..errors import InputError
 from ..options import check_options, option
 
 
@@ -11,10 +12,15 @@ from ..options import check_options, option
 class CljmOptions:
     """Options of the CLJM solver (the paper's Algorithm with bounded step control)."""
 
-    formulation: str = option("paper", "'paper': the paper's CLJM as published (Eq. 9 slip boundary)",
-                              choices=("paper",))
-    inertia: str = option("paper", "'paper': I_J of Eq. 20; 'blocks': (b/12)(h + y_s)(h − 2y_s)², the value "
-                          "implied by Eq. 10 and 12", choices=("paper", "blocks"))
+    formulation: str = option("paper", "'paper': the paper's CLJM as published (Eq. 9 slip boundary, tangent "
+                              "law with I_J); 'consistent': the slip boundary and stiffness that Eq. 10 and 12 imply "
+                              "(docs/cljm.md)", choices=("paper", "consistent"))
+    inertia: str | None = option(None, "paper formulation only: 'paper' (default) = I_J of Eq. 20; 'blocks' = "
+                                 "(b/12)(h + y_s)(h − 2y_s)², the value implied by Eq. 10 and 12",
+                                 choices=(None, "paper", "blocks"))
+    discrete_layers: bool = option(False, "consistent formulation only: snap the slip boundary to the n real "
+                                   "interfaces and keep the slipped layers' own bending (the finite-n variant)",
+                                   kind=bool)
     geometry: str = option("large", "'large': the Algorithm on the current shape; 'small': the same "
                            "increments with forces on the initial shape and linear kinematics",
                            choices=("large", "small"))
@@ -41,13 +47,17 @@ class CljmOptions:
 
     def __post_init__(self):
         check_options(self)
+        if self.formulation != "paper" and self.inertia is not None:
+            raise InputError("solver.inertia", f"belongs to the paper formulation only, got inertia = "
+                             f"{self.inertia!r} with formulation = {self.formulation!r}; remove it")
+        if self.formulation == "paper" and self.discrete_layers:
+            raise InputError("solver.discrete_layers", "belongs to the consistent formulation only; set "
+                             "formulation = \"consistent\" or remove it")
         if self.min_step > self.max_step:
-            from ..errors import InputError
-
             raise InputError("solver.min_step", f"must not exceed solver.max_step = {self.max_step:g}, "
                              f"got {self.min_step:g}")
 
     @property
     def label(self) -> str:
-        inertia = ":blocks" if self.inertia == "blocks" else ""
-        return f"cljm:{self.formulation}{inertia}:{self.geometry}"
+        variant = ":blocks" if self.inertia == "blocks" else ":discrete" if self.discrete_layers else ""
+        return f"cljm:{self.formulation}{variant}:{self.geometry}"

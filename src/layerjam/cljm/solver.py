@@ -1,27 +1,36 @@
-"""The paper's incremental large-deformation Algorithm (Section 4) with bounded step control.
+"""The paper's incremental large-deformation Algorithm (Section 4) with bounded step control, any load path.
 
-Each step raises the load factor α, computes N, Q, M on the shape (Eq. 1–2), y_s from Q (Eq. 9), and adds
-Δθ(s) = ∫₀ˢ ΔM/(E·I_J) dξ (Eq. 19–20 applied to increments: a tangent law, since slip is irreversible).
-Geometry 'large' iterates the shape within the step so that each accepted state is in equilibrium on its own
-shape; 'small' takes the forces on the initial shape and uses linear kinematics. A step is accepted when
-max|Δy_s| ≤ max(β_δ·δ, floor·h), max|Δθ| ≤ the rotation bound and Δα ≤ the largest step; it then grows by
-β_α, and a rejected step shrinks by β_α down to the smallest step, where the solver stops with a SolverError.
+Each step changes the load factor α, computes N, Q, M on the shape (Eq. 1–2), the slip boundary from Q
+(Eq. 9 for the paper's formulation), and updates the curvature: the paper's tangent law adds
+Δθ(s) = ∫₀ˢ ΔM/(E·I_J) dξ (Eq. 19–20 applied to increments, since slip is irreversible); the consistent
+formulations use their secant law κ = M·S(q). Geometry 'large' iterates the shape within the step so that
+each accepted state is in equilibrium on its own shape; 'small' takes the forces on the initial shape and uses
+linear kinematics. A step is accepted when max|Δy_s| ≤ max(β_δ·δ, floor·h), max|Δθ| ≤ the rotation bound and
+Δα ≤ the largest step; it then grows by up to β_α; a rejected step shrinks by at least β_α down to the smallest
+step, where the solver stops with a SolverError.
+
+Unloading and reversal follow the paper's stage criteria (Section 2): a section that unloads responds
+elastically over its whole height and slips again in the reverse sense when |τ| reaches μp. The response on a
+branch that starts at a reversal point r is that of the virgin section to the increments from r, with the
+friction limit doubled (2μp, as τ goes from +μp to −μp): Δ-response(Δ) = 2·virgin(Δ/2), Masing's rule. A branch
+that returns to the load factor of the previous reversal closes its loop and the earlier branch goes on
+(Madelung's memory rule); the first reversal branch joins the virgin curve at the mirrored load.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import time
+from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import SolverError, UnsupportedFeatureError
+from ..errors import SolverError
 from ..forces import centre_line, cumulative, internal_forces
 from ..problem import Problem
 from ..result import FULL_SLIPPING, Profile, Result
-from .normal import axial_residual, jamming_axial_force, normal_stress, sliding_stress
+from . import formulations
 from .options import CljmOptions
-from .section import SectionLaw
 
 PROFILE_POINTS = 201
 SHAPE_TOLERANCE = 1e-9  # rad, absolute part of the convergence test of the shape iteration within a step
@@ -30,14 +39,27 @@ SHAPE_TOLERANCE = 1e-9  # rad, absolute part of the convergence test of the shap
 def solve(problem: Problem, options: CljmOptions | None = None, progress=None) -> Result:
     """Solve `problem` with the continuum layer jamming model; see the module docstring."""
     options = options or CljmOptions()
-    if not problem.is_monotonic:
-        raise UnsupportedFeatureError("cljm", "a load path with unloading or reversal in the paper formulation",
-                                      "give a monotonic load.path such as [0, 1]")
     started = time.perf_counter()
     run = _Run(problem, options, progress)
     for target in problem.path[1:]:
         run.advance_to(target)
     return run.result(time.perf_counter() - started)
+
+
+@dataclass
+class _Branch:
+    """Origin of a branch of the response: load factor, section forces and curvature there, the Masing factor
+    m (1 on the virgin curve, 2 after a reversal), the branch's largest shear measure so far, and the stress
+    profiles at the stations (station -> (y, τ, σ))."""
+
+    alpha: float
+    N: np.ndarray
+    Q: np.ndarray
+    M: np.ndarray
+    kappa: np.ndarray
+    m: float
+    q_hist: np.ndarray
+    profiles: dict
 
 
 class _Run:
@@ -46,7 +68,8 @@ class _Run:
     def __init__(self, problem: Problem, options: CljmOptions, progress):
         beam = problem.beam
         self.problem, self.options, self.progress = problem, options, progress
-        self.law = SectionLaw.of(problem)
+        self.form = formulations.make(problem, options)
+        self.law = self.form.law
         self.s = np.linspace(0.0, beam.length, options.sections)
         self.theta0 = beam.theta0(self.s)
         self.x0, self.y0 = centre_line(self.s, self.theta0)
@@ -57,28 +80,76 @@ class _Run:
             self.unit_forces = internal_forces(self.s, self.theta0, self.x0, self.y0, loads, 1.0, self.q)
         self.slip_tolerance = max(options.slip_step * self.law.delta, options.slip_step_floor * beam.height)
         zero = np.zeros_like(self.s)
-        self.alpha = 0.0
-        self.state = dict(theta=self.theta0.copy(), x=self.x0, y=self.y0, N=zero, Q=zero, M=zero, y_s=zero)
+        self.alpha, self.direction = 0.0, 0.0
+        self.state = dict(theta=self.theta0.copy(), x=self.x0, y=self.y0, N=zero, Q=zero, M=zero, y_s=zero,
+                          kappa=zero, q_eff=zero)
+        self.branches = [_Branch(0.0, zero, zero, zero, zero, 1.0, zero, {})]
         self.last_increment = zero
-        self.compliance = self._end_compliance(zero)
+        if not self.form.secant:
+            self.compliance = self.form.compliance(zero)
         self.step = options.initial_step
         self.trials = 0
         self.history: dict[str, list] = {k: [] for k in ("theta", "x", "y", "N", "Q", "M", "y_s", "state")}
         self.load_factor: list[float] = []
+        self.work: list[float] = [0.0]
         self.profiles: list[Profile] = []
         self.snapshots: dict[int, dict] = {}
         self._record()
 
-    # -- the Algorithm --------------------------------------------------------------------------------
+    # -- the load path ----------------------------------------------------------------------------------
     def advance_to(self, end: float) -> None:
-        """Load monotonically from the current load factor to `end`, landing on requested profile levels."""
-        direction = np.sign(end - self.alpha)
-        levels = [a for a in self.problem.profile_load_factors if (a - self.alpha) * direction > 0
-                  and (end - a) * direction > 0]
-        for target in sorted(levels, key=lambda a: abs(a - self.alpha)) + [end]:
+        """Load from the current load factor to `end`, landing on requested profile levels and on the load
+        factors where a loop closes."""
+        direction = float(np.sign(end - self.alpha))
+        if self.direction and direction != self.direction:
+            self._reverse()
+        self.direction = direction
+        while self.alpha != end:
+            closing = self._closing_level()
+            ahead = [a for a in (*self.problem.profile_load_factors, closing)
+                     if a is not None and 0 < (a - self.alpha) * direction < (end - self.alpha) * direction]
+            target = min(ahead, key=lambda a: abs(a - self.alpha)) if ahead else end
             while self.alpha != target:
                 self._one_step(target, direction)
+            if target == closing:
+                self._close()
 
+    def _closing_level(self) -> float | None:
+        if len(self.branches) == 1:
+            return None
+        if len(self.branches) == 2:
+            return -self.branches[1].alpha  # the first reversal branch meets the virgin curve mirrored
+        return self.branches[-2].alpha
+
+    def _reverse(self) -> None:
+        """Start a branch at the current state (a reversal point of the load path)."""
+        st = self.state
+        self.branches[-1].q_hist = st["q_eff"]
+        profiles = {}
+        if self.problem.stations:
+            profiles = {p.s: (p.y, p.tau, p.sigma) for p in self._station_profiles(len(self.load_factor) - 1)}
+        self.branches.append(_Branch(self.alpha, st["N"], st["Q"], st["M"], st["kappa"], 2.0,
+                                     np.zeros_like(self.s), profiles))
+        st["q_eff"] = np.zeros_like(self.s)
+        self._restart_steps()
+
+    def _close(self) -> None:
+        """Close the loop of the current branch: go on along the branch it interrupted (Madelung)."""
+        del self.branches[-1 if len(self.branches) == 2 else -2:]
+        self.state["q_eff"] = self.branches[-1].q_hist
+        self._restart_steps()
+
+    def _restart_steps(self) -> None:
+        """Reset the step control and the active slip boundary at the start of a branch."""
+        self.last_increment = np.zeros_like(self.s)
+        self.step = self.options.initial_step
+        origin, st = self.branches[-1], self.state
+        q_eff = st["q_eff"] if self.form.secant else np.abs(st["Q"] - origin.Q) / origin.m
+        st["y_s"] = self.form.slip_boundary(q_eff)
+        if not self.form.secant:
+            self.compliance = self.form.compliance(st["y_s"])
+
+    # -- one step ---------------------------------------------------------------------------------------
     def _one_step(self, target: float, direction: float) -> None:
         opts = self.options
         self.trials += 1
@@ -101,13 +172,15 @@ class _Run:
                                   "solver.slip_step / solver.max_rotation_step")
             return
         self.last_increment = (trial["theta"] - self.state["theta"]) / size
-        self.state, self.alpha = trial, alpha
-        self.compliance = self._end_compliance(trial["y_s"])
+        previous, self.state, self.alpha = self.state, trial, alpha
+        if not self.form.secant:
+            self.compliance = self.form.compliance(trial["y_s"])
         # grow by at most β_α, less when the accepted step came close to its bounds
         self.step = min(size * min(opts.step_factor, 0.9 / max(ratio, 1e-12)), opts.max_step)
+        self.work.append(self.work[-1] + self._work_increment(previous, trial, alpha))
         self._record()
         if alpha in self.problem.profile_load_factors and self.problem.stations:
-            self._record_profiles()
+            self.profiles.extend(self._station_profiles(len(self.load_factor) - 1))
         if self.progress is not None:
             self.progress(alpha, "cljm")
 
@@ -115,21 +188,16 @@ class _Run:
         """The state at load factor α reached from the current one and the ratio of its largest change of
         y_s and θ to their bounds (> 1: the step is too big; infinite when the shape iteration fails)."""
         old = self.state
-        loads = self.problem.loads
         if self.small:
             N, Q, M = (alpha * f for f in self.unit_forces)
-            y_s = self.law.slip_boundary(Q)  # Eq. 9
-            compliance = self._compliance(y_s)
-            theta = old["theta"] + cumulative((M - old["M"]) * compliance, self.s)  # Eq. 19
+            theta, kappa, y_s, q_eff = self._response(Q, M)
             x, y = self._linear_positions(theta)
         else:
             theta = old["theta"] + self.last_increment * abs(alpha - self.alpha)  # predictor
             for _ in range(self.options.max_iterations):
                 x, y = centre_line(self.s, theta)
-                N, Q, M = internal_forces(self.s, theta, x, y, loads, alpha, self.q)  # Eq. 1–2
-                y_s = self.law.slip_boundary(Q)  # Eq. 9
-                compliance = self._compliance(y_s)
-                updated = old["theta"] + cumulative((M - old["M"]) * compliance, self.s)  # Eq. 19
+                N, Q, M = internal_forces(self.s, theta, x, y, self.problem.loads, alpha, self.q)  # Eq. 1–2
+                updated, kappa, y_s, q_eff = self._response(Q, M)
                 change = np.max(np.abs(updated - theta))
                 theta = updated
                 if change <= SHAPE_TOLERANCE + 1e-6 * np.max(np.abs(theta - old["theta"])):
@@ -137,47 +205,80 @@ class _Run:
             else:
                 return None, np.inf
             x, y = centre_line(self.s, theta)
-        ratio = max(np.max(np.abs(y_s - old["y_s"])) / self.slip_tolerance,
-                    np.max(np.abs(theta - old["theta"])) / self.options.max_rotation_step)
-        return dict(theta=theta, x=x, y=y, N=N, Q=Q, M=M, y_s=y_s), ratio
+        rotation = np.max(np.abs(theta - old["theta"])) / self.options.max_rotation_step
+        slip = 0.0 if isinstance(self.form, formulations.DiscreteFormulation) else \
+            np.max(np.abs(y_s - old["y_s"])) / self.slip_tolerance
+        return dict(theta=theta, x=x, y=y, N=N, Q=Q, M=M, y_s=y_s, kappa=kappa, q_eff=q_eff), max(slip, rotation)
 
-    def _compliance(self, y_s: np.ndarray) -> np.ndarray:
-        """1/(E·I_J) over the step to slip boundary y_s (Eq. 20), 1/(N·mm²)."""
+    def _response(self, Q: np.ndarray, M: np.ndarray):
+        """(θ, κ, y_s, q) of the sections under Q and M on the current branch."""
+        old, origin, form = self.state, self.branches[-1], self.form
+        q_eff = np.abs(Q - origin.Q) / origin.m
+        if form.secant:
+            q_eff = np.maximum(q_eff, old["q_eff"])  # slip is irreversible along a branch
+            y_s = form.slip_boundary(q_eff)
+            kappa = origin.kappa + (M - origin.M) * form.secant_compliance(q_eff)
+            return self.theta0 + cumulative(kappa, self.s), kappa, y_s, q_eff
+        y_s = form.slip_boundary(q_eff)  # Eq. 9
+        compliance = self.compliance
         if self.options.step_rule == "trapezoid":
-            return 0.5 * (self.compliance + self._end_compliance(y_s))
-        return self.compliance
-
-    def _end_compliance(self, y_s: np.ndarray) -> np.ndarray:
-        return 1.0 / (self.problem.beam.youngs_modulus * self.law.inertia(y_s, self.options.inertia))  # Eq. 20
+            compliance = 0.5 * (compliance + form.compliance(y_s))  # Eq. 20 at both ends of the step
+        increment = (M - old["M"]) * compliance
+        return old["theta"] + cumulative(increment, self.s), old["kappa"] + increment, y_s, q_eff  # Eq. 19
 
     def _linear_positions(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         rot = theta - self.theta0
         return (self.x0 - cumulative(np.sin(self.theta0) * rot, self.s),
                 self.y0 + cumulative(np.cos(self.theta0) * rot, self.s))
 
+    def _work_increment(self, old: dict, new: dict, alpha: float) -> float:
+        """Work of the loads over a step (trapezoidal in the load factor), N·mm."""
+        loads = self.problem.loads
+        mean = 0.5 * (self.alpha_of(old) + alpha)
+        fx, fy = loads.tip_force
+        work = fx * (new["x"][-1] - old["x"][-1]) + fy * (new["y"][-1] - old["y"][-1])
+        work += loads.tip_moment * (new["theta"][-1] - old["theta"][-1])
+        if self.q is not None:
+            work += np.trapezoid(self.q[0] * (new["x"] - old["x"]) + self.q[1] * (new["y"] - old["y"]), self.s)
+        return float(mean * work)
+
+    def alpha_of(self, state: dict) -> float:
+        return self.load_factor[-1] if state is not self.state else self.alpha
+
     # -- recording --------------------------------------------------------------------------------------
     def _record(self) -> None:
         st = self.state
         for key in self.history.keys() - {"state"}:
             self.history[key].append(st[key])
-        self.history["state"].append(self.law.state(st["Q"]))
+        self.history["state"].append(self.form.state(st["q_eff"]))
         self.load_factor.append(self.alpha)
 
-    def _record_profiles(self) -> None:
-        st, law, beam = self.state, self.law, self.problem.beam
-        step = len(self.load_factor) - 1
-        n_j = jamming_axial_force(st["N"], st["y_s"], beam.height)
-        level, sigma_s = sliding_stress(st["N"], n_j, st["y_s"], beam.width, beam.height)
-        residual = axial_residual(st["N"], n_j, st["y_s"], level, sigma_s, beam.width, beam.height)
-        self.snapshots[step] = dict(N_J=n_j, axial_residual=residual)
-        for station in self.problem.stations:
-            Q, M, N_J = (float(np.interp(station, self.s, v)) for v in (st["Q"], st["M"], n_j))
-            y_s = float(law.slip_boundary(Q))
-            y = np.unique(np.concatenate((np.linspace(-beam.height / 2, beam.height / 2, PROFILE_POINTS),
-                                          [-y_s, y_s])))
-            row = sigma_s[int(np.argmin(np.abs(self.s - station)))]
-            sigma = normal_stress(y, N_J, M, y_s, beam.width, beam.height, level, row)
-            self.profiles.append(Profile(step, float(station), self.alpha, y, law.shear_stress(Q, y), sigma))
+    def _station_profiles(self, step: int) -> list[Profile]:
+        """τ and σ through the height at every station for the current state: the origin's profile plus m times
+        the virgin profile of the increments from the branch origin divided by m."""
+        st, form, beam, origin = self.state, self.form, self.problem.beam, self.branches[-1]
+        m, stations = origin.m, self.problem.stations
+        increments = {k: (st[k] - getattr(origin, k)) / m for k in ("N", "Q", "M", "kappa")}
+        station_q = [float(np.interp(x, self.s, st["q_eff"])) for x in stations]
+        grids = []
+        for q in station_q:
+            ys = float(form.slip_boundary(q))
+            grids.append(np.unique(np.concatenate((np.linspace(-beam.height / 2, beam.height / 2, PROFILE_POINTS),
+                                                   [-ys, ys]))))
+        sigmas, snapshot = form.normal_stress(self.s, stations, grids, increments["N"], increments["M"],
+                                              increments["kappa"], st["y_s"], station_q)
+        if snapshot:
+            self.snapshots[step] = snapshot
+        out = []
+        for station, y, sigma in zip(stations, grids, sigmas, strict=True):
+            dq = float(np.interp(station, self.s, increments["Q"]))
+            tau = m * form.shear_stress(dq, y)
+            sigma = m * sigma
+            if station in origin.profiles:
+                y0, tau0, sigma0 = origin.profiles[station]
+                tau, sigma = tau + np.interp(y, y0, tau0), sigma + np.interp(y, y0, sigma0)
+            out.append(Profile(step, float(station), self.alpha, y, tau, sigma))
+        return out
 
     def _force(self, step: int) -> str:
         """'load factor α (tip force F N)' of a recorded step, for messages."""
@@ -187,26 +288,27 @@ class _Run:
 
     def result(self, run_time: float) -> Result:
         fields = {k: np.array(v) for k, v in self.history.items()}
-        law = self.law
-        inadmissible = (fields["state"] == FULL_SLIPPING) & (np.abs(fields["Q"]) > law.q_admissible)
         flags = []
         slipping = np.flatnonzero((fields["state"] == FULL_SLIPPING).any(axis=1))
         if slipping.size:
             flags.append(f"full slipping from {self._force(slipping[0])}: the CLJM is known to be poor there "
                          "(see docs/cljm.md)")
-        bad = np.flatnonzero(inadmissible.any(axis=1))
-        if bad.size:
-            flags.append(f"|Q| above μ·p·b·(h − 2δ/3) = {law.q_admissible:.4g} N from {self._force(bad[0])}: the "
-                         "paper's full-slip shear law gives |τ| > μp in the outer layers there")
+        inadmissible = np.zeros_like(fields["state"], dtype=bool)
+        if isinstance(self.form, formulations.PaperFormulation) and not self.form.secant:
+            inadmissible = (fields["state"] == FULL_SLIPPING) & (np.abs(fields["Q"]) > self.law.q_admissible)
+            bad = np.flatnonzero(inadmissible.any(axis=1))
+            if bad.size:
+                flags.append(f"|Q| above μ·p·b·(h − 2δ/3) = {self.law.q_admissible:.4g} N from {self._force(bad[0])}: "
+                             "the paper's full-slip shear law gives |τ| > μp in the outer layers there")
         rotation = np.max(np.abs(fields["theta"] - self.theta0))
         if self.small and rotation > 0.1:
             flags.append(f"geometry 'small' with rotations up to {rotation:.3g} rad: use geometry 'large'")
         return Result(
             model=self.options.label, problem=self.problem, s=self.s, load_factor=np.array(self.load_factor),
             tip_dx=fields["x"][:, -1] - self.x0[-1], tip_dy=fields["y"][:, -1] - self.y0[-1], fields=fields,
-            profiles=self.profiles, q_slip=law.q_slip, q_max=law.q_max,
-            extras=dict(inadmissible=inadmissible, snapshots=self.snapshots), flags=flags,
+            profiles=self.profiles, q_slip=self.form.q_slip, q_max=self.form.q_max,
+            extras=dict(inadmissible=inadmissible, snapshots=self.snapshots, external_work=np.array(self.work)),
+            flags=flags,
             info=dict(run_time_s=run_time, options=dataclasses.asdict(self.options),
                       accepted_steps=len(self.load_factor) - 1, trial_steps=self.trials),
         )
-
