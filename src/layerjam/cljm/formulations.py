@@ -38,6 +38,18 @@ class PaperFormulation:
         return eq10_profiles(self.law, s, stations, grids, N, M, y_s, [self.slip_boundary(q) for q in station_q])
 
 
+    def sigma_field(self, y, N, M, kappa, q_eff):
+        """σ (MPa) on heights y (mm) at every section, shape (sections, len(y)), for the energy balance: Eq. 10
+        with N_J of Eq. 16–18 and the sliding region at the local boundary stress N_J/A_J (the frozen stress
+        of Eq. 13–14 where N_J does not vary along s, e.g. wherever N = 0)."""
+        b, h = self.law.width, self.law.height
+        y_s = self.slip_boundary(q_eff)[:, None]
+        n_j = jamming_axial_force(N, y_s[:, 0], h)[:, None]
+        k_j = -12 * M[:, None] / (b * (h + y_s) * (h - 2 * y_s) ** 2)  # Eq. 12
+        jammed = np.abs(y) >= y_s
+        return n_j / (b * (h - 2 * y_s)) + np.where(jammed, k_j * (y - np.sign(y) * y_s), 0.0)  # Eq. 10
+
+
 class ConsistentFormulation(PaperFormulation):
     """Vertex-at-boundary blocks: |Q| = (2/3)μpb(h + y_s), secant M = E·I_b(y_s)·κ (Eq. 12 kept exactly)."""
 
@@ -69,27 +81,32 @@ class DiscreteFormulation(ConsistentFormulation):
         self.model = DiscreteLaw(section, youngs_modulus)
         self.q_slip, self.q_max = self.model.q_slip, self.model.q_full
 
+    def sigma_field(self, y, N, M, kappa, q_eff):
+        """σ (MPa) on heights y (mm) at every section, shape (sections, len(y))."""
+        return self._layers_sigma(np.asarray(y)[None, :], *(np.asarray(v, dtype=float)[:, None]
+                                                             for v in (N, M, kappa, q_eff)))
+
+    def _layers_sigma(self, y, n_s, m_s, k_s, q):
+        """σ(y) of the layers for section values N, M, κ and shear measure q (broadcasting), MPa."""
+        law, model = self.law, self.model
+        b, h, d = law.width, law.height, law.delta
+        level = model._level(q)
+        kk = np.maximum(level, 0)
+        ys = model.levels[kk]
+        t = h / 2 - ys
+        force = (self.E * model.tangent[kk] * k_s - m_s) / (ys + h / 2)
+        in_block = np.abs(y) > ys
+        centre = np.where(in_block, np.sign(y) * (ys + t / 2), -h / 2 + (np.floor((y + h / 2) / d) + 0.5) * d)
+        layered = n_s / (b * h) - self.E * k_s * (y - centre) + np.where(in_block, np.sign(y) * force / (b * t), 0.0)
+        return np.where(level < 0, n_s / (b * h) - 12 * m_s * y / (b * h**3), layered)
+
     def normal_stress(self, s, stations, grids, N, M, kappa, y_s, station_q):
         """σ(y) of the layers: before the first onset Eq. 10 with y_s = 0; after it each jammed block carries
         an axial force F = (E·I_own·κ − M)/(y_k + h/2) and bends with κ, and so does each core layer."""
-        law, model = self.law, self.model
-        b, h, d = law.width, law.height, law.delta
         out = []
         for station, y, q in zip(stations, grids, station_q, strict=True):
             n_s, m_s, k_s = (float(np.interp(station, s, v)) for v in (N, M, kappa))
-            q_level = int(model._level(q))
-            ys = float(model.slip_boundary(q))
-            axial = n_s / (b * h)
-            if q_level < 0:
-                out.append(axial - 12 * m_s * y / (b * h**3))
-                continue
-            t = h / 2 - ys
-            force = (self.E * model.tangent[q_level] * k_s - m_s) / (ys + h / 2)
-            ay = np.abs(y)
-            in_block = ay > ys
-            centre = np.where(in_block, np.sign(y) * (ys + t / 2), -h / 2 + (np.floor((y + h / 2) / d) + 0.5) * d)
-            bending = -self.E * k_s * (y - centre)
-            out.append(axial + bending + np.where(in_block, np.sign(y) * force / (b * t), 0.0))
+            out.append(self._layers_sigma(y, n_s, m_s, k_s, q))
         return out, {}
 
 

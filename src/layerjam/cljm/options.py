@@ -24,6 +24,8 @@ class CljmOptions:
     geometry: str = option("large", "'large': the Algorithm on the current shape; 'small': the same "
                            "increments with forces on the initial shape and linear kinematics",
                            choices=("large", "small"))
+    energy: bool | None = option(None, "compute the stored energy and the friction work (Result.dissipated) at "
+                                 "every step; default: when the load path has a reversal", choices=(None, True, False))
     sections: int = option(401, "number of sections along s", integer=True, low=3, high=200001)
     step_rule: str = option("trapezoid", "compliance over a step: 'trapezoid' averages 1/(E·I_J) at its two "
                             "ends (second order); 'explicit' uses the start of the step, as printed",

@@ -33,6 +33,7 @@ from . import formulations
 from .options import CljmOptions
 
 PROFILE_POINTS = 201
+ENERGY_POINTS = 160  # heights at which σ is summed for the stored energy
 SHAPE_TOLERANCE = 1e-9  # rad, absolute part of the convergence test of the shape iteration within a step
 
 
@@ -60,6 +61,7 @@ class _Branch:
     m: float
     q_hist: np.ndarray
     profiles: dict
+    sigma: np.ndarray | float = 0.0
 
 
 class _Run:
@@ -92,6 +94,10 @@ class _Run:
         self.history: dict[str, list] = {k: [] for k in ("theta", "x", "y", "N", "Q", "M", "y_s", "state")}
         self.load_factor: list[float] = []
         self.work: list[float] = [0.0]
+        self.energy = not problem.is_monotonic if options.energy is None else options.energy
+        self.heights = (np.arange(ENERGY_POINTS) + 0.5) / ENERGY_POINTS * beam.height - beam.height / 2
+        self.stored: list[float] = []
+        self.sigma = 0.0
         self.profiles: list[Profile] = []
         self.snapshots: dict[int, dict] = {}
         self._record()
@@ -129,7 +135,7 @@ class _Run:
         if self.problem.stations:
             profiles = {p.s: (p.y, p.tau, p.sigma) for p in self._station_profiles(len(self.load_factor) - 1)}
         self.branches.append(_Branch(self.alpha, st["N"], st["Q"], st["M"], st["kappa"], 2.0,
-                                     np.zeros_like(self.s), profiles))
+                                     np.zeros_like(self.s), profiles, self.sigma))
         st["q_eff"] = np.zeros_like(self.s)
         self._restart_steps()
 
@@ -206,8 +212,8 @@ class _Run:
                 return None, np.inf
             x, y = centre_line(self.s, theta)
         rotation = np.max(np.abs(theta - old["theta"])) / self.options.max_rotation_step
-        slip = 0.0 if isinstance(self.form, formulations.DiscreteFormulation) else \
-            np.max(np.abs(y_s - old["y_s"])) / self.slip_tolerance
+        # a secant law has no step-size error through the slip state: only the tangent law bounds Δy_s
+        slip = 0.0 if self.form.secant else np.max(np.abs(y_s - old["y_s"])) / self.slip_tolerance
         return dict(theta=theta, x=x, y=y, N=N, Q=Q, M=M, y_s=y_s, kappa=kappa, q_eff=q_eff), max(slip, rotation)
 
     def _response(self, Q: np.ndarray, M: np.ndarray):
@@ -252,6 +258,18 @@ class _Run:
             self.history[key].append(st[key])
         self.history["state"].append(self.form.state(st["q_eff"]))
         self.load_factor.append(self.alpha)
+        if self.energy:
+            self.stored.append(self._stored_energy())
+
+    def _stored_energy(self) -> float:
+        """Elastic energy ∫∫ σ²/(2E)·b dy ds of the normal stresses (the interfaces store none), N·mm; σ is
+        the branch origin's plus m times the virgin field of the increments divided by m."""
+        st, origin, beam = self.state, self.branches[-1], self.problem.beam
+        m = origin.m
+        increments = [(st[k] - getattr(origin, k)) / m for k in ("N", "M", "kappa")]
+        self.sigma = origin.sigma + m * self.form.sigma_field(self.heights, *increments, st["q_eff"])
+        density = np.sum(self.sigma**2, axis=1) * beam.width * (beam.height / ENERGY_POINTS) / (2 * beam.youngs_modulus)
+        return float(np.trapezoid(density, self.s))
 
     def _station_profiles(self, step: int) -> list[Profile]:
         """τ and σ through the height at every station for the current state: the origin's profile plus m times
@@ -303,12 +321,16 @@ class _Run:
         rotation = np.max(np.abs(fields["theta"] - self.theta0))
         if self.small and rotation > 0.1:
             flags.append(f"geometry 'small' with rotations up to {rotation:.3g} rad: use geometry 'large'")
+        extras = dict(inadmissible=inadmissible, snapshots=self.snapshots, external_work=np.array(self.work))
+        dissipated = None
+        if self.energy:
+            extras["stored_energy"] = np.array(self.stored)
+            dissipated = extras["external_work"] - extras["stored_energy"]
         return Result(
             model=self.options.label, problem=self.problem, s=self.s, load_factor=np.array(self.load_factor),
             tip_dx=fields["x"][:, -1] - self.x0[-1], tip_dy=fields["y"][:, -1] - self.y0[-1], fields=fields,
-            profiles=self.profiles, q_slip=self.form.q_slip, q_max=self.form.q_max,
-            extras=dict(inadmissible=inadmissible, snapshots=self.snapshots, external_work=np.array(self.work)),
-            flags=flags,
+            profiles=self.profiles, q_slip=self.form.q_slip, q_max=self.form.q_max, dissipated=dissipated,
+            extras=extras, flags=flags,
             info=dict(run_time_s=run_time, options=dataclasses.asdict(self.options),
                       accepted_steps=len(self.load_factor) - 1, trial_steps=self.trials),
         )
