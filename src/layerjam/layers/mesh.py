@@ -6,11 +6,11 @@ y_i = −h/2 + (i + ½)δ. Interface k (between layers k and k+1, at y = −h/2 
 
     g_k = u_{k+1} − u_k + δ·w'   (the rotation terms ±δ/2·w' of the two contact faces)
 
-and carries the shear traction τ_k = k_t·(g_k − g_p) (MPa) at two Gauss points per element. The layer on top
+and carries the shear traction τ_k = k_t·(g_k − g_p) (MPa), integrated at the nodes. The layer on top
 of the interface is pushed by −τ_k·b per unit length, the one below by +τ_k·b.
 
-The clamped node 0 is removed; the remaining dofs are ordered node by node, and within a node as
-[u_0 … u_{n/2−1}, w, θ, u_{n/2} … u_{n−1}], which keeps the half-bandwidth at about 1.5·(n + 2).
+The clamped node 0 is removed; the remaining dofs are ordered node by node, [w, θ, u_0 … u_{n−1}] within a
+node, so that the half-bandwidth is n + 3.
 All matrices are assembled in the upper banded storage of `scipy.linalg.cholesky_banded`.
 """
 
@@ -21,16 +21,12 @@ import scipy.sparse as sp
 
 from ..problem import Problem
 
-GAUSS_T = np.array([0.5 - 0.5 / np.sqrt(3.0), 0.5 + 0.5 / np.sqrt(3.0)])  # two-point rule on t ∈ [0, 1]
 
-
-def hermite(t: np.ndarray, le: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Hermite shape functions of (w_a, θ_a, w_b, θ_b) at t = (s − s_a)/l_e: values, d/ds, d²/ds²."""
+def hermite(t: np.ndarray, le: float) -> np.ndarray:
+    """Hermite shape functions of (w_a, θ_a, w_b, θ_b) at t = (s − s_a)/l_e, shape (4, len(t))."""
     t = np.asarray(t, dtype=float)
-    h = np.stack([1 - 3 * t**2 + 2 * t**3, le * (t - 2 * t**2 + t**3), 3 * t**2 - 2 * t**3, le * (t**3 - t**2)])
-    d1 = np.stack([(6 * t**2 - 6 * t) / le, 1 - 4 * t + 3 * t**2, (6 * t - 6 * t**2) / le, 3 * t**2 - 2 * t])
-    d2 = np.stack([(12 * t - 6) / le**2, (6 * t - 4) / le, (6 - 12 * t) / le**2, (6 * t - 2) / le])
-    return h, d1, d2
+    return np.stack([1 - 3 * t**2 + 2 * t**3, le * (t - 2 * t**2 + t**3), 3 * t**2 - 2 * t**3,
+                     le * (t**3 - t**2)])
 
 
 class Mesh:
@@ -47,11 +43,9 @@ class Mesh:
         self.layer_y = -self.h / 2 + (np.arange(n) + 0.5) * self.delta
         self.interface_y = -self.h / 2 + np.arange(1, n) * self.delta
         self.m = n + 2  # dofs per node
-        half = n // 2
-        self.slot_u = np.concatenate([np.arange(half), np.arange(half + 2, n + 2)])
-        self.slot_w, self.slot_t = half, half + 1
+        self.slot_w, self.slot_t, self.slot_u = 0, 1, np.arange(2, n + 2)
         self.ndof = elements * self.m
-        self.kd = self.m + max(half + 1, n + 1 - half)  # half-bandwidth of the element coupling
+        self.kd = self.m + 1  # half-bandwidth: w at one node couples with θ at the next
         self.layer_inertia = self.b * self.delta**3 / 12
 
     def dof(self, node, slot):
@@ -95,29 +89,27 @@ class Mesh:
         return band
 
     def interface_operator(self) -> tuple[sp.csr_matrix, np.ndarray, sp.csr_matrix]:
-        """Slip operator B (g = B·u at every Gauss point, rows ordered (element, interface, point)), the
-        integration weights c = b·l_e/2 (mm²) per row, and the sparse map P from the stick stiffness per
-        Gauss point (N/mm³) to the upper band of Σ c·k·Bᵀ·B (flattened)."""
-        n, ne, le = self.n, self.elements, self.le
-        _, d1, _ = hermite(GAUSS_T, le)  # (4, 2)
-        e = np.arange(ne)[:, None, None]
-        k = np.arange(n - 1)[None, :, None]
-        g = np.arange(2)[None, None, :]
-        shape = (ne, n - 1, 2)
-        t = np.broadcast_to(GAUSS_T[g], shape)
-        cols = [self.dof(e, self.slot_w), self.dof(e, self.slot_t), self.dof(e + 1, self.slot_w),
-                self.dof(e + 1, self.slot_t), self.dof(e, self.slot_u[k + 1]), self.dof(e + 1, self.slot_u[k + 1]),
-                self.dof(e, self.slot_u[k]), self.dof(e + 1, self.slot_u[k])]
-        vals = [self.delta * d1[0][g], self.delta * d1[1][g], self.delta * d1[2][g], self.delta * d1[3][g],
-                1 - t, t, -(1 - t), -t]
-        cols = np.stack([np.broadcast_to(c, shape).ravel() for c in cols], axis=1)  # (rows, 8)
-        vals = np.stack([np.broadcast_to(v, shape).ravel() for v in vals], axis=1)
-        vals = np.where(cols >= 0, vals, 0.0)
+        """Slip operator B (g = B·u at every interface point, rows ordered (node, interface)), the
+        integration weights c = b·l_e (b·l_e/2 at the ends; mm²) per row, and the sparse map P from the stick
+        stiffness per point (N/mm³) to the upper band of Σ c·k·Bᵀ·B (flattened).
+
+        The interface points are the nodes (two-point Gauss–Lobatto rule per element): with the interior
+        Gauss points a stiff stick law shows spurious traction oscillations near the clamp that reach μp
+        before the beam-theory traction does (Schellekens & de Borst 1993)."""
+        n, nodes = self.n, self.elements + 1
+        j = np.arange(nodes)[:, None]
+        k = np.arange(n - 1)[None, :]
+        shape = (nodes, n - 1)
+        cols = [self.dof(j, self.slot_t), self.dof(j, self.slot_u[k + 1]), self.dof(j, self.slot_u[k])]
+        cols = np.stack([np.broadcast_to(c, shape).ravel() for c in cols], axis=1)  # (rows, 3)
+        vals = np.where(cols >= 0, np.array([self.delta, 1.0, -1.0])[None, :], 0.0)
         rows = cols.shape[0]
-        r = np.repeat(np.arange(rows), 8)
+        r = np.repeat(np.arange(rows), 3)
         keep = cols.ravel() >= 0
         slip = sp.csr_matrix((vals.ravel()[keep], (r[keep], cols.ravel()[keep])), shape=(rows, self.ndof))
-        weight = np.full(rows, self.b * le / 2)
+        tributary = np.full(nodes, self.le)
+        tributary[[0, -1]] = self.le / 2
+        weight = np.repeat(self.b * tributary, n - 1)
         ci, cj = cols[:, :, None], cols[:, None, :]
         pair = (ci >= 0) & (cj >= 0) & (ci <= cj)
         ci, cj = np.broadcast_to(ci, pair.shape)[pair], np.broadcast_to(cj, pair.shape)[pair]
@@ -126,10 +118,6 @@ class Mesh:
         flat = (self.kd + ci - cj) * self.ndof + cj
         band_map = sp.csr_matrix((pv, (flat, pr)), shape=((self.kd + 1) * self.ndof, rows))
         return slip, weight, band_map
-
-    def gauss_s(self) -> np.ndarray:
-        """Arc length of the interface Gauss points, (elements, 2), mm."""
-        return self.s[:-1, None] + GAUSS_T[None, :] * self.le
 
     # ---- loads --------------------------------------------------------------------------------------
     def load_vector(self, problem: Problem) -> np.ndarray:
@@ -164,15 +152,17 @@ class Mesh:
         t = 0.5 * (x + 1)
         s = self.s[:-1, None] + t[None, :] * self.le
         qx, qy = problem.loads.distributed_at(s)
-        hv, _, _ = hermite(t, self.le)
+        hv = hermite(t, self.le)
         wj = 0.5 * w * self.le
         qx_e = np.stack([(qx * (1 - t) * wj).sum(1), (qx * t * wj).sum(1)], axis=1)
         qy_h = np.einsum("eg,ig,g->ei", qy, hv, wj)
         return qx_e, qy_h
 
     def distributed_axial(self, problem: Problem) -> np.ndarray:
-        """∫qx ds over each element (elements,), N."""
-        if not problem.loads.has_distributed:
-            return np.zeros(self.elements)
-        qx_e, _ = self.distributed_moments(problem)
-        return qx_e.sum(axis=1)
+        """Consistent nodal axial loads of qx/n on each layer, (n, nodes), N."""
+        out = np.zeros((self.n, self.elements + 1))
+        if problem.loads.has_distributed:
+            qx_e, _ = self.distributed_moments(problem)
+            out[:, :-1] += qx_e[:, 0] / self.n
+            out[:, 1:] += qx_e[:, 1] / self.n
+        return out

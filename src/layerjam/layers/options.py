@@ -24,7 +24,7 @@ class LayersOptions:
     steps: int = option(50, "initial number of load steps per segment of load.path", integer=True, low=1)
     max_iterations: int = option(25, "largest number of Newton iterations in one load step before it is cut",
                                  integer=True, low=1)
-    tolerance: float = option(1e-9, "Newton tolerance: residual norm relative to the norm of the load vector "
+    tolerance: float = option(1e-8, "Newton tolerance: residual norm relative to the norm of the load vector "
                               "at load factor 1", low=0.0, low_open=True, high=1e-2)
     max_cuts: int = option(12, "largest number of successive halvings of a load step before the solver stops",
                            integer=True, low=0, high=60)

@@ -2,7 +2,8 @@
 
 Shear tractions are reported with the project's sign, τ = −τ_xy, so that ∫τ·b dy = Q (positive for a
 downward tip force). Layer axial forces come from equilibrium of each layer with its interface tractions,
-integrated from the free end: N_i(s) = N_i(L) + ∫_s^L [b·(τ_xy,i − τ_xy,i−1) + qx/n] dξ. N, Q, M of the
+summed from the free end: N_i(s) = N_i(L) + ∫_s^L [b·(τ_xy,i − τ_xy,i−1) + qx/n] dξ, each nodal force spread
+over its node's tributary length. N, Q, M of the
 cantilever are statically determinate (Eq. 1–2 on the initial shape); the moment shared equally by the layers'
 own bending is M_l = (M + Σ y_i·N_i)/n, so that σ_i(y) = N_i/(b·δ) − (y − y_i)·M_l/(b·δ³/12) and
 ∫σ·y·b dy = −M.
@@ -38,7 +39,7 @@ class History:
         solid = mesh.b * mesh.h**3 / 12
         fx = problem.loads.tip_force[0]
         self.tip_axial = fx / mesh.n - problem.loads.tip_moment * mesh.layer_y * mesh.b * mesh.delta / solid
-        self.qx_element = mesh.distributed_axial(problem)
+        self.axial_loads = mesh.distributed_axial(problem)  # (n, nodes) consistent nodal qx/n per layer, N
         self.rows: dict[str, list] = {k: [] for k in ("load_factor", "u", "theta", "w", "tau", "slip", "N_layer",
                                                       "sigma", "y_s", "state")}
         self.dissipated = [0.0]
@@ -47,34 +48,31 @@ class History:
         self.moment_error = 0.0
         self.profiles: list[Profile] = []
         self.previous = (0.0, np.zeros(mesh.ndof))
-        self.record(0.0, np.zeros(mesh.ndof), np.zeros(run.slip_op.shape[0]), None, 0.0)
+        self.record(0.0, np.zeros(mesh.ndof), np.zeros(run.slip_op.shape[0]), 0.0)
 
     @property
     def steps(self) -> int:
         return len(self.rows["load_factor"])
 
-    def record(self, load_factor: float, u: np.ndarray, tau_xy: np.ndarray, _g, dissipated: float) -> None:
+    def record(self, load_factor: float, u: np.ndarray, tau_xy: np.ndarray, dissipated: float) -> None:
         """Store the converged state at `load_factor`; `dissipated` is the friction work of this step."""
         run, mesh, rows = self.run, self.mesh, self.rows
         n, ne = mesh.n, mesh.elements
         ue = np.append(u, 0.0)  # dof −1 (clamped) reads 0
         w, theta, layer_u = ue[self.w_dof], ue[self.t_dof], ue[self.u_dof]
         slip = layer_u[1:] - layer_u[:-1] + mesh.delta * theta  # g_k at the nodes, mm
-        t = tau_xy.reshape(ne, n - 1, 2)
-        tau = -_to_nodes(t)  # project sign: ∫τ·b dy = Q
-        cap = np.abs(t) >= (1 - SLIP_TOLERANCE) * run.mu_p
-        slipping = np.zeros((n - 1, ne + 1), dtype=bool)
-        slipping[:, :-1] |= cap[:, :, 0].T
-        slipping[:, 1:] |= cap[:, :, 1].T
-        if load_factor == 0.0 and not self.steps:
-            slipping[:] = run.mu_p == 0
-        # layer axial forces by equilibrium from the free end (element integrals of the Gauss tractions)
-        t_int = 0.5 * mesh.le * t.sum(axis=2)  # (ne, n−1) ∫τ_xy ds per element
-        pad = np.zeros((ne, 1))
-        drive = mesh.b * (np.hstack([t_int, pad]) - np.hstack([pad, t_int])) + (load_factor * self.qx_element /
-                                                                               n)[:, None]
-        outboard = np.vstack([np.cumsum(drive[::-1], axis=0)[::-1], np.zeros((1, n))])  # (nodes, n)
-        layer_n = load_factor * self.tip_axial[:, None] + outboard.T  # (n, nodes)
+        t = tau_xy.reshape(ne + 1, n - 1).T  # (n − 1, nodes) τ_xy at the interface points (the nodes)
+        tau = -t  # project sign: ∫τ·b dy = Q
+        slipping = np.abs(t) >= (1 - SLIP_TOLERANCE) * run.mu_p
+        # layer axial forces by equilibrium from the free end: nodal forces on each layer spread over the
+        # node's tributary length (the mean of the two neighbouring element forces)
+        pad = np.zeros((1, ne + 1))
+        force = run.weight.reshape(ne + 1, n - 1).T * t
+        nodal = np.vstack([force, pad]) - np.vstack([pad, force]) + load_factor * self.axial_loads  # (n, nodes)
+        beyond = np.cumsum(nodal[:, ::-1], axis=1)[:, ::-1] - nodal  # Σ over nodes j' > j
+        share = np.full(ne + 1, 0.5)
+        share[0], share[-1] = 1.0, 0.0
+        layer_n = load_factor * self.tip_axial[:, None] + beyond + share * nodal  # (n, nodes)
         moment = load_factor * self.unit_nqm[2]
         m_layer = (moment + mesh.layer_y @ layer_n) / n
         bend = 0.5 * mesh.delta * m_layer / mesh.layer_inertia
@@ -109,21 +107,19 @@ class History:
         ue = np.append(u, 0.0)
         lu = ue[self.u_dof]
         strain = np.diff(lu, axis=1) / mesh.le  # (n, ne)
-        w, th = ue[self.w_dof], ue[self.t_dof]
-        le = mesh.le
-        curvature = (th[1:] - th[:-1]) / le  # w'' at the element midpoint of the Hermite cubic
+        th = ue[self.t_dof]
+        curvature = (th[1:] - th[:-1]) / mesh.le  # w'' at the element midpoint of the Hermite cubic
         m_fe = -mesh.E * mesh.b * mesh.delta * (mesh.layer_y @ strain) + mesh.n * mesh.E * mesh.layer_inertia * curvature
         m_mid = 0.5 * (moment[1:] + moment[:-1])
         scale = np.max(np.abs(moment))
         if scale > 0:
             self.moment_error = max(self.moment_error, float(np.max(np.abs(m_fe - m_mid)) / scale))
-        del w
 
     def _profiles(self, load_factor, layer_n, m_layer, tau):
         problem, mesh = self.run.problem, self.mesh
         if not any(abs(load_factor - f) <= 1e-12 for f in problem.profile_load_factors):
             return
-        n, d = mesh.n, mesh.delta
+        d = mesh.delta
         y = np.stack([mesh.layer_y - d / 2, mesh.layer_y + d / 2], axis=1).ravel()
         for station in problem.stations:
             ni = np.array([np.interp(station, mesh.s, row) for row in layer_n])
@@ -133,7 +129,6 @@ class History:
             sigma = np.stack([ni / (mesh.b * d) + bend, ni / (mesh.b * d) - bend], axis=1).ravel()
             shear = np.concatenate([[0.0], np.repeat(ti, 2), [0.0]])
             self.profiles.append(Profile(self.steps - 1, float(station), float(load_factor), y, shear, sigma))
-        del n
 
     def result(self, info: dict) -> Result:
         run, mesh, rows = self.run, self.mesh, self.rows

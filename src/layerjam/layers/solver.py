@@ -26,6 +26,9 @@ from .options import AUTO_STICK_FACTOR, LayersOptions
 from .output import History
 
 NAME = "layers"
+LINE_SEARCH_SLOPE = 0.01  # accept a step length once the slope of the potential has dropped to this fraction
+LINE_SEARCH_EVALUATIONS = 30
+ROUNDOFF_MARGIN = 1e3  # an exactly solved linear system may sit this far above `tolerance` by round-off
 
 
 def check_supported(problem: Problem, options: LayersOptions) -> None:
@@ -84,38 +87,85 @@ class Solver:
         self.cuts = 0
 
     def interface(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Return mapping at every Gauss point: slip g, traction τ (MPa), new plastic slip, stick mask."""
+        """Return mapping at every interface point: slip g, traction τ_xy (MPa), new plastic slip, and the
+        signed state (0 stick, ±1 slipping in the sense of ±g)."""
         g = self.slip_op @ u
         trial = self.kt * (g - self.gp)
         stick = np.abs(trial) <= self.mu_p
         tau = np.where(stick, trial, self.mu_p * np.sign(trial))
         gp = np.where(stick, self.gp, g - tau / self.kt)
-        return g, tau, gp, stick
+        return g, tau, gp, np.where(stick, 0, np.sign(trial)).astype(np.int8)
 
     def residual(self, u: np.ndarray, tau: np.ndarray, load_factor: float) -> np.ndarray:
         return self.bulk @ u + self.slip_op_t @ (self.weight * tau) - load_factor * self.force
 
-    def solve_tangent(self, stick: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    def solve_tangent(self, state: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+        """Solve K_t·x = rhs with the consistent tangent of the signed interface `state`."""
+        stick = state == 0
         if self.factor is None or not np.array_equal(stick, self.factor_stick):
             band = self.bulk_band + (self.band_map @ (self.kt * stick)).reshape(self.bulk_band.shape)
             self.factor = cholesky_banded(band, lower=False, check_finite=False)
-            self.factor_stick = stick.copy()
+            self.factor_stick = stick
             self.factorisations += 1
         return cho_solve_banded((self.factor, False), rhs, check_finite=False)
 
+    def state(self, u: np.ndarray, load_factor: float):
+        """(u, τ, g_p, g, signed interface state, residual) of displacement u at `load_factor`."""
+        g, tau, gp, state = self.interface(u)
+        return u, tau, gp, g, state, self.residual(u, tau, load_factor)
+
     def step(self, load_factor: float):
-        """Newton iterations at `load_factor` from the last converged state; the converged (u, τ, g_p, g,
-        stick) or None if it did not converge."""
-        u = self.u.copy()
+        """Newton iterations at `load_factor` from the last converged state: the converged (u, τ, g_p, g,
+        state, residual), or None if it did not converge within `max_iterations`.
+
+        The step minimises the convex, piecewise quadratic incremental potential; each Newton direction is
+        followed by a line search on its slope R(u + α·du)·du (Illinois regula falsi), which keeps the
+        iteration from cycling between stick sets. The step has converged when the residual is below
+        `tolerance` (relative to the load vector), or when a full Newton step left every interface point in
+        the state its tangent assumed (the piecewise linear equations are then solved exactly) and the residual
+        is within ROUNDOFF_MARGIN of that tolerance."""
+        current = self.state(self.u.copy(), load_factor)
         limit = self.options.tolerance * self.force_norm
-        for _ in range(self.options.max_iterations + 1):
-            g, tau, gp, stick = self.interface(u)
-            r = self.residual(u, tau, load_factor)
-            if np.linalg.norm(r) <= limit:
-                return u, tau, gp, g, stick
+        for _ in range(self.options.max_iterations):
+            norm = np.linalg.norm(current[-1])
+            if norm <= limit:
+                return current
             self.iterations += 1
-            u = u - self.solve_tangent(stick, r)
-        return None
+            du = -self.solve_tangent(current[4], current[-1])
+            following, full = self.line_search(current, du, load_factor)
+            if full and np.array_equal(following[4], current[4]) \
+                    and np.linalg.norm(following[-1]) <= ROUNDOFF_MARGIN * limit:
+                return following
+            current = following
+        return current if np.linalg.norm(current[-1]) <= limit else None
+
+    def line_search(self, start, du: np.ndarray, load_factor: float):
+        """(state at u + α·du with |R·du| ≤ LINE_SEARCH_SLOPE·|R₀·du|, whether α = 1)."""
+        u0 = start[0]
+        slope0 = float(start[-1] @ du)
+        trial = self.state(u0 + du, load_factor)
+        slope1 = float(trial[-1] @ du)
+        if slope1 <= LINE_SEARCH_SLOPE * abs(slope0) or slope0 >= 0:
+            return trial, True
+        a, fa, b, fb = 0.0, slope0, 1.0, slope1
+        side = 0
+        for _ in range(LINE_SEARCH_EVALUATIONS):
+            alpha = (a * fb - b * fa) / (fb - fa)
+            trial = self.state(u0 + alpha * du, load_factor)
+            slope = float(trial[-1] @ du)
+            if abs(slope) <= LINE_SEARCH_SLOPE * abs(slope0):
+                break
+            if slope < 0:
+                a, fa = alpha, slope
+                if side == -1:
+                    fb /= 2
+                side = -1
+            else:
+                b, fb = alpha, slope
+                if side == 1:
+                    fa /= 2
+                side = 1
+        return trial, False
 
 
 def solve(problem: Problem, options: LayersOptions | None = None, progress=None):
@@ -142,11 +192,11 @@ def solve(problem: Problem, options: LayersOptions | None = None, progress=None)
                                       "solver.stick_stiffness")
                 increment /= 2
                 continue
-            u, tau, gp, g, stick = state
+            u, tau, gp, _, _, _ = state
             dissipated = float(np.sum(run.weight * run.mu_p * np.abs(gp - run.gp)))
             run.u, run.gp = u, gp
             current = trial
-            history.record(current, u, tau, g, dissipated)
+            history.record(current, u, tau, dissipated)
             if cuts:
                 increment *= 2
             if progress is not None:
