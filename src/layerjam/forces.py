@@ -14,23 +14,23 @@ import numpy as np
 from .problem import Loads
 
 
-def cumulative(f: np.ndarray, s: np.ndarray) -> np.ndarray:
-    """∫_0^s f dξ by the trapezoidal rule, same length as s (first entry 0)."""
+def cumulative(f: np.ndarray, s: np.ndarray, ds: np.ndarray | None = None) -> np.ndarray:
+    """∫_0^s f dξ by the trapezoidal rule, same length as s (first entry 0); `ds` = np.diff(s) if known."""
     out = np.empty_like(f, dtype=float)
     out[0] = 0.0
-    np.cumsum(0.5 * (f[1:] + f[:-1]) * np.diff(s), out=out[1:])
+    np.cumsum((f[1:] + f[:-1]) * (0.5 * np.diff(s) if ds is None else 0.5 * ds), out=out[1:])
     return out
 
 
-def outboard(f: np.ndarray, s: np.ndarray) -> np.ndarray:
+def outboard(f: np.ndarray, s: np.ndarray, ds: np.ndarray | None = None) -> np.ndarray:
     """∫_s^L f dξ by the trapezoidal rule (last entry 0)."""
-    c = cumulative(f, s)
+    c = cumulative(f, s, ds)
     return c[-1] - c
 
 
-def centre_line(s: np.ndarray, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def centre_line(s: np.ndarray, theta: np.ndarray, ds: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Positions (x, y) in mm of the centre line with tangent angle θ(s), clamp at the origin."""
-    return cumulative(np.cos(theta), s), cumulative(np.sin(theta), s)
+    return cumulative(np.cos(theta), s, ds), cumulative(np.sin(theta), s, ds)
 
 
 def internal_forces(s: np.ndarray, theta: np.ndarray, x: np.ndarray, y: np.ndarray, loads: Loads,

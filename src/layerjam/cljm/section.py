@@ -65,10 +65,10 @@ class SectionLaw:
         if self.mu_p == 0:
             return np.full(q.shape, self.y_s_max)
         a = 2 * self.mu_p * self.area
-        arg = 3 * np.maximum(3 * q - a, 0.0) * (q + a)
-        y_s = (3 * q - a + np.sqrt(arg)) / (8 * self.mu_p * self.width)  # Eq. 9, written with |Q|
-        y_s = np.where(q <= self.q_slip, 0.0, y_s)
-        return np.where(q >= self.q_max, self.y_s_max, np.minimum(y_s, self.y_s_max))
+        excess = 3 * q - a
+        # Eq. 9 with |Q|: ≤ 0 below Q_slip, and above h/2 − δ exactly from Q_max on (it is increasing)
+        y_s = (excess + np.sqrt(3 * np.maximum(excess, 0.0) * (q + a))) / (8 * self.mu_p * self.width)
+        return np.clip(y_s, 0.0, self.y_s_max)
 
     @property
     def area(self) -> float:

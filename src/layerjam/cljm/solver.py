@@ -73,6 +73,7 @@ class _Run:
         self.form = formulations.make(problem, options)
         self.law = self.form.law
         self.s = np.linspace(0.0, beam.length, options.sections)
+        self.ds = np.diff(self.s)
         self.theta0 = beam.theta0(self.s)
         self.x0, self.y0 = centre_line(self.s, self.theta0)
         loads = problem.loads
@@ -201,7 +202,7 @@ class _Run:
         else:
             theta = old["theta"] + self.last_increment * abs(alpha - self.alpha)  # predictor
             for _ in range(self.options.max_iterations):
-                x, y = centre_line(self.s, theta)
+                x, y = centre_line(self.s, theta, self.ds)
                 N, Q, M = internal_forces(self.s, theta, x, y, self.problem.loads, alpha, self.q)  # Eq. 1–2
                 updated, kappa, y_s, q_eff = self._response(Q, M)
                 change = np.max(np.abs(updated - theta))
@@ -210,7 +211,7 @@ class _Run:
                     break
             else:
                 return None, np.inf
-            x, y = centre_line(self.s, theta)
+            x, y = centre_line(self.s, theta, self.ds)
         rotation = np.max(np.abs(theta - old["theta"])) / self.options.max_rotation_step
         # a secant law has no step-size error through the slip state: only the tangent law bounds Δy_s
         slip = 0.0 if self.form.secant else np.max(np.abs(y_s - old["y_s"])) / self.slip_tolerance
@@ -224,13 +225,13 @@ class _Run:
             q_eff = np.maximum(q_eff, old["q_eff"])  # slip is irreversible along a branch
             y_s = form.slip_boundary(q_eff)
             kappa = origin.kappa + (M - origin.M) * form.secant_compliance(q_eff)
-            return self.theta0 + cumulative(kappa, self.s), kappa, y_s, q_eff
+            return self.theta0 + cumulative(kappa, self.s, self.ds), kappa, y_s, q_eff
         y_s = form.slip_boundary(q_eff)  # Eq. 9
         compliance = self.compliance
         if self.options.step_rule == "trapezoid":
             compliance = 0.5 * (compliance + form.compliance(y_s))  # Eq. 20 at both ends of the step
         increment = (M - old["M"]) * compliance
-        return old["theta"] + cumulative(increment, self.s), old["kappa"] + increment, y_s, q_eff  # Eq. 19
+        return old["theta"] + cumulative(increment, self.s, self.ds), old["kappa"] + increment, y_s, q_eff  # Eq. 19
 
     def _linear_positions(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         rot = theta - self.theta0

@@ -1,0 +1,69 @@
+"""Speed of the continuum model: one large-deformation curve of the experiment case, the section law's
+throughput, the cost of thin layers, and the consistent formulations beside the paper's.
+
+Run: python benchmarks/bench_cljm.py   (prints medians and ratios measured side by side in one run)
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+
+import numpy as np
+
+from layerjam import paper_experiment, paper_fea
+from layerjam.cljm import CljmOptions, solve
+from layerjam.cljm.section import SectionLaw
+
+TARGET_CURVE_S = 0.020
+TARGET_POINTS_PER_S = 1e7
+
+
+def median_time(fn, repeat: int = 15) -> float:
+    fn()  # warm-up
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
+def main() -> None:
+    problem = paper_experiment(4.0)
+    curve = median_time(lambda: solve(problem, CljmOptions(sections=401)))
+    print(f"experiment case, geometry large, 401 sections: {1e3 * curve:.1f} ms per curve "
+          f"(target < {1e3 * TARGET_CURVE_S:.0f} ms, ratio {curve / TARGET_CURVE_S:.2f})")
+
+    law = SectionLaw(20, 5, 20, 0.55, 0.06)
+    q = np.linspace(-4, 4, 401)[:, None]
+    y = np.linspace(-2.5, 2.5, 2001)[None, :]
+    per_call = median_time(lambda: law.shear_stress(q, y), repeat=7)
+    rate = q.size * y.size / per_call
+    print(f"section law τ(Q, y): {rate:.3g} points/s (target > {TARGET_POINTS_PER_S:.0e}, "
+          f"ratio {rate / TARGET_POINTS_PER_S:.2f})")
+
+    thin = {n: median_time(lambda n=n: solve(paper_fea(n, 5.0)), repeat=5) for n in (10, 1000)}
+    print(f"FEA case to 5 N, n = 10: {1e3 * thin[10]:.1f} ms; n = 1000: {1e3 * thin[1000]:.1f} ms "
+          f"(ratio {thin[1000] / thin[10]:.2f})")
+
+    fea = paper_fea(25, 4.5)
+    times = {}
+    for label, options in (("paper", {}), ("consistent", {"formulation": "consistent"}),
+                           ("finite-n", {"formulation": "consistent", "discrete_layers": True})):
+        for geometry in ("small", "large"):
+            opts = CljmOptions(geometry=geometry, **options)
+            times[label, geometry] = median_time(lambda o=opts: solve(fea, o), repeat=7)
+    for (label, geometry), value in times.items():
+        ratio = value / times["paper", geometry]
+        print(f"FEA case n = 25 to 4.5 N, {geometry:5s} {label:10s}: {1e3 * value:6.1f} ms "
+              f"(ratio to paper {ratio:.2f})")
+    cycle = paper_fea(25, 4.0, path=(0, 1, 0, -1, 0, 1))
+    for label, options in (("paper", {}), ("consistent", {"formulation": "consistent"}),
+                           ("finite-n", {"formulation": "consistent", "discrete_layers": True})):
+        value = median_time(lambda o=CljmOptions(geometry="small", **options): solve(cycle, o), repeat=5)
+        print(f"load cycle 0→1→0→−1→0→1 with energy, {label:10s}: {1e3 * value:6.1f} ms")
+
+
+if __name__ == "__main__":
+    main()
