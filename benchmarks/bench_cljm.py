@@ -61,7 +61,8 @@ def main() -> None:
     cycle = paper_fea(25, 4.0, path=(0, 1, 0, -1, 0, 1))
     for label, options in (("paper", {}), ("consistent", {"formulation": "consistent"}),
                            ("finite-n", {"formulation": "consistent", "discrete_layers": True})):
-        value = median_time(lambda o=CljmOptions(geometry="small", **options): solve(cycle, o), repeat=5)
+        opts = CljmOptions(geometry="small", **options)
+        value = median_time(lambda o=opts: solve(cycle, o), repeat=5)
         print(f"load cycle 0→1→0→−1→0→1 with energy, {label:10s}: {1e3 * value:6.1f} ms")
 
 
