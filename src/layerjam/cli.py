@@ -125,6 +125,18 @@ def demo(out: Path):
 
 
 @cli.command()
+@click.option("--out", "out", type=click.Path(file_okay=False, path_type=Path), default=Path("docs"),
+              show_default=True, help="folder for VALIDATION.md and images/validation/")
+@click.option("--quick", is_flag=True, help="n = 10 only and a coarse FE mesh (what CI runs)")
+def validate(out: Path, quick: bool):
+    """Regenerate the validation report: every model side by side on the paper's cases."""
+    from .validate import run_validation
+
+    path = run_validation(out, quick=quick, log=lambda m: click.echo(m, err=True))
+    click.echo(f"report in {path}")
+
+
+@cli.command()
 @click.argument("model", required=False)
 def options(model: str | None):
     """List the options of MODEL (or of every model), with their defaults."""

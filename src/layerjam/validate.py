@@ -1,0 +1,216 @@
+"""`layerjam validate`: regenerate docs/VALIDATION.md and its figures from scratch, every model side by side on
+the paper's cases (small geometry; the CLJM's large mode as a labelled extra), with tip-deflection differences
+per regime, run times, and plain sentences about where the paper's model agrees and where it does not."""
+
+from __future__ import annotations
+
+import csv
+import os
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from . import models
+from .cases import paper_experiment, paper_fea
+from .export import atomic_directory
+from .result import Result
+
+REFERENCE = "layer-wise"
+SHARED = Path(__file__).resolve().parents[3] / "shared" / "reference-data"
+
+
+@dataclass(frozen=True)
+class Variant:
+    label: str
+    model: str
+    options: dict
+    extra: bool = False  # shown, but not part of the small-geometry comparison
+
+
+def variants(quick: bool) -> list[Variant]:
+    fe_mesh = 1.0 if quick else 0.5
+    return [
+        Variant("CLJM paper (Eq. 20)", "cljm", dict(geometry="small")),
+        Variant("CLJM paper, blocks I", "cljm", dict(geometry="small", inertia="blocks")),
+        Variant("CLJM consistent", "cljm", dict(geometry="small", formulation="consistent")),
+        Variant("CLJM finite-n", "cljm", dict(geometry="small", formulation="consistent", discrete_layers=True)),
+        Variant(REFERENCE, "layers", dict(geometry="small")),
+        Variant("CalculiX", "calculix", dict(mesh_size=fe_mesh)),
+        Variant("CLJM paper, large deformation", "cljm", dict(geometry="large"), extra=True),
+    ]
+
+
+@dataclass(frozen=True)
+class Case:
+    tag: str
+    title: str
+    problem: object
+    loads: tuple[float, ...]
+
+
+def cases(quick: bool) -> list[Case]:
+    fea_loads = (3.0, 3.6, 3.8, 4.0, 4.5, 5.5)
+    out = []
+    for n in (10,) if quick else (10, 25):
+        problem = paper_fea(n, fea_loads[-1], stations=(1.0, 10.0, 30.0),
+                            profile_load_factors=tuple(f / fea_loads[-1] for f in fea_loads[:-1]))
+        out.append(Case(f"fea_n{n}", f"FEA case, n = {n} (L = 40, b = 20, h = 5 mm, E = 300 MPa, μ = 0.5, "
+                                     f"p = 0.1 MPa)", problem, fea_loads))
+    if not quick:
+        loads = (1.0, 2.0, 2.6, 3.0, 3.5, 4.0)
+        problem = paper_experiment(loads[-1], profile_load_factors=tuple(f / loads[-1] for f in loads[:-1]))
+        out.append(Case("experiment", "experiment case, n = 20 (L = 100, b = 20, h = 5 mm, E = 755 MPa, μ = 0.55, "
+                                      "p = 60 kPa)", problem, loads))
+    return out
+
+
+def regime(force: float, result: Result) -> str:
+    if force <= result.q_slip:
+        return "full jamming"
+    return "half slipping" if force < result.q_max else "full slipping"
+
+
+def run_validation(out: Path, quick: bool = False, log=print) -> Path:
+    """Solve every case with every model, write `out/VALIDATION.md` and `out/images/validation/*.png`."""
+    out = Path(out)
+    sections = []
+    solved: dict[str, list[tuple[Variant, Result]]] = {}
+    for case in cases(quick):
+        solved[case.tag] = []
+        for v in variants(quick):
+            model = models.get(v.model)
+            log(f"{case.tag}: {v.label} …")
+            started = time.perf_counter()
+            result = model.solve(case.problem, model.options_type(**v.options))
+            result.model = v.label
+            result.info["wall_time_s"] = time.perf_counter() - started
+            solved[case.tag].append((v, result))
+    images = out / "images" / "validation"
+    with atomic_directory(images) as work:
+        for case in cases(quick):
+            sections.append(_case_section(case, solved[case.tag], work))
+    text = _report(sections, quick)
+    _write_atomic(out / "VALIDATION.md", text)
+    return out / "VALIDATION.md"
+
+
+def _shared_curves(case: Case) -> list[tuple[str, np.ndarray, np.ndarray]]:
+    if case.tag != "fea_n10" or not SHARED.is_dir():
+        return []
+    curves = []
+    for name, label in (("opensees_paper_fea_n10.csv", "OpenSees stack (shared)"),
+                        ("calculix_paper_fea_n10.csv", "CalculiX bricks (shared)")):
+        path = SHARED / name
+        if path.exists():
+            with path.open() as f:
+                rows = list(csv.DictReader(f))
+            curves.append((label, np.array([float(r["tip_deflection_mm"]) for r in rows]),
+                           np.array([float(r["tip_force_N"]) for r in rows])))
+    return curves
+
+
+def _case_section(case: Case, solved, folder: Path) -> str:
+    from .plot import _pyplot, plot_curve, plot_profiles
+
+    plt = _pyplot()
+    results = [r for _, r in solved]
+    reference = next(r for v, r in solved if v.label == REFERENCE)
+    shared = _shared_curves(case)
+    ax = plot_curve(results, reference=shared)
+    ax.set_xlim(0, max(reference.deflection_at(1.0), 1e-9) * 1.3)
+    ax.set_title(case.title, fontsize=8)
+    ax.figure.savefig(folder / f"{case.tag}_curve.png", dpi=110)
+    plt.close(ax.figure)
+    with_profiles = [r for v, r in solved if r.profiles and not v.extra]
+    for quantity in ("tau", "sigma"):
+        axes = plot_profiles(with_profiles, quantity)
+        axes[0].figure.savefig(folder / f"{case.tag}_profiles_{quantity}.png", dpi=100)
+        plt.close(axes[0].figure)
+
+    lines = [f"## {case.title}", "",
+             f"Q_slip = {reference.q_slip:.4f} N; the paper's Q_max = {results[0].q_max:.4f} N. Tip deflection (mm) "
+             f"and its difference to the {REFERENCE} model (small deflections unless marked):", ""]
+    head = "| model | " + " | ".join(f"{f:g} N ({regime(f, results[0])})" for f in case.loads) + " | run time |"
+    lines += [head, "|" + "---|" * (len(case.loads) + 2)]
+    ref = {f: reference.deflection_at(f / case.loads[-1]) for f in case.loads}
+    diffs: dict[str, dict[str, float]] = {}
+    for v, r in solved:
+        cells = []
+        for f in case.loads:
+            d = r.deflection_at(f / case.loads[-1])
+            rel = d / ref[f] - 1
+            cells.append(f"{d:.4f}" if v.label == REFERENCE else f"{d:.4f} ({100 * rel:+.1f} %)")
+            if not v.extra and v.label != REFERENCE:
+                key = regime(f, results[0])
+                diffs.setdefault(v.label, {})[key] = max(diffs.get(v.label, {}).get(key, 0.0), abs(rel))
+        lines.append(f"| {v.label} | " + " | ".join(cells) + f" | {r.info['wall_time_s']:.3g} s |")
+    for label, d, force in shared:
+        cells = [f"{np.interp(f, force, d):.4f} ({100 * (np.interp(f, force, d) / ref[f] - 1):+.1f} %)"
+                 for f in case.loads]
+        lines.append(f"| {label} | " + " | ".join(cells) + " | — |")
+    lines += ["", f"![tip curves](images/validation/{case.tag}_curve.png)", "",
+              f"![τ profiles](images/validation/{case.tag}_profiles_tau.png)", "",
+              f"![σ profiles](images/validation/{case.tag}_profiles_sigma.png)", ""]
+    lines += ["Largest difference to the layer-wise model per regime:", ""]
+    regimes = ["full jamming", "half slipping", "full slipping"]
+    lines += ["| model | " + " | ".join(regimes) + " |", "|---|---|---|---|"]
+    for label, per in diffs.items():
+        lines.append(f"| {label} | " + " | ".join(f"{100 * per[k]:.1f} %" if k in per else "—" for k in regimes) + " |")
+    lines += ["", _verdict(diffs), ""]
+    fe = next((r for v, r in solved if v.model == "calculix"), None)
+    if fe is not None and fe.flags:
+        lines += ["CalculiX flags: " + "; ".join(fe.flags), ""]
+    return "\n".join(lines)
+
+
+def _verdict(diffs: dict[str, dict[str, float]]) -> str:
+    def worst(label, key):
+        return 100 * diffs.get(label, {}).get(key, float("nan"))
+
+    parts = []
+    parts.append(f"In full jamming the continuum formulations agree with the layer-wise model within "
+                 f"{max(worst(k, 'full jamming') for k in diffs if k.startswith('CLJM')):.2f} %.")
+    parts.append(f"In half slipping the paper's CLJM is off by up to {worst('CLJM paper (Eq. 20)', 'half slipping'):.0f} %"
+                 f" (with the blocks inertia {worst('CLJM paper, blocks I', 'half slipping'):.0f} %), the consistent "
+                 f"formulation by up to {worst('CLJM consistent', 'half slipping'):.1f} % and the finite-n variant by "
+                 f"{worst('CLJM finite-n', 'half slipping'):.1f} %.")
+    parts.append(f"In full slipping: paper {worst('CLJM paper (Eq. 20)', 'full slipping'):.0f} %, consistent "
+                 f"{worst('CLJM consistent', 'full slipping'):.0f} %, finite-n {worst('CLJM finite-n', 'full slipping'):.1f} %.")
+    if "CalculiX" in diffs:
+        fe = max(diffs["CalculiX"].values())
+        parts.append(f"CalculiX agrees with the layer-wise model within {100 * fe:.1f} % at every load shown.")
+    return " ".join(parts)
+
+
+def _report(sections: list[str], quick: bool) -> str:
+    intro = f"""# Validation
+
+Generated by `layerjam validate{' --quick' if quick else ''}` (do not edit by hand). Every model solves the same
+problem; all comparisons use small deflections (`geometry = "small"`) except the row marked "large deformation".
+The reference is the project's layer-wise stick–slip model (n real layers, tested against closed forms, energy
+balance and an independent OpenSees stack); CalculiX is an independent finite-element check with frictional contact,
+and the curves in `shared/reference-data` come from codes nobody here wrote (OpenSees and CalculiX). Regimes are
+named by the paper's section law (Q_slip, Q_max); a real stack of n layers enters full slipping later.
+
+**Which model to trust.** Full jamming: any of them. Half slipping: the finite-n variant (`formulation =
+"consistent"`, `discrete_layers = true`) for any n ≥ 2, the consistent formulation for many layers away from full
+slip; not the paper's CLJM, whose slip zone (Eq. 9) is too wide and whose stiffness (Eq. 20) too high. Full slipping:
+the finite-n variant or the layer-wise model; the paper's shear law leaves μp there. Stresses near the clamp and the
+free end: the FE model.
+{'' if not quick else chr(10) + '*Quick version: n = 10 only, coarse FE mesh (the CI runs this so that it cannot rot).*' + chr(10)}"""
+    return intro + "\n" + "\n".join(sections)
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as handle:
+            handle.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
