@@ -98,7 +98,7 @@ class Result:
         if len(lf) < 2:
             return [(0, len(lf) - 1)]
         sign = np.sign(np.diff(lf))
-        cuts = [0] + [k + 1 for k in range(1, len(sign)) if sign[k] != sign[k - 1] and sign[k] != 0] + [len(lf) - 1]
+        cuts = [0] + [k for k in range(1, len(sign)) if sign[k] != sign[k - 1] and sign[k] != 0] + [len(lf) - 1]
         return list(zip(cuts[:-1], cuts[1:], strict=True))
 
     def step_at(self, load_factor: float) -> int:

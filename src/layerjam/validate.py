@@ -149,7 +149,7 @@ def _case_section(case: Case, solved, folder: Path) -> str:
         lines.append(f"| {v.label} | " + " | ".join(cells) + f" | {r.info['wall_time_s']:.3g} s |")
     for label, d, force in shared:
         cells = [f"{np.interp(f, force, d):.4f} ({100 * (np.interp(f, force, d) / ref[f] - 1):+.1f} %)"
-                 for f in case.loads]
+                 if force.min() <= f <= force.max() else "—" for f in case.loads]
         lines.append(f"| {label} | " + " | ".join(cells) + " | — |")
     lines += ["", f"![tip curves](images/validation/{case.tag}_curve.png)", "",
               f"![τ profiles](images/validation/{case.tag}_profiles_tau.png)", "",
@@ -170,15 +170,17 @@ def _verdict(diffs: dict[str, dict[str, float]]) -> str:
     def worst(label, key):
         return 100 * diffs.get(label, {}).get(key, float("nan"))
 
-    parts = []
-    parts.append(f"In full jamming the continuum formulations agree with the layer-wise model within "
-                 f"{max(worst(k, 'full jamming') for k in diffs if k.startswith('CLJM')):.2f} %.")
-    parts.append(f"In half slipping the paper's CLJM is off by up to {worst('CLJM paper (Eq. 20)', 'half slipping'):.0f} %"
-                 f" (with the blocks inertia {worst('CLJM paper, blocks I', 'half slipping'):.0f} %), the consistent "
-                 f"formulation by up to {worst('CLJM consistent', 'half slipping'):.1f} % and the finite-n variant by "
-                 f"{worst('CLJM finite-n', 'half slipping'):.1f} %.")
-    parts.append(f"In full slipping: paper {worst('CLJM paper (Eq. 20)', 'full slipping'):.0f} %, consistent "
-                 f"{worst('CLJM consistent', 'full slipping'):.0f} %, finite-n {worst('CLJM finite-n', 'full slipping'):.1f} %.")
+    paper, blocks, consistent, finite = ("CLJM paper (Eq. 20)", "CLJM paper, blocks I", "CLJM consistent",
+                                         "CLJM finite-n")
+    jammed = max(worst(k, "full jamming") for k in diffs if k.startswith("CLJM"))
+    parts = [
+        f"In full jamming the continuum formulations agree with the layer-wise model within {jammed:.2f} %.",
+        f"In half slipping the paper's CLJM is off by up to {worst(paper, 'half slipping'):.0f} % (with the blocks "
+        f"inertia {worst(blocks, 'half slipping'):.0f} %), the consistent formulation by up to "
+        f"{worst(consistent, 'half slipping'):.1f} % and the finite-n variant by {worst(finite, 'half slipping'):.1f} %.",
+        f"In full slipping: paper {worst(paper, 'full slipping'):.0f} %, consistent "
+        f"{worst(consistent, 'full slipping'):.0f} %, finite-n {worst(finite, 'full slipping'):.1f} %.",
+    ]
     if "CalculiX" in diffs:
         fe = max(diffs["CalculiX"].values())
         parts.append(f"CalculiX agrees with the layer-wise model within {100 * fe:.1f} % at every load shown.")
@@ -200,7 +202,9 @@ named by the paper's section law (Q_slip, Q_max); a real stack of n layers enter
 slip; not the paper's CLJM, whose slip zone (Eq. 9) is too wide and whose stiffness (Eq. 20) too high. Full slipping:
 the finite-n variant or the layer-wise model; the paper's shear law leaves μp there. Stresses near the clamp and the
 free end: the FE model.
-{'' if not quick else chr(10) + '*Quick version: n = 10 only, coarse FE mesh (the CI runs this so that it cannot rot).*' + chr(10)}"""
+"""
+    if quick:
+        intro += "\n*Quick version: n = 10 only, coarse FE mesh (the CI runs this so that it cannot rot).*\n"
     return intro + "\n" + "\n".join(sections)
 
 
