@@ -177,7 +177,8 @@ def _verdict(diffs: dict[str, dict[str, float]]) -> str:
         f"In full jamming the continuum formulations agree with the layer-wise model within {jammed:.2f} %.",
         f"In half slipping the paper's CLJM is off by up to {worst(paper, 'half slipping'):.0f} % (with the blocks "
         f"inertia {worst(blocks, 'half slipping'):.0f} %), the consistent formulation by up to "
-        f"{worst(consistent, 'half slipping'):.1f} % and the finite-n variant by {worst(finite, 'half slipping'):.1f} %.",
+        f"{worst(consistent, 'half slipping'):.1f} % and the finite-n variant by "
+        f"{worst(finite, 'half slipping'):.1f} %.",
         f"In full slipping: paper {worst(paper, 'full slipping'):.0f} %, consistent "
         f"{worst(consistent, 'full slipping'):.0f} %, finite-n {worst(finite, 'full slipping'):.1f} %.",
     ]
