@@ -22,6 +22,16 @@ import scipy.sparse as sp
 from ..problem import Problem
 
 
+def dot(a: np.ndarray, b: np.ndarray) -> float:
+    """a·b without BLAS: OpenBLAS threads its level-1 kernels, which is up to a hundred times slower on a busy
+    multi-core machine than this single pass."""
+    return float(np.einsum("i,i", a, b))
+
+
+def norm(a: np.ndarray) -> float:
+    return dot(a, a) ** 0.5
+
+
 def hermite(t: np.ndarray, le: float) -> np.ndarray:
     """Hermite shape functions of (w_a, θ_a, w_b, θ_b) at t = (s − s_a)/l_e, shape (4, len(t))."""
     t = np.asarray(t, dtype=float)

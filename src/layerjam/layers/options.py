@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from ..options import check_options, option
 
 #: default stick stiffness k_t = AUTO_STICK_FACTOR·E/δ (N/mm³) when `stick_stiffness` is 0
-AUTO_STICK_FACTOR = 1000.0
+AUTO_STICK_FACTOR = 100.0
 
 
 @dataclass(frozen=True)
@@ -22,7 +22,7 @@ class LayersOptions:
     elements: int = option(200, "number of beam elements along s (Hermite w, linear u_i)", integer=True,
                            low=1, high=100000)
     steps: int = option(50, "initial number of load steps per segment of load.path", integer=True, low=1)
-    max_iterations: int = option(25, "largest number of Newton iterations in one load step before it is cut",
+    max_iterations: int = option(100, "largest number of Newton iterations in one load step before it is cut",
                                  integer=True, low=1)
     tolerance: float = option(1e-8, "Newton tolerance: residual norm relative to the norm of the load vector "
                               "at load factor 1", low=0.0, low_open=True, high=1e-2)

@@ -16,6 +16,7 @@ import numpy as np
 from ..cljm.section import SectionLaw
 from ..forces import internal_forces
 from ..result import FULL_JAMMING, FULL_SLIPPING, HALF_SLIPPING, Profile, Result
+from .mesh import dot
 
 #: a Gauss point counts as slipping when |τ| ≥ (1 − SLIP_TOLERANCE)·μp
 SLIP_TOLERANCE = 1e-9
@@ -74,7 +75,7 @@ class History:
         share[0], share[-1] = 1.0, 0.0
         layer_n = load_factor * self.tip_axial[:, None] + beyond + share * nodal  # (n, nodes)
         moment = load_factor * self.unit_nqm[2]
-        m_layer = (moment + mesh.layer_y @ layer_n) / n
+        m_layer = (moment + np.einsum("i,ij->j", mesh.layer_y, layer_n)) / n
         bend = 0.5 * mesh.delta * m_layer / mesh.layer_inertia
         mean = layer_n / (mesh.b * mesh.delta)
         sigma = np.stack([mean + bend, mean - bend], axis=1)  # (n, 2 = bottom, top, nodes)
@@ -92,9 +93,9 @@ class History:
 
     def _energy(self, load_factor, u, tau_xy, dissipated):
         run = self.run
-        stored = 0.5 * u @ (run.bulk @ u) + float(np.sum(run.weight * tau_xy**2)) / (2 * run.kt)
+        stored = 0.5 * dot(u, run.bulk @ u) + float(np.sum(run.weight * tau_xy**2)) / (2 * run.kt)
         last_factor, last_u = self.previous
-        work = 0.5 * (last_factor + load_factor) * float(run.force @ (u - last_u))  # trapezoidal ∫λ f·du
+        work = 0.5 * (last_factor + load_factor) * dot(run.force, u - last_u)  # trapezoidal ∫λ f·du
         if self.steps > 1:
             self.energy.append(stored)
             self.work.append(self.work[-1] + work)
@@ -109,7 +110,7 @@ class History:
         strain = np.diff(lu, axis=1) / mesh.le  # (n, ne)
         th = ue[self.t_dof]
         curvature = (th[1:] - th[:-1]) / mesh.le  # w'' at the element midpoint of the Hermite cubic
-        m_fe = -mesh.E * mesh.b * mesh.delta * (mesh.layer_y @ strain) + mesh.n * mesh.E * mesh.layer_inertia * curvature
+        m_fe = -mesh.E * mesh.b * mesh.delta * np.einsum("i,ij->j", mesh.layer_y, strain) + mesh.n * mesh.E * mesh.layer_inertia * curvature
         m_mid = 0.5 * (moment[1:] + moment[:-1])
         scale = np.max(np.abs(moment))
         if scale > 0:

@@ -7,7 +7,7 @@ plastic with a return mapping at every Gauss point (history: plastic slip g_p pe
     else τ = μp·sign(τ_trial), g_p = g − τ/k_t (slip, consistent tangent 0).
 
 The tangent is the layers' constant stiffness plus Σ c·k·Bᵀ·B over the sticking points, a symmetric positive
-definite banded matrix factorised by Cholesky (LAPACK pbtrf) only when the stick set changes. A step that does
+definite banded matrix factorised (LAPACK gbtrf) only when the stick set changes. A step that does
 not converge within `max_iterations` is halved, up to `max_cuts` times in a row; it then grows back.
 """
 
@@ -17,11 +17,11 @@ import dataclasses
 import time
 
 import numpy as np
-from scipy.linalg import cho_solve_banded, cholesky_banded
+from scipy.linalg import lapack
 
 from ..errors import SolverError, UnsupportedFeatureError
 from ..problem import Problem
-from .mesh import Mesh
+from .mesh import Mesh, dot, norm
 from .options import AUTO_STICK_FACTOR, LayersOptions
 from .output import History
 
@@ -77,7 +77,7 @@ class Solver:
         self.slip_op, self.weight, self.band_map = mesh.interface_operator()
         self.slip_op_t = self.slip_op.T.tocsr()
         self.force = mesh.load_vector(problem)
-        self.force_norm = float(np.linalg.norm(self.force)) or 1.0
+        self.force_norm = norm(self.force) or 1.0
         self.u = np.zeros(mesh.ndof)
         self.gp = np.zeros(self.slip_op.shape[0])
         self.factor = None
@@ -85,6 +85,15 @@ class Solver:
         self.factorisations = 0
         self.iterations = 0
         self.cuts = 0
+        self.load_factor = 0.0
+
+    def predict(self, previous, current: float, target: float) -> np.ndarray | None:
+        """Start of the Newton iteration for a step current → target: the last step's displacement increment
+        scaled to this one when both go the same way (it guesses most stick/slip changes), else None (start
+        from the converged state)."""
+        if previous is None or (target - current) * (current - previous[0]) <= 0:
+            return None
+        return self.u + (target - current) / (current - previous[0]) * (self.u - previous[1])
 
     def interface(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Return mapping at every interface point: slip g, traction τ_xy (MPa), new plastic slip, and the
@@ -100,21 +109,39 @@ class Solver:
         return self.bulk @ u + self.slip_op_t @ (self.weight * tau) - load_factor * self.force
 
     def solve_tangent(self, state: np.ndarray, rhs: np.ndarray) -> np.ndarray:
-        """Solve K_t·x = rhs with the consistent tangent of the signed interface `state`."""
+        """Solve K_t·x = rhs with the consistent tangent of the signed interface `state` (banded LU, LAPACK
+        gbtrf/gbtrs; refactorised only when the stick set changed)."""
         stick = state == 0
         if self.factor is None or not np.array_equal(stick, self.factor_stick):
-            band = self.bulk_band + (self.band_map @ (self.kt * stick)).reshape(self.bulk_band.shape)
-            self.factor = cholesky_banded(band, lower=False, check_finite=False)
+            self.factor = self.factorise(self.bulk_band + (self.band_map @ (self.kt * stick)).reshape(
+                self.bulk_band.shape))
             self.factor_stick = stick
             self.factorisations += 1
-        return cho_solve_banded((self.factor, False), rhs, check_finite=False)
+        lu, piv = self.factor
+        x, info = lapack.dgbtrs(lu, self.mesh.kd, self.mesh.kd, rhs, piv)
+        return x
+
+    def factorise(self, band: np.ndarray):
+        """LU factors of the symmetric matrix given by its upper band. The symmetric banded Cholesky (pbtrf)
+        would halve the work, but OpenBLAS runs it up to a hundred times slower on a busy multi-core machine;
+        gbtrf does not suffer from that."""
+        kd, n = self.mesh.kd, band.shape[1]
+        full = np.zeros((3 * kd + 1, n))
+        full[kd:2 * kd + 1] = band  # A[i, j] at row 2kd + i − j for i ≤ j
+        for d in range(1, kd + 1):
+            full[2 * kd + d, :n - d] = band[kd - d, d:]  # A[j + d, j] = A[j, j + d]
+        lu, piv, info = lapack.dgbtrf(full, kd, kd, overwrite_ab=True)
+        if info != 0:
+            raise SolverError(NAME, self.load_factor, f"the tangent stiffness is singular (LAPACK gbtrf info "
+                              f"{info})", "check the beam data; every layer must be clamped at s = 0")
+        return lu, piv
 
     def state(self, u: np.ndarray, load_factor: float):
         """(u, τ, g_p, g, signed interface state, residual) of displacement u at `load_factor`."""
         g, tau, gp, state = self.interface(u)
         return u, tau, gp, g, state, self.residual(u, tau, load_factor)
 
-    def step(self, load_factor: float):
+    def step(self, load_factor: float, start: np.ndarray | None = None):
         """Newton iterations at `load_factor` from the last converged state: the converged (u, τ, g_p, g,
         state, residual), or None if it did not converge within `max_iterations`.
 
@@ -124,27 +151,27 @@ class Solver:
         `tolerance` (relative to the load vector), or when a full Newton step left every interface point in
         the state its tangent assumed (the piecewise linear equations are then solved exactly) and the residual
         is within ROUNDOFF_MARGIN of that tolerance."""
-        current = self.state(self.u.copy(), load_factor)
+        self.load_factor = load_factor
+        current = self.state(self.u.copy() if start is None else start, load_factor)
         limit = self.options.tolerance * self.force_norm
         for _ in range(self.options.max_iterations):
-            norm = np.linalg.norm(current[-1])
-            if norm <= limit:
+            if norm(current[-1]) <= limit:
                 return current
             self.iterations += 1
             du = -self.solve_tangent(current[4], current[-1])
             following, full = self.line_search(current, du, load_factor)
             if full and np.array_equal(following[4], current[4]) \
-                    and np.linalg.norm(following[-1]) <= ROUNDOFF_MARGIN * limit:
+                    and norm(following[-1]) <= ROUNDOFF_MARGIN * limit:
                 return following
             current = following
-        return current if np.linalg.norm(current[-1]) <= limit else None
+        return current if norm(current[-1]) <= limit else None
 
     def line_search(self, start, du: np.ndarray, load_factor: float):
         """(state at u + α·du with |R·du| ≤ LINE_SEARCH_SLOPE·|R₀·du|, whether α = 1)."""
         u0 = start[0]
-        slope0 = float(start[-1] @ du)
+        slope0 = dot(start[-1], du)
         trial = self.state(u0 + du, load_factor)
-        slope1 = float(trial[-1] @ du)
+        slope1 = dot(trial[-1], du)
         if slope1 <= LINE_SEARCH_SLOPE * abs(slope0) or slope0 >= 0:
             return trial, True
         a, fa, b, fb = 0.0, slope0, 1.0, slope1
@@ -152,7 +179,7 @@ class Solver:
         for _ in range(LINE_SEARCH_EVALUATIONS):
             alpha = (a * fb - b * fa) / (fb - fa)
             trial = self.state(u0 + alpha * du, load_factor)
-            slope = float(trial[-1] @ du)
+            slope = dot(trial[-1], du)
             if abs(slope) <= LINE_SEARCH_SLOPE * abs(slope0):
                 break
             if slope < 0:
@@ -176,24 +203,25 @@ def solve(problem: Problem, options: LayersOptions | None = None, progress=None)
     run = Solver(problem, options, progress)
     history = History(run)
     current = 0.0
+    previous = None  # (load factor, u) of the step before the last one, for the predictor
     for target in load_targets(problem, options.steps):
         increment = target - current
         cuts = 0
         while current != target:
             trial = target if abs(target - current) <= abs(increment) * (1 + 1e-12) else current + increment
-            state = run.step(trial)
+            state = run.step(trial, run.predict(previous, current, trial))
             if state is None:
                 cuts += 1
                 run.cuts += 1
                 if cuts > options.max_cuts:
                     raise SolverError(NAME, current, f"Newton did not converge in {options.max_iterations} "
                                       f"iterations after {options.max_cuts} step halvings",
-                                      "raise solver.max_iterations or solver.max_cuts, or lower "
-                                      "solver.stick_stiffness")
+                                      "raise solver.max_iterations or solver.max_cuts, or solver.steps")
                 increment /= 2
                 continue
             u, tau, gp, _, _, _ = state
             dissipated = float(np.sum(run.weight * run.mu_p * np.abs(gp - run.gp)))
+            previous = (current, run.u)
             run.u, run.gp = u, gp
             current = trial
             history.record(current, u, tau, dissipated)
