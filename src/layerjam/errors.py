@@ -16,7 +16,8 @@ class InputError(LayerjamError, ValueError):
 
     def __init__(self, field: str, message: str):
         self.field = field
-        super().__init__(f"{field} {message}" if field else message)
+        text = f"{field} {message}" if field else message
+        super().__init__("".join(c if c.isprintable() else repr(c)[1:-1] for c in text))  # one line, always
 
 
 class UnsupportedFeatureError(InputError):

@@ -45,11 +45,19 @@ def _registry():
 
 
 @cache
-def _units(text: str):
-    """The pint unit of a unit expression that matched the grammar, or None if pint does not know it."""
+def _factor(text: str, dimension: str) -> float | None:
+    """Factor from the unit expression `text` (that matched the grammar) to the core unit of `dimension`;
+    0 if pint does not know the unit, None if it is not of that dimension."""
+    ureg = _registry()
     try:  # pint raises assorted exception types on unknown names
-        return _registry().parse_units(text.replace("·", "*"))
+        units = ureg.parse_units(text.replace("·", "*"))
     except Exception:
+        return 0.0
+    if dimension == "angle" and str(units) not in ANGLE_UNITS:
+        return None
+    try:
+        return float(ureg.Quantity(1.0, units).to(CORE_UNITS[dimension]).magnitude)
+    except Exception:  # DimensionalityError, or offset units such as degC
         return None
 
 
@@ -91,15 +99,11 @@ def _parse(text: str, unit: str, dimension: str, field: str) -> float:
         raise InputError(field, example) from None
     if match["unit"] is None:
         return number
-    units = _units(match["unit"])
-    if units is None:
+    factor = _factor(match["unit"], dimension)
+    if factor == 0:
         raise InputError(field, f"has an unknown unit in {shown(text)}; write it such as \"5 {unit}\"")
-    kind = dimension.replace("_", " ")
-    article = "an" if kind[0] in "aeiou" else "a"
-    wrong = InputError(field, f"must be {article} {kind} such as \"5 {unit}\", got {shown(text)}")
-    if dimension == "angle" and str(units) not in ANGLE_UNITS:
-        raise wrong
-    try:
-        return _float(_registry().Quantity(number, units).to(unit).magnitude)
-    except Exception:  # DimensionalityError, or offset units such as degC
-        raise wrong from None
+    if factor is None:
+        kind = dimension.replace("_", " ")
+        article = "an" if kind[0] in "aeiou" else "a"
+        raise InputError(field, f"must be {article} {kind} such as \"5 {unit}\", got {shown(text)}")
+    return number * factor
