@@ -1,19 +1,28 @@
 """The `layerjam` command: run a case file, compare models, run the paper's demo, list options.
 
-Bad input ends with one line on stderr and exit code 2; a solver that cannot go on, exit code 3; Ctrl-C,
-exit code 130. Results are written atomically: a failed or interrupted run leaves earlier results untouched.
+Every failure ends with one line on stderr: bad input (also bad command-line usage), exit code 2; a solver
+that cannot go on, exit code 3; a file that cannot be read or written (no permission, disk full), exit code 1;
+Ctrl-C, exit code 130, and SIGTERM, 143. Results are written atomically: a failed or interrupted run leaves
+earlier results untouched.
 """
 
 from __future__ import annotations
 
+import signal
 import sys
+import threading
 from pathlib import Path
 
 import click
 
 from .errors import InputError, LayerjamError, SolverError
 
-EXIT_INPUT, EXIT_SOLVER, EXIT_INTERRUPTED = 2, 3, 130
+EXIT_OUTPUT, EXIT_INPUT, EXIT_SOLVER, EXIT_INTERRUPTED, EXIT_TERMINATED = 1, 2, 3, 130, 143
+INTERRUPTED = "layerjam: interrupted; no results were written (earlier results are untouched)"
+
+
+class Terminated(BaseException):
+    """SIGTERM, raised in the main thread so that a run stops as cleanly as on Ctrl-C."""
 
 
 class _Progress:
@@ -59,9 +68,10 @@ def cli():
 def run(case: Path, out: Path, no_figures: bool):
     """Solve the case file CASE and write its results into the folder OUT."""
     from .config import load_case
-    from .export import save
+    from .export import check_target, save
 
     parsed = load_case(case)
+    check_target(out)
     result = _solve(parsed.model, parsed.options, parsed.problem, parsed.model.name)
     save(result, out, figures=parsed.output.figures and not no_figures)
     _report(result, out)
@@ -80,10 +90,11 @@ def compare(case: Path, specs: str, out: Path, no_figures: bool):
     from . import models
     from .compare import default_levels, deflection_table, format_table
     from .config import load_case
-    from .export import atomic_directory, write_result
+    from .export import atomic_directory, check_target, write_result
 
     parsed = load_case(case)
     variants = _split_models(specs, models)
+    check_target(out)
     results = []
     for model, options, label in variants:
         result = _solve(model, options, parsed.problem, label)
@@ -101,6 +112,8 @@ def compare(case: Path, specs: str, out: Path, no_figures: bool):
 
             comparison_figures(results, work)
     click.echo(table)
+    for caveat in parsed.problem.caveats:
+        click.echo(f"note: {caveat}")
     for r in results:
         click.echo(f"{r.model}: {r.info.get('run_time_s', float('nan')):.3g} s" +
                    "".join(f"\n  note: {f}" for f in r.flags))
@@ -120,7 +133,9 @@ def _split_models(specs: str, models):
 def demo(out: Path):
     """Run the paper's two cases (the FEA case with n = 10 and 25, the experiment) and draw them."""
     from .demo import run_demo
+    from .export import check_target
 
+    check_target(out)
     click.echo(run_demo(out))
 
 
@@ -155,8 +170,8 @@ def _report(result, out: Path) -> None:
     click.echo(f"final load factor {result.load_factor[-1]:.4g}: tip displacement "
                f"({result.tip_dx[-1]:.5g}, {result.tip_dy[-1]:.5g}) mm in {result.steps - 1} steps, "
                f"{result.info.get('run_time_s', float('nan')):.3g} s")
-    for flag in result.flags:
-        click.echo(f"note: {flag}")
+    for note in result.problem.caveats + result.flags:
+        click.echo(f"note: {note}")
     click.echo(f"results in {out}")
 
 
@@ -166,19 +181,22 @@ def _slug(text: str) -> str:
 
 def main(argv=None) -> int:
     """Entry point: run the command line and turn the package's errors into one-line messages."""
+    catch_term = threading.current_thread() is threading.main_thread()  # signal handlers only go there
+    previous = signal.signal(signal.SIGTERM, _terminate) if catch_term else None
     try:
         cli.main(args=argv, prog_name="layerjam", standalone_mode=False)
-    except click.exceptions.Abort:
-        click.echo("layerjam: interrupted; no results were written", err=True)
+    except (click.exceptions.Abort, KeyboardInterrupt):
+        click.echo(INTERRUPTED, err=True)
         return EXIT_INTERRUPTED
-    except KeyboardInterrupt:
-        click.echo("layerjam: interrupted; no results were written", err=True)
-        return EXIT_INTERRUPTED
-    except click.ClickException as exc:
-        exc.show()
+    except Terminated:
+        click.echo(INTERRUPTED.replace("interrupted", "terminated"), err=True)
+        return EXIT_TERMINATED
+    except click.UsageError as exc:
+        hint = f" (see '{exc.ctx.command_path} --help')" if exc.ctx is not None else ""
+        click.echo(f"layerjam: error: {_one_line(exc.format_message())}{hint}", err=True)
         return EXIT_INPUT
-    except InputError as exc:
-        click.echo(f"layerjam: error: {exc}", err=True)
+    except click.ClickException as exc:
+        click.echo(f"layerjam: error: {_one_line(exc.format_message())}", err=True)
         return EXIT_INPUT
     except SolverError as exc:
         click.echo(f"layerjam: solver error: {exc}", err=True)
@@ -186,7 +204,21 @@ def main(argv=None) -> int:
     except LayerjamError as exc:
         click.echo(f"layerjam: error: {exc}", err=True)
         return EXIT_INPUT
+    except OSError as exc:
+        click.echo(f"layerjam: error: a file cannot be read or written: {_one_line(str(exc))}", err=True)
+        return EXIT_OUTPUT
+    finally:
+        if catch_term:
+            signal.signal(signal.SIGTERM, previous if previous is not None else signal.SIG_DFL)
     return 0
+
+
+def _terminate(signum, frame) -> None:
+    raise Terminated()
+
+
+def _one_line(text: str) -> str:
+    return " ".join(text.split())
 
 
 def entry() -> None:
