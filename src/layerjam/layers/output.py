@@ -110,7 +110,8 @@ class History:
         strain = np.diff(lu, axis=1) / mesh.le  # (n, ne)
         th = ue[self.t_dof]
         curvature = (th[1:] - th[:-1]) / mesh.le  # w'' at the element midpoint of the Hermite cubic
-        m_fe = -mesh.E * mesh.b * mesh.delta * np.einsum("i,ij->j", mesh.layer_y, strain) + mesh.n * mesh.E * mesh.layer_inertia * curvature
+        axial = mesh.E * mesh.b * mesh.delta * np.einsum("i,ij->j", mesh.layer_y, strain)
+        m_fe = -axial + mesh.n * mesh.E * mesh.layer_inertia * curvature
         m_mid = 0.5 * (moment[1:] + moment[:-1])
         scale = np.max(np.abs(moment))
         if scale > 0:

@@ -167,32 +167,43 @@ class Solver:
         return current if norm(current[-1]) <= limit else None
 
     def line_search(self, start, du: np.ndarray, load_factor: float):
-        """(state at u + α·du with |R·du| ≤ LINE_SEARCH_SLOPE·|R₀·du|, whether α = 1)."""
-        u0 = start[0]
+        """(state at u + α·du with |R·du| ≤ LINE_SEARCH_SLOPE·|R₀·du|, whether α = 1).
+
+        Along the line, R(α)·du = R₀·du − c·τ₀·(B·du) + α·du·K·du + c·τ(α)·(B·du), so each trial length costs
+        one return mapping and no matrix product."""
+        u0, tau0, g0 = start[0], start[1], start[3]
         slope0 = dot(start[-1], du)
-        trial = self.state(u0 + du, load_factor)
-        slope1 = dot(trial[-1], du)
-        if slope1 <= LINE_SEARCH_SLOPE * abs(slope0) or slope0 >= 0:
-            return trial, True
-        a, fa, b, fb = 0.0, slope0, 1.0, slope1
-        side = 0
+        if slope0 >= 0:
+            return self.state(u0 + du, load_factor), True
+        dg = self.slip_op @ du
+        weighted = self.weight * dg
+        fixed = slope0 - dot(tau0, weighted)
+        curvature = dot(du, self.bulk @ du)
+
+        def slope(alpha: float) -> float:
+            trial = self.kt * (g0 + alpha * dg - self.gp)
+            return fixed + alpha * curvature + dot(np.clip(trial, -self.mu_p, self.mu_p), weighted)
+
+        a, fa, b, fb = 0.0, slope0, 1.0, slope(1.0)
+        if fb <= LINE_SEARCH_SLOPE * abs(slope0):
+            return self.state(u0 + du, load_factor), True
+        alpha, side = 1.0, 0
         for _ in range(LINE_SEARCH_EVALUATIONS):
             alpha = (a * fb - b * fa) / (fb - fa)
-            trial = self.state(u0 + alpha * du, load_factor)
-            slope = dot(trial[-1], du)
-            if abs(slope) <= LINE_SEARCH_SLOPE * abs(slope0):
+            value = slope(alpha)
+            if abs(value) <= LINE_SEARCH_SLOPE * abs(slope0):
                 break
-            if slope < 0:
-                a, fa = alpha, slope
+            if value < 0:
+                a, fa = alpha, value
                 if side == -1:
                     fb /= 2
                 side = -1
             else:
-                b, fb = alpha, slope
+                b, fb = alpha, value
                 if side == 1:
                     fa /= 2
                 side = 1
-        return trial, False
+        return self.state(u0 + alpha * du, load_factor), False
 
 
 def solve(problem: Problem, options: LayersOptions | None = None, progress=None):
