@@ -94,7 +94,7 @@ def case_from_mapping(data: dict[str, Any], source: str = "<mapping>") -> Case:
             distributed=_vector(load.get("distributed", [0, 0]), "force_per_length", "load.distributed"),
             tip_moment=to_core(load.get("tip_moment", 0.0), "moment", "load.tip_moment"),
         ),
-        path=tuple(_numbers(load.get("path", [0, 1]), "load.path", allow_empty=False)),
+        path=tuple(_numbers(load.get("path", [0, 1]), "load.path")),
         stations=tuple(to_core(v, "length", f"output.stations[{i}]")
                        for i, v in enumerate(_list(output.get("stations", []), "output.stations"))),
         profile_load_factors=tuple(_numbers(output.get("load_factors", []), "output.load_factors")),
@@ -171,10 +171,8 @@ def _nonempty(table: dict, key: str) -> None:
         raise InputError(f"output.{key}", "must not be an empty list; leave the key out instead")
 
 
-def _numbers(value, key: str, allow_empty: bool = True) -> list[float]:
+def _numbers(value, key: str) -> list[float]:
     items = _list(value, key)
-    if not items and not allow_empty:
-        raise InputError(key, "must not be empty")
     out = []
     for i, v in enumerate(items):
         number = finite_real(v)
