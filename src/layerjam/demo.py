@@ -17,13 +17,16 @@ EXPERIMENT_LOADS = (1.0, 2.0, 3.0, 4.0)
 def _variants():
     """(label, model, options) of the demo: the CLJM as in the paper, and the layer-wise model if present."""
     cljm = models.get("cljm")
-    out = [("cljm (paper, large)", cljm, cljm.options_type()),
-           ("cljm (paper, small)", cljm, cljm.options_type(geometry="small"))]
+    out = [("cljm paper, large", cljm, cljm.options_type()),
+           ("cljm paper, small", cljm, cljm.options_type(geometry="small")),
+           ("cljm consistent, small", cljm, cljm.options_type(geometry="small", formulation="consistent")),
+           ("cljm finite-n, small", cljm, cljm.options_type(geometry="small", formulation="consistent",
+                                                            discrete_layers=True))]
     try:
         layers = models.get("layers")
     except InputError:  # the layer-wise model is not installed
         return out
-    out.append(("layers (small)", layers, layers.options_type(geometry="small")))
+    out.append(("layers, small", layers, layers.options_type(geometry="small")))
     return out
 
 
@@ -36,7 +39,9 @@ def run_demo(out: Path) -> str:
         ("fea_n25", "FEA case, n = 25", paper_fea(25, FEA_LOADS[-1], stations=(1.0, 10.0, 30.0),
                                                    profile_load_factors=tuple(f / FEA_LOADS[-1] for f in FEA_LOADS)),
          FEA_LOADS),
-        ("experiment", "experiment, n = 20", paper_experiment(EXPERIMENT_LOADS[-1]), EXPERIMENT_LOADS),
+        ("experiment", "experiment, n = 20", paper_experiment(
+            EXPERIMENT_LOADS[-1], profile_load_factors=tuple(f / EXPERIMENT_LOADS[-1] for f in EXPERIMENT_LOADS)),
+         EXPERIMENT_LOADS),
     ]
     lines = []
     with atomic_directory(out) as work:

@@ -35,6 +35,7 @@ from .options import CljmOptions
 PROFILE_POINTS = 201
 ENERGY_POINTS = 160  # heights at which σ is summed for the stored energy
 SHAPE_TOLERANCE = 1e-9  # rad, absolute part of the convergence test of the shape iteration within a step
+FIXED_POINT_ITERATIONS = 8  # plain iterations of the shape before Newton takes over (soft or slipped stacks)
 
 
 def solve(problem: Problem, options: CljmOptions | None = None, progress=None) -> Result:
@@ -168,8 +169,8 @@ class _Run:
         alpha = target if size >= remaining * (1 - 1e-12) else self.alpha + direction * size
         trial, ratio = self._trial(alpha)
         if ratio > 1:
-            # shrink by at least β_α, more when the trial overshot the bounds by far
-            self.step = size * min(1 / opts.step_factor, 0.9 / ratio)
+            # shrink by at least β_α, more (up to 10×) when the trial overshot the bounds by far
+            self.step = size * min(1 / opts.step_factor, max(0.9 / ratio, 0.1))
             if self.step < opts.min_step:
                 reason = "the shape iteration within the step did not converge" if trial is None else \
                     "the slip boundary or the rotation moves too fast"
@@ -201,14 +202,25 @@ class _Run:
             x, y = self._linear_positions(theta)
         else:
             theta = old["theta"] + self.last_increment * abs(alpha - self.alpha)  # predictor
-            for _ in range(self.options.max_iterations):
+            newton, last = False, np.inf
+            for iteration in range(self.options.max_iterations):
                 x, y = centre_line(self.s, theta, self.ds)
                 N, Q, M = internal_forces(self.s, theta, x, y, self.problem.loads, alpha, self.q)  # Eq. 1–2
-                updated, kappa, y_s, q_eff = self._response(Q, M)
-                change = np.max(np.abs(updated - theta))
-                theta = updated
-                if change <= SHAPE_TOLERANCE + 1e-6 * np.max(np.abs(theta - old["theta"])):
+                updated, kappa, y_s, q_eff, compliance = self._response(Q, M, with_compliance=True)
+                residual = updated - theta
+                size = np.max(np.abs(residual))
+                if size <= SHAPE_TOLERANCE + 1e-6 * np.max(np.abs(updated - old["theta"])):
+                    theta = updated
                     break
+                # plain iteration while it contracts; Newton once it diverges or lags
+                newton = newton or size > last or iteration >= FIXED_POINT_ITERATIONS
+                last = size
+                if not newton:
+                    theta = updated
+                else:  # Newton on θ − G(θ) = 0, G the shape that the forces on θ produce
+                    slope = self._slip_slope(Q, N, M, q_eff)
+                    jacobian = self._shape_jacobian(theta, alpha, compliance, slope)
+                    theta = theta + np.linalg.solve(jacobian, residual)
             else:
                 return None, np.inf
             x, y = centre_line(self.s, theta, self.ds)
@@ -217,21 +229,65 @@ class _Run:
         slip = 0.0 if self.form.secant else np.max(np.abs(y_s - old["y_s"])) / self.slip_tolerance
         return dict(theta=theta, x=x, y=y, N=N, Q=Q, M=M, y_s=y_s, kappa=kappa, q_eff=q_eff), max(slip, rotation)
 
-    def _response(self, Q: np.ndarray, M: np.ndarray):
-        """(θ, κ, y_s, q) of the sections under Q and M on the current branch."""
+    def _slip_slope(self, Q: np.ndarray, N: np.ndarray, M: np.ndarray, q_eff: np.ndarray) -> np.ndarray:
+        """∂κ_i/∂θ_i through the slip state: κ depends on θ_i via q = |Q − Q_o|/m and ∂Q_i/∂θ_i = N_i for dead
+        loads (Eq. 1–2); the compliance's slope in q is taken by a finite difference."""
+        origin, form, old = self.branches[-1], self.form, self.state
+        h = 1e-7 * np.maximum(q_eff, 1e-3)
+        if form.secant:
+            dk_dq = (M - origin.M) * (form.secant_compliance(q_eff + h) - form.secant_compliance(q_eff)) / h
+            active = np.abs(Q - origin.Q) / origin.m >= old["q_eff"]
+        else:
+            end = [form.compliance(form.slip_boundary(q)) for q in (q_eff, q_eff + h)]
+            factor = 0.5 if self.options.step_rule == "trapezoid" else 0.0
+            dk_dq = (M - old["M"]) * factor * (end[1] - end[0]) / h
+            active = np.ones_like(q_eff, dtype=bool)
+        dq_dtheta = np.sign(Q - origin.Q) / origin.m * N
+        return np.where(active, dk_dq * dq_dtheta, 0.0)
+
+    def _shape_jacobian(self, theta: np.ndarray, alpha: float, compliance: np.ndarray,
+                        slope: np.ndarray) -> np.ndarray:
+        """I − ∂G/∂θ for the dead loads at load factor α, where G(θ) = … + ∫ κ(M(θ), q(θ)) ds."""
+        if not hasattr(self, "_cum_matrix"):
+            self._cum_matrix = self._cumulative_rows(np.eye(len(self.s)))
+            self._outboard_matrix = self._cum_matrix[-1][None, :] - self._cum_matrix
+            if self.q is not None:
+                W, V = self._cum_matrix, self._outboard_matrix
+                self._q_terms = [V @ (q[:, None] * W) - (V @ q)[:, None] * W for q in self.q]
+        fx, fy = self.problem.loads.tip_force
+        s, c = np.sin(theta), np.cos(theta)
+        dM = -self._outboard_matrix * (alpha * (fy * s + fx * c))[None, :]  # ∂M_i/∂θ_k of the tip force
+        if self.q is not None:
+            qx_term, qy_term = self._q_terms
+            dM -= alpha * (qy_term * s[None, :] + qx_term * c[None, :])
+        dk = compliance[:, None] * dM
+        dk[np.diag_indices_from(dk)] += slope
+        return np.eye(len(self.s)) - self._cumulative_rows(dk)
+
+    def _cumulative_rows(self, X: np.ndarray) -> np.ndarray:
+        """Trapezoidal ∫_0^s along the first axis of a 2-D array."""
+        out = np.zeros_like(X)
+        np.cumsum(0.5 * (X[1:] + X[:-1]) * self.ds[:, None], axis=0, out=out[1:])
+        return out
+
+    def _response(self, Q: np.ndarray, M: np.ndarray, with_compliance: bool = False):
+        """(θ, κ, y_s, q) of the sections under Q and M on the current branch (and the compliance used)."""
         old, origin, form = self.state, self.branches[-1], self.form
         q_eff = np.abs(Q - origin.Q) / origin.m
         if form.secant:
             q_eff = np.maximum(q_eff, old["q_eff"])  # slip is irreversible along a branch
             y_s = form.slip_boundary(q_eff)
-            kappa = origin.kappa + (M - origin.M) * form.secant_compliance(q_eff)
-            return self.theta0 + cumulative(kappa, self.s, self.ds), kappa, y_s, q_eff
+            compliance = form.secant_compliance(q_eff)
+            kappa = origin.kappa + (M - origin.M) * compliance
+            out = self.theta0 + cumulative(kappa, self.s, self.ds), kappa, y_s, q_eff
+            return (*out, compliance) if with_compliance else out
         y_s = form.slip_boundary(q_eff)  # Eq. 9
         compliance = self.compliance
         if self.options.step_rule == "trapezoid":
             compliance = 0.5 * (compliance + form.compliance(y_s))  # Eq. 20 at both ends of the step
         increment = (M - old["M"]) * compliance
-        return old["theta"] + cumulative(increment, self.s, self.ds), old["kappa"] + increment, y_s, q_eff  # Eq. 19
+        out = old["theta"] + cumulative(increment, self.s, self.ds), old["kappa"] + increment, y_s, q_eff  # Eq. 19
+        return (*out, compliance) if with_compliance else out
 
     def _linear_positions(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         rot = theta - self.theta0
