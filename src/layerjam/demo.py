@@ -19,9 +19,8 @@ def _variants():
     cljm = models.get("cljm")
     out = [("cljm paper, large", cljm, cljm.options_type()),
            ("cljm paper, small", cljm, cljm.options_type(geometry="small")),
-           ("cljm consistent, small", cljm, cljm.options_type(geometry="small", formulation="consistent")),
-           ("cljm finite-n, small", cljm, cljm.options_type(geometry="small", formulation="consistent",
-                                                            discrete_layers=True))]
+           ("cljm consistent, large", cljm, cljm.options_type(formulation="consistent")),
+           ("cljm finite-n, large", cljm, cljm.options_type(formulation="consistent", discrete_layers=True))]
     try:
         layers = models.get("layers")
     except InputError:  # the layer-wise model is not installed

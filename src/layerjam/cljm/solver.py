@@ -365,7 +365,7 @@ class _Run:
         fields = {k: np.array(v) for k, v in self.history.items()}
         flags = []
         slipping = np.flatnonzero((fields["state"] == FULL_SLIPPING).any(axis=1))
-        if slipping.size:
+        if slipping.size and not self.form.secant:
             flags.append(f"full slipping from {self._force(slipping[0])}: the CLJM is known to be poor there "
                          "(see docs/cljm.md)")
         inadmissible = np.zeros_like(fields["state"], dtype=bool)
