@@ -79,8 +79,8 @@ class SectionLaw:
         q = np.abs(np.asarray(shear, dtype=float))
         if self.mu_p == 0:
             return np.full(q.shape, FULL_SLIPPING, dtype=np.int8)
-        code = np.where(q <= self.q_slip, FULL_JAMMING, HALF_SLIPPING)
-        return np.where(q >= self.q_max, FULL_SLIPPING, code).astype(np.int8)
+        code = np.where(q >= self.q_max, FULL_SLIPPING, HALF_SLIPPING)
+        return np.where(q <= self.q_slip, FULL_JAMMING, code).astype(np.int8)  # Q_slip = Q_max when n = 2
 
     def shear_stress(self, shear: np.ndarray, y: np.ndarray) -> np.ndarray:
         """τ(Q, y) in MPa; `shear` (N) and `y` (mm) broadcast against each other (Eq. 3, 4, 7, 8)."""

@@ -35,6 +35,7 @@ from .options import CljmOptions
 PROFILE_POINTS = 201
 ENERGY_POINTS = 160  # heights at which σ is summed for the stored energy
 SHAPE_TOLERANCE = 1e-9  # rad, absolute part of the convergence test of the shape iteration within a step
+JUMP_STEP = 1e-6  # load-factor step below which a jump of y_s is accepted
 FIXED_POINT_ITERATIONS = 8  # plain iterations of the shape before Newton takes over (soft or slipped stacks)
 
 
@@ -167,7 +168,10 @@ class _Run:
         remaining = abs(target - self.alpha)
         size = min(self.step, remaining, opts.max_step)
         alpha = target if size >= remaining * (1 - 1e-12) else self.alpha + direction * size
-        trial, ratio = self._trial(alpha)
+        trial, ratio, slip = self._trial(alpha)
+        if slip > 1 >= ratio and size <= JUMP_STEP:
+            slip = 0.0  # y_s(Q) jumps (e.g. μp → 0): no smaller step resolves it, and one this small costs nothing
+        ratio = max(ratio, slip)
         if ratio > 1:
             # shrink by at least β_α, more (up to 10×) when the trial overshot the bounds by far
             self.step = size * min(1 / opts.step_factor, max(0.9 / ratio, 0.1))
@@ -193,8 +197,8 @@ class _Run:
             self.progress(alpha, "cljm")
 
     def _trial(self, alpha: float):
-        """The state at load factor α reached from the current one and the ratio of its largest change of
-        y_s and θ to their bounds (> 1: the step is too big; infinite when the shape iteration fails)."""
+        """The state at load factor α reached from the current one, and the ratios of its largest change of θ
+        and of y_s to their bounds (> 1: the step is too big; infinite when the shape iteration fails)."""
         old = self.state
         if self.small:
             N, Q, M = (alpha * f for f in self.unit_forces)
@@ -222,12 +226,13 @@ class _Run:
                     jacobian = self._shape_jacobian(theta, alpha, compliance, slope)
                     theta = theta + np.linalg.solve(jacobian, residual)
             else:
-                return None, np.inf
+                return None, np.inf, 0.0
             x, y = centre_line(self.s, theta, self.ds)
-        rotation = np.max(np.abs(theta - old["theta"])) / self.options.max_rotation_step
+        # the rotation bound keeps the shape update accurate; with small geometry the shape does not enter
+        rotation = 0.0 if self.small else np.max(np.abs(theta - old["theta"])) / self.options.max_rotation_step
         # a secant law has no step-size error through the slip state: only the tangent law bounds Δy_s
         slip = 0.0 if self.form.secant else np.max(np.abs(y_s - old["y_s"])) / self.slip_tolerance
-        return dict(theta=theta, x=x, y=y, N=N, Q=Q, M=M, y_s=y_s, kappa=kappa, q_eff=q_eff), max(slip, rotation)
+        return dict(theta=theta, x=x, y=y, N=N, Q=Q, M=M, y_s=y_s, kappa=kappa, q_eff=q_eff), rotation, slip
 
     def _slip_slope(self, Q: np.ndarray, N: np.ndarray, M: np.ndarray, q_eff: np.ndarray) -> np.ndarray:
         """∂κ_i/∂θ_i through the slip state: κ depends on θ_i via q = |Q − Q_o|/m and ∂Q_i/∂θ_i = N_i for dead
