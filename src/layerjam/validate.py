@@ -30,8 +30,9 @@ class Variant:
     extra: bool = False  # shown, but not part of the small-geometry comparison
 
 
-def variants(quick: bool) -> list[Variant]:
-    fe_mesh = 1.0 if quick else 0.5
+def variants(quick: bool, tag: str = "") -> list[Variant]:
+    """The models compared; the FE mesh is 0.5 mm on the FEA case (1 mm when quick, and on the longer experiment)."""
+    fe_mesh = 1.0 if quick or tag == "experiment" else 0.5
     return [
         Variant("CLJM paper (Eq. 20)", "cljm", dict(geometry="small")),
         Variant("CLJM paper, blocks I", "cljm", dict(geometry="small", inertia="blocks")),
@@ -80,7 +81,7 @@ def run_validation(out: Path, quick: bool = False, log=print) -> Path:
     solved: dict[str, list[tuple[Variant, Result]]] = {}
     for case in cases(quick):
         solved[case.tag] = []
-        for v in variants(quick):
+        for v in variants(quick, case.tag):
             model = models.get(v.model)
             log(f"{case.tag}: {v.label} …")
             started = time.perf_counter()
