@@ -26,14 +26,14 @@ class Terminated(BaseException):
 
 
 class _Progress:
-    """A tqdm bar over the load path that appears only on solves longer than a second."""
+    """A tqdm bar over the load path that appears only on a terminal and on solves longer than a second."""
 
     def __init__(self, label: str, problem):
         from tqdm import tqdm
 
         self.total = sum(abs(b - a) for a, b in zip(problem.path, problem.path[1:], strict=False))
         self.done, self.last = 0.0, 0.0
-        self.bar = tqdm(total=1000, desc=label, delay=1.0, leave=False, file=sys.stderr,
+        self.bar = tqdm(total=1000, desc=label, delay=1.0, leave=False, file=sys.stderr, disable=None,
                         bar_format="{desc}: {percentage:3.0f}%|{bar}| {elapsed} {postfix}")
 
     def __call__(self, load_factor: float, message: str = "") -> None:
@@ -93,7 +93,9 @@ def compare(case: Path, specs: str, out: Path, no_figures: bool):
     from .export import atomic_directory, check_target, write_result
 
     parsed = load_case(case)
-    variants = _split_models(specs, models)
+    # comparisons are small-deflection unless the case file sets the geometry
+    geometry = parsed.options.geometry if "geometry" in parsed.solver_keys else "small"
+    variants = _split_models(specs, models, {"geometry": geometry})
     check_target(out)
     results = []
     for model, options, label in variants:
@@ -120,11 +122,11 @@ def compare(case: Path, specs: str, out: Path, no_figures: bool):
     click.echo(f"results in {out}")
 
 
-def _split_models(specs: str, models):
+def _split_models(specs: str, models, base: dict):
     tokens = [t.strip() for t in specs.split(",")]
     if not tokens or any(not t for t in tokens):
         raise InputError("--models", f"must list models such as cljm,layers,cljm:blocks, got {specs!r}")
-    return [models.parse_variant(t) for t in tokens]
+    return [models.parse_variant(t, base) for t in tokens]
 
 
 @cli.command()
