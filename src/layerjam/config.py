@@ -42,6 +42,7 @@ class Case:
     options: Any
     output: Output = field(default_factory=Output)
     source: str = ""
+    solver_keys: tuple[str, ...] = ()  # the [solver] keys the file sets (besides model)
 
 
 def load_case(path: str | Path) -> Case:
@@ -107,7 +108,9 @@ def case_from_mapping(data: dict[str, Any], source: str = "<mapping>") -> Case:
     figures = output.get("figures", True)
     if not isinstance(figures, bool):
         raise InputError("output.figures", f"must be true or false, got {shown(figures)}")
-    return Case(problem=problem, model=model, options=options, output=Output(figures=figures), source=source)
+    keys = tuple(k for k in data.get("solver", {}) if k != "model")
+    return Case(problem=problem, model=model, options=options, output=Output(figures=figures), source=source,
+                solver_keys=keys)
 
 
 def _known(table: dict, name: str, keys) -> dict:

@@ -60,11 +60,13 @@ def owner_of(key: str) -> str | None:
     return None
 
 
-def parse_variant(spec: str) -> tuple[Model, Any, str]:
-    """'cljm', 'cljm:blocks' or 'layers:elements=200+geometry=small' -> (model, options, label)."""
+def parse_variant(spec: str, base: dict[str, Any] | None = None) -> tuple[Model, Any, str]:
+    """'cljm', 'cljm:blocks' or 'layers:elements=200+geometry=small' -> (model, options, label); `base` gives
+    values (such as geometry) that the variant starts from where the model has that option."""
     name, _, rest = spec.strip().partition(":")
     model = get(name)
-    values: dict[str, Any] = {}
+    own = {f.name for f in dataclasses.fields(model.options_type)}
+    values: dict[str, Any] = {k: v for k, v in (base or {}).items() if k in own}
     for token in filter(None, (t.strip() for t in rest.split("+"))):
         if "=" in token:
             key, _, raw = token.partition("=")

@@ -1,0 +1,69 @@
+"""Every model side by side: `layerjam compare`, the demo, and the reduced validation report that CI runs."""
+
+import csv
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from layerjam.cli import main
+from layerjam.validate import run_validation
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+def test_compare_writes_side_by_side_results_and_an_error_table(tmp_path, capsys):
+    out = tmp_path / "cmp"
+    code = main(["compare", str(EXAMPLES / "fea_n10.toml"), "--models",
+                 "cljm,cljm:blocks,cljm:consistent,cljm:consistent+discrete_layers=true,layers", "--out", str(out)])
+    assert code == 0
+    printed = capsys.readouterr().out
+    assert "layers" in printed and "%" in printed
+    table = (out / "comparison.txt").read_text()
+    assert table.splitlines()[0].split()[:2] == ["F", "(N)"]
+    curves = sorted(out.glob("*_curve.csv"))
+    assert len(curves) == 5
+    finals = {}
+    for path in curves:
+        with path.open() as f:
+            rows = list(csv.DictReader(f))
+        finals[path.name] = float(rows[-1]["tip_deflection_mm"])
+    # the finite-n variant and the layer-wise stack agree; the paper's CLJM is far stiffer at 5.5 N
+    discrete = next(v for k, v in finals.items() if "discrete" in k)
+    stack = next(v for k, v in finals.items() if k.startswith("layers"))
+    paper = next(v for k, v in finals.items() if k.startswith("cljm_") or k == "cljm_curve.csv")
+    assert discrete == pytest.approx(stack, rel=1e-2) and paper < 0.2 * stack
+    assert (out / "curve.png").exists() and (out / "profiles_tau.png").exists()
+
+
+def test_unknown_variant_is_a_one_line_error(tmp_path, capsys):
+    code = main(["compare", str(EXAMPLES / "fea_n10.toml"), "--models", "cljm:nonsense", "--out", str(tmp_path / "o")])
+    assert code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "nonsense" in err[0]
+    assert not (tmp_path / "o").exists()
+
+
+def test_demo_runs_the_paper_cases(tmp_path, capsys):
+    assert main(["demo", "--out", str(tmp_path / "demo")]) == 0
+    printed = capsys.readouterr().out
+    assert "Q_slip = 3.3333 N" in printed and "Q_max = 4.5185 N" in printed and "Q_max = 4.8028 N" in printed
+    assert "Q_slip = 2.2000 N" in printed and "layers" in printed
+    for tag in ("fea_n10", "fea_n25", "experiment"):
+        assert (tmp_path / "demo" / tag / "curve.png").stat().st_size > 1000
+
+
+def test_reduced_validation_report(tmp_path):
+    """What CI runs so that the report cannot rot: n = 10, coarse FE mesh, every model."""
+    path = run_validation(tmp_path, quick=True, log=lambda message: None)
+    text = path.read_text()
+    for label in ("CLJM paper (Eq. 20)", "CLJM paper, blocks I", "CLJM consistent", "CLJM finite-n", "layer-wise",
+                  "CalculiX", "CLJM paper, large deformation"):
+        assert f"| {label} |" in text
+    assert "full jamming" in text and "half slipping" in text and "full slipping" in text
+    for name in ("fea_n10_curve.png", "fea_n10_profiles_tau.png", "fea_n10_profiles_sigma.png"):
+        assert (tmp_path / "images" / "validation" / name).stat().st_size > 1000
+    # the numbers behind the verdict: FE and the finite-n variant agree with the stack, the paper's CLJM does not
+    row = next(line for line in text.splitlines() if line.startswith("| CalculiX |"))
+    differences = [float(cell.split("(")[1].split("%")[0]) for cell in row.split("|")[2:-2]]
+    assert np.max(np.abs(differences)) < 2.0
