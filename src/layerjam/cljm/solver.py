@@ -24,6 +24,7 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg import lu_factor, lu_solve
 
 from ..errors import SolverError
 from ..forces import centre_line, cumulative, internal_forces
@@ -206,7 +207,7 @@ class _Run:
             x, y = self._linear_positions(theta)
         else:
             theta = old["theta"] + self.last_increment * abs(alpha - self.alpha)  # predictor
-            newton, last = False, np.inf
+            newton, last, factors = False, np.inf, None
             for iteration in range(self.options.max_iterations):
                 x, y = centre_line(self.s, theta, self.ds)
                 N, Q, M = internal_forces(self.s, theta, x, y, self.problem.loads, alpha, self.q)  # Eq. 1–2
@@ -218,13 +219,15 @@ class _Run:
                     break
                 # plain iteration while it contracts; Newton once it diverges or lags
                 newton = newton or size > last or iteration >= FIXED_POINT_ITERATIONS
-                last = size
                 if not newton:
                     theta = updated
-                else:  # Newton on θ − G(θ) = 0, G the shape that the forces on θ produce
-                    slope = self._slip_slope(Q, N, M, q_eff)
-                    jacobian = self._shape_jacobian(theta, alpha, compliance, slope)
-                    theta = theta + np.linalg.solve(jacobian, residual)
+                else:  # Newton on θ − G(θ) = 0, G the shape that the forces on θ produce; the factorised
+                    # Jacobian is kept while the residual at least halves each iteration
+                    if factors is None or size > 0.5 * last:
+                        slope = self._slip_slope(Q, N, M, q_eff)
+                        factors = lu_factor(self._shape_jacobian(theta, alpha, compliance, slope))
+                    theta = theta + lu_solve(factors, residual)
+                last = size
             else:
                 return None, np.inf, 0.0
             x, y = centre_line(self.s, theta, self.ds)
