@@ -19,8 +19,9 @@ def _variants():
     cljm = models.get("cljm")
     out = [("cljm paper, large", cljm, cljm.options_type()),
            ("cljm paper, small", cljm, cljm.options_type(geometry="small")),
-           ("cljm consistent, large", cljm, cljm.options_type(formulation="consistent")),
-           ("cljm finite-n, large", cljm, cljm.options_type(formulation="consistent", discrete_layers=True))]
+           ("cljm consistent, small", cljm, cljm.options_type(geometry="small", formulation="consistent")),
+           ("cljm finite-n, small", cljm, cljm.options_type(geometry="small", formulation="consistent",
+                                                            discrete_layers=True))]
     try:
         layers = models.get("layers")
     except InputError:  # the layer-wise model is not installed
@@ -57,15 +58,17 @@ def run_demo(out: Path) -> str:
                 folder = work / tag
                 folder.mkdir(exist_ok=True)
                 write_result(result, folder, figures=False, prefix=f"{_slug(label)}_")
-            comparison_figures(results, work / tag)
+            comparison_figures(results, work / tag, deflection_limit=problem.beam.length / 2)
             first = results[0]
             lines.append(f"{title}: Q_slip = {first.q_slip:.4f} N, Q_max = {first.q_max:.4f} N")
-            lines.append(f"  {'model':<22}" + "".join(f"{f'd({F:g} N)':>12}" for F in loads) + f"{'time':>10}")
+            lines.append(f"  {'model':<24}" + "".join(f"{f'd({F:g} N)':>13}" for F in loads) + f"{'time':>11}")
             for r in results:
-                cells = "".join(f"{r.deflection_at(F / loads[-1]):>9.4f} mm" for F in loads)
-                lines.append(f"  {r.model:<22}{cells}{1e3 * r.info['wall_time_s']:>7.1f} ms")
+                cells = "".join(f"{r.deflection_at(F / loads[-1]):>10.4f} mm" for F in loads)
+                lines.append(f"  {r.model:<24}{cells}{1e3 * r.info['wall_time_s']:>8.1f} ms")
             for r in results:
-                lines.extend(f"  note ({r.model}): {flag}" for flag in r.flags)
+                (work / tag / f"{_slug(r.model)}_notes.txt").write_text("\n".join(r.flags) + "\n", encoding="utf-8")
+            lines.append(f"  notes: {sum(len(r.flags) for r in results)} in {tag}/*_notes.txt; small deflections "
+                         "beyond L/2 are not physical (use geometry 'large')")
     lines.append(f"figures and tables in {out}/")
     return "\n".join(lines)
 

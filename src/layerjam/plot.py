@@ -28,8 +28,9 @@ def _axes(ax):
     return ax
 
 
-def plot_curve(results: list[Result] | Result, ax=None, reference=None):
-    """Tip force (N) against tip deflection along the force (mm); `reference`: [(label, deflection, force)]."""
+def plot_curve(results: list[Result] | Result, ax=None, reference=None, deflection_limit=None):
+    """Tip force (N) against tip deflection along the force (mm); `reference`: [(label, deflection, force)];
+    `deflection_limit` (mm) cuts the axis, e.g. where small-deflection answers stop meaning much."""
     ax = _axes(ax)
     for r in _listed(results):
         ax.plot(r.tip_deflection, r.tip_force, label=r.model, lw=1.6)
@@ -39,6 +40,8 @@ def plot_curve(results: list[Result] | Result, ax=None, reference=None):
     for value, name in ((first.q_slip, "$Q_{slip}$"), (first.q_max, "$Q_{max}$")):
         ax.axhline(value, color="0.6", lw=0.8, ls=":")
         ax.annotate(name, (0, value), textcoords="offset points", xytext=(2, 2), fontsize=8, color="0.4")
+    if deflection_limit is not None:
+        ax.set_xlim(min(0.0, ax.get_xlim()[0]), deflection_limit)
     ax.set_xlabel("tip deflection along the force (mm)")
     ax.set_ylabel("tip force (N)")
     ax.legend(fontsize=8)
@@ -118,7 +121,8 @@ def result_figures(result: Result, folder: Path, prefix: str = "") -> list[Path]
     return comparison_figures([result], folder, prefix)
 
 
-def comparison_figures(results: list[Result], folder: Path, prefix: str = "", reference=None) -> list[Path]:
+def comparison_figures(results: list[Result], folder: Path, prefix: str = "", reference=None,
+                       deflection_limit=None) -> list[Path]:
     """The standard figures, with every result overlaid where that makes sense."""
     plt = _pyplot()
     written = []
@@ -129,7 +133,7 @@ def comparison_figures(results: list[Result], folder: Path, prefix: str = "", re
         plt.close(fig)
         written.append(path)
 
-    ax = plot_curve(results, reference=reference)
+    ax = plot_curve(results, reference=reference, deflection_limit=deflection_limit)
     save(ax.figure, "curve")
     for r in results:
         tag = "" if len(results) == 1 else f"_{_slug(r.model)}"
