@@ -41,7 +41,8 @@ def plot_curve(results: list[Result] | Result, ax=None, reference=None, deflecti
         ax.axhline(value, color="0.6", lw=0.8, ls=":")
         ax.annotate(name, (0, value), textcoords="offset points", xytext=(2, 2), fontsize=8, color="0.4")
     if deflection_limit is not None:
-        ax.set_xlim(min(0.0, ax.get_xlim()[0]), deflection_limit)
+        lowest = min(float(np.min(r.tip_deflection)) for r in _listed(results))
+        ax.set_xlim(min(0.0, lowest), deflection_limit)
     ax.set_xlabel("tip deflection along the force (mm)")
     ax.set_ylabel("tip force (N)")
     ax.legend(fontsize=8)
