@@ -63,3 +63,13 @@ def test_load_cycle_against_the_stack(n, options):
 
     assert loop_area(result) == pytest.approx(loop_area(reference), rel=0.05)
     assert result.dissipated[-1] - result.dissipated[result.step_at(1.0)] == pytest.approx(loop_area(result), rel=2e-3)
+
+
+@pytest.mark.parametrize("n, elements", [(10, 200), (25, 800)])
+def test_full_jamming_agrees_with_the_continuum_model(n, elements):
+    """Below Q_slip the stack is the solid beam: layer-wise and CLJM within 1e-3 (n = 25 needs a finer mesh)."""
+    problem = lj.paper_fea(n, 3.0, profile_load_factors=(0.5,))
+    options = lj.models.get("layers").options_type(geometry="small", elements=elements)
+    stack, continuum = lj.solve(problem, "layers", options), solve(problem, CljmOptions(geometry="small"))
+    for a in (0.5, 1.0):
+        assert stack.deflection_at(a) == pytest.approx(continuum.deflection_at(a), rel=1e-3)
