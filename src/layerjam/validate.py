@@ -30,15 +30,16 @@ class Variant:
     extra: bool = False  # shown, but not part of the small-geometry comparison
 
 
-def variants(quick: bool, tag: str = "") -> list[Variant]:
-    """The models compared; the FE mesh is 0.5 mm on the FEA case (1 mm when quick, and on the longer experiment)."""
+def variants(quick: bool, tag: str = "", layers: int = 10) -> list[Variant]:
+    """The models compared; the FE mesh is 0.5 mm on the FEA case (1 mm when quick, and on the longer experiment);
+    the layer-wise mesh grows with n so that its clamp boundary layer stays resolved (1e-3 in full jamming)."""
     fe_mesh = 1.0 if quick or tag == "experiment" else 0.5
     return [
         Variant("CLJM paper (Eq. 20)", "cljm", dict(geometry="small")),
         Variant("CLJM paper, blocks I", "cljm", dict(geometry="small", inertia="blocks")),
         Variant("CLJM consistent", "cljm", dict(geometry="small", formulation="consistent")),
         Variant("CLJM finite-n", "cljm", dict(geometry="small", formulation="consistent", discrete_layers=True)),
-        Variant(REFERENCE, "layers", dict(geometry="small")),
+        Variant(REFERENCE, "layers", dict(geometry="small", elements=max(200, 32 * layers))),
         Variant("CalculiX", "calculix", dict(mesh_size=fe_mesh)),
         Variant("CLJM paper, large deformation", "cljm", dict(geometry="large"), extra=True),
     ]
@@ -81,7 +82,7 @@ def run_validation(out: Path, quick: bool = False, log=print) -> Path:
     solved: dict[str, list[tuple[Variant, Result]]] = {}
     for case in cases(quick):
         solved[case.tag] = []
-        for v in variants(quick, case.tag):
+        for v in variants(quick, case.tag, case.problem.beam.layers):
             model = models.get(v.model)
             log(f"{case.tag}: {v.label} …")
             started = time.perf_counter()
