@@ -105,7 +105,7 @@ def test_failed_demo_leaves_earlier_results(tmp_path, capsys, earlier, monkeypat
         export.write_result(result, folder, **kwargs)
 
     monkeypatch.setattr(demo, "write_result", fail_on_second)
-    monkeypatch.setattr("layerjam.plot.comparison_figures", lambda results, folder: None)
+    monkeypatch.setattr("layerjam.plot.comparison_figures", lambda *args, **kwargs: None)
     assert main(["demo", "--out", str(earlier)]) == 130
     assert "interrupted" in capsys.readouterr().err
     assert snapshot(earlier) == before and leftovers(tmp_path) == []
