@@ -162,3 +162,11 @@ def test_monotonic_loading_gives_monotonic_deflection_in_every_state(beam, press
     force = load * SectionLaw(beam.width, beam.height, beam.layers, beam.friction, pressure).q_max
     result = solve(Problem(beam=beam, pressure=pressure, loads=Loads(tip_force=(0.0, -force))), SMALL)
     assert np.all(np.diff(result.tip_deflection) > 0)
+
+
+def test_caveats_name_what_the_models_do_not_represent():
+    stocky = Problem(beam=Beam(20, 20, 5, 10, 300, 0.5), pressure=0.1, loads=Loads(tip_force=(0, -1)))
+    curled = Problem(beam=Beam(400, 20, 5, 10, 300, 0.5, arc_radius=50), pressure=0.1, loads=Loads(tip_moment=1))
+    assert [c.split(" ")[0] for c in stocky.caveats] == ["beam.length"]
+    assert any("full circle" in c for c in curled.caveats)
+    assert paper_fea().caveats == []

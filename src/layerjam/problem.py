@@ -233,8 +233,8 @@ class Problem:
     def caveats(self) -> list[str]:
         """One-line notes on valid inputs outside what the models represent well (reported with the results)."""
         beam, loads, notes = self.beam, self.loads, []
-        if beam.length < 10 * beam.height:
-            notes.append(f"beam.length / beam.height = {beam.length / beam.height:.3g} < 10: beam theory "
+        if beam.length < 5 * beam.height:
+            notes.append(f"beam.length / beam.height = {beam.length / beam.height:.3g} < 5: beam theory "
                          "(plane sections, no shear deformation) is rough for so short a beam")
         if beam.arc_radius is not None and beam.length > 2 * math.pi * abs(beam.arc_radius):
             notes.append(f"the initial arc turns by {beam.length / abs(beam.arc_radius):.3g} rad, more than a full "
