@@ -29,7 +29,8 @@ def test_slip_boundary_and_state_at_q_slip_and_q_max(layers):
     assert float(section.slip_boundary(section.q_slip)) == 0.0
     assert int(section.state(section.q_slip)) == FULL_JAMMING
     assert float(section.slip_boundary(section.q_max)) == pytest.approx(section.y_s_max, abs=1e-12)
-    assert int(section.state(section.q_max)) == FULL_SLIPPING
+    if section.q_max > section.q_slip * (1 + 1e-12):  # with n = 2 they coincide and jamming wins
+        assert int(section.state(section.q_max)) == FULL_SLIPPING
     # y_s(Q) is continuous at both ends of half slipping
     assert float(section.slip_boundary(section.q_slip + eps)) == pytest.approx(0.0, abs=1e-3 * section.height)
     near_max = float(section.slip_boundary(section.q_max - eps))
