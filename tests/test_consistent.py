@@ -2,8 +2,8 @@
 
 import numpy as np
 import pytest
-from conftest import exact_integral
 
+from conftest import exact_integral
 from layerjam import paper_fea
 from layerjam.cljm import CljmOptions, solve
 from layerjam.cljm.consistent import ConsistentLaw, DiscreteLaw
