@@ -7,6 +7,20 @@ import pytest
 
 REFERENCE_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "reference-data"
 
+#: the paper's FEA case (n = 10, 3 N at the tip) as case-file text; tests append their own tables
+FEA_CASE = """
+[beam]
+length = "40 mm"
+width = "20 mm"
+height = "5 mm"
+layers = 10
+youngs_modulus = "300 MPa"
+friction = 0.5
+[load]
+pressure = "0.1 MPa"
+tip_force = ["0 N", "-3 N"]
+"""
+
 
 def exact_integral(f, a: float, b: float, breaks=()) -> float:
     """∫_a^b f dy, exact for piecewise polynomials of degree ≤ 5 whose pieces end at `breaks`."""

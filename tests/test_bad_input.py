@@ -10,6 +10,7 @@ import sys
 import numpy as np
 import pytest
 
+from conftest import FEA_CASE
 from layerjam import models
 from layerjam.cli import main
 from layerjam.cljm import CljmOptions
@@ -56,18 +57,7 @@ def other_models_key() -> tuple[str, str] | None:
     return None
 
 
-PLAIN = """
-[beam]
-length = "40 mm"
-width = "20 mm"
-height = "5 mm"
-layers = 10
-youngs_modulus = "300 MPa"
-friction = 0.5
-[load]
-pressure = "0.1 MPa"
-tip_force = ["0 N", "-3 N"]
-"""
+PLAIN = FEA_CASE
 
 CORPUS = [  # (case text, key named in the message, fragment of the reason)
     (edited(beam__layers=1), "beam.layers", "integer ≥ 2, got 1"),

@@ -8,6 +8,8 @@ from pathlib import Path
 
 import pytest
 
+from conftest import FEA_CASE
+
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
@@ -39,18 +41,7 @@ def test_run_writes_curve_profiles_summary_and_figures(tmp_path):
     assert not list(tmp_path.glob(".res.*"))  # no temporary folders left behind
 
 
-CASE = """
-[beam]
-length = "40 mm"
-width = "20 mm"
-height = "5 mm"
-layers = 10
-youngs_modulus = "300 MPa"
-friction = 0.5
-[load]
-pressure = "0.1 MPa"
-tip_force = ["0 N", "-3 N"]
-"""
+CASE = FEA_CASE
 
 
 @pytest.mark.parametrize("old, new, key", [

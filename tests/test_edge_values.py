@@ -9,6 +9,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from conftest import FEA_CASE
 from layerjam import Beam, Loads, Problem, paper_fea
 from layerjam.cli import main
 from layerjam.cljm import CljmOptions, SectionLaw, solve
@@ -69,17 +70,7 @@ def test_tiny_pressure_slips_everywhere_and_huge_pressure_is_the_solid_beam():
     assert any("load.pressure" in c for c in huge.caveats)
 
 
-CASE = """
-[beam]
-length = "40 mm"
-width = "20 mm"
-height = "5 mm"
-layers = 10
-youngs_modulus = "300 MPa"
-friction = 0.5
-[load]
-pressure = "0.1 MPa"
-tip_force = ["0 N", "-3 N"]
+CASE = FEA_CASE + """
 [solver]
 geometry = "small"
 sections = 41

@@ -10,22 +10,13 @@ from pathlib import Path
 
 import pytest
 
+from conftest import FEA_CASE
 from layerjam import demo, export, paper_fea
 from layerjam.cli import main
 from layerjam.cljm import CljmOptions, solve
 from layerjam.errors import SolverError
 
-CASE = """
-[beam]
-length = "40 mm"
-width = "20 mm"
-height = "5 mm"
-layers = 10
-youngs_modulus = "300 MPa"
-friction = 0.5
-[load]
-pressure = "0.1 MPa"
-tip_force = ["0 N", "-3 N"]
+CASE = FEA_CASE + """
 [solver]
 geometry = "small"
 {solver}
