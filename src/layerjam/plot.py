@@ -82,12 +82,13 @@ def plot_state_map(result: Result, ax=None):
     from matplotlib.colors import ListedColormap
 
     cmap = ListedColormap(["#9ecae1", "#fdae6b", "#e6550d"])
-    force = result.tip_force
-    mesh = ax.pcolormesh(result.s, force, result.fields["state"], cmap=cmap, vmin=-0.5, vmax=2.5, shading="nearest")
+    monotonic = result.problem.is_monotonic
+    rows = result.tip_force if monotonic else np.arange(result.steps)  # a cycle is drawn step by step
+    mesh = ax.pcolormesh(result.s, rows, result.fields["state"], cmap=cmap, vmin=-0.5, vmax=2.5, shading="nearest")
     bar = plt.colorbar(mesh, ax=ax, ticks=list(STATE_NAMES))
     bar.ax.set_yticklabels(list(STATE_NAMES.values()), fontsize=8)
     ax.set_xlabel("arc length s (mm)")
-    ax.set_ylabel("tip force (N)")
+    ax.set_ylabel("tip force (N)" if monotonic else "solved step along the load path")
     ax.set_title(f"section state, {result.model}", fontsize=9)
     return ax
 
