@@ -123,8 +123,11 @@ def test_leftovers_of_killed_runs_are_cleaned_and_mid_swap_results_restored(tmp_
 
 def slow_run(tmp_path: Path, solver: str, out: Path) -> subprocess.Popen:
     case = case_file(tmp_path, solver, name="slow.toml")
+    # a shell that starts jobs in the background (as CI may) makes them ignore SIGINT, and Python keeps an
+    # ignored SIGINT ignored: give the child the default disposition, as a terminal would
     return subprocess.Popen([sys.executable, "-m", "layerjam.cli", "run", str(case), "--out", str(out)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
 
 
 def wait_for(condition, proc: subprocess.Popen, timeout: float = 60) -> None:
