@@ -93,29 +93,37 @@ def plot_state_map(result: Result, ax=None):
     return ax
 
 
-def plot_profiles(results: list[Result] | Result, quantity: str = "tau", axes=None):
-    """τ or σ (MPa) through the height at every recorded station and load level; one panel a station."""
+def plot_profiles(results: list[Result] | Result, quantity: str = "tau", load_factors=None):
+    """τ or σ (MPa) against y (mm): one panel per station (columns) and load level (rows), every result as a
+    line; the first pass of each load level is drawn. Returns the figure."""
     results = _listed(results)
-    stations = sorted({p.s for r in results for p in r.profiles})
     plt = _pyplot()
-    if axes is None:
-        _, axes = plt.subplots(1, max(len(stations), 1), figsize=(3.2 * max(len(stations), 1), 3.8),
-                               sharey=True, constrained_layout=True, squeeze=False)
-        axes = axes[0]
-    styles = ["-", "--", ":", "-."]
-    for j, s in enumerate(stations):
-        ax = axes[j]
-        for i, r in enumerate(results):
-            for p in (p for p in r.profiles if p.s == s):
-                ax.plot(getattr(p, quantity), p.y, styles[i % len(styles)],
-                        label=f"{r.model}, {p.load_factor * r.problem.loads.tip_force_magnitude:.3g} N")
-        ax.set_title(f"s = {s:g} mm", fontsize=9)
-        ax.set_xlabel("τ (MPa)" if quantity == "tau" else "σ (MPa)")
-        ax.grid(alpha=0.3)
-    if len(stations):
-        axes[0].set_ylabel("y (mm)")
-        axes[-1].legend(fontsize=6)
-    return axes
+    stations = sorted({p.s for r in results for p in r.profiles})
+    levels = list(load_factors) if load_factors is not None else \
+        list(dict.fromkeys(p.load_factor for r in results for p in r.profiles))
+    rows, cols = max(len(levels), 1), max(len(stations), 1)
+    fig, axes = plt.subplots(rows, cols, figsize=(2.9 * cols + 0.4, 2.5 * rows + 0.9), sharey=True,
+                             squeeze=False, constrained_layout=True)
+    force = results[0].problem.loads.tip_force_magnitude
+    styles = ["-", "--", "-.", ":", (0, (5, 1)), (0, (3, 1, 1, 1))]
+    for i, a in enumerate(levels):
+        for j, s in enumerate(stations):
+            ax = axes[i][j]
+            for k, r in enumerate(results):
+                profile = next((p for p in r.profiles if p.s == s and abs(p.load_factor - a) < 1e-12), None)
+                if profile is not None:
+                    ax.plot(getattr(profile, quantity), profile.y, linestyle=styles[k % len(styles)],
+                            color=f"C{k}", lw=1.3, label=r.model)
+            ax.set_title(f"s = {s:g} mm, {a * force:.3g} N" if force else f"s = {s:g} mm, α = {a:.3g}", fontsize=8)
+            ax.grid(alpha=0.3)
+            ax.tick_params(labelsize=7)
+            if i == rows - 1:
+                ax.set_xlabel("τ (MPa)" if quantity == "tau" else "σ (MPa)", fontsize=8)
+        axes[i][0].set_ylabel("y (mm)", fontsize=8)
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    if handles:
+        fig.legend(handles, labels, loc="outside lower center", ncols=min(len(labels), 4), fontsize=7)
+    return fig
 
 
 def result_figures(result: Result, folder: Path, prefix: str = "") -> list[Path]:
@@ -143,8 +151,7 @@ def comparison_figures(results: list[Result], folder: Path, prefix: str = "", re
         save(plot_state_map(r).figure, f"states{tag}")
     if any(r.profiles for r in results):
         for quantity in ("tau", "sigma"):
-            axes = plot_profiles(results, quantity)
-            save(axes[0].figure, f"profiles_{quantity}")
+            save(plot_profiles(results, quantity), f"profiles_{quantity}")
     return written
 
 

@@ -31,9 +31,9 @@ class Variant:
 
 
 def variants(quick: bool, tag: str = "", layers: int = 10) -> list[Variant]:
-    """The models compared; the FE mesh is 0.5 mm on the FEA case (1 mm when quick, and on the longer experiment);
+    """The models compared; the FE mesh is 0.5 mm on the FEA case (1 mm when quick) and 2 mm on the 100 mm beam;
     the layer-wise mesh grows with n so that its clamp boundary layer stays resolved (1e-3 in full jamming)."""
-    fe_mesh = 1.0 if quick or tag == "experiment" else 0.5
+    fe_mesh = 2.0 if tag == "experiment" else 1.0 if quick else 0.5
     return [
         Variant("CLJM paper (Eq. 20)", "cljm", dict(geometry="small")),
         Variant("CLJM paper, blocks I", "cljm", dict(geometry="small", inertia="blocks")),
@@ -51,6 +51,7 @@ class Case:
     title: str
     problem: object
     loads: tuple[float, ...]
+    profile_loads: tuple[float, ...] = ()
 
 
 def cases(quick: bool) -> list[Case]:
@@ -58,14 +59,15 @@ def cases(quick: bool) -> list[Case]:
     out = []
     for n in (10,) if quick else (10, 25):
         problem = paper_fea(n, fea_loads[-1], stations=(1.0, 10.0, 30.0),
-                            profile_load_factors=tuple(f / fea_loads[-1] for f in fea_loads[:-1]))
+                            profile_load_factors=tuple(f / fea_loads[-1] for f in fea_loads))
         out.append(Case(f"fea_n{n}", f"FEA case, n = {n} (L = 40, b = 20, h = 5 mm, E = 300 MPa, μ = 0.5, "
-                                     f"p = 0.1 MPa)", problem, fea_loads))
+                                     f"p = 0.1 MPa)", problem, fea_loads, (3.0, 4.0, 5.5)))
     if not quick:
         loads = (1.0, 2.0, 2.6, 3.0, 3.5, 4.0)
-        problem = paper_experiment(loads[-1], profile_load_factors=tuple(f / loads[-1] for f in loads[:-1]))
+        problem = paper_experiment(loads[-1], stations=(1.0, 10.0, 30.0),
+                                   profile_load_factors=tuple(f / loads[-1] for f in loads))
         out.append(Case("experiment", "experiment case, n = 20 (L = 100, b = 20, h = 5 mm, E = 755 MPa, μ = 0.55, "
-                                      "p = 60 kPa)", problem, loads))
+                                      "p = 60 kPa)", problem, loads, (2.0, 3.0, 4.0)))
     return out
 
 
@@ -127,10 +129,12 @@ def _case_section(case: Case, solved, folder: Path) -> str:
     ax.figure.savefig(folder / f"{case.tag}_curve.png", dpi=110)
     plt.close(ax.figure)
     with_profiles = [r for v, r in solved if r.profiles and not v.extra]
+    peak = case.loads[-1]
+    levels = [f / peak for f in case.profile_loads]
     for quantity in ("tau", "sigma"):
-        axes = plot_profiles(with_profiles, quantity)
-        axes[0].figure.savefig(folder / f"{case.tag}_profiles_{quantity}.png", dpi=100)
-        plt.close(axes[0].figure)
+        fig = plot_profiles(with_profiles, quantity, levels)
+        fig.savefig(folder / f"{case.tag}_profiles_{quantity}.png", dpi=100)
+        plt.close(fig)
 
     lines = [f"## {case.title}", "",
              f"Q_slip = {reference.q_slip:.4f} N; the paper's Q_max = {results[0].q_max:.4f} N. Tip deflection (mm) "
