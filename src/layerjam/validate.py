@@ -31,9 +31,9 @@ class Variant:
 
 
 def variants(quick: bool, tag: str = "", layers: int = 10) -> list[Variant]:
-    """The models compared; the FE mesh is 0.5 mm on the FEA case (1 mm when quick) and 2 mm on the 100 mm beam;
-    the layer-wise mesh grows with n so that its clamp boundary layer stays resolved (1e-3 in full jamming)."""
-    fe_mesh = 2.0 if tag == "experiment" else 1.0 if quick else 0.5
+    """The models compared. FE mesh: 0.5 mm on the FEA case with n = 10 (1 mm when quick or n = 25), 2 mm on the
+    100 mm experiment beam. The layer-wise mesh grows with n so that its clamp boundary layer stays resolved."""
+    fe_mesh = fe_mesh_size(quick, tag)
     return [
         Variant("CLJM paper (Eq. 20)", "cljm", dict(geometry="small")),
         Variant("CLJM paper, blocks I", "cljm", dict(geometry="small", inertia="blocks")),
@@ -43,6 +43,11 @@ def variants(quick: bool, tag: str = "", layers: int = 10) -> list[Variant]:
         Variant("CalculiX", "calculix", dict(mesh_size=fe_mesh)),
         Variant("CLJM paper, large deformation", "cljm", dict(geometry="large"), extra=True),
     ]
+
+
+def fe_mesh_size(quick: bool, tag: str) -> float:
+    """Element length (mm) of the CalculiX model in the report."""
+    return 2.0 if tag == "experiment" else 1.0 if quick or tag == "fea_n25" else 0.5
 
 
 @dataclass(frozen=True)
@@ -136,9 +141,11 @@ def _case_section(case: Case, solved, folder: Path) -> str:
         fig.savefig(folder / f"{case.tag}_profiles_{quantity}.png", dpi=100)
         plt.close(fig)
 
+    fe = next((v for v, _ in solved if v.model == "calculix"), None)
+    mesh = f" CalculiX with {fe.options['mesh_size']:g} mm elements." if fe else ""
     lines = [f"## {case.title}", "",
              f"Q_slip = {reference.q_slip:.4f} N; the paper's Q_max = {results[0].q_max:.4f} N. Tip deflection (mm) "
-             f"and its difference to the {REFERENCE} model (small deflections unless marked):", ""]
+             f"and its difference to the {REFERENCE} model (small deflections unless marked).{mesh}", ""]
     head = "| model | " + " | ".join(f"{f:g} N ({regime(f, results[0])})" for f in case.loads) + " | run time |"
     lines += [head, "|" + "---|" * (len(case.loads) + 2)]
     ref = {f: reference.deflection_at(f / case.loads[-1]) for f in case.loads}
