@@ -84,3 +84,11 @@ def test_options_lists_every_model_option():
     assert proc.returncode == 0
     for key in ("inertia", "geometry", "sections", "slip_step", "step_factor", "initial_step"):
         assert key in proc.stdout
+
+
+@pytest.mark.parametrize("case", sorted(EXAMPLES.glob("*.toml")), ids=lambda p: p.name)
+def test_every_example_case_file_is_valid(case):
+    from layerjam.config import load_case
+
+    parsed = load_case(case)
+    assert parsed.problem.beam.layers >= 2 and parsed.model.name in ("cljm", "layers", "calculix")
