@@ -92,3 +92,14 @@ def test_every_example_case_file_is_valid(case):
 
     parsed = load_case(case)
     assert parsed.problem.beam.layers >= 2 and parsed.model.name in ("cljm", "layers", "calculix")
+
+
+def test_result_draws_and_saves_itself(tmp_path):
+    import layerjam as lj
+
+    result = lj.solve(lj.paper_fea(10, 4.0, stations=(10.0,), profile_load_factors=(1.0,)))
+    for ax in (result.plot_curve(), result.plot_shapes(), result.plot_state_map()):
+        assert ax.has_data()
+    assert result.plot_profiles("sigma").axes
+    folder = result.save(tmp_path / "saved", figures=False)
+    assert {"curve.csv", "profiles.csv", "fields.csv", "summary.json"} <= {p.name for p in folder.iterdir()}

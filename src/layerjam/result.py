@@ -118,3 +118,34 @@ class Result:
     def field_at(self, name: str, step: int = -1) -> np.ndarray:
         """Field `name` along s at solved step `step`."""
         return self.fields[name][step]
+
+    # -- figures and files (matplotlib and the writers are imported only when used) ------------------------
+    def plot_curve(self, ax=None):
+        """Tip force against tip deflection; returns the Axes."""
+        from .plot import plot_curve
+
+        return plot_curve(self, ax)
+
+    def plot_shapes(self, ax=None, count: int = 6):
+        """Deformed centre lines at `count` load levels; returns the Axes."""
+        from .plot import plot_shapes
+
+        return plot_shapes(self, ax, count)
+
+    def plot_state_map(self, ax=None):
+        """Section state over s and load; returns the Axes."""
+        from .plot import plot_state_map
+
+        return plot_state_map(self, ax)
+
+    def plot_profiles(self, quantity: str = "tau"):
+        """τ ('tau') or σ ('sigma') through the height at the recorded stations and loads; returns the Figure."""
+        from .plot import plot_profiles
+
+        return plot_profiles(self, quantity)
+
+    def save(self, folder, figures: bool = True):
+        """Write curve.csv, profiles.csv, fields.csv, summary.json (and figures) to `folder`, atomically."""
+        from .export import save
+
+        return save(self, folder, figures)
