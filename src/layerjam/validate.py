@@ -15,6 +15,7 @@ import numpy as np
 
 from . import models
 from .cases import paper_experiment, paper_fea
+from .errors import LayerjamError
 from .export import atomic_directory
 from .result import Result
 
@@ -31,8 +32,9 @@ class Variant:
 
 
 def variants(quick: bool, tag: str = "", layers: int = 10) -> list[Variant]:
-    """The models compared. FE mesh: 0.5 mm on the FEA case with n = 10 (1 mm when quick or n = 25), 2 mm on the
-    100 mm experiment beam. The layer-wise mesh grows with n so that its clamp boundary layer stays resolved."""
+    """The models compared. FE mesh: 0.5 mm on the FEA case (1 mm when quick; with 1 mm, n = 25 stopped at 4.3 N on
+    a too small increment), 2 mm on the 100 mm experiment beam. The layer-wise mesh grows with n so that its
+    clamp boundary layer stays resolved."""
     fe_mesh = fe_mesh_size(quick, tag)
     return [
         Variant("CLJM paper (Eq. 20)", "cljm", dict(geometry="small")),
@@ -47,7 +49,7 @@ def variants(quick: bool, tag: str = "", layers: int = 10) -> list[Variant]:
 
 def fe_mesh_size(quick: bool, tag: str) -> float:
     """Element length (mm) of the CalculiX model in the report."""
-    return 2.0 if tag == "experiment" else 1.0 if quick or tag == "fea_n25" else 0.5
+    return 2.0 if tag == "experiment" else 1.0 if quick else 0.5
 
 
 @dataclass(frozen=True)
@@ -87,20 +89,26 @@ def run_validation(out: Path, quick: bool = False, log=print) -> Path:
     out = Path(out)
     sections = []
     solved: dict[str, list[tuple[Variant, Result]]] = {}
+    failures: dict[str, list[str]] = {}
     for case in cases(quick):
         solved[case.tag] = []
         for v in variants(quick, case.tag, case.problem.beam.layers):
             model = models.get(v.model)
             log(f"{case.tag}: {v.label} …")
             started = time.perf_counter()
-            result = model.solve(case.problem, model.options_type(**v.options))
+            try:
+                result = model.solve(case.problem, model.options_type(**v.options))
+            except LayerjamError as exc:  # the report says so instead of stopping
+                failures.setdefault(case.tag, []).append(f"{v.label}: {exc}")
+                log(f"{case.tag}: {v.label} failed: {exc}")
+                continue
             result.model = v.label
             result.info["wall_time_s"] = time.perf_counter() - started
             solved[case.tag].append((v, result))
     images = out / "images" / "validation"
     with atomic_directory(images) as work:
         for case in cases(quick):
-            sections.append(_case_section(case, solved[case.tag], work))
+            sections.append(_case_section(case, solved[case.tag], work, failures.get(case.tag, [])))
     text = _report(sections, quick)
     _write_atomic(out / "VALIDATION.md", text)
     return out / "VALIDATION.md"
@@ -121,7 +129,7 @@ def _shared_curves(case: Case) -> list[tuple[str, np.ndarray, np.ndarray]]:
     return curves
 
 
-def _case_section(case: Case, solved, folder: Path) -> str:
+def _case_section(case: Case, solved, folder: Path, failures: list[str]) -> str:
     from .plot import _pyplot, plot_curve, plot_profiles
 
     plt = _pyplot()
@@ -173,6 +181,7 @@ def _case_section(case: Case, solved, folder: Path) -> str:
     for label, per in diffs.items():
         lines.append(f"| {label} | " + " | ".join(f"{100 * per[k]:.1f} %" if k in per else "—" for k in regimes) + " |")
     lines += ["", _verdict(diffs), ""]
+    lines += [f"Failed to solve: {failure}" for failure in failures] + ([""] if failures else [])
     fe = next((r for v, r in solved if v.model == "calculix"), None)
     if fe is not None and fe.flags:
         lines += ["CalculiX flags: " + "; ".join(fe.flags), ""]
