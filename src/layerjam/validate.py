@@ -33,8 +33,8 @@ class Variant:
 
 def variants(quick: bool, tag: str = "", layers: int = 10) -> list[Variant]:
     """The models compared. FE mesh: 0.5 mm on the FEA case (1 mm when quick; with 1 mm, n = 25 stopped at 4.3 N on
-    a too small increment), 2 mm on the 100 mm experiment beam. The layer-wise mesh grows with n so that its
-    clamp boundary layer stays resolved."""
+    a too small increment), 1 mm with smaller increments on the 100 mm experiment beam (2 mm stopped at 2.6 N).
+    The layer-wise mesh grows with n so that its clamp boundary layer stays resolved."""
     fe_mesh = fe_mesh_size(quick, tag)
     return [
         Variant("CLJM paper (Eq. 20)", "cljm", dict(geometry="small")),
@@ -42,14 +42,14 @@ def variants(quick: bool, tag: str = "", layers: int = 10) -> list[Variant]:
         Variant("CLJM consistent", "cljm", dict(geometry="small", formulation="consistent")),
         Variant("CLJM finite-n", "cljm", dict(geometry="small", formulation="consistent", discrete_layers=True)),
         Variant(REFERENCE, "layers", dict(geometry="small", elements=max(200, 32 * layers))),
-        Variant("CalculiX", "calculix", dict(mesh_size=fe_mesh)),
+        Variant("CalculiX", "calculix", dict(mesh_size=fe_mesh, max_increment=0.02 if tag == "experiment" else 0.05)),
         Variant("CLJM paper, large deformation", "cljm", dict(geometry="large"), extra=True),
     ]
 
 
 def fe_mesh_size(quick: bool, tag: str) -> float:
     """Element length (mm) of the CalculiX model in the report."""
-    return 2.0 if tag == "experiment" else 1.0 if quick else 0.5
+    return 1.0 if quick or tag == "experiment" else 0.5
 
 
 @dataclass(frozen=True)
