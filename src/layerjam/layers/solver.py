@@ -1,7 +1,7 @@
 """Incremental solution of the layer-wise stick–slip model along an arbitrary load path.
 
 Each load step solves R(u) = f_int(u) − λ·f = 0 by Newton–Raphson. The interface law is elastic–perfectly
-plastic with a return mapping at every Gauss point (history: plastic slip g_p per point):
+plastic with a return mapping at every interface node (history: plastic slip g_p per point):
 
     τ_trial = k_t·(g − g_p,old);  |τ_trial| ≤ μp: τ = τ_trial (stick, tangent k_t);
     else τ = μp·sign(τ_trial), g_p = g − τ/k_t (slip, consistent tangent 0).
