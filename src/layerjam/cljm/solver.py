@@ -185,12 +185,13 @@ class _Run:
                                   "solver.slip_step / solver.max_rotation_step")
             return
         self.last_increment = (trial["theta"] - self.state["theta"]) / size
-        previous, self.state, self.alpha = self.state, trial, alpha
+        work = self._work_increment(self.state, trial, self.alpha, alpha)
+        self.state, self.alpha = trial, alpha
         if not self.form.secant:
             self.compliance = self.form.compliance(trial["y_s"])
         # grow by at most β_α, less when the accepted step came close to its bounds
         self.step = min(size * min(opts.step_factor, 0.9 / max(ratio, 1e-12)), opts.max_step)
-        self.work.append(self.work[-1] + self._work_increment(previous, trial, alpha))
+        self.work.append(self.work[-1] + work)
         self._record()
         if alpha in self.problem.profile_load_factors and self.problem.stations:
             self.profiles.extend(self._station_profiles(len(self.load_factor) - 1))
@@ -299,22 +300,19 @@ class _Run:
 
     def _linear_positions(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         rot = theta - self.theta0
-        return (self.x0 - cumulative(np.sin(self.theta0) * rot, self.s),
-                self.y0 + cumulative(np.cos(self.theta0) * rot, self.s))
+        return (self.x0 - cumulative(np.sin(self.theta0) * rot, self.s, self.ds),
+                self.y0 + cumulative(np.cos(self.theta0) * rot, self.s, self.ds))
 
-    def _work_increment(self, old: dict, new: dict, alpha: float) -> float:
-        """Work of the loads over a step (trapezoidal in the load factor), N·mm."""
+    def _work_increment(self, old: dict, new: dict, old_alpha: float, alpha: float) -> float:
+        """Work of the loads over a step from load factor `old_alpha` to `alpha` (trapezoidal), N·mm."""
         loads = self.problem.loads
-        mean = 0.5 * (self.alpha_of(old) + alpha)
+        mean = 0.5 * (old_alpha + alpha)
         fx, fy = loads.tip_force
         work = fx * (new["x"][-1] - old["x"][-1]) + fy * (new["y"][-1] - old["y"][-1])
         work += loads.tip_moment * (new["theta"][-1] - old["theta"][-1])
         if self.q is not None:
             work += np.trapezoid(self.q[0] * (new["x"] - old["x"]) + self.q[1] * (new["y"] - old["y"]), self.s)
         return float(mean * work)
-
-    def alpha_of(self, state: dict) -> float:
-        return self.load_factor[-1] if state is not self.state else self.alpha
 
     # -- recording --------------------------------------------------------------------------------------
     def _record(self) -> None:
