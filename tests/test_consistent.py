@@ -124,3 +124,32 @@ def test_cost_no_more_than_the_paper_formulation():
     paper = solve(problem, CljmOptions(geometry="small")).info["trial_steps"]
     for options in (CONSISTENT, DISCRETE):
         assert solve(problem, CljmOptions(**options)).info["trial_steps"] <= paper
+
+
+def test_consistent_large_geometry_solid_limit_is_the_elastica():
+    """The secant path's shape iteration (and Newton) reproduces the elastica of a stuck stack."""
+    from test_cljm import elastica_tip, solid_beam
+
+    problem = solid_beam((0.0, -60.0))
+    beam = problem.beam
+    x_tip, y_tip = elastica_tip(60.0, beam.length, beam.youngs_modulus * beam.solid_inertia)
+    for extra in (dict(), dict(discrete_layers=True)):
+        result = solve(problem, CljmOptions(formulation="consistent", **extra))
+        assert beam.length + result.tip_dx[-1] == pytest.approx(x_tip, rel=5e-3)
+        assert result.tip_dy[-1] == pytest.approx(y_tip, rel=5e-3)
+
+
+@pytest.mark.parametrize("loads", [dict(tip_force=(0.0, -4.0)), dict(distributed=(0.0, -0.08))])
+def test_fully_slipped_stack_in_large_geometry(loads):
+    """Past full slip the stack is n² times softer than the solid: Newton on the shape must take over and the
+    answer must not depend on the step size."""
+    from layerjam import Loads, Problem, paper_experiment
+
+    problem = Problem(beam=paper_experiment().beam, pressure=0.06, loads=Loads(**loads))
+    options = dict(formulation="consistent", discrete_layers=True)
+    coarse = solve(problem, CljmOptions(**options))
+    fine = solve(problem, CljmOptions(max_rotation_step=0.01, max_step=0.01, **options))
+    assert coarse.fields["state"][-1].max() == 2
+    assert -coarse.tip_dy[-1] > 0.3 * problem.beam.length  # a genuinely large deflection
+    assert coarse.tip_dy[-1] == pytest.approx(fine.tip_dy[-1], rel=2e-3)
+    assert coarse.tip_dx[-1] == pytest.approx(fine.tip_dx[-1], rel=5e-3)

@@ -375,7 +375,7 @@ class _Run:
             flags.append(f"full slipping from {self._force(slipping[0])}: the CLJM is known to be poor there "
                          "(see docs/cljm.md)")
         inadmissible = np.zeros_like(fields["state"], dtype=bool)
-        if isinstance(self.form, formulations.PaperFormulation) and not self.form.secant:
+        if not self.form.secant:
             inadmissible = (fields["state"] == FULL_SLIPPING) & (np.abs(fields["Q"]) > self.law.q_admissible)
             bad = np.flatnonzero(inadmissible.any(axis=1))
             if bad.size:
