@@ -90,7 +90,7 @@ def compare(case: Path, specs: str, out: Path, no_figures: bool):
     from . import models
     from .compare import default_levels, deflection_table, format_table
     from .config import load_case
-    from .export import atomic_directory, check_target, write_result
+    from .export import atomic_directory, check_target, slug, write_result
 
     parsed = load_case(case)
     # comparisons are small-deflection unless the case file sets the geometry
@@ -107,7 +107,7 @@ def compare(case: Path, specs: str, out: Path, no_figures: bool):
     table = format_table(results, rows)
     with atomic_directory(out) as work:
         for r in results:
-            write_result(r, work, figures=False, prefix=f"{_slug(r.model)}_")
+            write_result(r, work, figures=False, prefix=f"{slug(r.model)}_")
         (work / "comparison.txt").write_text(table + "\n", encoding="utf-8")
         if parsed.output.figures and not no_figures:
             from .plot import comparison_figures
@@ -176,9 +176,6 @@ def _report(result, out: Path) -> None:
         click.echo(f"note: {note}")
     click.echo(f"results in {out}")
 
-
-def _slug(text: str) -> str:
-    return "".join(c if c.isalnum() else "-" for c in text)
 
 
 def main(argv=None) -> int:

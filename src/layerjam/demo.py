@@ -8,7 +8,7 @@ from pathlib import Path
 from . import models
 from .cases import paper_experiment, paper_fea
 from .errors import InputError
-from .export import atomic_directory, write_result
+from .export import atomic_directory, slug, write_result
 
 FEA_LOADS = (3.0, 4.0, 5.5)
 EXPERIMENT_LOADS = (1.0, 2.0, 3.0, 4.0)
@@ -57,7 +57,7 @@ def run_demo(out: Path) -> str:
                 results.append(result)
                 folder = work / tag
                 folder.mkdir(exist_ok=True)
-                write_result(result, folder, figures=False, prefix=f"{_slug(label)}_")
+                write_result(result, folder, figures=False, prefix=f"{slug(label)}_")
             comparison_figures(results, work / tag, deflection_limit=problem.beam.length / 2)
             first = results[0]
             lines.append(f"{title}: Q_slip = {first.q_slip:.4f} N, Q_max = {first.q_max:.4f} N")
@@ -66,12 +66,9 @@ def run_demo(out: Path) -> str:
                 cells = "".join(f"{r.deflection_at(F / loads[-1]):>10.4f} mm" for F in loads)
                 lines.append(f"  {r.model:<24}{cells}{1e3 * r.info['wall_time_s']:>8.1f} ms")
             for r in results:
-                (work / tag / f"{_slug(r.model)}_notes.txt").write_text("\n".join(r.flags) + "\n", encoding="utf-8")
+                (work / tag / f"{slug(r.model)}_notes.txt").write_text("\n".join(r.flags) + "\n", encoding="utf-8")
             lines.append(f"  notes: {sum(len(r.flags) for r in results)} in {tag}/*_notes.txt; small deflections "
                          "beyond L/2 are not physical (use geometry 'large')")
     lines.append(f"figures and tables in {out}/")
     return "\n".join(lines)
 
-
-def _slug(text: str) -> str:
-    return "-".join("".join(c if c.isalnum() else " " for c in text).split())

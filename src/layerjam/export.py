@@ -139,6 +139,11 @@ def _signals_held() -> Iterator[None]:
         signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
+def slug(text: str) -> str:
+    """A file-name-safe form of a model label: runs of other characters become one '-'."""
+    return "-".join("".join(c if c.isalnum() else " " for c in text).split())
+
+
 def write_curve(result: Result, path: Path) -> None:
     dissipated = result.dissipated if result.dissipated is not None else np.full(result.steps, np.nan)
     rows = zip(range(result.steps), result.load_factor, result.tip_force, result.tip_dx, result.tip_dy,

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .export import slug
 from .result import STATE_NAMES, Result
 
 
@@ -146,7 +147,7 @@ def comparison_figures(results: list[Result], folder: Path, prefix: str = "", re
     ax = plot_curve(results, reference=reference, deflection_limit=deflection_limit)
     save(ax.figure, "curve")
     for r in results:
-        tag = "" if len(results) == 1 else f"_{_slug(r.model)}"
+        tag = "" if len(results) == 1 else f"_{slug(r.model)}"
         save(plot_shapes(r).figure, f"shapes{tag}")
         save(plot_state_map(r).figure, f"states{tag}")
     if any(r.profiles for r in results):
@@ -154,9 +155,6 @@ def comparison_figures(results: list[Result], folder: Path, prefix: str = "", re
             save(plot_profiles(results, quantity), f"profiles_{quantity}")
     return written
 
-
-def _slug(text: str) -> str:
-    return "-".join("".join(c if c.isalnum() else " " for c in text).split())
 
 
 def _listed(results) -> list[Result]:
