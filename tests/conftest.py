@@ -5,7 +5,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-REFERENCE_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "reference-data"
+#: copies of shared/reference-data (OpenSees and CalculiX curves of the paper's FEA case), with their README
+REFERENCE_DATA = Path(__file__).resolve().parent / "data" / "reference"
 
 #: the paper's FEA case (n = 10, 3 N at the tip) as case-file text; tests append their own tables
 FEA_CASE = """
@@ -35,6 +36,4 @@ def exact_integral(f, a: float, b: float, breaks=()) -> float:
 
 @pytest.fixture
 def reference_data() -> Path:
-    if not REFERENCE_DATA.is_dir():
-        pytest.skip(f"the shared reference data are not at {REFERENCE_DATA}")
     return REFERENCE_DATA

@@ -15,7 +15,7 @@ pytestmark = [pytest.mark.ccx, pytest.mark.skipif(
     shutil.which("ccx") is None and shutil.which("ccx_2.20") is None,
     reason="CalculiX ccx not installed (apt-get install calculix-ccx)")]
 
-REFERENCE = Path(__file__).resolve().parents[1].parent / "shared" / "reference-data"
+REFERENCE = Path(__file__).resolve().parent / "data" / "reference"
 E, L, B, NU = 300.0, 40.0, 20.0, 0.3
 
 
@@ -85,8 +85,6 @@ def test_unloading_path_and_profiles():
 def test_paper_case_n10_against_reference_curve():
     """The paper FEA case, n = 10, coarse mesh (1 mm), against the independent CalculiX curve at 1–4 N."""
     path = REFERENCE / "calculix_paper_fea_n10.csv"
-    if not path.exists():
-        pytest.skip(f"reference data not found at {path}")
     ref = np.loadtxt(path, delimiter=",", skiprows=1)
     result = solve(lj.paper_fea(layers=10, tip_force=4.0), FeaOptions(mesh_size=1.0))
     assert not result.flags

@@ -9,7 +9,7 @@ import layerjam as lj
 from layerjam import cases
 from layerjam.layers import LayersOptions
 
-REFERENCE = Path(__file__).resolve().parents[1].parent / "shared" / "reference-data"
+REFERENCE = Path(__file__).resolve().parent / "data" / "reference"
 FEA = dict(length=40.0, width=20.0, height=5.0, youngs_modulus=300.0)
 
 
@@ -106,8 +106,6 @@ def test_masing_unloading_branch():
 
 def test_against_opensees_paper_fea_n10():
     path = REFERENCE / "opensees_paper_fea_n10.csv"
-    if not path.is_file():
-        pytest.skip(f"the shared reference data are not at {REFERENCE}")
     data = np.loadtxt(path, delimiter=",", skiprows=1)
     forces = (3.0, 3.5, 4.0, 4.5)
     result = lj.solve(cases.paper_fea(layers=10, tip_force=4.5, profile_load_factors=tuple(f / 4.5 for f in forces)),

@@ -5,11 +5,24 @@ Core units: N, mm, MPa (N·mm for moments, rad for angles).
 
 from .cases import paper_experiment, paper_fea
 from .errors import InputError, LayerjamError, SolverError, UnsupportedFeatureError
-from .problem import Beam, Cantilever, Loads, Problem
+from .problem import (
+    Beam,
+    Cantilever,
+    Clamped,
+    Constraint,
+    FourPointBending,
+    Loads,
+    PointLoad,
+    Problem,
+    SimplySupported,
+    Support,
+    ThreePointBending,
+)
 from .result import Profile, Result
 
 __all__ = [
-    "Beam", "Cantilever", "Loads", "Problem", "Profile", "Result", "InputError", "LayerjamError",
+    "Beam", "Cantilever", "Clamped", "Constraint", "FourPointBending", "Loads", "PointLoad", "Problem",
+    "SimplySupported", "Support", "ThreePointBending", "Profile", "Result", "InputError", "LayerjamError",
     "SolverError", "UnsupportedFeatureError", "paper_experiment", "paper_fea", "solve",
 ]
 __version__ = "0.1.0"

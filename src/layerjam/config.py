@@ -16,13 +16,14 @@ import numpy as np
 from . import models
 from .errors import InputError, shown
 from .options import suggest
-from .problem import Beam, Loads, Problem, finite_real
+from .problem import SUPPORTS, Beam, Loads, PointLoad, Problem, finite_real
 from .units import to_core
 
 BEAM_KEYS = ("length", "width", "height", "layers", "youngs_modulus", "friction", "arc_radius", "initial_angle")
-LOAD_KEYS = ("pressure", "tip_force", "distributed", "tip_moment", "path")
+LOAD_KEYS = ("pressure", "tip_force", "distributed", "tip_moment", "point_forces", "force", "path")
+SUPPORT_KEYS = ("type", "span", "load_span", "load_transfer")
 OUTPUT_KEYS = ("stations", "load_factors", "figures")
-SECTIONS = {"beam": BEAM_KEYS, "load": LOAD_KEYS, "solver": None, "output": OUTPUT_KEYS}
+SECTIONS = {"beam": BEAM_KEYS, "support": SUPPORT_KEYS, "load": LOAD_KEYS, "solver": None, "output": OUTPUT_KEYS}
 REQUIRED_BEAM = ("length", "width", "height", "layers", "youngs_modulus", "friction")
 
 
@@ -76,7 +77,7 @@ def case_from_mapping(data: dict[str, Any], source: str = "<mapping>") -> Case:
         raise InputError("case file", f"must be a mapping of tables such as {{'beam': {{...}}}}, got {shown(data)}")
     for table, value in data.items():
         if table not in SECTIONS:
-            raise InputError(table, f"is not a table of a case file (tables: beam, load, solver, output)"
+            raise InputError(table, f"is not a table of a case file (tables: beam, support, load, solver, output)"
                              f"{suggest(table, SECTIONS)}")
         if not isinstance(value, dict):
             raise InputError(table, f"must be a table such as [{table}], got {shown(value)}")
@@ -94,7 +95,10 @@ def case_from_mapping(data: dict[str, Any], source: str = "<mapping>") -> Case:
             tip_force=_vector(load.get("tip_force", [0, 0]), "force", "load.tip_force"),
             distributed=_vector(load.get("distributed", [0, 0]), "force_per_length", "load.distributed"),
             tip_moment=to_core(load.get("tip_moment", 0.0), "moment", "load.tip_moment"),
+            points=_point_forces(load.get("point_forces", [])),
+            force=to_core(load.get("force", 0.0), "force", "load.force"),
         ),
+        support=_support(_known(data.get("support", {}), "support", SUPPORT_KEYS)),
         path=tuple(_numbers(load.get("path", [0, 1]), "load.path")),
         stations=tuple(to_core(v, "length", f"output.stations[{i}]")
                        for i, v in enumerate(_list(output.get("stations", []), "output.stations"))),
@@ -139,6 +143,41 @@ def _beam(table: dict) -> Beam:
         friction=table["friction"], arc_radius=None if arc is None else to_core(arc, "length", "beam.arc_radius"),
         initial_angle=_initial_angle(table.get("initial_angle"), lengths["length"]),
     )
+
+
+def _support(table: dict):
+    """[support] -> a Support (the cantilever when the table is absent)."""
+    kind = table.get("type", "cantilever")
+    if not isinstance(kind, str) or kind not in SUPPORTS:
+        raise InputError("support.type", f"must be one of {', '.join(map(repr, SUPPORTS))}, got {shown(kind)}"
+                         f"{suggest(kind, SUPPORTS)}")
+    cls = SUPPORTS[kind]
+    values = {}
+    for key in ("span", "load_span"):
+        if key in table:
+            if key not in cls.__dataclass_fields__:
+                raise InputError(f"support.{key}", f"does not apply to support.type = '{kind}'; remove it")
+            values[key] = to_core(table[key], "length", f"support.{key}")
+    if "load_transfer" in table:
+        values["load_transfer"] = table["load_transfer"]
+    return cls(**values)
+
+
+def _point_forces(value) -> tuple[PointLoad, ...]:
+    """[{ at = "30 mm", force = ["0 N", "-2 N"] }, ...] -> point loads."""
+    out = []
+    for i, item in enumerate(_list(value, "load.point_forces")):
+        key = f"load.point_forces[{i}]"
+        if not isinstance(item, dict):
+            raise InputError(key, f"must be a table {{ at = \"30 mm\", force = [\"0 N\", \"-2 N\"] }}, got "
+                             f"{shown(item)}")
+        _known(item, key, ("at", "force"))
+        for name in ("at", "force"):
+            if name not in item:
+                raise InputError(f"{key}.{name}", "is missing; give both at and force")
+        out.append(PointLoad(to_core(item["at"], "length", f"{key}.at"),
+                             _vector(item["force"], "force", f"{key}.force")))
+    return tuple(out)
 
 
 def _initial_angle(spec, length: float):

@@ -27,8 +27,8 @@ except ImportError:  # not on Windows
 from .errors import InputError
 from .result import STATE_NAMES, Result
 
-CURVE_COLUMNS = ("step", "load_factor", "tip_force_N", "tip_dx_mm", "tip_dy_mm", "tip_deflection_mm",
-                 "dissipated_Nmm")
+CURVE_COLUMNS = ("step", "load_factor", "load_N", "deflection_mm", "tip_force_N", "tip_dx_mm", "tip_dy_mm",
+                 "tip_deflection_mm", "dissipated_Nmm")
 PROFILE_COLUMNS = ("step", "s_mm", "load_factor", "y_mm", "tau_MPa", "sigma_MPa")
 FIELD_UNITS = {"theta": "rad", "x": "mm", "y": "mm", "N": "N", "Q": "N", "M": "Nmm", "y_s": "mm", "state": ""}
 
@@ -146,8 +146,9 @@ def slug(text: str) -> str:
 
 def write_curve(result: Result, path: Path) -> None:
     dissipated = result.dissipated if result.dissipated is not None else np.full(result.steps, np.nan)
-    rows = zip(range(result.steps), result.load_factor, result.tip_force, result.tip_dx, result.tip_dy,
-               result.tip_deflection, dissipated, strict=True)
+    load, deflection = result.load, result.deflection
+    rows = zip(range(result.steps), result.load_factor, load, deflection, load, result.tip_dx, result.tip_dy,
+               deflection, dissipated, strict=True)
     _write_csv(path, CURVE_COLUMNS, rows)
 
 
@@ -175,18 +176,23 @@ def summary(result: Result) -> dict:
         "model": result.model,
         "q_slip_N": result.q_slip,
         "q_max_N": result.q_max,
+        "first_slip_N": result.first_slip,
+        "initial_stiffness_N_per_mm": result.initial_stiffness,
         "inputs": {
             "beam": {"length_mm": beam.length, "width_mm": beam.width, "height_mm": beam.height,
                      "layers": beam.layers, "layer_thickness_mm": beam.layer_thickness,
                      "youngs_modulus_MPa": beam.youngs_modulus, "friction": beam.friction,
                      "arc_radius_mm": beam.arc_radius, "initial_angle": beam.initial_angle is not None},
-            "load": {"pressure_MPa": problem.pressure, "tip_force_N": list(loads.tip_force),
+            "support": _support(problem),
+            "load": {"pressure_MPa": problem.pressure, "tip_force_N": list(loads.tip_force), "force_N": loads.force,
+                     "point_forces": [{"at_mm": p.at, "force_N": list(p.force)} for p in loads.points],
                      "distributed_N_per_mm": None if callable(loads.distributed) else list(loads.distributed),
                      "tip_moment_Nmm": loads.tip_moment, "path": list(problem.path)},
             "output": {"stations_mm": list(problem.stations), "load_factors": list(problem.profile_load_factors)},
             "options": result.info.get("options", {}),
         },
-        "final": {"load_factor": result.load_factor[-1], "tip_dx_mm": result.tip_dx[-1],
+        "final": {"load_factor": result.load_factor[-1], "load_N": result.load[-1],
+                  "deflection_mm": result.deflection[-1], "tip_dx_mm": result.tip_dx[-1],
                   "tip_dy_mm": result.tip_dy[-1],
                   "state_counts": None if states is None else
                   {STATE_NAMES[c]: int(np.sum(states[-1] == c)) for c in STATE_NAMES}},
@@ -196,6 +202,18 @@ def summary(result: Result) -> dict:
         "caveats": problem.caveats,
         "run_time_s": result.info.get("run_time_s"),
     })
+
+
+def _support(problem) -> dict:
+    """The support as understood: its type, span and load span (mm), load transfer, supports and noses."""
+    support, beam = problem.support, problem.beam
+    out = {"type": support.type, "load_transfer": support.load_transfer,
+           "supports_at_mm": list(support.ends(beam)), "point_loads_at_mm": [p.at for p in problem.point_loads]}
+    if hasattr(support, "span_of"):
+        out["span_mm"] = support.span_of(beam)
+    if getattr(support, "load_span", None) is not None:
+        out["load_span_mm"] = support.load_span
+    return out
 
 
 def write_result(result: Result, folder: Path, figures: bool = True, prefix: str = "") -> None:

@@ -136,13 +136,29 @@ class Beam:
 
 
 @dataclass(frozen=True)
+class PointLoad:
+    """A dead point force (N, global x and y; y points up) at arc length `at` (mm) at load factor 1."""
+
+    at: float
+    force: tuple[float, float]
+
+    def __post_init__(self):
+        object.__setattr__(self, "at", _finite("load.point_forces.at", self.at, "mm"))
+        object.__setattr__(self, "force", _numbers("load.point_forces.force", self.force, "N", length=2))
+
+
+@dataclass(frozen=True)
 class Loads:
-    """Loads reached at load factor 1: dead tip force (N, global x and y; y points up), distributed dead load
-    (N/mm, global components, constant or a function of s in mm returning (qx, qy)), tip moment (N·mm, CCW)."""
+    """Loads reached at load factor 1: dead tip force (N, global x and y; y points up; cantilever only),
+    distributed dead load (N/mm, global components, constant or a function of s in mm returning (qx, qy)),
+    tip moment (N·mm, CCW; cantilever only), point forces at any s (`points`), and `force`, the total machine
+    force of a three- or four-point bending test (N, along y, shared equally by the loading noses)."""
 
     tip_force: tuple[float, float] = (0.0, 0.0)
     distributed: tuple[float, float] | LoadFunction = (0.0, 0.0)
     tip_moment: float = 0.0
+    points: tuple[PointLoad, ...] = ()
+    force: float = 0.0
 
     def __post_init__(self):
         object.__setattr__(self, "tip_force", _numbers("load.tip_force", self.tip_force, "N", length=2))
@@ -150,6 +166,17 @@ class Loads:
             q = _numbers("load.distributed", self.distributed, "N/mm", length=2)
             object.__setattr__(self, "distributed", q)
         object.__setattr__(self, "tip_moment", _finite("load.tip_moment", self.tip_moment, "N·mm"))
+        if isinstance(self.points, PointLoad | str | bytes | dict):
+            raise InputError("load.point_forces", f"must be a list of point forces, got {shown(self.points)}")
+        try:
+            points = tuple(self.points)
+        except TypeError:
+            raise InputError("load.point_forces", f"must be a list of point forces, got {shown(self.points)}") from None
+        for i, point in enumerate(points):
+            if not isinstance(point, PointLoad):
+                raise InputError(f"load.point_forces[{i}]", f"must be a layerjam.PointLoad, got {shown(point)}")
+        object.__setattr__(self, "points", points)
+        object.__setattr__(self, "force", _finite("load.force", self.force, "N"))
 
     def distributed_at(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Global components (qx, qy) of the distributed load at s, N/mm."""
@@ -173,10 +200,178 @@ class Loads:
 
 
 @dataclass(frozen=True)
-class Cantilever:
-    """All layers clamped at s = 0, free at s = L. Other supports can be added as further types."""
+class Constraint:
+    """A support condition at arc length `s` (mm): the DOFs held (`w` deflection, `theta` rotation, `u` axial
+    displacement) of the sheets it acts on: 'all' (shared by the whole section) or 'bottom' (the outer sheet
+    that a roller touches)."""
 
-    name: str = "cantilever"
+    s: float
+    dofs: tuple[str, ...]
+    sheets: str = "all"
+
+
+LOAD_TRANSFERS = ("shared", "surface")
+
+
+@dataclass(frozen=True)
+class Support:
+    """How the beam is held. `load_transfer`: 'shared' (supports and point loads act on all sheets equally, as
+    through the whole section) or 'surface' (a roller acts on the bottom sheet and a loading nose on the top
+    sheet; only models that represent single sheets accept it)."""
+
+    load_transfer: str = "shared"
+    type = "support"
+
+    def __post_init__(self):
+        if self.load_transfer not in LOAD_TRANSFERS:
+            raise InputError("support.load_transfer", f"must be one of 'shared', 'surface', got "
+                             f"{shown(self.load_transfer)}")
+
+    def check(self, beam: Beam, loads: Loads) -> None:
+        """Raise InputError for loads or dimensions this support cannot take."""
+
+    def ends(self, beam: Beam) -> tuple[float, ...]:
+        """Arc lengths of the supports, mm."""
+        return (0.0,)
+
+    def constraints(self, beam: Beam) -> tuple[Constraint, ...]:
+        raise NotImplementedError
+
+    def point_loads(self, beam: Beam, loads: Loads) -> tuple[PointLoad, ...]:
+        """Every point force at load factor 1, including a cantilever's tip force and a machine's noses."""
+        return loads.points
+
+
+@dataclass(frozen=True)
+class Cantilever(Support):
+    """All sheets clamped at s = 0, free at s = L (the default)."""
+
+    type = "cantilever"
+
+    def check(self, beam: Beam, loads: Loads) -> None:
+        if loads.force:
+            raise InputError("load.force", "is the machine force of a three- or four-point bending test; for a "
+                             "cantilever give load.tip_force")
+        _check_points(loads, 0.0, beam.length)
+
+    def constraints(self, beam: Beam) -> tuple[Constraint, ...]:
+        return (Constraint(0.0, ("w", "theta", "u"), "all"),)
+
+    def point_loads(self, beam: Beam, loads: Loads) -> tuple[PointLoad, ...]:
+        tip = (PointLoad(beam.length, loads.tip_force),) if loads.tip_force != (0.0, 0.0) else ()
+        return tip + loads.points
+
+
+@dataclass(frozen=True)
+class SimplySupported(Support):
+    """Two supports `span` mm apart (default: the beam's length), centred on the beam; a longer beam has
+    overhangs of (L − span)/2 at each end. Holds w at both supports; point forces and distributed loads."""
+
+    span: float | None = None
+    type = "simply_supported"
+    holds = ("w",)
+
+    def __post_init__(self):
+        super().__post_init__()
+        if self.span is not None:
+            object.__setattr__(self, "span", _positive("support.span", self.span, "mm"))
+
+    def span_of(self, beam: Beam) -> float:
+        return beam.length if self.span is None else self.span
+
+    def ends(self, beam: Beam) -> tuple[float, float]:
+        overhang = (beam.length - self.span_of(beam)) / 2
+        return overhang, beam.length - overhang
+
+    def check(self, beam: Beam, loads: Loads) -> None:
+        if self.span_of(beam) > beam.length * (1 + 1e-12):
+            raise InputError("support.span", f"must not exceed beam.length = {beam.length:g} mm, got "
+                             f"{self.span_of(beam):g} mm")
+        for key, value in (("load.tip_force", loads.tip_force != (0.0, 0.0)), ("load.tip_moment", loads.tip_moment)):
+            if value:
+                raise InputError(key, f"belongs to the cantilever; for support.type = '{self.type}' give "
+                                 "load.point_forces")
+        if loads.force:
+            raise InputError("load.force", f"is the machine force of a three- or four-point bending test; for "
+                             f"support.type = '{self.type}' give load.point_forces")
+        _check_points(loads, *self.ends(beam))
+
+    def constraints(self, beam: Beam) -> tuple[Constraint, ...]:
+        sheets = "bottom" if self.load_transfer == "surface" else "all"
+        return tuple(Constraint(s, self.holds, sheets) for s in self.ends(beam))
+
+
+@dataclass(frozen=True)
+class Clamped(SimplySupported):
+    """Both supports clamp all sheets (w, θ and u held at s = a and s = L − a)."""
+
+    type = "clamped"
+    holds = ("w", "theta", "u")
+
+    def constraints(self, beam: Beam) -> tuple[Constraint, ...]:
+        return tuple(Constraint(s, self.holds, "all") for s in self.ends(beam))
+
+
+@dataclass(frozen=True)
+class ThreePointBending(SimplySupported):
+    """Two rollers `span` apart, the machine force `load.force` (N, along y) at mid-span."""
+
+    type = "three_point"
+
+    def noses(self, beam: Beam) -> tuple[float, ...]:
+        """Arc lengths of the loading noses, mm."""
+        return (beam.length / 2,)
+
+    def check(self, beam: Beam, loads: Loads) -> None:
+        if self.span_of(beam) > beam.length * (1 + 1e-12):
+            raise InputError("support.span", f"must not exceed beam.length = {beam.length:g} mm, got "
+                             f"{self.span_of(beam):g} mm")
+        for key, value in (("load.tip_force", loads.tip_force != (0.0, 0.0)), ("load.tip_moment", loads.tip_moment),
+                           ("load.point_forces", loads.points)):
+            if value:
+                raise InputError(key, f"is not a load of a bending test (support.type = '{self.type}'); give the "
+                                 "machine force as load.force")
+
+    def point_loads(self, beam: Beam, loads: Loads) -> tuple[PointLoad, ...]:
+        noses = self.noses(beam)
+        share = loads.force / len(noses)
+        return tuple(PointLoad(s, (0.0, share)) for s in noses) if loads.force else ()
+
+
+@dataclass(frozen=True)
+class FourPointBending(ThreePointBending):
+    """Two rollers `span` apart and two loading noses `load_span` apart, both centred; `load.force` (N, along
+    y) is the total machine force, F/2 on each nose."""
+
+    load_span: float | None = None
+    type = "four_point"
+
+    def __post_init__(self):
+        super().__post_init__()
+        if self.load_span is None:
+            raise InputError("support.load_span", "is missing; four-point bending needs the distance between the "
+                             "two loading noses, such as \"40 mm\"")
+        object.__setattr__(self, "load_span", _positive("support.load_span", self.load_span, "mm"))
+
+    def noses(self, beam: Beam) -> tuple[float, float]:
+        return beam.length / 2 - self.load_span / 2, beam.length / 2 + self.load_span / 2
+
+    def check(self, beam: Beam, loads: Loads) -> None:
+        super().check(beam, loads)
+        if self.load_span >= self.span_of(beam):
+            raise InputError("support.load_span", f"must be shorter than support.span = {self.span_of(beam):g} mm "
+                             f"(the noses lie between the rollers), got {self.load_span:g} mm")
+
+
+SUPPORTS = {cls.type: cls for cls in (Cantilever, ThreePointBending, FourPointBending, SimplySupported, Clamped)}
+
+
+def _check_points(loads: Loads, lo: float, hi: float) -> None:
+    """Point forces must act between the supports lo … hi (mm)."""
+    for i, point in enumerate(loads.points):
+        if not lo - 1e-9 <= point.at <= hi + 1e-9:
+            raise InputError(f"load.point_forces[{i}].at", f"must lie within the span, {lo:g} mm … {hi:g} mm, got "
+                             f"{point.at:g} mm")
 
 
 @dataclass(frozen=True)
@@ -188,7 +383,7 @@ class Problem:
     beam: Beam
     pressure: float
     loads: Loads = field(default_factory=Loads)
-    support: Cantilever = field(default_factory=Cantilever)
+    support: Support = field(default_factory=Cantilever)
     path: tuple[float, ...] = (0.0, 1.0)
     stations: tuple[float, ...] = ()
     profile_load_factors: tuple[float, ...] = ()
@@ -199,8 +394,10 @@ class Problem:
         if not isinstance(self.loads, Loads):
             raise InputError("loads", f"must be a layerjam.Loads, got {shown(self.loads)}")
         object.__setattr__(self, "pressure", _positive("load.pressure", self.pressure, "MPa"))
-        if not isinstance(self.support, Cantilever):
-            raise InputError("support", f"must be a Cantilever, got {shown(self.support)}")
+        if not isinstance(self.support, Support) or type(self.support) is Support:
+            raise InputError("support", f"must be a layerjam support such as Cantilever() or "
+                             f"ThreePointBending(span=100), got {shown(self.support)}")
+        self.support.check(self.beam, self.loads)
         path = _numbers("load.path", self.path)
         if len(path) < 2:
             raise InputError("load.path", f"must list at least two load factors such as [0, 1], got {list(path)}")
@@ -222,6 +419,23 @@ class Problem:
                 raise InputError(f"output.load_factors[{i}]",
                                  f"must lie within the load path's range [{lo:g}, {hi:g}], got {a:g}")
         object.__setattr__(self, "profile_load_factors", factors)
+
+    @property
+    def point_loads(self) -> tuple[PointLoad, ...]:
+        """Every point force at load factor 1 (a cantilever's tip force, a machine's noses, load.point_forces)."""
+        return self.support.point_loads(self.beam, self.loads)
+
+    @property
+    def total_load(self) -> tuple[float, float]:
+        """Resultant (x, y) of the point forces at load factor 1, N; of the distributed load if there are none."""
+        points = self.point_loads
+        if points:
+            return (math.fsum(p.force[0] for p in points), math.fsum(p.force[1] for p in points))
+        if self.loads.has_distributed:
+            s = np.linspace(0.0, self.beam.length, 2001)
+            qx, qy = self.loads.distributed_at(s)
+            return float(np.trapezoid(qx, s)), float(np.trapezoid(qy, s))
+        return (0.0, 0.0)
 
     @property
     def is_monotonic(self) -> bool:

@@ -39,7 +39,10 @@ class Result:
     - `load_factor`, `tip_dx`, `tip_dy` (mm): one entry per solved step, the unloaded state first;
     - `s` (mm) and `fields[name]` of shape (steps, len(s));
     - `profiles`: the stress profiles requested by the problem, one per station and pass of a load level;
-    - `q_slip`, `q_max` (N): the section law's critical shear forces (Eq. 5–6);
+    - `q_slip`, `q_max` (N): the section law's critical shear forces (Eq. 5–6), the same in every model
+      (model-specific thresholds go into `extras`);
+    - `first_slip` (N, in the units of `load`): the load at which the first interface slips, for the support
+      at hand (NaN if the model does not resolve interfaces);
     - `dissipated` (N·mm, per step, cumulative friction work) where the model computes it;
     - `extras`: model-specific arrays; `flags`: warnings about trustworthiness; `info`: timings, options.
     """
@@ -54,6 +57,7 @@ class Result:
     profiles: list[Profile] = field(default_factory=list)
     q_slip: float = float("nan")
     q_max: float = float("nan")
+    first_slip: float = float("nan")
     dissipated: np.ndarray | None = None
     extras: dict[str, Any] = field(default_factory=dict)
     flags: list[str] = field(default_factory=list)
@@ -64,18 +68,80 @@ class Result:
         return len(self.load_factor)
 
     @property
+    def load(self) -> np.ndarray:
+        """What a test machine reads at each step, N: the magnitude of the resultant of the point forces (a
+        cantilever's tip force, the machine force of a bending test, the sum of load.point_forces; of the
+        distributed load if there are none), signed by the load factor."""
+        return self.load_factor * float(np.hypot(*self.problem.total_load))
+
+    @property
+    def deflection(self) -> np.ndarray:
+        """Displacement of the load point along the load at each step, relative to the supports, mm: the
+        force-weighted mean Σ F_i·d_i/|Σ F_i| over the point forces (the mean of the two noses in four-point
+        bending; the tip deflection of a cantilever), ∫q·d ds/|∫q ds| for a distributed load alone."""
+        problem = self.problem
+        total = np.asarray(problem.total_load)
+        norm = float(np.hypot(*total))
+        points = problem.point_loads
+        if norm == 0:
+            return -self.tip_dy
+        if points:
+            length, cantilever = problem.beam.length, len(problem.support.ends(problem.beam)) == 1
+            work = 0.0
+            for p in points:
+                dx, dy = (self.tip_dx, self.tip_dy) if p.at == length and cantilever else self.displacement_at(p.at)
+                work = work + dx * p.force[0] + dy * p.force[1]
+            return work / norm
+        dx, dy = self._relative_displacements()
+        qx, qy = problem.loads.distributed_at(self.s)
+        return np.trapezoid(dx * qx + dy * qy, self.s, axis=1) / norm
+
+    @property
     def tip_force(self) -> np.ndarray:
-        """Magnitude of the tip force at each step, signed by the load factor, N."""
-        return self.load_factor * self.problem.loads.tip_force_magnitude
+        """Alias of `load` (N); for a cantilever under a tip force, its magnitude signed by the load factor."""
+        return self.load
 
     @property
     def tip_deflection(self) -> np.ndarray:
-        """Tip displacement along the tip force's direction at each step, mm (positive = with the force)."""
-        fx, fy = self.problem.loads.tip_force
-        norm = np.hypot(fx, fy)
-        if norm == 0:
-            return -self.tip_dy
-        return (self.tip_dx * fx + self.tip_dy * fy) / norm
+        """Alias of `deflection` (mm); for a cantilever under a tip force, the tip displacement along it."""
+        return self.deflection
+
+    @property
+    def initial_stiffness(self) -> float:
+        """Load over deflection before the first slip, N/mm (the last such step of the first branch; the first
+        step if the first slip load is not known)."""
+        load, deflection = self.load, self.deflection
+        if len(load) < 2:
+            return float("nan")
+        k = 1
+        if np.isfinite(self.first_slip):
+            end = self.branches()[0][1]
+            before = np.flatnonzero(np.abs(load[1:end + 1]) <= abs(self.first_slip) * (1 + 1e-12)) + 1
+            k = int(before[-1]) if before.size else 1
+        return float(load[k] / deflection[k]) if deflection[k] != 0 else float("nan")
+
+    def displacement_at(self, s: float) -> tuple[np.ndarray, np.ndarray]:
+        """(dx, dy) of the centre line at arc length s (mm) at each step, relative to the supports, mm."""
+        dx, dy = self._relative_displacements()
+        return (np.array([np.interp(s, self.s, row) for row in dx]),
+                np.array([np.interp(s, self.s, row) for row in dy]))
+
+    def _relative_displacements(self) -> tuple[np.ndarray, np.ndarray]:
+        """Displacements (steps, len(s)) of the centre line minus those of the supports (interpolated
+        linearly between two supports), mm."""
+        if "x" not in self.fields:
+            raise ValueError(f"{self.model}: no centre-line positions recorded")
+        x, y = self.fields["x"], self.fields["y"]
+        dx, dy = x - x[:1], y - y[:1]
+        ends = self.problem.support.ends(self.problem.beam)
+        if len(ends) == 2:
+            a, b = ends
+            weight = (self.s - a) / (b - a)
+            for d in (dx, dy):
+                da = np.array([np.interp(a, self.s, row) for row in d])[:, None]
+                db = np.array([np.interp(b, self.s, row) for row in d])[:, None]
+                d -= da + (db - da) * weight[None, :]
+        return dx, dy
 
     def deflection_at(self, load_factor: float, branch: int = 0) -> float:
         """Tip deflection (mm, along the force) at `load_factor`, interpolated on the first monotonic branch

@@ -20,7 +20,7 @@ from .export import atomic_directory
 from .result import Result
 
 REFERENCE = "layer-wise"
-SHARED = Path(__file__).resolve().parents[3] / "shared" / "reference-data"
+SHARED = Path(__file__).resolve().parents[2] / "tests" / "data" / "reference"  # copies of shared/reference-data
 
 
 @dataclass(frozen=True)

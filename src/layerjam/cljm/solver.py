@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import lu_factor, lu_solve
 
-from ..errors import SolverError
+from ..errors import SolverError, UnsupportedFeatureError
 from ..forces import centre_line, cumulative, internal_forces
 from ..problem import Problem
 from ..result import FULL_SLIPPING, Profile, Result
@@ -43,6 +43,9 @@ FIXED_POINT_ITERATIONS = 8  # plain iterations of the shape before Newton takes 
 def solve(problem: Problem, options: CljmOptions | None = None, progress=None) -> Result:
     """Solve `problem` with the continuum layer jamming model; see the module docstring."""
     options = options or CljmOptions()
+    if problem.support.type != "cantilever" or problem.loads.points:
+        raise UnsupportedFeatureError("cljm", f"support.type = '{problem.support.type}' and load.point_forces (not "
+                                      "yet)", "use the cantilever with a tip force")
     started = time.perf_counter()
     run = _Run(problem, options, progress)
     for target in problem.path[1:]:

@@ -39,6 +39,9 @@ ROTATION_LIMIT = 2e-4
 
 def check_supported(problem: Problem, options: FeaOptions) -> None:
     """Raise UnsupportedFeatureError for what the FE model does not represent."""
+    if problem.support.type != "cantilever" or problem.loads.points:
+        raise UnsupportedFeatureError(NAME, f"support.type = '{problem.support.type}' and load.point_forces (not yet)",
+                                      "use the cantilever with a tip force")
     beam, loads = problem.beam, problem.loads
     if options.geometry == "large":
         raise UnsupportedFeatureError(NAME, "geometry 'large'", "the FE model is geometrically linear by "

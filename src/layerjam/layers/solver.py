@@ -33,6 +33,9 @@ ROUNDOFF_MARGIN = 1e3  # an exactly solved linear system may sit this far above 
 
 def check_supported(problem: Problem, options: LayersOptions) -> None:
     """Reject what the model does not do, naming the feature."""
+    if problem.support.type != "cantilever" or problem.loads.points:
+        raise UnsupportedFeatureError(NAME, f"support.type = '{problem.support.type}' and load.point_forces (not yet)",
+                                      "use the cantilever with a tip force")
     if options.geometry == "large":
         raise UnsupportedFeatureError(NAME, "geometry = 'large' (large deflections of the shared centre line)",
                                       "use geometry = 'small', or the cljm model for large deflections")
