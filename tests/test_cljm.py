@@ -18,7 +18,8 @@ def solid_beam(force=(0.0, -1.0), length=40.0, friction=1e6, **kw):
 
 def test_sign_convention_downward_tip_force():
     F = 3.0
-    result = solve(paper_fea(10, F, stations=(0.0,), profile_load_factors=(1.0,)), CljmOptions(geometry="small"))
+    result = solve(paper_fea(10, F, stations=(0.0,), profile_load_factors=(1.0,)),
+                   CljmOptions(formulation="paper", geometry="small"))
     s, L = result.s, result.problem.beam.length
     assert result.tip_dy[-1] < 0
     np.testing.assert_allclose(result.fields["Q"][-1], F, rtol=1e-12)
@@ -29,11 +30,11 @@ def test_sign_convention_downward_tip_force():
 
 def test_solid_limit_small_load_matches_closed_form():
     F = 0.01
-    result = solve(solid_beam((0.0, -F)), CljmOptions(geometry="small"))
+    result = solve(solid_beam((0.0, -F)), CljmOptions(formulation="paper", geometry="small"))
     beam = result.problem.beam
     expected = F * beam.length**3 / (3 * beam.youngs_modulus * beam.solid_inertia)
     assert -result.tip_dy[-1] == pytest.approx(expected, rel=1e-4)
-    large = solve(solid_beam((0.0, -F)))
+    large = solve(solid_beam((0.0, -F)), CljmOptions(formulation="paper"))
     assert -large.tip_dy[-1] == pytest.approx(expected, rel=1e-4)
 
 
@@ -59,7 +60,7 @@ def test_solid_limit_large_load_matches_elastica():
     problem = solid_beam((0.0, -60.0))
     beam = problem.beam
     x_tip, y_tip = elastica_tip(60.0, beam.length, beam.youngs_modulus * beam.solid_inertia)
-    result = solve(problem)
+    result = solve(problem, CljmOptions(formulation="paper"))
     assert y_tip < -0.3 * beam.length  # a genuinely large deflection
     assert beam.length + result.tip_dx[-1] == pytest.approx(x_tip, rel=5e-3)
     assert result.tip_dy[-1] == pytest.approx(y_tip, rel=5e-3)
@@ -72,7 +73,7 @@ def test_quarter_circle_full_jamming_matches_castigliano():
     problem = Problem(beam=beam, pressure=0.1, loads=Loads(tip_force=(0.0, -F)))
     EI = beam.youngs_modulus * beam.solid_inertia
     for geometry in ("small", "large"):
-        result = solve(problem, CljmOptions(geometry=geometry, sections=2001))
+        result = solve(problem, CljmOptions(formulation="paper", geometry=geometry, sections=2001))
         assert result.fields["state"].max() == FULL_JAMMING
         assert result.tip_dy[-1] == pytest.approx(-F * R**3 / EI * (3 * np.pi / 4 - 2), rel=1e-3)
         assert result.tip_dx[-1] == pytest.approx(F * R**3 / (2 * EI), rel=1e-3)
@@ -84,7 +85,7 @@ def test_equilibrium_of_normal_stress_on_jammed_and_slipping_sections():
     beam = paper_experiment().beam
     problem = Problem(beam=beam, pressure=0.06, loads=Loads(tip_force=(0.0, -1.0), distributed=(0.0, -0.03)),
                       stations=tuple(np.linspace(0, 100, 21)), profile_load_factors=(1.0,))
-    result = solve(problem)
+    result = solve(problem, CljmOptions(formulation="paper"))
     beam = result.problem.beam
     b, h = beam.width, beam.height
     step = result.step_at(1.0)
@@ -127,7 +128,8 @@ def test_half_slipping_deflection_converges_with_sections():
     beam = Beam(length=40, width=20, height=5, layers=25, youngs_modulus=300, friction=0.5)
     problem = Problem(beam=beam, pressure=0.1, loads=Loads(distributed=(0.0, -0.2)))  # Q(0) = 8 N
     fine_steps = dict(geometry="small", slip_step=0.02, slip_step_floor=0.001, max_step=0.01)
-    tips = [-solve(problem, CljmOptions(sections=n, **fine_steps)).tip_dy[-1] for n in (51, 101, 201, 401, 801)]
+    tips = [-solve(problem, CljmOptions(formulation="paper", sections=n, **fine_steps)).tip_dy[-1]
+            for n in (51, 101, 201, 401, 801)]
     changes = np.abs(np.diff(tips))
     assert np.all(changes[1:] < changes[:-1])
     assert changes[-1] / tips[-1] < 1e-3
@@ -136,8 +138,9 @@ def test_half_slipping_deflection_converges_with_sections():
 @pytest.mark.parametrize("geometry", ["small", "large"])
 def test_default_steps_are_converged(geometry):
     problem = paper_experiment(4.0, profile_load_factors=(0.625, 0.75, 0.875))
-    coarse = solve(problem, CljmOptions(geometry=geometry))
-    fine = solve(problem, CljmOptions(geometry=geometry, slip_step=0.02, slip_step_floor=0.001, max_step=0.005,
+    coarse = solve(problem, CljmOptions(formulation="paper", geometry=geometry))
+    fine = solve(problem, CljmOptions(formulation="paper", geometry=geometry, slip_step=0.02, slip_step_floor=0.001,
+                                      max_step=0.005,
                                       max_rotation_step=0.002))
     for a in (0.625, 0.75, 0.875, 1.0):
         assert coarse.deflection_at(a) == pytest.approx(fine.deflection_at(a), rel=5e-3)
@@ -145,7 +148,7 @@ def test_default_steps_are_converged(geometry):
 
 def test_lands_exactly_on_requested_load_factors():
     problem = paper_fea(10, 5.5, stations=(1.0, 10.0, 30.0), profile_load_factors=(3 / 5.5, 4 / 5.5, 1.0))
-    result = solve(problem)
+    result = solve(problem, CljmOptions(formulation="paper"))
     for a in problem.profile_load_factors:
         step = result.step_at(a)
         assert result.load_factor[step] == a
@@ -158,21 +161,21 @@ def test_lands_exactly_on_requested_load_factors():
 
 def test_known_paper_numbers_small_geometry():
     """Tangent law at 5 N for n = 10 (about 2.0 mm, MODEL-NOTES), and the elastic deflection at 3 N."""
-    result = solve(paper_fea(10, 5.0), CljmOptions(geometry="small"))
+    result = solve(paper_fea(10, 5.0), CljmOptions(formulation="paper", geometry="small"))
     assert -result.tip_dy[-1] == pytest.approx(2.0, rel=0.02)
     assert result.deflection_at(0.6) == pytest.approx(3 * 40**3 / (3 * 300 * 20 * 5**3 / 12), rel=1e-4)
 
 
 def test_blocks_inertia_is_softer_in_half_slipping():
     problem = paper_fea(10, 4.0)
-    paper = solve(problem, CljmOptions(geometry="small"))
-    blocks = solve(problem, CljmOptions(geometry="small", inertia="blocks"))
+    paper = solve(problem, CljmOptions(formulation="paper", geometry="small"))
+    blocks = solve(problem, CljmOptions(formulation="paper", geometry="small", inertia="blocks"))
     assert paper.deflection_at(0.75) == pytest.approx(blocks.deflection_at(0.75), rel=1e-12)  # 3 N, jammed
     assert blocks.tip_deflection[-1] > paper.tip_deflection[-1] * 1.05
 
 
 def test_flags_full_slipping_beyond_admissible_shear():
-    result = solve(paper_fea(10, 5.5), CljmOptions(geometry="small"))
+    result = solve(paper_fea(10, 5.5), CljmOptions(formulation="paper", geometry="small"))
     assert any("full slipping" in f for f in result.flags)
     assert any("|τ| > μp" in f for f in result.flags)
     assert result.extras["inadmissible"][-1].all()
@@ -181,6 +184,6 @@ def test_flags_full_slipping_beyond_admissible_shear():
 
 
 def test_thin_layers_cost_about_the_same():
-    few = solve(paper_fea(10, 5.0)).info["trial_steps"]
-    many = solve(paper_fea(1000, 5.0)).info["trial_steps"]
+    few = solve(paper_fea(10, 5.0), CljmOptions(formulation="paper")).info["trial_steps"]
+    many = solve(paper_fea(1000, 5.0), CljmOptions(formulation="paper")).info["trial_steps"]
     assert many < 2 * few

@@ -17,7 +17,7 @@ DISCRETE = dict(CONSISTENT, discrete_layers=True)
 def test_full_jamming_equals_the_paper_formulation():
     problem = paper_fea(10, 3.0, stations=(1.0, 20.0), profile_load_factors=(0.5, 1.0))
     for geometry in ("small", "large"):
-        paper = solve(problem, CljmOptions(geometry=geometry))
+        paper = solve(problem, CljmOptions(geometry=geometry, formulation="paper"))
         for extra in (dict(), dict(discrete_layers=True)):
             other = solve(problem, CljmOptions(geometry=geometry, formulation="consistent", **extra))
             assert other.fields["state"].max() == 0
@@ -108,7 +108,7 @@ def test_energy_balance_over_cycles(options):
 
 def test_paper_formulation_stores_more_energy_than_the_loads_put_in():
     """A finding, not a feature: Eq. 10's stresses with Eq. 9's y_s are softer than Eq. 20's stiffness."""
-    result = solve(paper_fea(10, 4.0, path=(0, 1, 0)), CljmOptions(geometry="small"))
+    result = solve(paper_fea(10, 4.0, path=(0, 1, 0)), CljmOptions(geometry="small", formulation="paper"))
     assert result.dissipated[result.step_at(1.0)] < 0
 
 
@@ -116,12 +116,12 @@ def test_options_of_one_formulation_are_rejected_with_the_other():
     with pytest.raises(InputError, match="solver.inertia"):
         CljmOptions(formulation="consistent", inertia="blocks")
     with pytest.raises(InputError, match="solver.discrete_layers"):
-        CljmOptions(discrete_layers=True)
+        CljmOptions(formulation="paper", discrete_layers=True)
 
 
 def test_cost_no_more_than_the_paper_formulation():
     problem = paper_fea(25, 4.5)
-    paper = solve(problem, CljmOptions(geometry="small")).info["trial_steps"]
+    paper = solve(problem, CljmOptions(geometry="small", formulation="paper")).info["trial_steps"]
     for options in (CONSISTENT, DISCRETE):
         assert solve(problem, CljmOptions(**options)).info["trial_steps"] <= paper
 

@@ -16,7 +16,7 @@ from layerjam.cljm import CljmOptions, SectionLaw, solve
 from layerjam.config import parse_case
 from layerjam.result import FULL_JAMMING, FULL_SLIPPING, HALF_SLIPPING
 
-SMALL = CljmOptions(geometry="small", sections=41)
+SMALL = CljmOptions(geometry="small", formulation="paper", sections=41)
 
 
 def law(layers: int, pressure: float = 0.1) -> SectionLaw:

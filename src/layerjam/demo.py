@@ -17,11 +17,10 @@ EXPERIMENT_LOADS = (1.0, 2.0, 3.0, 4.0)
 def _variants():
     """(label, model, options) of the demo: the CLJM as in the paper, and the layer-wise model if present."""
     cljm = models.get("cljm")
-    out = [("cljm paper, large", cljm, cljm.options_type()),
-           ("cljm paper, small", cljm, cljm.options_type(geometry="small")),
-           ("cljm consistent, small", cljm, cljm.options_type(geometry="small", formulation="consistent")),
-           ("cljm finite-n, small", cljm, cljm.options_type(geometry="small", formulation="consistent",
-                                                            discrete_layers=True))]
+    out = [("paper CLJM, large", cljm, cljm.options_type(formulation="paper")),
+           ("paper CLJM, small", cljm, cljm.options_type(geometry="small", formulation="paper")),
+           ("continuum, small", cljm, cljm.options_type(geometry="small", formulation="continuum")),
+           ("finite-n, small", cljm, cljm.options_type(geometry="small", formulation="finite_n"))]
     try:
         layers = models.get("layers")
     except InputError:  # the layer-wise model is not installed

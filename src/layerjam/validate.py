@@ -37,13 +37,13 @@ def variants(quick: bool, tag: str = "", layers: int = 10) -> list[Variant]:
     The layer-wise mesh grows with n so that its clamp boundary layer stays resolved."""
     fe_mesh = fe_mesh_size(quick, tag)
     return [
-        Variant("CLJM paper (Eq. 20)", "cljm", dict(geometry="small")),
-        Variant("CLJM paper, blocks I", "cljm", dict(geometry="small", inertia="blocks")),
-        Variant("CLJM consistent", "cljm", dict(geometry="small", formulation="consistent")),
-        Variant("CLJM finite-n", "cljm", dict(geometry="small", formulation="consistent", discrete_layers=True)),
+        Variant("CLJM paper (Eq. 20)", "cljm", dict(geometry="small", formulation="paper")),
+        Variant("CLJM paper, blocks I", "cljm", dict(geometry="small", formulation="paper", inertia="blocks")),
+        Variant("CLJM consistent", "cljm", dict(geometry="small", formulation="continuum")),
+        Variant("CLJM finite-n", "cljm", dict(geometry="small", formulation="finite_n")),
         Variant(REFERENCE, "layers", dict(geometry="small", elements=max(200, 32 * layers))),
         Variant("CalculiX", "calculix", dict(mesh_size=fe_mesh, max_increment=0.02 if tag == "experiment" else 0.05)),
-        Variant("CLJM paper, large deformation", "cljm", dict(geometry="large"), extra=True),
+        Variant("CLJM paper, large deformation", "cljm", dict(geometry="large", formulation="paper"), extra=True),
     ]
 
 
@@ -221,7 +221,7 @@ and the curves in `shared/reference-data` come from codes nobody here wrote (Ope
 named by the paper's section law (Q_slip, Q_max); a real stack of n layers enters full slipping later.
 
 **Which model to trust.** Full jamming: any of them. Half slipping: the finite-n variant (`formulation =
-"consistent"`, `discrete_layers = true`) for any n ≥ 2, the consistent formulation for many layers away from full
+"finite_n"`, the default) for any n ≥ 2, the continuum formulation (`"continuum"`) for many layers away from full
 slip; not the paper's CLJM, whose slip zone (Eq. 9) is too wide and whose stiffness (Eq. 20) too high. Full slipping:
 the finite-n variant or the layer-wise model; the paper's shear law leaves μp there. Stresses near the clamp and the
 free end: the FE model.

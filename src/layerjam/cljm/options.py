@@ -7,20 +7,26 @@ from dataclasses import dataclass
 from ..errors import InputError
 from ..options import check_options, option
 
+#: formulation names, and what a legend calls them
+FORMULATIONS = ("finite_n", "continuum", "paper")
+LABELS = {"finite_n": "finite-n", "continuum": "continuum", "paper": "paper CLJM"}
+
 
 @dataclass(frozen=True)
 class CljmOptions:
     """Options of the CLJM solver (the paper's Algorithm with bounded step control)."""
 
-    formulation: str = option("paper", "'paper': the paper's CLJM as published (Eq. 9 slip boundary, tangent "
-                              "law with I_J); 'consistent': the slip boundary and stiffness that Eq. 10 and 12 imply "
-                              "(docs/cljm.md)", choices=("paper", "consistent"))
+    formulation: str = option("finite_n", "'finite_n' (default): the stack of n real sheets, slip boundary on the "
+                              "real interfaces (the best validated, docs/VALIDATION.md); 'continuum': the same law for "
+                              "infinitely many sheets; 'paper': the paper's CLJM as published (Eq. 9, 20), poor past "
+                              "first slip; old spelling 'consistent' = 'continuum' ('finite_n' with "
+                              "discrete_layers = true)", choices=FORMULATIONS + ("consistent",))
     inertia: str | None = option(None, "paper formulation only: 'paper' (default) = I_J of Eq. 20; 'blocks' = "
                                  "(b/12)(h + y_s)(h − 2y_s)², the value implied by Eq. 10 and 12",
                                  choices=(None, "paper", "blocks"))
-    discrete_layers: bool = option(False, "consistent formulation only: snap the slip boundary to the n real "
-                                   "interfaces and keep the slipped layers' own bending (the finite-n variant)",
-                                   kind=bool)
+    discrete_layers: bool | None = option(None, "old spelling: true = formulation 'finite_n', false = 'continuum' "
+                                          "(with formulation 'consistent', 'continuum' or 'finite_n')",
+                                          choices=(None, True, False))
     geometry: str = option("large", "'large': the Algorithm on the current shape; 'small': the same "
                            "increments with forces on the initial shape and linear kinematics",
                            choices=("large", "small"))
@@ -49,17 +55,31 @@ class CljmOptions:
 
     def __post_init__(self):
         check_options(self)
+        object.__setattr__(self, "formulation", _formulation(self.formulation, self.discrete_layers))
+        object.__setattr__(self, "discrete_layers", self.formulation == "finite_n")
         if self.formulation != "paper" and self.inertia is not None:
             raise InputError("solver.inertia", f"belongs to the paper formulation only, got inertia = "
                              f"{self.inertia!r} with formulation = {self.formulation!r}; remove it")
-        if self.formulation == "paper" and self.discrete_layers:
-            raise InputError("solver.discrete_layers", "belongs to the consistent formulation only; set "
-                             "formulation = \"consistent\" or remove it")
         if self.min_step > self.max_step:
             raise InputError("solver.min_step", f"must not exceed solver.max_step = {self.max_step:g}, "
                              f"got {self.min_step:g}")
 
     @property
     def label(self) -> str:
-        variant = ":blocks" if self.inertia == "blocks" else ":discrete" if self.discrete_layers else ""
-        return f"cljm:{self.formulation}{variant}:{self.geometry}"
+        """What a legend calls this model ('finite-n', 'continuum', 'paper CLJM', with its non-default choices)."""
+        name = LABELS[self.formulation]
+        extras = [text for text, on in (("blocks I", self.inertia == "blocks"),
+                                        ("small geometry", self.geometry == "small")) if on]
+        return f"{name}, {', '.join(extras)}" if extras else name
+
+
+def _formulation(formulation: str, discrete_layers: bool | None) -> str:
+    """The formulation's name from its current or old spelling (consistent + discrete_layers)."""
+    if formulation == "paper":
+        if discrete_layers:
+            raise InputError("solver.discrete_layers", "belongs to the finite-n and continuum formulations; set "
+                             "formulation = \"finite_n\" or remove it")
+        return formulation
+    if discrete_layers is None:
+        return "continuum" if formulation == "consistent" else formulation
+    return "finite_n" if discrete_layers else "continuum"
