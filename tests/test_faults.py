@@ -76,8 +76,8 @@ def test_failed_writer_leaves_earlier_results_and_no_partial_folder(tmp_path, ca
     code = main(["run", str(case_file(tmp_path)), "--out", str(earlier)])
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 1 and len(err) == 1 and "No space left on device" in err[0]
-    code = main(["compare", str(case_file(tmp_path)), "--models", "cljm,cljm:formulation=paper+blocks", "--out", str(earlier),
-                 "--no-figures"])
+    code = main(["compare", str(case_file(tmp_path)), "--models", "cljm,cljm:formulation=paper+blocks", "--out",
+                 str(earlier), "--no-figures"])
     assert code == 1 and len(capsys.readouterr().err.strip().splitlines()) == 1
     assert snapshot(earlier) == before and leftovers(tmp_path) == []
 

@@ -4,6 +4,7 @@ Core units: N, mm, MPa (N·mm for moments, rad for angles).
 """
 
 from .cases import paper_experiment, paper_fea
+from .config import load_case
 from .errors import InputError, LayerjamError, SolverError, UnsupportedFeatureError
 from .problem import (
     Beam,
@@ -23,16 +24,19 @@ from .result import Profile, Result
 __all__ = [
     "Beam", "Cantilever", "Clamped", "Constraint", "FourPointBending", "Loads", "PointLoad", "Problem",
     "SimplySupported", "Support", "ThreePointBending", "Profile", "Result", "InputError", "LayerjamError",
-    "SolverError", "UnsupportedFeatureError", "paper_experiment", "paper_fea", "solve",
+    "SolverError", "UnsupportedFeatureError", "load_case", "paper_experiment", "paper_fea",
+    "solve",
 ]
 __version__ = "0.1.0"
 
 
 def solve(problem: Problem, model: str = "cljm", options=None, progress=None) -> Result:
-    """Solve `problem` with `model` ('cljm', 'layers' or 'calculix') and its options (defaults if None)."""
+    """Solve `problem` with `model` ('cljm', 'layers' or 'calculix') and its options (defaults if None); the
+    result's flags include the caveats only the solution shows (result.finish)."""
     from . import models
+    from .result import finish
 
     spec = models.get(model)
     if options is None:
         options = spec.options_type()
-    return spec.solve(problem, options, progress=progress)
+    return finish(spec.solve(problem, options, progress=progress), model, options)

@@ -19,7 +19,8 @@ from .options import suggest
 from .problem import SUPPORTS, Beam, Loads, PointLoad, Problem, finite_real
 from .units import to_core
 
-BEAM_KEYS = ("length", "width", "height", "layers", "youngs_modulus", "friction", "arc_radius", "initial_angle")
+BEAM_KEYS = ("length", "width", "height", "layers", "youngs_modulus", "friction", "arc_radius", "initial_angle",
+             "strength")
 LOAD_KEYS = ("pressure", "tip_force", "distributed", "tip_moment", "point_forces", "force", "path")
 SUPPORT_KEYS = ("type", "span", "load_span", "load_transfer")
 OUTPUT_KEYS = ("stations", "load_factors", "figures")
@@ -136,12 +137,13 @@ def _beam(table: dict) -> Beam:
         if key not in table:
             raise InputError(f"beam.{key}", "is missing; it is required")
     lengths = {k: to_core(table[k], "length", f"beam.{k}") for k in ("length", "width", "height")}
-    arc = table.get("arc_radius")
+    arc, strength = table.get("arc_radius"), table.get("strength")
     return Beam(
         **lengths, layers=table["layers"],
         youngs_modulus=to_core(table["youngs_modulus"], "pressure", "beam.youngs_modulus"),
         friction=table["friction"], arc_radius=None if arc is None else to_core(arc, "length", "beam.arc_radius"),
         initial_angle=_initial_angle(table.get("initial_angle"), lengths["length"]),
+        strength=None if strength is None else to_core(strength, "pressure", "beam.strength"),
     )
 
 

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import InputError, shown
+from .units import DIMENSION_OF, to_core
 
 AngleFunction = Callable[[np.ndarray], np.ndarray]
 LoadFunction = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
@@ -30,15 +31,25 @@ def finite_real(value) -> float | None:
     return number if math.isfinite(number) else None
 
 
-def _positive(name: str, value, unit: str) -> float:
+def _quantity(name: str, value, unit: str):
+    """`value` in core units if it is a quantity with units ("80 mm", a pint Quantity), else unchanged."""
+    if unit in DIMENSION_OF and (isinstance(value, str) or hasattr(value, "units")):
+        return to_core(value, DIMENSION_OF[unit], name)
+    return value
+
+
+def _positive(name: str, value, unit: str, zero: bool = False) -> float:
+    value = _quantity(name, value, unit)
     number = finite_real(value)
+    if zero and number == 0:
+        return 0.0
     if number is None or number <= 0:
         raise InputError(name, f"must be a finite number > 0 ({unit}), got {shown(value)}")
     return number
 
 
 def _finite(name: str, value, unit: str = "") -> float:
-    number = finite_real(value)
+    number = finite_real(_quantity(name, value, unit))
     if number is None:
         raise InputError(name, f"must be a finite number{f' ({unit})' if unit else ''}, got {shown(value)}")
     return number
@@ -47,7 +58,7 @@ def _finite(name: str, value, unit: str = "") -> float:
 def _numbers(name: str, value, unit: str = "", length: int | None = None) -> tuple[float, ...]:
     """A sequence of finite numbers (exactly `length` of them if given)."""
     what = "two components [x, y]" if length == 2 else "a list of numbers"
-    if isinstance(value, str | bytes | dict):
+    if isinstance(value, str | bytes | dict) or hasattr(value, "units"):
         raise InputError(name, f"must be {what}, got {shown(value)}")
     try:
         items = tuple(value)
@@ -60,10 +71,12 @@ def _numbers(name: str, value, unit: str = "", length: int | None = None) -> tup
 
 @dataclass(frozen=True)
 class Beam:
-    """A stack of `layers` equal sheets: length, width, height in mm, modulus in MPa, friction coefficient.
+    """A stack of `layers` equal sheets: length, width, height (of the whole stack) in mm, modulus in MPa,
+    friction coefficient; quantities with units ("80 mm", "4 GPa") are converted to these.
 
     The initial shape is straight unless `arc_radius` (mm, a circular arc curving towards +y for R > 0) or
-    `initial_angle` (a function θ0(s) in rad of the arc length s in mm) is given.
+    `initial_angle` (a function θ0(s) in rad of the arc length s in mm) is given. `strength` (MPa, optional):
+    the sheets' strength; results note stresses above it.
     """
 
     length: float
@@ -74,6 +87,7 @@ class Beam:
     friction: float
     arc_radius: float | None = None
     initial_angle: AngleFunction | None = None
+    strength: float | None = None
 
     def __post_init__(self):
         for name, unit in (("length", "mm"), ("width", "mm"), ("height", "mm"), ("youngs_modulus", "MPa")):
@@ -97,6 +111,8 @@ class Beam:
             if not callable(self.initial_angle):
                 raise InputError("beam.initial_angle",
                                  f"must be a function θ0(s) in rad, got {shown(self.initial_angle)}")
+        if self.strength is not None:
+            object.__setattr__(self, "strength", _positive("beam.strength", self.strength, "MPa"))
 
     @property
     def layer_thickness(self) -> float:
@@ -376,7 +392,8 @@ def _check_points(loads: Loads, lo: float, hi: float) -> None:
 
 @dataclass(frozen=True)
 class Problem:
-    """One layer jamming problem: beam, vacuum pressure p (MPa), support, loads at load factor 1, the load
+    """One layer jamming problem: beam, vacuum pressure p (MPa, "70 kPa" accepted; 0 = the unjammed stack of
+    free sheets), support, loads at load factor 1, the load
     path (a sequence of load factors visited in order, default 0 → 1), and what to record: the arc-length
     stations (mm) and load factors at which through-height stress profiles are wanted."""
 
@@ -393,7 +410,7 @@ class Problem:
             raise InputError("beam", f"must be a layerjam.Beam, got {shown(self.beam)}")
         if not isinstance(self.loads, Loads):
             raise InputError("loads", f"must be a layerjam.Loads, got {shown(self.loads)}")
-        object.__setattr__(self, "pressure", _positive("load.pressure", self.pressure, "MPa"))
+        object.__setattr__(self, "pressure", _positive("load.pressure", self.pressure, "MPa", zero=True))
         if not isinstance(self.support, Support) or type(self.support) is Support:
             raise InputError("support", f"must be a layerjam support such as Cantilever() or "
                              f"ThreePointBending(span=100), got {shown(self.support)}")
@@ -445,7 +462,8 @@ class Problem:
 
     @property
     def caveats(self) -> list[str]:
-        """One-line notes on valid inputs outside what the models represent well (reported with the results)."""
+        """One-line notes on valid inputs outside what the models represent well, or that look like a slip of
+        units (reported with the results, never silent)."""
         beam, loads, notes = self.beam, self.loads, []
         if beam.length < 5 * beam.height:
             notes.append(f"beam.length / beam.height = {beam.length / beam.height:.3g} < 5: beam theory "
@@ -453,9 +471,52 @@ class Problem:
         if beam.arc_radius is not None and beam.length > 2 * math.pi * abs(beam.arc_radius):
             notes.append(f"the initial arc turns by {beam.length / abs(beam.arc_radius):.3g} rad, more than a full "
                          "circle: the beam would pass through itself")
+        notes += _unit_caveats(beam, self.pressure)
         if self.pressure > 0.01 * beam.youngs_modulus:
             notes.append(f"load.pressure is {self.pressure / beam.youngs_modulus:.2g} of beam.youngs_modulus: the "
                          "through-thickness compression of the sheets, which the models neglect, is not small")
-        if loads.tip_force == (0.0, 0.0) and loads.tip_moment == 0 and not loads.has_distributed:
+        if self.pressure == 0:
+            notes.append("load.pressure = 0: the unjammed stack, n free sheets without friction")
+        if beam.layer_thickness < THINNEST_SHEET:
+            notes.append(f"each sheet is beam.height / beam.layers = {1e3 * beam.layer_thickness:.3g} µm thick: "
+                         "beam.height is the height of the whole stack (layers × sheet thickness), not of one sheet")
+        if not self.point_loads and loads.tip_moment == 0 and not loads.has_distributed:
             notes.append("every load is zero: the beam keeps its initial shape")
         return notes
+
+    def __repr__(self) -> str:
+        beam, (fx, fy) = self.beam, self.total_load
+        load = f"{math.hypot(fx, fy):.4g} N" if (fx, fy) != (0.0, 0.0) else \
+            f"tip moment {self.loads.tip_moment:.4g} N·mm"
+        return (f"Problem({self.support.type}, {beam.layers} sheets, {beam.length:g} × {beam.width:g} × "
+                f"{beam.height:g} mm, E = {beam.youngs_modulus:.4g} MPa, μ = {beam.friction:g}, "
+                f"p = {1e3 * self.pressure:.4g} kPa, load {load}, path {_short(self.path)})")
+
+
+#: one atmosphere, MPa: the most a vacuum bag can press with
+ATMOSPHERE = 0.101325
+#: sheets thinner than this (mm) suggest a height given per sheet rather than for the stack
+THINNEST_SHEET = 0.025
+
+
+def _unit_caveats(beam: Beam, pressure: float) -> list[str]:
+    """Pressures and moduli that look like a slip of units (bare numbers are MPa)."""
+    notes = []
+    if pressure >= 1000:
+        notes.append(f"load.pressure = {pressure:.4g} MPa looks like pascals (bare numbers are MPa): did you mean "
+                     f"{pressure:.4g} Pa = {pressure * 1e-3:.4g} kPa? Write it with its unit, such as \"60 kPa\"")
+    elif pressure > 1:
+        notes.append(f"load.pressure = {pressure:.4g} MPa (bare numbers are MPa): did you mean {pressure:.4g} kPa? "
+                     "Write it with its unit, such as \"60 kPa\"")
+    if pressure > ATMOSPHERE:
+        notes.append(f"load.pressure = {1e3 * pressure:.4g} kPa is above one atmosphere (101.3 kPa): a vacuum bag "
+                     "cannot press harder unless an outer chamber is pressurised")
+    if beam.youngs_modulus >= 1e7:
+        notes.append(f"beam.youngs_modulus = {beam.youngs_modulus:.4g} MPa looks like pascals (bare numbers are "
+                     f"MPa): did you mean {beam.youngs_modulus * 1e-6:.4g} MPa? Write it such as \"4 GPa\"")
+    return notes
+
+
+def _short(values, limit: int = 6) -> str:
+    items = [f"{v:g}" for v in values]
+    return "[" + ", ".join(items if len(items) <= limit else items[:limit - 1] + ["…"]) + "]"

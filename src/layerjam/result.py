@@ -6,16 +6,19 @@ fields it has (the continuum model all of theta, x, y, N, Q, M, y_s, state).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from .problem import Problem
+from .schedule import TOLERANCE
 
 #: section state codes used in fields["state"]
 FULL_JAMMING, HALF_SLIPPING, FULL_SLIPPING = 0, 1, 2
 STATE_NAMES = {FULL_JAMMING: "full jamming", HALF_SLIPPING: "half slipping", FULL_SLIPPING: "full slipping"}
+REPR_LIMIT = 300  # characters
 
 
 @dataclass(frozen=True)
@@ -32,7 +35,7 @@ class Profile:
     sigma: np.ndarray
 
 
-@dataclass
+@dataclass(repr=False)
 class Result:
     """What a model returns for one Problem.
 
@@ -143,9 +146,19 @@ class Result:
                 d -= da + (db - da) * weight[None, :]
         return dx, dy
 
-    def deflection_at(self, load_factor: float, branch: int = 0) -> float:
-        """Tip deflection (mm, along the force) at `load_factor`, interpolated on the first monotonic branch
-        of the path that reaches it (or branch number `branch` of the path's monotonic segments)."""
+    def deflection_at(self, load_factor: float | None = None, branch: int = 0, *, force: float | None = None) -> float:
+        """Deflection (mm, `deflection`) at `load_factor`, or at the load `force` (N, in the units of `load`), on
+        the first monotonic branch of the path that reaches it (or branch number `branch`): the value at a solved
+        step; where no step lands there, the problem is solved again with that load factor requested (every
+        model lands on requested load factors, `schedule.legs`). Never interpolated."""
+        if (load_factor is None) == (force is None):
+            raise ValueError("give either a load factor or force= (N)")
+        if force is not None:
+            magnitude = float(np.hypot(*self.problem.total_load))
+            if magnitude == 0:
+                raise ValueError("this problem has no resultant force (a tip moment only); give a load factor")
+            load_factor = force / magnitude
+        load_factor = float(load_factor)
         segments = self.branches()
         hits = [(i, j) for i, j in segments
                 if min(self.load_factor[i], self.load_factor[j]) - 1e-12 <= load_factor
@@ -153,10 +166,53 @@ class Result:
         if len(hits) <= branch:
             raise ValueError(f"load factor {load_factor:g} is not reached on branch {branch} of the path")
         i, j = hits[branch]
-        lf = self.load_factor[i:j + 1]
-        d = self.tip_deflection[i:j + 1]
-        order = np.argsort(lf)
-        return float(np.interp(load_factor, lf[order], d[order]))
+        tolerance = TOLERANCE * max(abs(v) for v in self.problem.path)
+        landed = np.flatnonzero(np.abs(self.load_factor[i:j + 1] - load_factor) <= tolerance)
+        if landed.size:
+            return float(self.deflection[i + landed[0]])
+        return self.resolved_at(load_factor).deflection_at(load_factor, branch)
+
+    def resolved_at(self, load_factor: float) -> Result:
+        """The same problem solved again by the same model and options, landing on `load_factor` as well."""
+        solver = self.info.get("solver")
+        if solver is None:
+            raise ValueError(f"{self.model}: no solved step at load factor {load_factor:g}, and the result does not "
+                             "say how it was solved (solve with layerjam.solve to re-solve on demand)")
+        from . import models
+
+        name, options = solver
+        levels = tuple(self.problem.profile_load_factors) + (load_factor,)
+        again = finish(models.get(name).solve(dataclasses.replace(self.problem, profile_load_factors=levels),
+                                              options), name, options)
+        again.model = self.model
+        return again
+
+    def to_frame(self):
+        """The load history as a pandas DataFrame: step, load factor, load (N), deflection (mm), tip dx, dy (mm)."""
+        try:
+            import pandas as pd
+        except ImportError:
+            raise ImportError("Result.to_frame() needs pandas: pip install pandas") from None
+        return pd.DataFrame({"load_factor": self.load_factor, "load_N": self.load, "deflection_mm": self.deflection,
+                             "tip_dx_mm": self.tip_dx, "tip_dy_mm": self.tip_dy},
+                            index=pd.RangeIndex(self.steps, name="step"))
+
+    @property
+    def regime(self) -> str | None:
+        """The most slipped section state reached ('full jamming', 'half slipping', 'full slipping'), or None
+        where the model records no states."""
+        states = self.fields.get("state")
+        return None if states is None or not states.size else STATE_NAMES[int(np.nanmax(states))]
+
+    def __repr__(self) -> str:
+        peak = int(np.argmax(np.abs(self.load))) if self.steps else 0
+        case = f"{self.problem.support.type}, {self.problem.beam.layers} sheets"
+        run_time = self.info.get("run_time_s", float("nan"))
+        text = (f"Result({self.model!r}, {case}, {self.steps} steps, reached {self.regime or 'no states recorded'}, "
+                f"q_slip = {self.q_slip:.4g} N, peak load {self.load[peak]:.4g} N at deflection "
+                f"{self.deflection[peak]:.4g} mm, {run_time:.3g} s" + (", partial" if self.info.get("partial") else "")
+                + (f", {len(self.flags)} notes" if self.flags else "") + ")")
+        return text if len(text) <= REPR_LIMIT else text[:REPR_LIMIT - 2] + "…)"
 
     def branches(self) -> list[tuple[int, int]]:
         """(first, last) step indices of each monotonic segment of the load history."""
@@ -215,3 +271,72 @@ class Result:
         from .export import save
 
         return save(self, folder, figures)
+
+
+def finish(result: Result, model: str, options) -> Result:
+    """Record how `result` was solved (model name, options) and add the caveats that only the solution shows
+    (stresses above beam.strength, a shape through itself or its clamp) to its flags; every solve goes
+    through here (layerjam.solve, the command line)."""
+    result.info["solver"] = (model, options)
+    for note in result_caveats(result):
+        if note not in result.flags:
+            result.flags.append(note)
+    return result
+
+
+def result_caveats(result: Result) -> list[str]:
+    """Notes on what the solution shows: stresses above beam.strength, a shape that passes through itself or
+    behind its clamp."""
+    beam, notes = result.problem.beam, []
+    if beam.strength is not None:
+        stress = peak_stress(result)
+        if stress > beam.strength:
+            notes.append(f"the largest normal stress, {stress:.4g} MPa, exceeds beam.strength = {beam.strength:.4g} "
+                         "MPa: the sheets would yield or break before this load")
+    if "x" in result.fields and result.steps:
+        x, y = result.fields["x"], result.fields["y"]
+        checked = sorted({*range(0, result.steps, max(1, result.steps // 50)), result.steps - 1})
+        crossing = next((k for k in checked if _self_intersects(x[k], y[k])), None)
+        if crossing is not None:
+            notes.append(f"the deformed shape passes through itself from load {result.load[crossing]:.4g} N: the "
+                         "models do not represent contact of the beam with itself")
+        if result.problem.support.type == "cantilever":
+            t = beam.theta0(np.zeros(1))[0]
+            behind = (x - x[:1, :1]) * np.cos(t) + (y - y[:1, :1]) * np.sin(t) < -beam.height / 2
+            steps = np.flatnonzero((behind & ~behind[:1]).any(axis=1))
+            if steps.size:
+                notes.append(f"the deformed shape passes behind the clamp from load {result.load[steps[0]]:.4g} N: the "
+                             "models do not represent contact with the support")
+    return notes
+
+
+def peak_stress(result: Result) -> float:
+    """Largest |σ| (MPa) of the recorded profiles, and at least that of the solid section under the recorded
+    N and M, |N|/(bh) + 6|M|/(bh²) (a lower bound where the sheets slip)."""
+    beam = result.problem.beam
+    stress = max((float(np.nanmax(np.abs(p.sigma))) for p in result.profiles if np.any(np.isfinite(p.sigma))),
+                 default=0.0)
+    if "M" in result.fields:
+        N = result.fields.get("N", np.zeros_like(result.fields["M"]))
+        solid = np.abs(N) / beam.area + 6 * np.abs(result.fields["M"]) / (beam.width * beam.height**2)
+        stress = max(stress, float(np.nanmax(solid)))
+    return stress
+
+
+def _self_intersects(x: np.ndarray, y: np.ndarray, points: int = 200) -> bool:
+    """Whether the polyline (x, y), resampled to about `points` vertices, crosses itself (non-adjacent segments)."""
+    step = max(1, len(x) // points)
+    px, py = x[::step], y[::step]
+    ax, ay, bx, by = px[:-1], py[:-1], px[1:], py[1:]
+    if len(ax) < 3:
+        return False
+
+    def side(ox, oy, p1x, p1y, p2x, p2y):
+        return np.sign((p1x - ox) * (p2y - oy) - (p1y - oy) * (p2x - ox))
+
+    d1 = side(ax[:, None], ay[:, None], bx[:, None], by[:, None], ax[None, :], ay[None, :])
+    d2 = side(ax[:, None], ay[:, None], bx[:, None], by[:, None], bx[None, :], by[None, :])
+    d3 = side(ax[None, :], ay[None, :], bx[None, :], by[None, :], ax[:, None], ay[:, None])
+    d4 = side(ax[None, :], ay[None, :], bx[None, :], by[None, :], bx[:, None], by[:, None])
+    crossing = (d1 * d2 < 0) & (d3 * d4 < 0)
+    return bool(np.any(np.triu(crossing, k=2)))

@@ -64,9 +64,11 @@ def _factor(text: str, dimension: str) -> float | None:
 def to_core(value, dimension: str, field: str) -> float:
     """Convert `value` (a number in core units or a string with units) to a float in core units.
 
-    A bare number is taken in the core unit of `dimension` (mm, N, MPa, ...).
+    A bare number is taken in the core unit of `dimension` (mm, N, MPa, ...); a pint Quantity is converted.
     """
     unit = CORE_UNITS[dimension]
+    if hasattr(value, "magnitude") and hasattr(value, "units") and not isinstance(value, numbers.Real):
+        value = f"{float(value.magnitude)!r} {value.units:~}" if finite_magnitude(value) else value.magnitude
     if isinstance(value, bool):
         raise InputError(field, f"must be a quantity in {unit} such as \"5 {unit}\", got {shown(value)}")
     if isinstance(value, numbers.Real):
@@ -78,6 +80,16 @@ def to_core(value, dimension: str, field: str) -> float:
     if not math.isfinite(number):
         raise InputError(field, f"must be a finite quantity such as \"5 {unit}\", got {shown(value)}")
     return number
+
+
+def finite_magnitude(quantity) -> bool:
+    """Whether a pint Quantity holds one finite real number."""
+    magnitude = quantity.magnitude
+    return isinstance(magnitude, numbers.Real) and not isinstance(magnitude, bool) and math.isfinite(magnitude)
+
+
+#: the core unit names that messages use -> dimension, for values given with units through the Python API
+DIMENSION_OF = {"mm": "length", "N": "force", "MPa": "pressure", "N/mm": "force_per_length", "N·mm": "moment"}
 
 
 def _float(value) -> float:
