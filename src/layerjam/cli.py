@@ -47,11 +47,47 @@ class _Progress:
 
 
 def _solve(model, options, problem, label):
+    from .result import finish
+
     progress = _Progress(label, problem)
     try:
-        return model.solve(problem, options, progress=progress)
+        return finish(model.solve(problem, options, progress=progress), model.name, options)
+    except SolverError as exc:
+        if exc.partial is not None:
+            finish(exc.partial, model.name, options)
+        raise
     finally:
         progress.close()
+
+
+def _figure_options(function):
+    """--format and --dpi of the figures."""
+    function = click.option("--dpi", type=click.IntRange(30, 1200), default=200, show_default=True,
+                            help="resolution of PNG figures")(function)
+    return click.option("--format", "formats", default="png", show_default=True,
+                        help="figure formats, comma-separated: png, svg, pdf")(function)
+
+
+def _formats(text: str) -> tuple[str, ...]:
+    from .plot import FORMATS
+
+    formats = tuple(dict.fromkeys(t.strip().lower() for t in text.split(",")))
+    if not formats or any(f not in FORMATS for f in formats):
+        raise InputError("--format", f"must list formats among {', '.join(FORMATS)} such as png,pdf, got {text!r}")
+    return formats
+
+
+def _measured(path: Path | None, results) -> tuple | None:
+    """The measured curve of --data, with the RMS difference of each result printed."""
+    if path is None:
+        return None
+    from .compare import read_measured, rms_difference
+
+    deflection, load = read_measured(path)
+    for r in results:
+        click.echo(f"{r.model}: RMS difference to {path.name} {rms_difference(r, deflection, load):.4g} mm "
+                   f"({len(load)} measured points; deflection at the measured loads)")
+    return [(f"measured ({path.name})", deflection, load)]
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
@@ -64,58 +100,130 @@ def cli():
 @click.argument("case", type=click.Path(dir_okay=False, path_type=Path))
 @click.option("--out", "out", type=click.Path(file_okay=False, path_type=Path), required=True,
               help="folder for curve.csv, profiles.csv, fields.csv, summary.json and figures")
-@click.option("--no-figures", is_flag=True, help="skip the PNG figures")
-def run(case: Path, out: Path, no_figures: bool):
+@click.option("--no-figures", is_flag=True, help="skip the figures")
+@click.option("--data", "data", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="a measured curve (CSV with deflection_mm and load_N columns) to overlay, with the RMS difference")
+@_figure_options
+def run(case: Path, out: Path, no_figures: bool, data: Path | None, formats: str, dpi: int):
     """Solve the case file CASE and write its results into the folder OUT."""
+    from .compare import label, with_levels
     from .config import load_case
     from .export import check_target, save
 
     parsed = load_case(case)
     check_target(out)
-    result = _solve(parsed.model, parsed.options, parsed.problem, parsed.model.name)
-    save(result, out, figures=parsed.output.figures and not no_figures)
+    kinds = _formats(formats)
+    figures = parsed.output.figures and not no_figures
+    problem = parsed.problem
+    if figures:
+        from .plot import shape_levels
+
+        problem = with_levels(problem, shape_levels(problem))  # the shapes drawn are solved steps
+    name = label(parsed.model.name, parsed.options, problem)
+    try:
+        result = _solve(parsed.model, parsed.options, problem, name)
+    except SolverError as exc:
+        if exc.partial is None:
+            raise
+        exc.partial.model = name
+        exc.partial.info["partial"] = True
+        exc.partial.flags.append(f"partial: {exc}")
+        save(exc.partial, out, figures=False)
+        click.echo(f"partial results (up to load factor {exc.load_factor:.4g}) in {out}", err=True)
+        raise
+    result.model = name
+    measured = _measured(data, [result])
+    if figures:
+        from .compare import refined
+        from .plot import comparison_figures
+
+        curve = refined(result)
+        save(result, out, figures=False, extra=lambda work: comparison_figures(
+            [result], work, reference=measured, formats=kinds, dpi=dpi,
+            load_factors=parsed.problem.profile_load_factors or None, curves=[curve]))
+    else:
+        save(result, out, figures=False)
     _report(result, out)
 
 
 @cli.command()
 @click.argument("case", type=click.Path(dir_okay=False, path_type=Path))
-@click.option("--models", "specs", default="cljm,layers", show_default=True,
+@click.option("--models", "specs", default=None,
               help="comma-separated models; a variant is model:value or model:key=value, several joined by + "
-                   "(e.g. cljm:blocks+small, layers:elements=400)")
+                   "(e.g. cljm:continuum, cljm:formulation=paper+blocks, layers:elements=400); default: "
+                   "cljm (finite-n), cljm:continuum, the paper's CLJM and layers, those that can solve the case")
+@click.option("--reference", "reference", default=None,
+              help="the model (a --models entry) against which differences are taken; default: the best "
+                   "validated one that solved the case")
 @click.option("--out", "out", type=click.Path(file_okay=False, path_type=Path), required=True,
               help="folder for the side-by-side results and figures")
-@click.option("--no-figures", is_flag=True, help="skip the PNG figures")
-def compare(case: Path, specs: str, out: Path, no_figures: bool):
+@click.option("--no-figures", is_flag=True, help="skip the figures")
+@click.option("--data", "data", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="a measured curve (CSV with deflection_mm and load_N columns) to overlay, with the RMS difference")
+@_figure_options
+def compare(case: Path, specs: str | None, reference: str | None, out: Path, no_figures: bool, data: Path | None,
+            formats: str, dpi: int):
     """Solve CASE with several models and compare their curves and profiles."""
     from . import models
-    from .compare import default_levels, deflection_table, format_table
+    from .compare import (
+        DEFAULT_MODELS,
+        default_levels,
+        deflection_table,
+        format_table,
+        label,
+        reference_of,
+        with_levels,
+    )
     from .config import load_case
+    from .errors import UnsupportedFeatureError
     from .export import atomic_directory, check_target, slug, write_result
 
     parsed = load_case(case)
+    kinds = _formats(formats)
     # comparisons are small-deflection unless the case file sets the geometry
     geometry = parsed.options.geometry if "geometry" in parsed.solver_keys else "small"
-    variants = _split_models(specs, models, {"geometry": geometry})
+    variants = _split_models(specs or DEFAULT_MODELS, models, {"geometry": geometry})
     check_target(out)
-    results = []
-    for model, options, label in variants:
-        result = _solve(model, options, parsed.problem, label)
-        result.model = label
+    levels = parsed.problem.profile_load_factors or tuple(default_levels(parsed.problem))
+    problem = with_levels(parsed.problem, levels)  # the tabulated loads are solved steps
+    if parsed.output.figures and not no_figures:
+        from .plot import shape_levels
+
+        problem = with_levels(problem, shape_levels(problem))  # and so are the shapes drawn
+    results, skipped = [], []
+    for model, options, spec in variants:
+        name = label(model.name, options, problem)
+        try:
+            result = _solve(model, options, problem, name)
+        except UnsupportedFeatureError as exc:
+            if specs is not None:
+                raise
+            skipped.append(f"{spec} skipped: {exc}")
+            continue
+        result.model = name if name not in [r.model for r in results] else f"{name} [{spec}]"
+        result.info["spec"] = spec
         results.append(result)
-    levels = parsed.problem.profile_load_factors or default_levels(results[0])
-    rows = deflection_table(results, levels)
-    table = format_table(results, rows)
+    if not results:
+        raise InputError("--models", "no model could solve the case: " + "; ".join(skipped))
+    base = reference_of(results, reference)
+    rows = deflection_table(results, levels, base)
+    table = format_table(results, rows, base)
+    measured = _measured(data, results)
     with atomic_directory(out) as work:
         for r in results:
             write_result(r, work, figures=False, prefix=f"{slug(r.model)}_")
-        (work / "comparison.txt").write_text(table + "\n", encoding="utf-8")
+        (work / "comparison.txt").write_text(table + "\n" + "".join(f"note: {n}\n" for n in skipped),
+                                             encoding="utf-8")
         if parsed.output.figures and not no_figures:
+            from .compare import refined
             from .plot import comparison_figures
 
-            comparison_figures(results, work)
+            comparison_figures(results, work, reference=measured, formats=kinds, dpi=dpi,
+                               load_factors=parsed.problem.profile_load_factors or None,
+                               curves=[refined(r) for r in results])
     click.echo(table)
-    for caveat in parsed.problem.caveats:
-        click.echo(f"note: {caveat}")
+    for note in skipped + parsed.problem.caveats:
+        click.echo(f"note: {note}")
     for r in results:
         click.echo(f"{r.model}: {r.info.get('run_time_s', float('nan')):.3g} s" +
                    "".join(f"\n  note: {f}" for f in r.flags))
@@ -125,7 +233,7 @@ def compare(case: Path, specs: str, out: Path, no_figures: bool):
 def _split_models(specs: str, models, base: dict):
     tokens = [t.strip() for t in specs.split(",")]
     if not tokens or any(not t for t in tokens):
-        raise InputError("--models", f"must list models such as cljm,layers,cljm:blocks, got {specs!r}")
+        raise InputError("--models", f"must list models such as cljm,layers,cljm:continuum, got {specs!r}")
     return [models.parse_variant(t, base) for t in tokens]
 
 
@@ -168,11 +276,18 @@ def options(model: str | None):
 
 
 def _report(result, out: Path) -> None:
+    from .compare import advice
+    from .plot import applied_load
+
+    name, magnitude, unit = applied_load(result)
     click.echo(f"model {result.model}: Q_slip = {result.q_slip:.4g} N, Q_max = {result.q_max:.4g} N")
-    click.echo(f"final load factor {result.load_factor[-1]:.4g}: tip displacement "
-               f"({result.tip_dx[-1]:.5g}, {result.tip_dy[-1]:.5g}) mm in {result.steps - 1} steps, "
-               f"{result.info.get('run_time_s', float('nan')):.3g} s")
-    for note in result.problem.caveats + result.flags:
+    click.echo(f"final load factor {result.load_factor[-1]:.4g}: {name} {result.load_factor[-1] * magnitude:.4g} "
+               f"{unit}, deflection at the load point {result.deflection[-1]:.5g} mm, tip displacement "
+               f"({result.tip_dx[-1]:.5g}, {result.tip_dy[-1]:.5g}) mm; {result.steps} solved steps (the "
+               f"unloaded state included), {result.info.get('run_time_s', float('nan')):.3g} s")
+    click.echo(f"regime reached: {result.regime or 'not recorded by this model'}")
+    hint = advice(result)
+    for note in result.problem.caveats + result.flags + ([hint] if hint else []):
         click.echo(f"note: {note}")
     click.echo(f"results in {out}")
 

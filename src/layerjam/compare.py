@@ -1,46 +1,140 @@
-"""Tip-deflection tables between results of the same problem."""
+"""Deflection tables between results of the same problem, the regimes the validation report trusts each model
+in, the default reference, and measured curves to overlay."""
 
 from __future__ import annotations
 
+import csv
+import dataclasses
+from pathlib import Path
+
 import numpy as np
 
-from .result import Result
+from .errors import InputError
+from .result import FULL_JAMMING, STATE_NAMES, Result
+
+#: `layerjam compare` without --models: every model that runs in seconds (those that cannot solve the case are
+#: skipped with a note)
+DEFAULT_MODELS = "cljm,cljm:continuum,cljm:formulation=paper,layers"
+#: the validation report's order of trust (docs/VALIDATION.md), best first: the default reference is the first
+#: of these that solved the case
+TRUST_ORDER = ("layers", "calculix", "cljm:finite_n", "cljm:continuum", "cljm:paper")
+#: the regimes docs/VALIDATION.md trusts each model in
+TRUSTED = {"layers": set(STATE_NAMES.values()), "calculix": set(STATE_NAMES.values()),
+           "cljm:finite_n": set(STATE_NAMES.values()), "cljm:continuum": {"full jamming", "half slipping"},
+           "cljm:paper": {"full jamming"}}
+#: the figure of the validation report that shows where each model stands
+FIGURE = "docs/images/validation/fea_n25_curve.png"
 
 
-def deflection_table(results: list[Result], load_factors) -> list[dict]:
-    """One row per load factor: the tip force (N), each model's tip deflection (mm) on the first branch that
-    reaches it, and its relative difference to the first result."""
+def kind(result: Result) -> str:
+    """'layers', 'calculix' or 'cljm:<formulation>' of a result solved through `result.finish`."""
+    name, options = result.info.get("solver", (result.model, None))
+    formulation = getattr(options, "formulation", None)
+    return f"{name}:{formulation}" if formulation else name
+
+
+def label(name: str, options, problem) -> str:
+    """A legend's name for a model and its options: 'finite-n (layers = 15)', 'continuum', 'paper CLJM', ..."""
+    if name == "cljm":
+        return options.label.replace("finite-n", f"finite-n (layers = {problem.beam.layers})")
+    return {"calculix": "CalculiX", "layers": "layer-wise (layers)"}.get(name, name)
+
+
+def trusted(result: Result, regime: str | None) -> bool:
+    """Whether docs/VALIDATION.md trusts the model of `result` in `regime`."""
+    return regime is not None and regime in TRUSTED.get(kind(result), set())
+
+
+def advice(result: Result) -> str | None:
+    """Where the model of `result` is known to be poor in the regime it reached: which model to use instead."""
+    regime = result.regime
+    if regime is None or trusted(result, regime):
+        return None
+    return (f"{result.model} is known to be poor in {regime} (docs/VALIDATION.md, {FIGURE}): use "
+            "formulation = \"finite_n\" (the default of model \"cljm\") or model = \"layers\" for numbers there")
+
+
+def reference_of(results: list[Result], name: str | None = None) -> Result:
+    """The result of the model named `name` (a label or a --models entry); by default the best validated one."""
+    if name is not None:
+        for r in results:
+            if name in (r.model, r.info.get("spec")):
+                return r
+        raise InputError("--reference", f"must be one of the compared models ({', '.join(r.model for r in results)}), "
+                         f"got {name!r}")
+    rank = {k: i for i, k in enumerate(TRUST_ORDER)}
+    return min(results, key=lambda r: rank.get(kind(r), len(rank)))
+
+
+def with_levels(problem, levels):
+    """`problem` asked to land on `levels` too (the load factors a table reports)."""
+    wanted = tuple(dict.fromkeys((*problem.profile_load_factors, *(float(a) for a in levels))))
+    return dataclasses.replace(problem, profile_load_factors=wanted)
+
+
+def default_levels(problem) -> np.ndarray:
+    """A quarter, half, three quarters and all of the path's largest load factor."""
+    peak = max(problem.path, key=abs)
+    return np.array([0.25, 0.5, 0.75, 1.0]) * peak
+
+
+def regime_at(result: Result, load_factor: float) -> str | None:
+    """The most slipped section state of `result` at its first solved step at `load_factor`."""
+    states = result.fields.get("state")
+    if states is None:
+        return None
+    step = result.step_at(load_factor) if np.any(np.abs(result.load_factor - load_factor) <= 1e-12) else \
+        int(np.argmin(np.abs(result.load_factor - load_factor)))
+    return STATE_NAMES[int(np.max(states[step], initial=FULL_JAMMING))]
+
+
+def deflection_table(results: list[Result], load_factors, reference: Result | None = None) -> list[dict]:
+    """One row per load factor: the load, the regime of the reference there, each model's deflection (mm) at a
+    solved step of the first branch that reaches it, its difference to the reference and whether the
+    validation report trusts it in that regime."""
+    from .plot import applied_load
+
+    reference = reference or results[0]
     rows = []
-    base = results[0]
     for a in load_factors:
-        row = {"load_factor": float(a), "tip_force_N": float(a * base.problem.loads.tip_force_magnitude)}
-        reference = _deflection(base, a)
+        regime = regime_at(reference, a)
+        base = _deflection(reference, a)
+        row = {"load_factor": float(a), "load": float(a) * applied_load(reference)[1], "regime": regime}
         for r in results:
             d = _deflection(r, a)
             row[r.model] = d
-            row[f"{r.model} rel"] = (d - reference) / reference if reference not in (0.0, None) and d is not None \
-                else None
+            row[f"{r.model} rel"] = (d - base) / base if base not in (0.0, None) and d is not None else None
+            row[f"{r.model} trusted"] = trusted(r, regime)
         rows.append(row)
     return rows
 
 
-def format_table(results: list[Result], rows: list[dict]) -> str:
-    """Plain-text table of `deflection_table` rows: deflections in mm and differences in %."""
+def format_table(results: list[Result], rows: list[dict], reference: Result | None = None) -> str:
+    """Plain-text table of `deflection_table` rows: deflections in mm, differences to the reference in %, ✓ where
+    the validation report trusts the model in the reference's regime at that load."""
+    from .plot import applied_load
+
+    reference = reference or results[0]
     names = [r.model for r in results]
-    head = f"{'F (N)':>8} " + " ".join(f"{n[:22]:>22}" for n in names)
+    widths = [max(len(n), 22) for n in names]
+    name, _, unit = applied_load(reference)
+    head = f"{f'{name} ({unit})':>12} {'regime':<14} " + " ".join(f"{n:>{w}}" for n, w in zip(names, widths,
+                                                                                             strict=True))
     lines = [head, "-" * len(head)]
     for row in rows:
         cells = []
-        for i, n in enumerate(names):
-            d, rel = row[n], row[f"{n} rel"]
+        for n, w in zip(names, widths, strict=True):
+            d, rel, mark = row[n], row[f"{n} rel"], "✓" if row[f"{n} trusted"] else " "
             if d is None:
-                cells.append(f"{'—':>22}")
-            elif i == 0 or rel is None:
-                cells.append(f"{d:>15.4f} mm   ")
+                text = "—"
+            elif n == reference.model or rel is None:
+                text = f"{d:.4f} mm {mark}"
             else:
-                cells.append(f"{d:>10.4f} ({100 * rel:+6.2f} %)")
-        lines.append(f"{row['tip_force_N']:>8.3f} " + " ".join(cells))
-    lines.append(f"deflections along the tip force; differences relative to {names[0]}")
+                text = f"{d:.4f} ({100 * rel:+.2f} %) {mark}"
+            cells.append(f"{text:>{w}}")
+        lines.append(f"{row['load']:>12.4g} {row['regime'] or '—':<14} " + " ".join(cells))
+    lines.append(f"deflection at the load point (mm); differences relative to {reference.model}; regime: "
+                 f"{reference.model}'s most slipped section; ✓: trusted there by docs/VALIDATION.md")
     return "\n".join(lines)
 
 
@@ -51,6 +145,75 @@ def _deflection(result: Result, load_factor: float) -> float | None:
         return None
 
 
-def default_levels(result: Result) -> np.ndarray:
-    peak = max(result.problem.path, key=abs)
-    return np.array([0.25, 0.5, 0.75, 1.0]) * peak
+def read_measured(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
+    """(deflection mm, load N) of a measured curve: a CSV file with a header row naming a deflection column
+    ('deflection', 'displacement', 'd', 'w'; in mm) and a load column ('load', 'force', 'F'; in N)."""
+    path = Path(path)
+    try:
+        with path.open(newline="", encoding="utf-8-sig") as handle:
+            rows = list(csv.reader(handle))
+    except OSError as exc:
+        raise InputError("--data", f"{str(path)!r} cannot be read ({type(exc).__name__}); give a CSV file") from None
+    if len(rows) < 3:
+        raise InputError("--data", f"{str(path)!r} needs a header row and at least two rows of numbers")
+    header = [h.strip().lower() for h in rows[0]]
+
+    def column(words):
+        return next((i for i, h in enumerate(header) if any(h == w or h.startswith(w) for w in words)), None)
+
+    d, f = column(("deflection", "displacement", "d_", "w_", "d ", "w ", "d", "w")), column(("load", "force", "f"))
+    if d is None or f is None:
+        raise InputError("--data", f"needs a deflection column (mm) and a load column (N) named in its header "
+                         f"such as deflection_mm,load_N; got {rows[0]}")
+    try:
+        data = np.array([[float(row[d]), float(row[f])] for row in rows[1:] if any(c.strip() for c in row)])
+    except (ValueError, IndexError):
+        raise InputError("--data", f"{str(path)!r} has a row that is not two numbers in its columns "
+                         f"{rows[0][d]!r}, {rows[0][f]!r}") from None
+    if not np.all(np.isfinite(data)):
+        raise InputError("--data", f"{str(path)!r} holds values that are not finite numbers")
+    return data[:, 0], data[:, 1]
+
+
+def rms_difference(result: Result, deflection: np.ndarray, load: np.ndarray) -> float:
+    """RMS difference (mm) between measured deflections and the model's at the measured loads, over the
+    measured points within the first branch's load range (the model's curve between its solved steps is the
+    straight chord, as drawn)."""
+    i, j = result.branches()[0]
+    model_load, model_deflection = result.load[i:j + 1], result.deflection[i:j + 1]
+    order = np.argsort(model_load)
+    inside = (load >= model_load.min()) & (load <= model_load.max())
+    if not np.any(inside):
+        return float("nan")
+    at = np.interp(load[inside], model_load[order], model_deflection[order])
+    return float(np.sqrt(np.mean((at - deflection[inside]) ** 2)))
+
+
+#: a drawn curve's chords span at most this fraction of its largest deflection (`refined`)
+CHORD_TOLERANCE = 0.01
+
+
+def refined(result: Result, tolerance: float = CHORD_TOLERANCE, rounds: int = 8) -> Result:
+    """The curve of `result` solved again, without profiles, with extra requested load factors halving every
+    step whose deflection change exceeds `tolerance` × the largest deflection, until none does (or `rounds`
+    re-solves): then a straight chord between solved steps is within that tolerance of the model's curve. A
+    result that does not say how it was solved, or a CalculiX result (minutes a solve), is returned as is."""
+    solver = result.info.get("solver")
+    if solver is None or solver[0] == "calculix" or result.steps < 2:
+        return result
+    from . import models
+
+    name, options = solver
+    problem = dataclasses.replace(result.problem, stations=())
+    current = result
+    for _ in range(rounds):
+        d, lf = current.deflection, current.load_factor
+        wide = np.flatnonzero(np.abs(np.diff(d)) > tolerance * max(float(np.max(np.abs(d))), 1e-300))
+        if not wide.size:
+            break
+        extra = 0.5 * (lf[wide] + lf[wide + 1])
+        problem = with_levels(problem, extra)
+        current = models.get(name).solve(problem, options)
+    current.model = result.model
+    current.info["solver"] = solver
+    return current

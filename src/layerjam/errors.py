@@ -31,10 +31,12 @@ class UnsupportedFeatureError(InputError):
 
 
 class SolverError(LayerjamError, RuntimeError):
-    """A solver could not go on; says which model, the load factor reached, why and what to change."""
+    """A solver could not go on; says which model, the load factor reached, why and what to change.
+    `partial`: the Result up to the last solved step, where the solver can give it (else None)."""
 
-    def __init__(self, model: str, load_factor: float, reason: str, hint: str = ""):
+    def __init__(self, model: str, load_factor: float, reason: str, hint: str = "", partial=None):
         self.model = model
+        self.partial = partial
         self.load_factor = load_factor
         self.reason = reason
         tail = f"; {hint}" if hint else ""

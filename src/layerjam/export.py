@@ -197,6 +197,7 @@ def summary(result: Result) -> dict:
                   "state_counts": None if states is None else
                   {STATE_NAMES[c]: int(np.sum(states[-1] == c)) for c in STATE_NAMES}},
         "steps": result.steps,
+        "partial": bool(result.info.get("partial", False)),
         "dissipated_Nmm": None if result.dissipated is None else result.dissipated[-1],
         "flags": result.flags,
         "caveats": problem.caveats,

@@ -1,17 +1,27 @@
 """Figures of one or more results (matplotlib, imported only when a figure is drawn).
 
 Each `plot_*` function draws on a given Axes (or a new figure) and returns the Axes; `result_figures` and
-`comparison_figures` write the standard PNG set of a run or a comparison.
+`comparison_figures` write the standard set of a run or a comparison in PNG, SVG or PDF. The style reads at
+the width of a journal column (figures 3.5 in wide per panel column, 8 pt text). Curves are drawn through the
+solved steps; near slip onsets those steps are as fine as the model's own step control makes them (cljm: at most
+`max_step` of the path, 2 % by default, and every requested level is a solved step).
 """
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
 import numpy as np
 
 from .export import slug
-from .result import STATE_NAMES, Result
+from .result import FULL_SLIPPING, HALF_SLIPPING, STATE_NAMES, Result
+
+FORMATS = ("png", "svg", "pdf")
+COLUMN = 3.5  # in, one journal column
+STYLE = {"font.size": 8, "axes.titlesize": 8, "axes.labelsize": 8, "xtick.labelsize": 7, "ytick.labelsize": 7,
+         "legend.fontsize": 7, "lines.linewidth": 1.2, "axes.linewidth": 0.6, "grid.linewidth": 0.4,
+         "xtick.major.width": 0.6, "ytick.major.width": 0.6, "savefig.bbox": "tight", "savefig.pad_inches": 0.03}
 
 
 def _pyplot():
@@ -23,128 +33,237 @@ def _pyplot():
     return plt
 
 
-def _axes(ax):
+def _styled(function):
+    """Draw inside the column-width style."""
+    @functools.wraps(function)
+    def wrapper(*args, **kwargs):
+        with _pyplot().rc_context(STYLE):
+            return function(*args, **kwargs)
+    return wrapper
+
+
+def _axes(ax, size=(COLUMN, 2.6)):
     if ax is None:
-        _, ax = _pyplot().subplots(figsize=(6, 4.2), constrained_layout=True)
+        _, ax = _pyplot().subplots(figsize=size, constrained_layout=True)
     return ax
 
 
+def applied_load(result: Result) -> tuple[str, float, str]:
+    """(name, magnitude at load factor 1, unit) of the load a figure or table shows: the resultant of the point
+    forces or of the distributed load (N), or the tip moment (N·mm) when that is the only load."""
+    problem = result.problem
+    magnitude = float(np.hypot(*problem.total_load))
+    if magnitude > 0:
+        return ("load" if problem.point_loads else "load (resultant of q)"), magnitude, "N"
+    if problem.loads.tip_moment:
+        return "tip moment", abs(problem.loads.tip_moment), "N·mm"
+    return "load factor", 1.0, "-"
+
+
+def _axis_label(result: Result) -> str:
+    name, _, unit = applied_load(result)
+    return name if unit == "-" else f"{name} ({unit})"
+
+
+def name_of(result: Result) -> str:
+    """The legend's name of a result (the finite-n variant with its number of layers)."""
+    if result.model.startswith("finite-n") and "(layers" not in result.model:
+        return result.model.replace("finite-n", f"finite-n (layers = {result.problem.beam.layers})", 1)
+    return result.model
+
+
+def onsets(result: Result) -> tuple[int | None, int | None]:
+    """Solved steps of the first branch where the first interface slips and where some section first slips
+    fully (from `first_slip` where known, else the section states); None where not reached or not recorded."""
+    end = result.branches()[0][1]
+    first = full = None
+    if np.isfinite(result.first_slip) and result.first_slip != 0:
+        past = np.flatnonzero(np.abs(result.load[:end + 1]) >= abs(result.first_slip) * (1 - 1e-9))
+        first = int(past[0]) if past.size else None
+    states = result.fields.get("state")
+    if states is not None and states.size:
+        worst = np.max(states[:end + 1], axis=1)
+        if first is None and np.any(worst >= HALF_SLIPPING):
+            first = int(np.argmax(worst >= HALF_SLIPPING))
+        if np.any(worst >= FULL_SLIPPING):
+            full = int(np.argmax(worst >= FULL_SLIPPING))
+    return first, full
+
+
+@_styled
 def plot_curve(results: list[Result] | Result, ax=None, reference=None, deflection_limit=None):
-    """Tip force (N) against tip deflection along the force (mm); `reference`: [(label, deflection, force)];
+    """Load (N; N·mm for a tip moment alone) against the deflection at the load point (mm), the first-slip
+    (○) and full-slip (◆) onsets marked; `reference`: [(label, deflection, load)] drawn as points;
     `deflection_limit` (mm) cuts the axis, e.g. where small-deflection answers stop meaning much."""
     ax = _axes(ax)
-    for r in _listed(results):
-        ax.plot(r.tip_deflection, r.tip_force, label=r.model, lw=1.6)
+    listed = _listed(results)
+    for k, r in enumerate(listed):
+        load = r.load_factor * applied_load(r)[1]
+        ax.plot(r.deflection, load, label=name_of(r), color=f"C{k}", linestyle=STYLES[k % len(STYLES)])
+        for step, marker in zip(onsets(r), ("o", "D"), strict=True):
+            if step is not None:
+                ax.plot(r.deflection[step], load[step], marker, color=f"C{k}", ms=4, mfc="white", mew=1.0)
     for label, d, f in reference or []:
         ax.plot(d, f, "k.", ms=3, label=label)
-    first = _listed(results)[0]
-    for value, name in ((first.q_slip, "$Q_{slip}$"), (first.q_max, "$Q_{max}$")):
-        ax.axhline(value, color="0.6", lw=0.8, ls=":")
-        ax.annotate(name, (0, value), textcoords="offset points", xytext=(2, 2), fontsize=8, color="0.4")
+    ax.plot([], [], "o", color="0.4", ms=4, mfc="white", label="first slip")
+    ax.plot([], [], "D", color="0.4", ms=4, mfc="white", label="full slip onset")
+    first = listed[0]
+    if first.problem.support.type == "cantilever" and first.problem.point_loads and not first.problem.loads.points:
+        for value, name in ((first.q_slip, "$Q_{slip}$"), (first.q_max, "$Q_{max}$")):  # Q = P for a tip load
+            if np.isfinite(value):
+                ax.axhline(value, color="0.6", lw=0.6, ls=":")
+                ax.annotate(name, (0, value), xycoords=("axes fraction", "data"), textcoords="offset points",
+                            xytext=(2, 2), fontsize=7, color="0.4")
     if deflection_limit is not None:
-        lowest = min(float(np.min(r.tip_deflection)) for r in _listed(results))
+        lowest = min(float(np.min(r.deflection)) for r in listed)
         ax.set_xlim(min(0.0, lowest), deflection_limit)
-    ax.set_xlabel("tip deflection along the force (mm)")
-    ax.set_ylabel("tip force (N)")
-    ax.legend(fontsize=8)
+    ax.set_xlabel("deflection at the load point (mm)")
+    ax.set_ylabel(_axis_label(first))
+    ax.legend(frameon=False)
     ax.grid(alpha=0.3)
     return ax
 
 
-def plot_shapes(result: Result, ax=None, count: int = 6):
-    """Deformed centre lines (mm) at `count` load levels."""
+STYLES = ["-", "--", "-.", ":", (0, (5, 1)), (0, (3, 1, 1, 1))]
+
+
+def round_levels(result: Result, count: int = 5) -> np.ndarray:
+    """Round loads (in the units of `applied_load`) from 0 to the largest one reached, about `count` of them,
+    and that largest one."""
+    from matplotlib.ticker import MaxNLocator
+
+    peak = float(np.max(np.abs(result.load_factor))) * applied_load(result)[1]
+    if peak == 0:
+        return np.zeros(1)
+    ticks = MaxNLocator(count, steps=[1, 2, 2.5, 5, 10]).tick_values(0.0, peak)
+    ticks = ticks[(ticks >= 0) & (ticks < peak * (1 - 1e-3))]
+    return np.append(ticks, peak)
+
+
+@_styled
+def plot_shapes(result: Result, ax=None, count: int = 5):
+    """Deformed centre lines (mm) at solved steps on round loads (requested with `shape_levels`), else at the
+    nearest solved steps, labelled with their own loads."""
     ax = _axes(ax)
     if "x" not in result.fields:
-        ax.text(0.5, 0.5, f"{result.model}: no shape recorded", ha="center", transform=ax.transAxes)
+        ax.text(0.5, 0.5, f"{name_of(result)}: no shape recorded", ha="center", transform=ax.transAxes)
         return ax
-    force = np.abs(result.tip_force) if np.any(result.tip_force) else np.abs(result.load_factor)
-    targets = np.linspace(0, force.max(), count)
-    steps = np.unique([int(np.argmin(np.abs(force - t))) for t in targets])
+    name, magnitude, unit = applied_load(result)
+    load = np.abs(result.load_factor) * magnitude
+    end = result.branches()[0][1] + 1
+    steps = list(dict.fromkeys(int(np.argmin(np.abs(load[:end] - t))) for t in round_levels(result, count)))
     cmap = _pyplot().get_cmap("viridis")
     for i, k in enumerate(steps):
         ax.plot(result.fields["x"][k], result.fields["y"][k], color=cmap(i / max(len(steps) - 1, 1)),
-                label=f"{result.tip_force[k]:.3g} N")
+                label=f"{load[k]:.3g} {unit}")
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x (mm)")
     ax.set_ylabel("y (mm)")
-    ax.set_title(f"deformed shapes, {result.model}", fontsize=9)
-    ax.legend(fontsize=7)
+    ax.set_title(_wrapped(f"deformed shapes, {name_of(result)}"))
+    ax.legend(frameon=False, title=name)
     ax.grid(alpha=0.3)
     return ax
 
 
+def shape_levels(problem) -> tuple[float, ...]:
+    """Load factors of round loads (about five from 0 to the peak) that `plot_shapes` draws: request them
+    (`compare.with_levels`) so that the shapes are solved steps."""
+    stub = Result("", problem, np.zeros(1), np.array([max(problem.path, key=abs)]), np.zeros(1), np.zeros(1))
+    magnitude = applied_load(stub)[1]
+    sign = np.sign(stub.load_factor[0]) or 1.0
+    return tuple(float(sign * t / magnitude) for t in round_levels(stub) if t > 0)
+
+
+@_styled
 def plot_state_map(result: Result, ax=None):
-    """Section state over arc length s (mm) and tip force (N)."""
+    """Section state over arc length s (mm) and load."""
     ax = _axes(ax)
     plt = _pyplot()
     if "state" not in result.fields:
-        ax.text(0.5, 0.5, f"{result.model}: no section states", ha="center", transform=ax.transAxes)
+        ax.text(0.5, 0.5, f"{name_of(result)}: no section states", ha="center", transform=ax.transAxes)
         return ax
     from matplotlib.colors import ListedColormap
 
     cmap = ListedColormap(["#9ecae1", "#fdae6b", "#e6550d"])
     monotonic = result.problem.is_monotonic
-    rows = result.tip_force if monotonic else np.arange(result.steps)  # a cycle is drawn step by step
-    mesh = ax.pcolormesh(result.s, rows, result.fields["state"], cmap=cmap, vmin=-0.5, vmax=2.5, shading="nearest")
+    rows = result.load_factor * applied_load(result)[1] if monotonic else np.arange(result.steps)
+    mesh = ax.pcolormesh(result.s, rows, result.fields["state"], cmap=cmap, vmin=-0.5, vmax=2.5, shading="nearest",
+                         rasterized=True)
     bar = plt.colorbar(mesh, ax=ax, ticks=list(STATE_NAMES))
-    bar.ax.set_yticklabels(list(STATE_NAMES.values()), fontsize=8)
+    bar.ax.set_yticklabels(list(STATE_NAMES.values()))
     ax.set_xlabel("arc length s (mm)")
-    ax.set_ylabel("tip force (N)" if monotonic else "solved step along the load path")
-    ax.set_title(f"section state, {result.model}", fontsize=9)
+    ax.set_ylabel(_axis_label(result) if monotonic else "solved step along the load path")
+    ax.set_title(_wrapped(f"section state, {name_of(result)}"))
     return ax
 
 
+@_styled
 def plot_profiles(results: list[Result] | Result, quantity: str = "tau", load_factors=None):
     """τ or σ (MPa) against y (mm): one panel per station (columns) and load level (rows), every result as a
-    line; the first pass of each load level is drawn. Returns the figure."""
+    line, ±μp dotted on shear profiles; the first pass of each load level is drawn. Returns the figure."""
+    from matplotlib.ticker import MaxNLocator
+
     results = _listed(results)
     plt = _pyplot()
     stations = sorted({p.s for r in results for p in r.profiles})
     levels = list(load_factors) if load_factors is not None else \
         list(dict.fromkeys(p.load_factor for r in results for p in r.profiles))
     rows, cols = max(len(levels), 1), max(len(stations), 1)
-    fig, axes = plt.subplots(rows, cols, figsize=(2.9 * cols + 0.4, 2.5 * rows + 0.9), sharey=True,
+    fig, axes = plt.subplots(rows, cols, figsize=(1.75 * cols + 0.5, 1.5 * rows + 0.8), sharey=True,
                              squeeze=False, constrained_layout=True)
-    force = results[0].problem.loads.tip_force_magnitude
-    styles = ["-", "--", "-.", ":", (0, (5, 1)), (0, (3, 1, 1, 1))]
+    name, magnitude, unit = applied_load(results[0])
+    mu_p = results[0].problem.beam.friction * results[0].problem.pressure
     for i, a in enumerate(levels):
         for j, s in enumerate(stations):
             ax = axes[i][j]
+            drawn = [0.0]
             for k, r in enumerate(results):
                 profile = next((p for p in r.profiles if p.s == s and abs(p.load_factor - a) < 1e-12), None)
                 if profile is not None:
-                    ax.plot(getattr(profile, quantity), profile.y, linestyle=styles[k % len(styles)],
-                            color=f"C{k}", lw=1.3, label=r.model)
-            ax.set_title(f"s = {s:g} mm, {a * force:.3g} N" if force else f"s = {s:g} mm, α = {a:.3g}", fontsize=8)
+                    values = getattr(profile, quantity)
+                    drawn.extend(values[np.isfinite(values)])
+                    ax.plot(values, profile.y, linestyle=STYLES[k % len(STYLES)], color=f"C{k}", label=name_of(r))
+            if quantity == "tau" and mu_p > 0:  # the friction limit on the side(s) the profiles lie
+                for sign in [v for v, on in ((1, max(drawn) > 0), (-1, min(drawn) < 0)) if on]:
+                    ax.axvline(sign * mu_p, color="0.5", lw=0.6, ls=":")
+                ax.plot([], [], color="0.5", lw=0.6, ls=":", label="±μp (friction limit)")
+            level = f"{a * magnitude:.3g} {unit}" if unit != "-" else f"α = {a:.3g}"
+            ax.set_title(f"s = {s:g} mm, {level}")
             ax.grid(alpha=0.3)
-            ax.tick_params(labelsize=7)
+            ax.xaxis.set_major_locator(MaxNLocator(3))
             if i == rows - 1:
-                ax.set_xlabel("τ (MPa)" if quantity == "tau" else "σ (MPa)", fontsize=8)
-        axes[i][0].set_ylabel("y (mm)", fontsize=8)
+                ax.set_xlabel("τ (MPa)" if quantity == "tau" else "σ (MPa)")
+        axes[i][0].set_ylabel("y (mm)")
     handles, labels = axes[0][0].get_legend_handles_labels()
     if handles:
-        fig.legend(handles, labels, loc="outside lower center", ncols=min(len(labels), 4), fontsize=7)
+        fig.legend(handles, labels, loc="outside lower center", ncols=min(len(labels), 3), frameon=False)
     return fig
 
 
-def result_figures(result: Result, folder: Path, prefix: str = "") -> list[Path]:
-    """Write curve, shapes, state map and profile figures of one result as PNG files."""
-    return comparison_figures([result], folder, prefix)
+def result_figures(result: Result, folder: Path, prefix: str = "", formats=("png",), dpi: int = 200,
+                   reference=None) -> list[Path]:
+    """Write curve, shapes, state map and profile figures of one result."""
+    return comparison_figures([result], folder, prefix, reference=reference, formats=formats, dpi=dpi)
 
 
 def comparison_figures(results: list[Result], folder: Path, prefix: str = "", reference=None,
-                       deflection_limit=None) -> list[Path]:
-    """The standard figures, with every result overlaid where that makes sense."""
+                       deflection_limit=None, formats=("png",), dpi: int = 200, load_factors=None,
+                       curves=None) -> list[Path]:
+    """The standard figures, with every result overlaid where that makes sense, in each of `formats`;
+    `load_factors`: the levels of the profile figures (default: every recorded one); `curves`: the results whose
+    load–deflection curves are drawn (default `results`; pass `compare.refined` ones so that chords between
+    solved steps stay within `compare.CHORD_TOLERANCE` of each model's curve)."""
     plt = _pyplot()
     written = []
 
     def save(fig, name):
-        path = Path(folder) / f"{prefix}{name}.png"
-        fig.savefig(path, dpi=110)
+        for kind in formats:
+            path = Path(folder) / f"{prefix}{name}.{kind}"
+            fig.savefig(path, dpi=dpi, metadata={"CreationDate": None} if kind == "pdf" else None)
+            written.append(path)
         plt.close(fig)
-        written.append(path)
 
-    ax = plot_curve(results, reference=reference, deflection_limit=deflection_limit)
+    ax = plot_curve(curves or results, reference=reference, deflection_limit=deflection_limit)
     save(ax.figure, "curve")
     for r in results:
         tag = "" if len(results) == 1 else f"_{slug(r.model)}"
@@ -152,9 +271,14 @@ def comparison_figures(results: list[Result], folder: Path, prefix: str = "", re
         save(plot_state_map(r).figure, f"states{tag}")
     if any(r.profiles for r in results):
         for quantity in ("tau", "sigma"):
-            save(plot_profiles(results, quantity), f"profiles_{quantity}")
+            save(plot_profiles(results, quantity, load_factors), f"profiles_{quantity}")
     return written
 
+
+def _wrapped(title: str, width: int = 48) -> str:
+    import textwrap
+
+    return "\n".join(textwrap.wrap(title, width))
 
 
 def _listed(results) -> list[Result]:

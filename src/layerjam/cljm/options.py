@@ -43,7 +43,7 @@ class CljmOptions:
                               low=0.0, low_open=True)
     slip_step_floor: float = option(0.02, "the change of y_s in one step is always allowed up to this "
                                     "fraction of h, so that thin layers do not cost more (0 = paper)", low=0.0)
-    max_step: float = option(0.05, "largest load-factor increment", low=0.0, low_open=True, high=1.0)
+    max_step: float = option(0.02, "largest load-factor increment", low=0.0, low_open=True, high=1.0)
     max_rotation_step: float = option(0.05, "largest change of θ anywhere in one step, rad",
                                       low=0.0, low_open=True)
     min_step: float = option(1e-9, "smallest load-factor increment before the solver gives up",

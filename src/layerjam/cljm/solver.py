@@ -168,7 +168,7 @@ class _Run:
         self.trials += 1
         if self.trials > opts.max_steps:
             raise SolverError("cljm", self.alpha, f"more than solver.max_steps = {opts.max_steps} trial steps",
-                              "raise solver.max_steps or solver.max_step")
+                              "raise solver.max_steps or solver.max_step", partial=self.result(float("nan")))
         remaining = abs(target - self.alpha)
         size = min(self.step, remaining, opts.max_step)
         alpha = target if size >= remaining * (1 - 1e-12) else self.alpha + direction * size
@@ -185,7 +185,7 @@ class _Run:
                 raise SolverError("cljm", self.alpha, f"the load step fell below solver.min_step = "
                                   f"{opts.min_step:g} ({reason})",
                                   "the load may exceed what the beam can carry; lower the load or relax "
-                                  "solver.slip_step / solver.max_rotation_step")
+                                  "solver.slip_step / solver.max_rotation_step", partial=self.result(float("nan")))
             return
         self.last_increment = (trial["theta"] - self.state["theta"]) / size
         work = self._work_increment(self.state, trial, self.alpha, alpha)
