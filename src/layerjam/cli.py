@@ -26,7 +26,8 @@ class Terminated(BaseException):
 
 
 class _Progress:
-    """A tqdm bar over the load path that appears only on a terminal and on solves longer than a second."""
+    """A tqdm bar over the load path, with the elapsed time and an estimate of the time left, that appears only on
+    a terminal and on solves longer than a second (CalculiX reports each converged increment)."""
 
     def __init__(self, label: str, problem):
         from tqdm import tqdm
@@ -34,12 +35,12 @@ class _Progress:
         self.total = sum(abs(b - a) for a, b in zip(problem.path, problem.path[1:], strict=False))
         self.done, self.last = 0.0, 0.0
         self.bar = tqdm(total=1000, desc=label, delay=1.0, leave=False, file=sys.stderr, disable=None,
-                        bar_format="{desc}: {percentage:3.0f}%|{bar}| {elapsed} {postfix}")
+                        bar_format="{desc}: {percentage:3.0f}%|{bar}| {elapsed}<{remaining} {postfix}")
 
     def __call__(self, load_factor: float, message: str = "") -> None:
         self.done += abs(load_factor - self.last)
         self.last = load_factor
-        self.bar.set_postfix_str(f"α = {load_factor:.4g} {message}".strip(), refresh=False)
+        self.bar.set_postfix_str(f"α = {load_factor:.4g} {message}".strip(), refresh=True)
         self.bar.update(min(1000, int(1000 * self.done / self.total)) - self.bar.n)
 
     def close(self) -> None:
@@ -240,13 +241,14 @@ def _split_models(specs: str, models, base: dict):
 @cli.command()
 @click.option("--out", "out", type=click.Path(file_okay=False, path_type=Path), default=Path("layerjam-demo"),
               show_default=True, help="folder for the demo's figures and tables")
-def demo(out: Path):
+@_figure_options
+def demo(out: Path, formats: str, dpi: int):
     """Run the paper's two cases (the FEA case with n = 10 and 25, the experiment) and draw them."""
     from .demo import run_demo
     from .export import check_target
 
     check_target(out)
-    click.echo(run_demo(out))
+    click.echo(run_demo(out, _formats(formats), dpi))
 
 
 @cli.command()

@@ -1,4 +1,5 @@
-"""`layerjam demo`: the paper's two cases solved with every model that runs in seconds, with figures."""
+"""`layerjam demo`: the paper's two cases solved with every model that runs in seconds, with figures and the
+printed tables in summary.md."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ from . import models
 from .cases import paper_experiment, paper_fea
 from .errors import InputError
 from .export import atomic_directory, slug, write_result
+from .result import finish
 
 FEA_LOADS = (3.0, 4.0, 5.5)
 EXPERIMENT_LOADS = (1.0, 2.0, 3.0, 4.0)
@@ -29,8 +31,9 @@ def _variants():
     return out
 
 
-def run_demo(out: Path) -> str:
-    """Solve the demo cases, write figures and tables into `out` atomically, return the printed table."""
+def run_demo(out: Path, formats=("png",), dpi: int = 200) -> str:
+    """Solve the demo cases, write figures (in `formats`) and tables (summary.md) into `out` atomically, return
+    the printed tables."""
     cases = [
         ("fea_n10", "FEA case, n = 10", paper_fea(10, FEA_LOADS[-1], stations=(1.0, 10.0, 30.0),
                                                    profile_load_factors=tuple(f / FEA_LOADS[-1] for f in FEA_LOADS)),
@@ -44,30 +47,35 @@ def run_demo(out: Path) -> str:
     ]
     lines = []
     with atomic_directory(out) as work:
-        from .plot import comparison_figures
+        from .compare import refined, with_levels
+        from .plot import comparison_figures, shape_levels
 
         for tag, title, problem, loads in cases:
             results = []
+            figured = with_levels(problem, shape_levels(problem))  # the shapes drawn are solved steps
             for label, model, options in _variants():
                 started = time.perf_counter()
-                result = model.solve(problem, options)
+                result = finish(model.solve(figured, options), model.name, options)
                 result.model = label
                 result.info["wall_time_s"] = time.perf_counter() - started
                 results.append(result)
                 folder = work / tag
                 folder.mkdir(exist_ok=True)
                 write_result(result, folder, figures=False, prefix=f"{slug(label)}_")
-            comparison_figures(results, work / tag, deflection_limit=problem.beam.length / 2)
+            comparison_figures(results, work / tag, deflection_limit=problem.beam.length / 2, formats=formats, dpi=dpi,
+                               load_factors=problem.profile_load_factors, curves=[refined(r) for r in results])
             first = results[0]
             lines.append(f"{title}: Q_slip = {first.q_slip:.4f} N, Q_max = {first.q_max:.4f} N")
             lines.append(f"  {'model':<24}" + "".join(f"{f'd({F:g} N)':>13}" for F in loads) + f"{'time':>11}")
-            for r in results:
-                cells = "".join(f"{r.deflection_at(F / loads[-1]):>10.4f} mm" for F in loads)
+            for r in results:  # the loads are requested levels of the problem: values at solved steps
+                cells = "".join(f"{r.deflection_at(force=F):>10.4f} mm" for F in loads)
                 lines.append(f"  {r.model:<24}{cells}{1e3 * r.info['wall_time_s']:>8.1f} ms")
             for r in results:
                 (work / tag / f"{slug(r.model)}_notes.txt").write_text("\n".join(r.flags) + "\n", encoding="utf-8")
             lines.append(f"  notes: {sum(len(r.flags) for r in results)} in {tag}/*_notes.txt; small deflections "
                          "beyond L/2 are not physical (use geometry 'large')")
-    lines.append(f"figures and tables in {out}/")
+        lines.append("deflections at the load point (mm), each at a solved step")
+        (work / "summary.md").write_text("# layerjam demo\n\n```\n" + "\n".join(lines) + "\n```\n", encoding="utf-8")
+    lines.append(f"figures and tables (summary.md) in {out}/")
     return "\n".join(lines)
 
