@@ -311,15 +311,20 @@ def result_caveats(result: Result) -> list[str]:
 
 
 def peak_stress(result: Result) -> float:
-    """Largest |σ| (MPa) of the recorded profiles, and at least that of the solid section under the recorded
-    N and M, |N|/(bh) + 6|M|/(bh²) (a lower bound where the sheets slip)."""
+    """Largest |σ| (MPa) of the recorded profiles, and at least the bending stress of the recorded M and N on
+    the solid section, |N|/(bh) + 6|M|/(bh²), or, where a section slips fully, on n free sheets sharing M,
+    |N|/(bh) + 6|M|/(n·b·δ²) (a lower bound in half slipping)."""
     beam = result.problem.beam
     stress = max((float(np.nanmax(np.abs(p.sigma))) for p in result.profiles if np.any(np.isfinite(p.sigma))),
                  default=0.0)
     if "M" in result.fields:
-        N = result.fields.get("N", np.zeros_like(result.fields["M"]))
-        solid = np.abs(N) / beam.area + 6 * np.abs(result.fields["M"]) / (beam.width * beam.height**2)
-        stress = max(stress, float(np.nanmax(solid)))
+        M = np.abs(result.fields["M"])
+        N = np.abs(result.fields.get("N", np.zeros_like(M)))
+        modulus = np.full(M.shape, beam.width * beam.height**2 / 6)  # section modulus, mm³
+        if result.fields.get("state") is not None and result.fields["state"].shape == M.shape:
+            free = beam.layers * beam.width * beam.layer_thickness**2 / 6
+            modulus = np.where(result.fields["state"] == FULL_SLIPPING, free, modulus)
+        stress = max(stress, float(np.nanmax(N / beam.area + M / modulus)))
     return stress
 
 
