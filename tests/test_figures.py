@@ -1,0 +1,112 @@
+"""Figures a researcher can publish: every format opens, loads on the axes for every load type, μp on shear
+profiles, curves fine enough near slip onsets, measured curves overlaid with their RMS difference."""
+
+import csv
+import xml.etree.ElementTree as ET
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.image as mpimg  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+import layerjam as lj  # noqa: E402
+from layerjam.cli import main  # noqa: E402
+from layerjam.cljm import CljmOptions  # noqa: E402
+from layerjam.compare import CHORD_TOLERANCE, refined  # noqa: E402
+from layerjam.plot import comparison_figures, plot_curve, plot_profiles, shape_levels  # noqa: E402
+
+CASE = """
+[beam]
+length = "40 mm"
+width = "20 mm"
+height = "5 mm"
+layers = 10
+youngs_modulus = "300 MPa"
+friction = 0.5
+[load]
+pressure = "0.1 MPa"
+tip_force = ["0 N", "-5 N"]
+[solver]
+geometry = "small"
+sections = 81
+[output]
+stations = ["10 mm"]
+load_factors = [0.6, 1.0]
+"""
+
+
+def test_every_format_opens(tmp_path, capsys):
+    case = tmp_path / "case.toml"
+    case.write_text(CASE)
+    assert main(["run", str(case), "--out", str(tmp_path / "res"), "--format", "png,svg,pdf", "--dpi", "80"]) == 0
+    for name in ("curve", "shapes", "states", "profiles_tau", "profiles_sigma"):
+        image = mpimg.imread(tmp_path / "res" / f"{name}.png")
+        assert image.ndim == 3 and min(image.shape[:2]) > 50
+        assert ET.parse(tmp_path / "res" / f"{name}.svg").getroot().tag.endswith("svg")
+        assert (tmp_path / "res" / f"{name}.pdf").read_bytes().startswith(b"%PDF")
+    assert main(["run", str(case), "--out", str(tmp_path / "bad"), "--format", "jpeg"]) == 2
+
+
+@pytest.mark.parametrize("loads, label, peak", [
+    (lj.Loads(distributed=(0.0, -0.1)), "load (resultant of q) (N)", 4.0),  # 0.1 N/mm over 40 mm
+    (lj.Loads(tip_moment=-30.0), "tip moment (N·mm)", 30.0),
+    (lj.Loads(tip_force=(0.0, -5.0)), "load (N)", 5.0),
+])
+def test_the_applied_load_is_on_the_curve_axis(loads, label, peak):
+    problem = lj.Problem(beam=lj.paper_fea(10).beam, pressure=0.1, loads=loads)
+    result = lj.solve(problem, "cljm", CljmOptions(geometry="small", sections=81))
+    ax = plot_curve(result)
+    assert ax.get_ylabel() == label and ax.get_xlabel() == "deflection at the load point (mm)"
+    assert np.max(np.abs(ax.lines[0].get_ydata())) == pytest.approx(peak, rel=1e-9)
+    assert ax.lines[0].get_xdata()[-1] == result.deflection[-1] > 0
+
+
+def test_shear_profiles_show_mu_p_and_human_labels():
+    problem = lj.paper_fea(10, 5.0, stations=(10.0,), profile_load_factors=(1.0,))
+    results = [lj.solve(problem, "cljm", CljmOptions(geometry="small")), lj.solve(problem, "layers")]
+    fig = plot_profiles(results, "tau")
+    labels = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert labels[0] == "finite-n (layers = 10), small geometry" and "±μp (friction limit)" in labels
+    ax = fig.axes[0]
+    assert any(np.allclose(line.get_xdata(), 0.5 * 0.1) for line in ax.lines)  # μp = 0.05 MPa
+
+
+def test_curves_are_refined_near_slip_onsets_and_shapes_land_on_round_loads(tmp_path):
+    problem = lj.paper_fea(25, 5.5)
+    for formulation in ("finite_n", "continuum"):
+        result = lj.solve(problem, "cljm", CljmOptions(geometry="small", formulation=formulation))
+        curve = refined(result)
+        jumps = np.abs(np.diff(curve.deflection)) / np.max(np.abs(curve.deflection))
+        assert np.max(np.abs(np.diff(result.deflection))) / np.max(np.abs(result.deflection)) > CHORD_TOLERANCE
+        assert np.max(jumps) <= CHORD_TOLERANCE
+        fine = lj.solve(problem, "cljm", CljmOptions(geometry="small", formulation=formulation, max_step=0.001))
+        chord = np.interp(fine.load, curve.load, curve.deflection)
+        assert np.max(np.abs(chord - fine.deflection)) <= CHORD_TOLERANCE * np.max(fine.deflection)
+    levels = shape_levels(problem)
+    assert [round(5.5 * a, 9) for a in levels] == [2.0, 4.0, 5.5]
+    written = comparison_figures([result], tmp_path, formats=("svg",))
+    assert all(p.suffix == ".svg" for p in written)
+
+
+def test_measured_curve_is_overlaid_with_its_rms_difference(tmp_path, capsys):
+    case = tmp_path / "case.toml"
+    case.write_text(CASE)
+    stack = lj.solve(lj.load_case(case).problem, "layers")
+    data = tmp_path / "measured.csv"
+    with data.open("w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(["deflection_mm", "load_N"])
+        writer.writerows(zip(stack.deflection[::5] + 0.1, stack.load[::5], strict=True))
+    assert main(["compare", str(case), "--models", "cljm,cljm:formulation=paper", "--out", str(tmp_path / "cmp"),
+                 "--data", str(data)]) == 0
+    printed = capsys.readouterr().out
+    rms = {line.split(":")[0]: float(line.split("difference to measured.csv ")[1].split()[0])
+           for line in printed.splitlines() if "RMS difference" in line}
+    assert rms["finite-n (layers = 10), small geometry"] == pytest.approx(0.1, abs=0.02)
+    assert rms["paper CLJM, small geometry"] > 1.0
+    assert (tmp_path / "cmp" / "curve.png").exists()
+    bad = tmp_path / "bad.csv"
+    bad.write_text("a,b\n1,2\n3,4\n")
+    assert main(["run", str(case), "--out", str(tmp_path / "r"), "--data", str(bad)]) == 2
