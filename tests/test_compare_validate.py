@@ -15,12 +15,13 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 def test_compare_writes_side_by_side_results_and_an_error_table(tmp_path, capsys):
     out = tmp_path / "cmp"
     code = main(["compare", str(EXAMPLES / "fea_n10.toml"), "--models",
-                 "cljm,cljm:blocks,cljm:consistent,cljm:consistent+discrete_layers=true,layers", "--out", str(out)])
+                 "cljm:formulation=paper,cljm:formulation=paper+blocks,cljm:consistent,"
+                 "cljm:consistent+discrete_layers=true,layers", "--out", str(out)])
     assert code == 0
     printed = capsys.readouterr().out
     assert "layers" in printed and "%" in printed
     table = (out / "comparison.txt").read_text()
-    assert table.splitlines()[0].split()[:2] == ["F", "(N)"]
+    assert table.splitlines()[0].split()[:2] == ["load", "(N)"]
     curves = sorted(out.glob("*_curve.csv"))
     assert len(curves) == 5
     finals = {}
@@ -29,9 +30,9 @@ def test_compare_writes_side_by_side_results_and_an_error_table(tmp_path, capsys
             rows = list(csv.DictReader(f))
         finals[path.name] = float(rows[-1]["tip_deflection_mm"])
     # the finite-n variant and the layer-wise stack agree; the paper's CLJM is far stiffer at 5.5 N
-    discrete = next(v for k, v in finals.items() if "discrete" in k)
-    stack = next(v for k, v in finals.items() if k.startswith("layers"))
-    paper = next(v for k, v in finals.items() if k.startswith("cljm_") or k == "cljm_curve.csv")
+    discrete = next(v for k, v in finals.items() if k.startswith("finite-n"))
+    stack = next(v for k, v in finals.items() if k.startswith("layer-wise"))
+    paper = next(v for k, v in finals.items() if k.startswith("paper-CLJM-small-geometry_"))
     assert discrete == pytest.approx(stack, rel=1e-2) and paper < 0.2 * stack
     assert (out / "curve.png").exists() and (out / "profiles_tau.png").exists()
 

@@ -107,7 +107,7 @@ def cli():
 @_figure_options
 def run(case: Path, out: Path, no_figures: bool, data: Path | None, formats: str, dpi: int):
     """Solve the case file CASE and write its results into the folder OUT."""
-    from .compare import label, with_levels
+    from .compare import keep_profiles, label, with_levels
     from .config import load_case
     from .export import check_target, save
 
@@ -130,9 +130,10 @@ def run(case: Path, out: Path, no_figures: bool, data: Path | None, formats: str
         exc.partial.info["partial"] = True
         exc.partial.flags.append(f"partial: {exc}")
         save(exc.partial, out, figures=False)
-        click.echo(f"partial results (up to load factor {exc.load_factor:.4g}) in {out}", err=True)
+        click.echo(f"partial results (up to load factor {exc.load_factor:.4g}, marked partial) in {out}")
         raise
     result.model = name
+    keep_profiles(result, parsed.problem)
     measured = _measured(data, [result])
     if figures:
         from .compare import refined
@@ -171,6 +172,7 @@ def compare(case: Path, specs: str | None, reference: str | None, out: Path, no_
         default_levels,
         deflection_table,
         format_table,
+        keep_profiles,
         label,
         reference_of,
         with_levels,
@@ -187,6 +189,7 @@ def compare(case: Path, specs: str | None, reference: str | None, out: Path, no_
     check_target(out)
     levels = parsed.problem.profile_load_factors or tuple(default_levels(parsed.problem))
     problem = with_levels(parsed.problem, levels)  # the tabulated loads are solved steps
+    profiled = problem
     if parsed.output.figures and not no_figures:
         from .plot import shape_levels
 
@@ -203,7 +206,7 @@ def compare(case: Path, specs: str | None, reference: str | None, out: Path, no_
             continue
         result.model = name if name not in [r.model for r in results] else f"{name} [{spec}]"
         result.info["spec"] = spec
-        results.append(result)
+        results.append(keep_profiles(result, profiled))
     if not results:
         raise InputError("--models", "no model could solve the case: " + "; ".join(skipped))
     base = reference_of(results, reference)

@@ -72,6 +72,14 @@ def with_levels(problem, levels):
     return dataclasses.replace(problem, profile_load_factors=wanted)
 
 
+def keep_profiles(result: Result, problem) -> Result:
+    """Keep only the profiles at the load factors `problem` requests (drop those of levels added for figures)."""
+    from .schedule import is_requested
+
+    result.profiles = [p for p in result.profiles if is_requested(problem, p.load_factor)]
+    return result
+
+
 def default_levels(problem) -> np.ndarray:
     """A quarter, half, three quarters and all of the path's largest load factor."""
     peak = max(problem.path, key=abs)

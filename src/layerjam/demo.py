@@ -47,7 +47,7 @@ def run_demo(out: Path, formats=("png",), dpi: int = 200) -> str:
     ]
     lines = []
     with atomic_directory(out) as work:
-        from .compare import refined, with_levels
+        from .compare import keep_profiles, refined, with_levels
         from .plot import comparison_figures, shape_levels
 
         for tag, title, problem, loads in cases:
@@ -55,7 +55,7 @@ def run_demo(out: Path, formats=("png",), dpi: int = 200) -> str:
             figured = with_levels(problem, shape_levels(problem))  # the shapes drawn are solved steps
             for label, model, options in _variants():
                 started = time.perf_counter()
-                result = finish(model.solve(figured, options), model.name, options)
+                result = keep_profiles(finish(model.solve(figured, options), model.name, options), problem)
                 result.model = label
                 result.info["wall_time_s"] = time.perf_counter() - started
                 results.append(result)

@@ -41,8 +41,10 @@ def _quantity(name: str, value, unit: str):
 def _positive(name: str, value, unit: str, zero: bool = False) -> float:
     value = _quantity(name, value, unit)
     number = finite_real(value)
-    if zero and number == 0:
-        return 0.0
+    if zero and number is not None and number >= 0:
+        return number
+    if zero:
+        raise InputError(name, f"must be a finite number ≥ 0 ({unit}), got {shown(value)}")
     if number is None or number <= 0:
         raise InputError(name, f"must be a finite number > 0 ({unit}), got {shown(value)}")
     return number

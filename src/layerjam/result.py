@@ -174,12 +174,12 @@ class Result:
 
     def resolved_at(self, load_factor: float) -> Result:
         """The same problem solved again by the same model and options, landing on `load_factor` as well."""
-        solver = self.info.get("solver")
+        from . import models
+
+        solver = self.info.get("solver") or _solver_of(self.info.get("options"))
         if solver is None:
             raise ValueError(f"{self.model}: no solved step at load factor {load_factor:g}, and the result does not "
                              "say how it was solved (solve with layerjam.solve to re-solve on demand)")
-        from . import models
-
         name, options = solver
         levels = tuple(self.problem.profile_load_factors) + (load_factor,)
         again = finish(models.get(name).solve(dataclasses.replace(self.problem, profile_load_factors=levels),
@@ -282,6 +282,20 @@ def finish(result: Result, model: str, options) -> Result:
         if note not in result.flags:
             result.flags.append(note)
     return result
+
+
+def _solver_of(options: dict | None):
+    """(model name, options) of a result that recorded only its options as a mapping (a model's own solve)."""
+    from . import models
+
+    for name in models.names() if isinstance(options, dict) else ():
+        try:
+            kind = models.get(name).options_type
+        except ValueError:
+            continue
+        if {f.name for f in dataclasses.fields(kind)} == set(options):
+            return name, kind(**options)
+    return None
 
 
 def result_caveats(result: Result) -> list[str]:
