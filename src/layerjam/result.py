@@ -19,6 +19,9 @@ from .schedule import TOLERANCE
 FULL_JAMMING, HALF_SLIPPING, FULL_SLIPPING = 0, 1, 2
 STATE_NAMES = {FULL_JAMMING: "full jamming", HALF_SLIPPING: "half slipping", FULL_SLIPPING: "full slipping"}
 REPR_LIMIT = 300  # characters
+#: a solved step this close (relative to the path's largest load factor) to a load factor is at it: CalculiX
+#: prints its times with 7 digits, so its requested levels come back within about 1e-7
+LANDED = max(TOLERANCE, 1e-6)
 
 
 @dataclass(frozen=True)
@@ -166,7 +169,7 @@ class Result:
         if len(hits) <= branch:
             raise ValueError(f"load factor {load_factor:g} is not reached on branch {branch} of the path")
         i, j = hits[branch]
-        tolerance = TOLERANCE * max(abs(v) for v in self.problem.path)
+        tolerance = LANDED * max(abs(v) for v in self.problem.path)
         landed = np.flatnonzero(np.abs(self.load_factor[i:j + 1] - load_factor) <= tolerance)
         if landed.size:
             return float(self.deflection[i + landed[0]])
