@@ -59,7 +59,10 @@ def test_solver_that_runs_out_of_steps_stops_with_solver_error(tmp_path, capsys,
     code = main(["run", str(case_file(tmp_path, FAST + "\nmax_steps = 3")), "--out", str(earlier)])
     lines = capsys.readouterr().err.strip().splitlines()
     assert code == 3 and len(lines) == 1 and lines[0].startswith("layerjam: solver error: model 'cljm' stopped at")
-    assert snapshot(earlier) == before and leftovers(earlier.parent) == []
+    # the curve up to where the solver stopped replaces the earlier results as a whole, marked partial (issue 12)
+    after = snapshot(earlier)
+    assert after != before and set(after) == set(before) and leftovers(earlier.parent) == []
+    assert b'"partial": true' in after["summary.json"] and after["curve.csv"].count(b"\n") == 1 + 4
 
 
 def test_failed_writer_leaves_earlier_results_and_no_partial_folder(tmp_path, capsys, earlier, monkeypatch):

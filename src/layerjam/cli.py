@@ -3,7 +3,8 @@
 Every failure ends with one line on stderr: bad input (also bad command-line usage), exit code 2; a solver
 that cannot go on, exit code 3; a file that cannot be read or written (no permission, disk full), exit code 1;
 Ctrl-C, exit code 130, and SIGTERM, 143. Results are written atomically: a failed or interrupted run leaves
-earlier results untouched.
+earlier results untouched, except that a solver that stops part-way (exit code 3) writes the curve up to where
+it stopped, marked partial.
 """
 
 from __future__ import annotations
