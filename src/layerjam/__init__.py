@@ -10,7 +10,7 @@ from .result import Profile, Result
 
 __all__ = [
     "Beam", "Cantilever", "Loads", "Problem", "Profile", "Result", "InputError", "LayerjamError",
-    "SolverError", "UnsupportedFeatureError", "paper_experiment", "paper_fea", "solve",
+    "SolverError", "UnsupportedFeatureError", "paper_experiment", "paper_fea", "solve", "fit", "sweep",
 ]
 __version__ = "0.1.0"
 
@@ -23,3 +23,17 @@ def solve(problem: Problem, model: str = "cljm", options=None, progress=None) ->
     if options is None:
         options = spec.options_type()
     return spec.solve(problem, options, progress=progress)
+
+
+def fit(problem: Problem, data, **kwargs):
+    """Fit case keys of `problem` to measured curves; see `layerjam.design.fitting.fit` (imported lazily)."""
+    from .design.fitting import fit as _fit
+
+    return _fit(problem, data, **kwargs)
+
+
+def sweep(problem: Problem, vary, **kwargs):
+    """Solve a grid or sample of designs; a pandas DataFrame; see `layerjam.design.sweeping.sweep`."""
+    from .design.sweeping import sweep as _sweep
+
+    return _sweep(problem, vary, **kwargs)

@@ -167,6 +167,59 @@ def options(model: str | None):
             click.echo(f"  {key} = {default!r}\n      {doc}")
 
 
+@cli.command()
+@click.argument("case", type=click.Path(dir_okay=False, path_type=Path))
+@click.argument("measured", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--params", "params", default="youngs_modulus,friction", show_default=True,
+              help="comma-separated case keys to fit (youngs_modulus, friction, pressure, height, ...)")
+@click.option("--out", "out", type=click.Path(file_okay=False, path_type=Path), required=True,
+              help="folder for fit.json, fitted.toml, fit.png and residuals.png")
+@click.option("--bounds", "bounds", multiple=True, help="key=low:high, e.g. friction=0.1:1.5 (units allowed)")
+@click.option("--columns", "columns", default=None,
+              help="name the CSV columns: force=NAME,deflection=NAME[,test=NAME]")
+@click.option("--model", "model", default=None,
+              help="model or variant (default: the finite-n continuum variant, geometry from the case)")
+@click.option("--loss", "loss", default="linear", show_default=True,
+              help="least_squares loss: linear, soft_l1, huber, cauchy, arctan")
+@click.option("--no-figures", is_flag=True, help="skip fit.png and residuals.png")
+def fit(case: Path, measured: Path, params: str, out: Path, bounds, columns, model, loss, no_figures):
+    """Fit case keys of CASE to the measured load-deflection curve(s) in MEASURED (CSV)."""
+    import tomllib
+
+    from .config import load_case
+    from .design.fitting import fit as run_fit
+    from .design.fitting import parse_bounds
+    from .export import check_target
+
+    parsed = load_case(case)
+    check_target(out)
+    named = {}
+    for item in filter(None, (t.strip() for t in (columns or "").split(","))):
+        role, eq, name = item.partition("=")
+        if not eq:
+            raise InputError("--columns", f"must be role=NAME such as force=Load [kN], got {item!r}")
+        named[role.strip()] = name.strip()
+    geometry = parsed.options.geometry if hasattr(parsed.options, "geometry") else None
+    result = run_fit(parsed.problem, measured, params=params, model=model, bounds=parse_bounds(bounds),
+                     loss=loss, columns=named, geometry=geometry)
+    base = tomllib.loads(case.read_text(encoding="utf-8-sig"))
+    result.save(out, base_case=base, figures=not no_figures)
+    click.echo(f"model {result.model}")
+    for name, p in result.parameters.items():
+        unit = f" {p['unit']}" if p["unit"] else ""
+        if p["identifiable"]:
+            lo, hi = p["ci95"]
+            click.echo(f"  {name} = {p['value']:.6g}{unit} ± {p['stderr']:.3g} (95 %: {lo:.6g} … {hi:.6g}), "
+                       f"start {p['start']:.6g}")
+        else:
+            click.echo(f"  {name} = {p['value']:.6g}{unit}: not identifiable ({p['note']})")
+    click.echo(f"RMS residual {result.rms:.4g} mm, max {result.max_residual:.4g} mm, {result.residuals.size} points, "
+               f"{result.evaluations} evaluations, {result.time_s:.3g} s")
+    for note in list(result.measured.notes) + result.notes[1:]:
+        click.echo(f"note: {note}")
+    click.echo(f"results in {out}")
+
+
 def _report(result, out: Path) -> None:
     click.echo(f"model {result.model}: Q_slip = {result.q_slip:.4g} N, Q_max = {result.q_max:.4g} N")
     click.echo(f"final load factor {result.load_factor[-1]:.4g}: tip displacement "
