@@ -220,6 +220,51 @@ def fit(case: Path, measured: Path, params: str, out: Path, bounds, columns, mod
     click.echo(f"results in {out}")
 
 
+@cli.command()
+@click.argument("case", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--vary", "vary", multiple=True, required=True,
+              help="key=low:high:count, key=log:low:high:count or key=v1,v2,...; several make a grid")
+@click.option("--samples", type=int, default=None, help="draw this many Latin hypercube designs instead of the grid")
+@click.option("--seed", type=int, default=0, show_default=True, help="seed of the Latin hypercube")
+@click.option("--require", "require", multiple=True, help="a target such as \"stiffness_range>=50\" (best.csv)")
+@click.option("--model", "model", default=None,
+              help="model or variant (default: the finite-n continuum variant, geometry from the case or small)")
+@click.option("--at-deflection", "at_deflection", default=None, help="also report the load at this deflection")
+@click.option("--density", "density", default="1380 kg/m^3", show_default=True,
+              help="sheet density for the mass per unit area (default: rigid PVC)")
+@click.option("--workers", type=int, default=None, help="local processes (default: the CPU count; 1 = serial)")
+@click.option("--scheduler", default=None, help="tcp://HOST:PORT of a Dask scheduler, or 'local' for a LocalCluster")
+@click.option("--resume", is_flag=True, help="continue an interrupted sweep into the same OUT")
+@click.option("--out", "out", type=click.Path(file_okay=False, path_type=Path), required=True,
+              help="folder for designs.csv (+ .parquet), best.csv and charts")
+@click.option("--no-figures", is_flag=True, help="skip the charts")
+def sweep(case: Path, vary, samples, seed, require, model, at_deflection, density, workers, scheduler, resume, out,
+          no_figures):
+    """Solve a grid (or a Latin hypercube) of designs around CASE and tabulate the designer's metrics."""
+    from .config import load_case
+    from .design.sweeping import parse_vary
+    from .design.sweeping import sweep as run_sweep
+    from .units import to_core
+
+    parsed = load_case(case)
+    axes = {a.key: a for a in (parse_vary(v) for v in vary)}
+    if len(axes) != len(vary):
+        raise InputError("--vary", "varies a key twice; give each key once")
+    geometry = parsed.options.geometry if "geometry" in parsed.solver_keys else "small"
+    table = run_sweep(parsed.problem, axes, model=model, samples=samples, seed=seed, require=require,
+                      workers=workers, scheduler=scheduler, resume=resume, out=out, geometry=geometry,
+                      at_deflection=None if at_deflection is None else to_core(at_deflection, "length",
+                                                                                  "--at-deflection"),
+                      density=to_core(density, "density", "--density"), progress=True, figures=not no_figures)
+    errors = int((table["error"] != "").sum())
+    rate = table.attrs["solved"] / max(table.attrs["time_s"], 1e-9) * 60
+    click.echo(f"model {table.attrs['model']}: {len(table)} designs ({table.attrs['solved']} solved now, "
+               f"{errors} failed) in {table.attrs['time_s']:.3g} s, {rate:.3g} designs/min")
+    if "meets" in table:
+        click.echo(f"{int(table['meets'].sum())} designs meet {', '.join(require)} (best.csv)")
+    click.echo(f"results in {out}")
+
+
 def _report(result, out: Path) -> None:
     click.echo(f"model {result.model}: Q_slip = {result.q_slip:.4g} N, Q_max = {result.q_max:.4g} N")
     click.echo(f"final load factor {result.load_factor[-1]:.4g}: tip displacement "

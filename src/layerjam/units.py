@@ -25,6 +25,7 @@ CORE_UNITS = {
     "stiffness_per_area": "N/mm**3",
     "angle": "rad",
     "time": "s",
+    "density": "kg/m**3",  # only for the mass per unit area of design sweeps (not a core unit)
 }
 
 #: pint's names of the units accepted for angles (pint counts angles as dimensionless, like "%")

@@ -1,0 +1,404 @@
+"""Design sweeps (`layerjam sweep`, `lj.sweep`): a grid or a Latin hypercube of case keys, the designer's
+metrics per design, in parallel on local processes or a Dask cluster, resumable, with identical results
+whichever way it runs.
+
+Every design is `layerjam.design.params.apply(problem, values)` solved by the model (the finite-n continuum
+variant in small geometry by default); the consistent formulations in small geometry on a straight cantilever
+under a tip force are evaluated all steps at once with the solver's own operations (`metrics.fast_curve`, equal
+to `lj.solve` to rounding), everything else by `lj.solve` per design. Units: N, mm, MPa.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import itertools
+import json
+import math
+import os
+import re
+import shutil
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError, LayerjamError
+from ..units import to_core
+from . import params as P
+from .metrics import METRICS, fast_applies, fast_curve, metrics, result_row
+
+DEFAULT_MODEL = "cljm:consistent+discrete_layers=true"
+DEFAULT_DENSITY = 1380.0  # kg/m³, rigid PVC sheets (the paper's experiment)
+FAST_CHUNK, SLOW_CHUNK = 500, 4  # designs per task; fixed so that results never depend on the workers
+_REQUIRE = re.compile(r"^\s*(?P<key>[A-Za-z_][\w]*)\s*(?P<op>>=|<=|==|>|<)\s*(?P<value>\S+)\s*$")
+_OPS = {">=": np.greater_equal, "<=": np.less_equal, ">": np.greater, "<": np.less, "==": np.equal}
+
+
+# -- what to vary ------------------------------------------------------------------------------------------
+@dataclasses.dataclass(frozen=True)
+class Axis:
+    """One varied key: explicit `values` (a list or a grid range) and, for Latin hypercube sampling, the
+    interval [low, high], log-spaced if `log`."""
+
+    key: str
+    values: tuple
+    low: float
+    high: float
+    log: bool = False
+    listed: bool = False
+
+
+def parse_vary(text: str) -> Axis:
+    """'pressure=20kPa:90kPa:8' (a range of 8), 'layers=5,10,20' (a list), 'friction=log:0.1:1:5' (log range)."""
+    key, eq, spec = text.partition("=")
+    key = key.strip()
+    if not eq or not spec.strip():
+        raise InputError("--vary", f"must be key=range or key=list such as pressure=20kPa:90kPa:8, got {text!r}")
+    P.check_key(key, "--vary")
+    dim = P.KEYS[key][1]
+    spec = spec.strip()
+
+    def number(v: str) -> float:
+        where = f"--vary {key}"
+        if dim:
+            return to_core(v.strip(), dim, where)
+        try:
+            value = float(v)
+        except ValueError:
+            raise InputError(where, f"must be a number, got {v!r}") from None
+        if not math.isfinite(value):
+            raise InputError(where, f"must be finite, got {v!r}")
+        return value
+
+    if ":" in spec:
+        parts = spec.split(":")
+        log = parts[0].strip() == "log"
+        parts = parts[1:] if log else parts
+        if len(parts) != 3:
+            raise InputError(f"--vary {key}", f"a range is low:high:count or log:low:high:count, got {spec!r}")
+        low, high = number(parts[0]), number(parts[1])
+        try:
+            count = int(parts[2])
+        except ValueError:
+            raise InputError(f"--vary {key}", f"the count of a range must be an integer, got {parts[2]!r}") from None
+        if count < 1 or (count > 1 and low == high):
+            raise InputError(f"--vary {key}", f"needs count ≥ 1 and low ≠ high, got {spec!r}")
+        if log and (low <= 0 or high <= 0):
+            raise InputError(f"--vary {key}", f"a log range needs positive ends, got {spec!r}")
+        grid = np.geomspace(low, high, count) if log else np.linspace(low, high, count)
+        if key == "layers":
+            grid = np.unique(np.round(grid)).astype(int)
+        return Axis(key, tuple(v.item() for v in grid), min(low, high), max(low, high), log)
+    values = tuple(number(v) for v in spec.split(",") if v.strip())
+    if not values:
+        raise InputError(f"--vary {key}", f"lists no values: {spec!r}")
+    if key == "layers":
+        values = tuple(int(v) if float(v).is_integer() else v for v in values)
+    return Axis(key, values, min(values), max(values), listed=True)
+
+
+def designs(axes: list[Axis], samples: int | None = None, seed: int = 0) -> list[dict]:
+    """The grid of all combinations of the axes' values, or `samples` Latin hypercube points (listed axes
+    draw from their values; ranges uniformly, or log-uniformly, between their ends; layers rounded)."""
+    if len({a.key for a in axes}) != len(axes):
+        raise InputError("--vary", "varies a key twice; give each key once")
+    if samples is None:
+        return [dict(zip([a.key for a in axes], combo, strict=True))
+                for combo in itertools.product(*(a.values for a in axes))]
+    if samples < 1:
+        raise InputError("--samples", f"must be ≥ 1, got {samples}")
+    from scipy.stats import qmc
+
+    unit = qmc.LatinHypercube(d=len(axes), seed=seed).random(samples)
+    out = []
+    for row in unit:
+        design = {}
+        for a, u in zip(axes, row, strict=True):
+            if a.listed:
+                value = a.values[min(int(u * len(a.values)), len(a.values) - 1)]
+            elif a.log:
+                value = float(math.exp(math.log(a.low) + u * (math.log(a.high) - math.log(a.low))))
+            else:
+                value = float(a.low + u * (a.high - a.low))
+            design[a.key] = int(round(value)) if a.key == "layers" else value
+        out.append(design)
+    return out
+
+
+def parse_require(texts) -> list[tuple[str, str, float]]:
+    """['stiffness_range>=50'] -> [('stiffness_range', '>=', 50.0)]."""
+    out = []
+    for text in texts:
+        match = _REQUIRE.match(text)
+        if match is None:
+            raise InputError("--require", f"must be metric>=value (or <=, >, <, ==), got {text!r}")
+        try:
+            value = float(match["value"])
+        except ValueError:
+            raise InputError("--require", f"the value must be a number, got {match['value']!r}") from None
+        out.append((match["key"], match["op"], value))
+    return out
+
+
+# -- one task: a chunk of designs ---------------------------------------------------------------------------
+def run_chunk(payload) -> list[dict]:
+    """Rows of a chunk of designs: payload = (problem, model name, options, at_deflection, density,
+    [(design id, values), ...]) or its cloudpickle bytes."""
+    if isinstance(payload, bytes):
+        import cloudpickle
+
+        payload = cloudpickle.loads(payload)
+    problem, name, options, at_deflection, density, chunk = payload
+    from .. import models
+
+    model = models.get(name)
+    rows, steps = [], None
+    for design_id, values in chunk:
+        row = {"design": design_id, **{P.column(k): v for k, v in values.items()}}
+        try:
+            trial = P.apply(problem, values)
+            if fast_applies(trial, name, options):
+                if steps is None:  # the landed load factors: the same for every design of this kind
+                    steps = model.solve(problem, options).load_factor
+                row.update(metrics(fast_curve(trial, options, steps), trial, None, at_deflection, density))
+            else:
+                row.update(result_row(model.solve(trial, options), trial, at_deflection, density))
+            row["error"] = ""
+        except LayerjamError as exc:
+            row.update({k: math.nan for k in METRICS})
+            row["error"] = str(exc)
+        rows.append(row)
+    return rows
+
+
+# -- the sweep ----------------------------------------------------------------------------------------------
+def sweep(problem, vary, model: str | None = None, options=None, samples: int | None = None, seed: int = 0,
+          require=(), workers: int | None = None, scheduler: str | None = None, resume: bool = False,
+          out=None, at_deflection: float | None = None, density: float = DEFAULT_DENSITY,
+          geometry: str | None = None, progress: bool = False, figures: bool = True):
+    """Solve every design and return a pandas DataFrame, one row per design (sorted by design number).
+
+    `vary`: {key: spec text, list of values or Axis} (see `parse_vary`); `samples`: Latin hypercube size
+    instead of the grid (seeded by `seed`); `model`: a variant spec (default the finite-n continuum variant,
+    geometry `geometry` or 'small'); `require`: ['stiffness_range>=50', ...] marks `meets` and ranks `best.csv`;
+    `workers`: local processes (default the CPU count; 1 = serial); `scheduler`: 'tcp://HOST:PORT' of a Dask
+    scheduler, or 'local' for a Dask LocalCluster of `workers` processes; `out`: a folder for designs.csv
+    (designs.parquet with pyarrow), best.csv and the charts, written atomically, with the finished designs
+    kept in the sibling folder `.NAME.sweep-state` until the sweep completes (`resume` continues from it);
+    `at_deflection` (mm): report the load at that deflection; `density` (kg/m³, default PVC) for the mass.
+    """
+    import pandas as pd
+
+    from .. import models
+
+    axes = [v if isinstance(v, Axis) else parse_vary(f"{k}={_spec_text(v)}") for k, v in dict(vary).items()]
+    if not axes:
+        raise InputError("--vary", "give at least one key to vary, such as pressure=20kPa:90kPa:8")
+    requirements = parse_require(require)
+    chosen, opts, label = models.parse_variant(model or DEFAULT_MODEL, {"geometry": geometry or "small"})
+    if options is not None:
+        opts = options
+    if getattr(opts, "energy", False) is None and problem.is_monotonic:
+        opts = dataclasses.replace(opts, energy=False)
+    label = getattr(opts, "label", label)
+    base = dataclasses.replace(problem, stations=())
+    todo = designs(axes, samples, seed)
+    state = _State(out, _fingerprint(base, chosen.name, opts, todo, at_deflection, density)) if out else None
+    done = state.load(resume) if state else {}
+    pending = [(i, d) for i, d in enumerate(todo) if i not in done]
+    fast = fast_applies(base, chosen.name, opts)  # sets the chunk size only; each design is checked again
+    size = FAST_CHUNK if fast else SLOW_CHUNK
+    chunks = [pending[k:k + size] for k in range(0, len(pending), size)]
+    payloads = [(base, chosen.name, opts, at_deflection, density, c) for c in chunks]
+    started = time.perf_counter()
+    bar = _bar(len(todo), len(done), progress)
+    try:
+        for rows in _execute(payloads, workers, scheduler):
+            if state:
+                state.append(rows)
+            for r in rows:
+                done[r["design"]] = r
+            bar.update(len(rows))
+    finally:
+        bar.close()
+    elapsed = time.perf_counter() - started
+    table = pd.DataFrame([done[i] for i in range(len(todo))])
+    table["model"] = label
+    table["options"] = json.dumps(_non_default(opts), sort_keys=True)
+    if requirements:
+        table = _mark(table, requirements)
+    table.attrs.update(time_s=elapsed, designs=len(todo), solved=len(pending), fast=fast, model=label)
+    if out is not None:
+        _write(table, Path(out), requirements, [a.key for a in axes], figures)
+        state.clear()
+    return table
+
+
+def _spec_text(v) -> str:
+    if isinstance(v, str):
+        return v
+    return ",".join(repr(float(x)) if not isinstance(x, int | np.integer) else str(int(x)) for x in v)
+
+
+def _non_default(options) -> dict:
+    return {f.name: getattr(options, f.name) for f in dataclasses.fields(options)
+            if getattr(options, f.name) != f.default}
+
+
+def _fingerprint(problem, name, options, todo, at_deflection, density) -> str:
+    text = json.dumps([repr(problem), name, repr(options), todo, at_deflection, density], default=repr)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+class _State:
+    """Finished designs of an unfinished sweep: `.NAME.sweep-state/rows.jsonl` beside the output folder."""
+
+    def __init__(self, out, fingerprint: str):
+        from ..export import check_target
+
+        target = check_target(out)
+        self.folder = target.parent / f".{target.name}.sweep-state"
+        self.fingerprint = fingerprint
+
+    def load(self, resume: bool) -> dict:
+        rows_file, meta = self.folder / "rows.jsonl", self.folder / "sweep.json"
+        done = {}
+        if resume and meta.exists():
+            if json.loads(meta.read_text()).get("fingerprint") != self.fingerprint:
+                raise InputError("--resume", f"the unfinished sweep in {str(self.folder)!r} is a different sweep "
+                                 "(case, --vary, model or options changed); run without --resume to start over")
+            if rows_file.exists():
+                for line in rows_file.read_text(encoding="utf-8").splitlines():
+                    try:
+                        row = json.loads(line)
+                    except json.JSONDecodeError:
+                        continue  # a line cut by the interruption: that design runs again
+                    done[row["design"]] = row
+        else:
+            shutil.rmtree(self.folder, ignore_errors=True)
+        self.folder.mkdir(parents=True, exist_ok=True)
+        meta.write_text(json.dumps({"fingerprint": self.fingerprint}), encoding="utf-8")
+        return done
+
+    def append(self, rows) -> None:
+        with (self.folder / "rows.jsonl").open("a", encoding="utf-8") as handle:
+            for r in rows:
+                handle.write(json.dumps({k: _plain(v) for k, v in r.items()}) + "\n")
+            handle.flush()
+            os.fsync(handle.fileno())
+
+    def clear(self) -> None:
+        shutil.rmtree(self.folder, ignore_errors=True)
+
+
+def _plain(v):
+    if isinstance(v, np.integer):
+        return int(v)
+    if isinstance(v, np.floating):
+        return float(v)
+    return v
+
+
+def _execute(payloads, workers, scheduler):
+    """Yield the rows of each payload as they finish: serially, on local processes or on Dask."""
+    if not payloads:
+        return
+    if scheduler:
+        yield from _dask(payloads, workers, scheduler)
+        return
+    workers = (os.cpu_count() or 1) if workers is None else int(workers)
+    if workers <= 1 or len(payloads) == 1:
+        for p in payloads:
+            yield run_chunk(p)
+        return
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    import cloudpickle
+
+    with ProcessPoolExecutor(max_workers=min(workers, len(payloads)),
+                             mp_context=multiprocessing.get_context("spawn")) as pool:
+        futures = [pool.submit(run_chunk, cloudpickle.dumps(p)) for p in payloads]
+        try:
+            for f in as_completed(futures):
+                yield f.result()
+        finally:
+            for f in futures:
+                f.cancel()
+
+
+def _dask(payloads, workers, scheduler):
+    from distributed import Client, LocalCluster, as_completed
+
+    cluster = None
+    if scheduler == "local":
+        cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
+                               dashboard_address=":0")
+        client = Client(cluster)
+    else:
+        try:
+            client = Client(scheduler, timeout="20s")
+        except OSError as exc:
+            raise InputError("--scheduler", f"cannot reach the Dask scheduler at {scheduler!r} ({exc})") from None
+    try:
+        futures = client.map(run_chunk, payloads, pure=False)
+        for f in as_completed(futures):
+            yield f.result()
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def _bar(total: int, initial: int, show: bool):
+    from tqdm import tqdm
+
+    return tqdm(total=total, initial=initial, unit="design", desc="sweep", file=sys.stderr,
+                disable=None if show else True, leave=False)
+
+
+def _mark(table, requirements):
+    meets = np.ones(len(table), dtype=bool)
+    for key, op, value in requirements:
+        if key not in table.columns:
+            raise InputError("--require", f"{key!r} is not a column of the designs (columns: "
+                             f"{', '.join(c for c in table.columns if c not in ('model', 'options'))})")
+        meets &= _OPS[op](table[key].to_numpy(dtype=float), value)
+    table["meets"] = meets
+    return table
+
+
+def pareto(table) -> np.ndarray:
+    """Designs on the Pareto front of the highest stiffness range and first-slip load and the lowest mass."""
+    objectives = np.column_stack([table["stiffness_range"], table["first_slip_N"],
+                                  -table["mass_per_area_kg_per_m2"]]).astype(float)
+    ok = np.all(np.isfinite(objectives), axis=1)
+    front = np.zeros(len(table), dtype=bool)
+    idx = np.flatnonzero(ok)
+    for i in idx:
+        better = np.all(objectives[idx] >= objectives[i], axis=1) & np.any(objectives[idx] > objectives[i], axis=1)
+        front[i] = not better.any()
+    return front
+
+
+def _write(table, out: Path, requirements, keys, figures: bool) -> None:
+    from ..export import atomic_directory
+
+    with atomic_directory(out) as work:
+        table.to_csv(work / "designs.csv", index=False)
+        try:
+            table.to_parquet(work / "designs.parquet", index=False)
+        except ImportError:
+            pass
+        if requirements:
+            best = table[table["meets"]].copy()
+            best["pareto"] = pareto(best) if len(best) else []
+            best = best.sort_values(["pareto", "stiffness_range", "first_slip_N", "design"],
+                                    ascending=[False, False, False, True], kind="stable")
+            best.to_csv(work / "best.csv", index=False)
+        if figures:
+            from .charts import sweep_charts
+
+            sweep_charts(table, keys, work)

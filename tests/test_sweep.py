@@ -1,0 +1,182 @@
+"""layerjam sweep: rows equal single runs, identical serial / process / Dask tables, resume, failing designs."""
+
+import os
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import layerjam as lj
+from layerjam.cli import main
+from layerjam.cljm import CljmOptions
+from layerjam.design import params as P
+from layerjam.design import sweeping
+from layerjam.design.sweeping import parse_vary
+
+SRC = str(Path(__file__).resolve().parents[1] / "src")
+BASE = lj.Problem(beam=lj.Beam(length=40, width=20, height=5, layers=10, youngs_modulus=300, friction=0.5),
+                  pressure=0.1, loads=lj.Loads(tip_force=(0, -4)))
+GRID = {"pressure": "20kPa:90kPa:4", "layers": "5,10,20"}
+FINITE_N = CljmOptions(formulation="consistent", discrete_layers=True, geometry="small")
+
+
+def test_fast_rows_equal_single_runs():
+    table = lj.sweep(BASE, GRID, workers=1)
+    assert len(table) == 12 and (table["error"] == "").all()
+    for _, row in table.iterrows():
+        problem = P.apply(BASE, {"pressure": row["pressure_MPa"], "layers": int(row["layers"])})
+        r = lj.solve(problem, "cljm", FINITE_N)
+        i = int(np.flatnonzero(r.load_factor == 1.0)[0])
+        assert row["deflection_mm"] == pytest.approx(r.tip_deflection[i], rel=1e-12)
+        assert row["jammed_stiffness_N_per_mm"] == pytest.approx(r.tip_force[1] / r.tip_deflection[1], rel=1e-12)
+        assert row["first_slip_N"] == r.q_slip and row["full_slip_N"] == r.q_max
+        assert row["stiffness_range"] == pytest.approx(row["layers"] ** 2, rel=1e-12)
+        assert row["mass_per_area_kg_per_m2"] == pytest.approx(1380 * 5e-3)
+    assert table.attrs["fast"] is True and table["model"].iloc[0] == "cljm:consistent:discrete:small"
+
+
+def test_slow_rows_equal_single_runs_with_cycle_energy():
+    cycle = lj.Problem(beam=BASE.beam, pressure=0.1, loads=BASE.loads, path=(0, 1, -1, 1))
+    options = CljmOptions(formulation="consistent", geometry="small")  # a cycle: solved design by design
+    table = lj.sweep(cycle, {"friction": "0.4,0.6"}, model="cljm:formulation=consistent+geometry=small", workers=1,
+                     at_deflection=1.0)
+    for _, row in table.iterrows():
+        r = lj.solve(P.apply(cycle, {"friction": row["friction"]}), "cljm", options)
+        i = int(np.flatnonzero(r.load_factor == 1.0)[0])
+        assert row["deflection_mm"] == r.tip_deflection[i]
+        steps = [int(np.flatnonzero(r.load_factor == 1.0)[k]) for k in (0, 1)]
+        assert row["dissipated_per_cycle_Nmm"] == pytest.approx(r.dissipated[steps[1]] - r.dissipated[steps[0]])
+        assert row["dissipated_per_cycle_Nmm"] > 0
+        d, f = r.tip_deflection[:i + 1], r.tip_force[:i + 1]
+        assert row["load_at_deflection_N"] == pytest.approx(np.interp(1.0, d, f))
+
+
+def test_failing_design_is_a_row_with_its_error():
+    table = lj.sweep(BASE, {"pressure": "0,0.1"}, workers=1)
+    assert "load.pressure" in table["error"].iloc[0] and np.isnan(table["deflection_mm"].iloc[0])
+    assert table["error"].iloc[1] == "" and table["deflection_mm"].iloc[1] > 0
+
+
+def test_latin_hypercube_is_seeded_and_in_range():
+    axes = {"pressure": parse_vary("pressure=20kPa:90kPa:2"), "friction": parse_vary("friction=log:0.1:1:2"),
+            "layers": parse_vary("layers=5,10,20")}
+    a = lj.sweep(BASE, axes, samples=30, seed=3, workers=1)
+    b = lj.sweep(BASE, axes, samples=30, seed=3, workers=1)
+    pd.testing.assert_frame_equal(a, b)
+    assert a["pressure_MPa"].between(0.02, 0.09).all() and a["friction"].between(0.1, 1).all()
+    assert set(a["layers"]) <= {5, 10, 20} and a["pressure_MPa"].nunique() == 30
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture
+def dask_scheduler():
+    """A real Dask scheduler and two single-thread workers on loopback, torn down afterwards."""
+    from distributed import Client
+
+    port = _free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    env = dict(os.environ, PYTHONPATH=SRC, OPENBLAS_NUM_THREADS="1")
+    procs = [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
+                               "--port", str(port), "--no-dashboard"], env=env,
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    try:
+        for _ in range(2):
+            procs.append(subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address,
+                                           "--nthreads", "1", "--no-dashboard", "--host", "127.0.0.1"], env=env,
+                                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        deadline = time.monotonic() + 60
+        while True:
+            try:
+                with Client(address, timeout="5s") as client:
+                    client.wait_for_workers(2, timeout=30)
+                break
+            except (OSError, TimeoutError):
+                if time.monotonic() > deadline:
+                    raise
+                time.sleep(0.5)
+        yield address
+    finally:
+        for p in reversed(procs):
+            p.terminate()
+        for p in procs:
+            try:
+                p.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                p.kill()
+
+
+def test_serial_processes_localcluster_and_dask_scheduler_give_identical_tables(dask_scheduler):
+    fast = {"pressure": "20kPa:90kPa:30", "layers": "log:4:40:40"}  # > 1 chunk of the vectorised path
+    slow = {"friction": "0.3:0.7:6"}  # the paper's formulation, solved design by design in chunks of 4
+    for vary, model in ((fast, None), (slow, "cljm:formulation=paper+geometry=small")):
+        serial = lj.sweep(BASE, vary, model=model, workers=1)
+        assert len(serial) > sweeping.FAST_CHUNK or model
+        processes = lj.sweep(BASE, vary, model=model, workers=2)
+        pd.testing.assert_frame_equal(serial, processes, check_exact=True)
+        remote = lj.sweep(BASE, vary, model=model, scheduler=dask_scheduler)
+        pd.testing.assert_frame_equal(serial, remote, check_exact=True)
+    local = lj.sweep(BASE, slow, model="cljm:formulation=paper+geometry=small", scheduler="local", workers=2)
+    pd.testing.assert_frame_equal(serial, local, check_exact=True)
+
+
+def test_interrupted_and_resumed_equals_uninterrupted(tmp_path, monkeypatch):
+    vary = {"friction": "0.3:0.7:10"}
+    model = "cljm:formulation=paper+geometry=small"
+    whole = lj.sweep(BASE, vary, model=model, workers=1, out=tmp_path / "whole", figures=False)
+    calls = {"n": 0}
+    real = sweeping.run_chunk
+
+    def interrupted(payload):
+        calls["n"] += 1
+        if calls["n"] == 2:
+            raise KeyboardInterrupt
+        return real(payload)
+
+    monkeypatch.setattr(sweeping, "run_chunk", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        lj.sweep(BASE, vary, model=model, workers=1, out=tmp_path / "cut", figures=False)
+    assert not (tmp_path / "cut").exists()
+    state = tmp_path / ".cut.sweep-state" / "rows.jsonl"
+    assert len(state.read_text().splitlines()) == sweeping.SLOW_CHUNK
+    monkeypatch.setattr(sweeping, "run_chunk", real)
+    resumed = lj.sweep(BASE, vary, model=model, workers=1, out=tmp_path / "cut", resume=True, figures=False)
+    assert resumed.attrs["solved"] == 10 - sweeping.SLOW_CHUNK
+    pd.testing.assert_frame_equal(whole, resumed, check_exact=True)
+    on_disk = [pd.read_csv(tmp_path / name / "designs.csv") for name in ("whole", "cut")]
+    pd.testing.assert_frame_equal(*on_disk, check_exact=True)
+    assert not state.parent.exists()
+
+
+def test_cli_sweep_writes_tables_and_charts(tmp_path, capsys):
+    case = tmp_path / "case.toml"
+    case.write_text('[beam]\nlength = "40 mm"\nwidth = "20 mm"\nheight = "5 mm"\nlayers = 10\n'
+                    'youngs_modulus = "300 MPa"\nfriction = 0.5\n[load]\npressure = "0.1 MPa"\n'
+                    'tip_force = ["0 N", "-4 N"]\n')
+    out = tmp_path / "sw"
+    code = main(["sweep", str(case), "--vary", "pressure=20kPa:90kPa:8", "--vary", "layers=5,10,20,30",
+                 "--require", "stiffness_range>=50", "--require", "first_slip_N>=2", "--workers", "1",
+                 "--out", str(out)])
+    assert code == 0, capsys.readouterr().err
+    designs = pd.read_csv(out / "designs.csv")
+    assert list(designs.columns[:4]) == ["design", "pressure_MPa", "layers", "jammed_stiffness_N_per_mm"]
+    assert {"unjammed_stiffness_N_per_mm", "stiffness_range", "first_slip_N", "full_slip_N", "deflection_mm",
+            "error", "model", "options"} <= set(designs.columns)
+    best = pd.read_csv(out / "best.csv")
+    assert len(best) and (best["stiffness_range"] >= 50).all() and (best["first_slip_N"] >= 2).all()
+    assert best["pareto"].iloc[0]
+    for png in ("metrics_vs_pressure.png", "metrics_vs_layers.png", "slip_map.png", "pareto.png"):
+        assert (out / png).stat().st_size > 1000
+    assert (out / "designs.parquet").exists()
+    code = main(["sweep", str(case), "--vary", "pressure=20kPa:90mm:8", "--out", str(tmp_path / "bad")])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and "--vary pressure" in err
