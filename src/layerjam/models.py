@@ -17,7 +17,8 @@ from .errors import InputError, shown
 from .options import parse_options, suggest
 
 #: model name -> module that defines `MODEL`
-_MODULES = {"cljm": "layerjam.cljm", "layers": "layerjam.layers", "calculix": "layerjam.fea"}
+_MODULES = {"cljm": "layerjam.cljm", "layers": "layerjam.layers", "calculix": "layerjam.fea",
+            "classic": "layerjam.classic", "sequential": "layerjam.sequential"}
 
 
 @dataclass(frozen=True)
