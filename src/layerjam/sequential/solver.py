@@ -48,7 +48,7 @@ def solve(problem, options, progress=None) -> Result:
         # mm per N of half-load in each stage; the free sheets: 2·S³/(factor·E·n·b·δ³/12)
         compliance = np.append(increments / shears, 2 * span**3 / (factor * modulus * inertias[-1]))
         shear_per_load = 0.5  # the span's shear is half the machine force
-        later = _shape(_clamped(problem, span), s) if factor == 192 else _shape(problem, s)
+        later = _clamped_shape(problem, span, s) if factor == 192 else _shape(problem, s)
     else:
         compliance = beam.length**3 / (3 * modulus * inertias)  # PEERS.md cantilever reduction
         shear_per_load = 1.0
@@ -124,11 +124,18 @@ def _check(problem, options) -> bool:
     return bending
 
 
-def _clamped(problem, span: float):
-    """The same beam clamped at the rollers under the machine force at mid-span (the stuck overhangs as clamps)."""
+def _clamped_shape(problem, span: float, s) -> tuple[np.ndarray, np.ndarray]:
+    """`_shape` of the same beam clamped at the rollers under the machine force at mid-span (the stuck overhangs
+    as clamps). The line is integrated on the span alone, where the support moments' jumps sit at its ends, and
+    is zero on the overhangs (unloaded and held flat by the clamps)."""
     force = PointLoad(problem.beam.length / 2, (0.0, problem.loads.force))
-    return dataclasses.replace(problem, support=Clamped(span=span), loads=Loads(points=(force,)),
-                               stations=(), profile_load_factors=())
+    clamped = dataclasses.replace(problem, support=Clamped(span=span), loads=Loads(points=(force,)),
+                                  stations=(), profile_load_factors=())
+    a, b = clamped.support.ends(problem.beam)
+    inside = (s >= a - 1e-9 * span) & (s <= b + 1e-9 * span)
+    theta, w = np.zeros_like(s), np.zeros_like(s)
+    theta[inside], w[inside] = _shape(clamped, s[inside])
+    return theta, w
 
 
 def _shape(problem, s) -> tuple[np.ndarray, np.ndarray]:
