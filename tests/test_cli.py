@@ -88,10 +88,11 @@ def test_options_lists_every_model_option():
 
 @pytest.mark.parametrize("case", sorted(EXAMPLES.glob("*.toml")), ids=lambda p: p.name)
 def test_every_example_case_file_is_valid(case):
+    from layerjam import models
     from layerjam.config import load_case
 
     parsed = load_case(case)
-    assert parsed.problem.beam.layers >= 2 and parsed.model.name in ("cljm", "layers", "calculix")
+    assert parsed.problem.beam.layers >= 2 and parsed.model.name in models.names()
 
 
 def test_result_draws_and_saves_itself(tmp_path):

@@ -13,7 +13,7 @@ def deflection_table(results: list[Result], load_factors) -> list[dict]:
     rows = []
     base = results[0]
     for a in load_factors:
-        row = {"load_factor": float(a), "tip_force_N": float(a * base.problem.loads.tip_force_magnitude)}
+        row = {"load_factor": float(a), "tip_force_N": float(a * np.hypot(*base.problem.total_load))}
         reference = _deflection(base, a)
         for r in results:
             d = _deflection(r, a)
