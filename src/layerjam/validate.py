@@ -1,6 +1,8 @@
 """`layerjam validate`: regenerate docs/VALIDATION.md and its figures from scratch, every model side by side on
 the paper's cases (small geometry; the CLJM's large mode as a labelled extra), with tip-deflection differences
-per regime, run times, and plain sentences about where the paper's model agrees and where it does not."""
+per regime, run times, and plain sentences about where the paper's model agrees and where it does not. The peer
+models of the literature (classic bounds, Caruso's sequential slip) are rows where they apply and a note where
+not; a three-point bending case (Caruso's paper strip) sits beside the paper's cantilevers."""
 
 from __future__ import annotations
 
@@ -15,9 +17,11 @@ import numpy as np
 
 from . import models
 from .cases import paper_experiment, paper_fea
-from .errors import LayerjamError
+from .errors import LayerjamError, UnsupportedFeatureError
 from .export import atomic_directory
+from .problem import Beam, Loads, Problem, ThreePointBending
 from .result import Result
+from .statics import statics
 
 REFERENCE = "layer-wise"
 SHARED = Path(__file__).resolve().parents[2] / "tests" / "data" / "reference"  # copies of shared/reference-data
@@ -43,13 +47,18 @@ def variants(quick: bool, tag: str = "", layers: int = 10) -> list[Variant]:
         Variant("CLJM finite-n", "cljm", dict(geometry="small", formulation="consistent", discrete_layers=True)),
         Variant(REFERENCE, "layers", dict(geometry="small", elements=max(200, 32 * layers))),
         Variant("CalculiX", "calculix", dict(mesh_size=fe_mesh, max_increment=0.02 if tag == "experiment" else 0.05)),
+        Variant("classic bounds", "classic", {}),
+        Variant("sequential (Caruso 2023)", "sequential", {}),
         Variant("CLJM paper, large deformation", "cljm", dict(geometry="large"), extra=True),
     ]
 
 
 def fe_mesh_size(quick: bool, tag: str) -> float:
-    """Element length (mm) of the CalculiX model in the report."""
-    return 1.0 if quick or tag == "experiment" else 0.5
+    """Element length (mm) of the CalculiX model in the report (1 mm on Caruso's 180 mm strip)."""
+    return 1.0 if quick or tag in ("experiment", CARUSO) else 0.5
+
+
+CARUSO = "caruso_three_point"
 
 
 @dataclass(frozen=True)
@@ -75,13 +84,34 @@ def cases(quick: bool) -> list[Case]:
                                    profile_load_factors=tuple(f / loads[-1] for f in loads))
         out.append(Case("experiment", "experiment case, n = 20 (L = 100, b = 20, h = 5 mm, E = 755 MPa, μ = 0.55, "
                                       "p = 60 kPa)", problem, loads, (2.0, 3.0, 4.0)))
+    out.append(caruso_case())
     return out
 
 
+def caruso_case() -> Case:
+    """Caruso et al. 2023's paper strip in three-point bending (also in the quick report: the peer models are
+    instant): 20 sheets of 0.1 mm, 180 × 60 mm on a 100 mm span, E = 1.7 GPa, μ = 0.55, 68 kPa, up to 9 N, near the
+    end of sequential slip (9.28 N)."""
+    loads = (3.0, 6.0, 7.0, 8.0, 8.5, 9.0)
+    beam = Beam(length=180.0, width=60.0, height=2.0, layers=20, youngs_modulus=1700.0, friction=0.55)
+    problem = Problem(beam=beam, pressure=0.068, loads=Loads(force=-loads[-1]), support=ThreePointBending(span=100.0),
+                      stations=(50.0, 70.0), profile_load_factors=tuple(f / loads[-1] for f in (3.0, 7.0, 9.0)))
+    return Case(CARUSO, "Caruso's strip in three-point bending, n = 20 (L = 180, span 100, b = 60, h = 2 mm, "
+                "E = 1.7 GPa, μ = 0.55, p = 68 kPa)", problem, loads, (3.0, 7.0, 9.0))
+
+
+def shear_per_load(problem) -> float:
+    """Largest |Q| per unit of the measured load (1 for a tip-loaded cantilever, 1/2 in three-point bending)."""
+    s = np.linspace(0.0, problem.beam.length, 2001)
+    return float(np.max(np.abs(statics(problem, s).Q)) / np.hypot(*problem.total_load))
+
+
 def regime(force: float, result: Result) -> str:
-    if force <= result.q_slip:
+    """The paper's section-law regime at the largest shear force that the load `force` (N) causes."""
+    shear = force * shear_per_load(result.problem)
+    if shear <= result.q_slip:
         return "full jamming"
-    return "half slipping" if force < result.q_max else "full slipping"
+    return "half slipping" if shear < result.q_max else "full slipping"
 
 
 def run_validation(out: Path, quick: bool = False, log=print) -> Path:
@@ -90,6 +120,7 @@ def run_validation(out: Path, quick: bool = False, log=print) -> Path:
     sections = []
     solved: dict[str, list[tuple[Variant, Result]]] = {}
     failures: dict[str, list[str]] = {}
+    skipped: dict[str, list[str]] = {}
     for case in cases(quick):
         solved[case.tag] = []
         for v in variants(quick, case.tag, case.problem.beam.layers):
@@ -98,6 +129,10 @@ def run_validation(out: Path, quick: bool = False, log=print) -> Path:
             started = time.perf_counter()
             try:
                 result = model.solve(case.problem, model.options_type(**v.options))
+            except UnsupportedFeatureError as exc:  # the model does not cover this case: a note, not a row
+                skipped.setdefault(case.tag, []).append(f"{v.label}: {exc}")
+                log(f"{case.tag}: {v.label} skipped: {exc}")
+                continue
             except LayerjamError as exc:  # the report says so instead of stopping
                 failures.setdefault(case.tag, []).append(f"{v.label}: {exc}")
                 log(f"{case.tag}: {v.label} failed: {exc}")
@@ -108,7 +143,8 @@ def run_validation(out: Path, quick: bool = False, log=print) -> Path:
     images = out / "images" / "validation"
     with atomic_directory(images) as work:
         for case in cases(quick):
-            sections.append(_case_section(case, solved[case.tag], work, failures.get(case.tag, [])))
+            sections.append(_case_section(case, solved[case.tag], work, failures.get(case.tag, []),
+                                          skipped.get(case.tag, [])))
     text = _report(sections, quick)
     _write_atomic(out / "VALIDATION.md", text)
     return out / "VALIDATION.md"
@@ -129,58 +165,79 @@ def _shared_curves(case: Case) -> list[tuple[str, np.ndarray, np.ndarray]]:
     return curves
 
 
-def _case_section(case: Case, solved, folder: Path, failures: list[str]) -> str:
+def _case_section(case: Case, solved, folder: Path, failures: list[str], skipped: list[str]) -> str:
     from .plot import _pyplot, plot_curve, plot_profiles
 
     plt = _pyplot()
     results = [r for _, r in solved]
-    reference = next(r for v, r in solved if v.label == REFERENCE)
+    lines = [f"## {case.title}", ""]
+    if not results:
+        return "\n".join(lines + [f"Not solved, does not apply: {note}" for note in skipped] +
+                         [f"Failed to solve: {failure}" for failure in failures] + [""])
+    reference = next((r for v, r in solved if v.label == REFERENCE), None)
     shared = _shared_curves(case)
     ax = plot_curve(results, reference=shared)
-    ax.set_xlim(0, max(reference.deflection_at(1.0), 1e-9) * 1.3)
+    finals = [r.deflection_at(1.0) for v, r in solved if not v.extra]
+    shown = reference.deflection_at(1.0) if reference is not None else float(np.median(finals))
+    ax.set_xlim(0, max(shown, 1e-9) * 1.3)
     ax.set_title(case.title, fontsize=8)
     ax.figure.savefig(folder / f"{case.tag}_curve.png", dpi=110)
     plt.close(ax.figure)
     with_profiles = [r for v, r in solved if r.profiles and not v.extra]
     peak = case.loads[-1]
     levels = [f / peak for f in case.profile_loads]
-    for quantity in ("tau", "sigma"):
-        fig = plot_profiles(with_profiles, quantity, levels)
-        fig.savefig(folder / f"{case.tag}_profiles_{quantity}.png", dpi=100)
-        plt.close(fig)
+    if with_profiles:
+        for quantity in ("tau", "sigma"):
+            fig = plot_profiles(with_profiles, quantity, levels)
+            fig.savefig(folder / f"{case.tag}_profiles_{quantity}.png", dpi=100)
+            plt.close(fig)
 
     fe = next((v for v, _ in solved if v.model == "calculix"), None)
     mesh = f" CalculiX with {fe.options['mesh_size']:g} mm elements." if fe else ""
-    lines = [f"## {case.title}", "",
-             f"Q_slip = {reference.q_slip:.4f} N; the paper's Q_max = {results[0].q_max:.4f} N. Tip deflection (mm) "
-             f"and its difference to the {REFERENCE} model (small deflections unless marked).{mesh}", ""]
+    ratio = shear_per_load(case.problem)
+    what = "Tip deflection" if ratio == 1 else "Load-point deflection"
+    against = f"its difference to the {REFERENCE} model" if reference is not None else \
+        f"no differences: the {REFERENCE} reference did not solve this case"
+    lines += [f"Q_slip = {results[0].q_slip:.4f} N; the paper's Q_max = {results[0].q_max:.4f} N (regimes by the "
+              f"largest shear force, {ratio:g} × the load). {what} (mm) and {against} (small deflections unless "
+              f"marked).{mesh}", ""]
     head = "| model | " + " | ".join(f"{f:g} N ({regime(f, results[0])})" for f in case.loads) + " | run time |"
     lines += [head, "|" + "---|" * (len(case.loads) + 2)]
-    ref = {f: reference.deflection_at(f / case.loads[-1]) for f in case.loads}
+    ref = {f: reference.deflection_at(f / peak) for f in case.loads} if reference is not None else {}
     diffs: dict[str, dict[str, float]] = {}
     for v, r in solved:
         cells = []
         for f in case.loads:
-            d = r.deflection_at(f / case.loads[-1])
+            d = r.deflection_at(f / peak)
+            if v.label == REFERENCE or not ref:
+                cells.append(f"{d:.4f}")
+                continue
             rel = d / ref[f] - 1
-            cells.append(f"{d:.4f}" if v.label == REFERENCE else f"{d:.4f} ({100 * rel:+.1f} %)")
-            if not v.extra and v.label != REFERENCE:
+            cells.append(f"{d:.4f} ({100 * rel:+.1f} %)")
+            if not v.extra:
                 key = regime(f, results[0])
                 diffs.setdefault(v.label, {})[key] = max(diffs.get(v.label, {}).get(key, 0.0), abs(rel))
         lines.append(f"| {v.label} | " + " | ".join(cells) + f" | {r.info['wall_time_s']:.3g} s |")
     for label, d, force in shared:
         cells = [f"{np.interp(f, force, d):.4f} ({100 * (np.interp(f, force, d) / ref[f] - 1):+.1f} %)"
-                 if force.min() <= f <= force.max() else "—" for f in case.loads]
+                 if force.min() <= f <= force.max() and ref else "—" for f in case.loads]
         lines.append(f"| {label} | " + " | ".join(cells) + " | — |")
-    lines += ["", f"![tip curves](images/validation/{case.tag}_curve.png)", "",
-              f"![τ profiles](images/validation/{case.tag}_profiles_tau.png)", "",
-              f"![σ profiles](images/validation/{case.tag}_profiles_sigma.png)", ""]
-    lines += ["Largest difference to the layer-wise model per regime:", ""]
-    regimes = ["full jamming", "half slipping", "full slipping"]
-    lines += ["| model | " + " | ".join(regimes) + " |", "|---|---|---|---|"]
-    for label, per in diffs.items():
-        lines.append(f"| {label} | " + " | ".join(f"{100 * per[k]:.1f} %" if k in per else "—" for k in regimes) + " |")
-    lines += ["", _verdict(diffs), ""]
+    lines += ["", f"![curves](images/validation/{case.tag}_curve.png)", ""]
+    if with_profiles:
+        lines += [f"![τ profiles](images/validation/{case.tag}_profiles_tau.png)", "",
+                  f"![σ profiles](images/validation/{case.tag}_profiles_sigma.png)", ""]
+    firsts = [f"{v.label} {r.first_slip:.3g} N" for v, r in solved if not v.extra and np.isfinite(r.first_slip)]
+    if firsts:
+        lines += ["First slip: " + "; ".join(firsts) + ".", ""]
+    if diffs:
+        lines += ["Largest difference to the layer-wise model per regime:", ""]
+        regimes = ["full jamming", "half slipping", "full slipping"]
+        lines += ["| model | " + " | ".join(regimes) + " |", "|---|---|---|---|"]
+        for label, per in diffs.items():
+            lines.append(f"| {label} | " + " | ".join(f"{100 * per[k]:.1f} %" if k in per else "—"
+                                                      for k in regimes) + " |")
+        lines += ["", _verdict(diffs), ""]
+    lines += [f"Not solved, does not apply: {note}" for note in skipped] + ([""] if skipped else [])
     lines += [f"Failed to solve: {failure}" for failure in failures] + ([""] if failures else [])
     fe = next((r for v, r in solved if v.model == "calculix"), None)
     if fe is not None and fe.flags:
@@ -189,21 +246,32 @@ def _case_section(case: Case, solved, folder: Path, failures: list[str]) -> str:
 
 
 def _verdict(diffs: dict[str, dict[str, float]]) -> str:
+    """Plain sentences on the largest differences per regime, for the models that solved the case."""
     def worst(label, key):
         return 100 * diffs.get(label, {}).get(key, float("nan"))
 
     paper, blocks, consistent, finite = ("CLJM paper (Eq. 20)", "CLJM paper, blocks I", "CLJM consistent",
                                          "CLJM finite-n")
-    jammed = max(worst(k, "full jamming") for k in diffs if k.startswith("CLJM"))
-    parts = [
-        f"In full jamming the continuum formulations agree with the layer-wise model within {jammed:.2f} %.",
-        f"In half slipping the paper's CLJM is off by up to {worst(paper, 'half slipping'):.0f} % (with the blocks "
-        f"inertia {worst(blocks, 'half slipping'):.0f} %), the consistent formulation by up to "
-        f"{worst(consistent, 'half slipping'):.1f} % and the finite-n variant by "
-        f"{worst(finite, 'half slipping'):.1f} %.",
-        f"In full slipping: paper {worst(paper, 'full slipping'):.0f} %, consistent "
-        f"{worst(consistent, 'full slipping'):.0f} %, finite-n {worst(finite, 'full slipping'):.1f} %.",
-    ]
+    parts = []
+    cljm = [k for k in diffs if k.startswith("CLJM") and "full jamming" in diffs[k]]
+    if cljm:
+        jammed = max(worst(k, "full jamming") for k in cljm)
+        parts.append(f"In full jamming the continuum formulations agree with the layer-wise model within "
+                     f"{jammed:.2f} %.")
+    if all(k in diffs for k in (paper, blocks, consistent, finite)):
+        parts += [
+            f"In half slipping the paper's CLJM is off by up to {worst(paper, 'half slipping'):.0f} % (with the "
+            f"blocks inertia {worst(blocks, 'half slipping'):.0f} %), the consistent formulation by up to "
+            f"{worst(consistent, 'half slipping'):.1f} % and the finite-n variant by "
+            f"{worst(finite, 'half slipping'):.1f} %.",
+            f"In full slipping: paper {worst(paper, 'full slipping'):.0f} %, consistent "
+            f"{worst(consistent, 'full slipping'):.0f} %, finite-n {worst(finite, 'full slipping'):.1f} %.",
+        ]
+    for label, name in (("classic bounds", "The classic bilinear curve"),
+                        ("sequential (Caruso 2023)", "The sequential-slip model")):
+        if label in diffs:
+            per = ", ".join(f"{100 * v:.0f} % in {k}" for k, v in diffs[label].items())
+            parts.append(f"{name} differs by up to {per}.")
     if "CalculiX" in diffs:
         fe = max(diffs["CalculiX"].values())
         parts.append(f"CalculiX agrees with the layer-wise model within {100 * fe:.1f} % at every load shown.")
@@ -225,9 +293,14 @@ named by the paper's section law (Q_slip, Q_max); a real stack of n layers enter
 slip; not the paper's CLJM, whose slip zone (Eq. 9) is too wide and whose stiffness (Eq. 20) too high. Full slipping:
 the finite-n variant or the layer-wise model; the paper's shear law leaves μp there. Stresses near the clamp and the
 free end: the FE model.
+
+The peer models of the literature are rows too (docs/peers.md): the classic bounds (jammed up to the first slip of
+the section law, then the free sheets) on every support, and Caruso et al.'s sequential slip (2023) for three-point
+bending and the tip-loaded cantilever with even n; where a model does not apply, the case says so.
 """
     if quick:
-        intro += "\n*Quick version: n = 10 only, coarse FE mesh (the CI runs this so that it cannot rot).*\n"
+        intro += ("\n*Quick version: n = 10 and the three-point case only, coarse FE mesh (the CI runs this so that it "
+                  "cannot rot).*\n")
     return intro + "\n" + "\n".join(sections)
 
 
