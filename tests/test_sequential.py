@@ -205,3 +205,21 @@ def test_compare_on_the_command_line_lists_both_peer_models(tmp_path):
     assert set(rows) == {4.5, 6.3, 7.2, 8.1, 9.0}  # the machine force, N
     assert "+0.00 %" in rows[4.5]  # both jammed below the first slip (5.98 N): 48·E·I_j/S³
     assert (out / "classic_curve.csv").exists() and (out / "sequential_curve.csv").exists()
+
+
+def test_validation_report_has_peer_rows_where_they_apply_and_a_note_where_not(tmp_path, monkeypatch):
+    from layerjam import validate
+    from layerjam.cases import paper_fea
+
+    peers = [validate.Variant("classic bounds", "classic", {}), validate.Variant("sequential (Caruso 2023)",
+                                                                                 "sequential", {})]
+    odd = validate.Case("fea_n25", "FEA case, n = 25", paper_fea(25, 5.5), (3.0, 5.5))
+    monkeypatch.setattr(validate, "variants", lambda quick, tag="", layers=10: peers)
+    monkeypatch.setattr(validate, "cases", lambda quick: [odd, validate.caruso_case()])
+    text = validate.run_validation(tmp_path, quick=True, log=lambda message: None).read_text()
+    caruso = text.split("## Caruso")[1]
+    assert "| classic bounds |" in caruso and "| sequential (Caruso 2023) |" in caruso
+    assert "6 N (half slipping)" in caruso  # Q = F/2 = 3 N just above Q_slip = 2.992 N
+    n25 = text.split("## FEA case, n = 25")[1].split("## ")[0]
+    assert "| classic bounds |" in n25 and "| sequential" not in n25
+    assert "Not solved, does not apply: sequential (Caruso 2023): model 'sequential' does not support an odd" in n25
