@@ -10,6 +10,7 @@ import statistics
 import time
 
 import layerjam as lj
+from layerjam import models
 from layerjam.validate import caruso_case
 
 TARGET_S = 0.010
@@ -33,8 +34,6 @@ def main() -> None:
             t = median_time(lambda m=model, p=problem: lj.solve(p, m))
             print(f"{label}: {model}: {1e3 * t:.2f} ms per curve (target < {1e3 * TARGET_S:.0f} ms, "
                   f"ratio {t / TARGET_S:.2f})")
-    from layerjam import models
-
     cljm = models.get("cljm")
     problem = lj.paper_experiment(4.0)
     t = median_time(lambda: cljm.solve(problem, cljm.options_type(geometry="small")), repeat=5)
