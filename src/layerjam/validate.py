@@ -178,7 +178,7 @@ def _case_section(case: Case, solved, folder: Path, failures: list[str], skipped
     shared = _shared_curves(case)
     ax = plot_curve(results, reference=shared)
     finals = [r.deflection_at(1.0) for v, r in solved if not v.extra]
-    shown = reference.deflection_at(1.0) if reference is not None else float(np.median(finals))
+    shown = reference.deflection_at(1.0) if reference is not None else min(finals)  # the stiffest model
     ax.set_xlim(0, max(shown, 1e-9) * 1.3)
     ax.set_title(case.title, fontsize=8)
     ax.figure.savefig(folder / f"{case.tag}_curve.png", dpi=110)
