@@ -57,6 +57,8 @@ def test_clamped_point_load_and_distributed_loads():
     assert at(w, 90.0) == pytest.approx(-2.0 * span**3 / (192 * EI), rel=1e-5)
     assert at(theta, 40.0) == pytest.approx(0.0, abs=1e-12) and at(theta, 140.0) == pytest.approx(0.0, abs=1e-12)
     assert at(m, 40.0) == pytest.approx(2.0 * span / 8 * -1, rel=1e-6)  # hogging support moment −FS/8
+    assert np.all(w[(S < 40.0) | (S > 140.0)] == 0) and np.all(theta[(S < 40.0) | (S > 140.0)] == 0)  # held overhangs
+    assert at(w, 140.0) == pytest.approx(0.0, abs=1e-9 * abs(at(w, 90.0)))
     q = -0.01
     _, _, _, w = line(lj.SimplySupported(), lj.Loads(distributed=(0.0, q)))
     assert at(w, 90.0) == pytest.approx(5 * q * 180.0**4 / (384 * EI), rel=1e-5)

@@ -28,6 +28,11 @@ def elastic_line(s: np.ndarray, kappa: np.ndarray, support: Support, beam: Beam)
     if len(ends) == 1:  # cantilever: clamped at s = ends[0] = 0
         return theta, w
     a, b = ends
+    if isinstance(support, Clamped):  # held at both clamps: the overhangs stay put, the span starts level at a
+        inside = (s >= a) & (s <= b)
+        theta = np.where(inside, theta - _at(theta, s, a)[..., None], 0.0)
+        w = _cumulative_last(theta, s)
+        return theta, np.where(inside, w - _at(w, s, a)[..., None], 0.0)
     wa, wb = (_at(w, s, x) for x in (a, b))
     slope = (wb - wa) / (b - a)
     return theta - slope[..., None], w - wa[..., None] - slope[..., None] * (s - a)
