@@ -68,7 +68,7 @@ def test_sign_convention_and_profiles():
     moment = sum(20.0 * np.polyval(np.polyint(np.polymul(np.polyfit(yy, ss, 1), [1, 0])), yy) @ [-1, 1]
                  for yy, ss in zip(y, sigma, strict=True))
     assert moment == pytest.approx(4.0 * 30.0, rel=1e-9)
-    assert result.info["moment_check"] < 1e-4  # strains of the FE solution carry the statics moment
+    assert result.info["statics_check"] < 1e-7  # N, Q, M from the element forces equal the cantilever's statics
 
 
 def test_energy_balance_on_a_reversed_path():

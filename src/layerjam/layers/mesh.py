@@ -1,17 +1,19 @@
 """Finite-element discretisation of a stack of n Euler–Bernoulli layers sharing one deflection w(s).
 
-Elements of length l_e along s (mm): Hermite cubics for w (dofs w, θ = w' at each node), linear elements for
-each layer's centroid axial displacement u_i (mm). Layer i (0 at the bottom) has its centroid at
-y_i = −h/2 + (i + ½)δ. Interface k (between layers k and k+1, at y = −h/2 + (k + 1)δ) slips by
+Nodes at every breakpoint (beam ends, supports, point forces; `supports.breakpoints`) and, between two
+breakpoints, equal elements of about L/`elements` (mm). Hermite cubics for w (dofs w, θ = w' at each node),
+linear elements for each layer's centroid axial displacement u_i (mm). Layer i (0 at the bottom) has its centroid
+at y_i = −h/2 + (i + ½)δ. Interface k (between layers k and k+1, at y = −h/2 + (k + 1)δ) slips by
 
     g_k = u_{k+1} − u_k + δ·w'   (the rotation terms ±δ/2·w' of the two contact faces)
 
 and carries the shear traction τ_k = k_t·(g_k − g_p) (MPa), integrated at the nodes. The layer on top
 of the interface is pushed by −τ_k·b per unit length, the one below by +τ_k·b.
 
-The clamped node 0 is removed; the remaining dofs are ordered node by node, [w, θ, u_0 … u_{n−1}] within a
-node, so that the half-bandwidth is n + 3.
-All matrices are assembled in the upper banded storage of `scipy.linalg.cholesky_banded`.
+Every dof is numbered node by node, [w, θ, u_0 … u_{n−1}] within a node; the dofs held by the supports
+(`supports.held`) are condensed out (homogeneous constraints: their rows and columns are dropped, as scikit-fem's
+`condense`), which keeps the half-bandwidth at n + 3. All matrices are assembled in the upper banded storage of
+`scipy.linalg.cholesky_banded`.
 """
 
 from __future__ import annotations
@@ -19,7 +21,9 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
+from ..errors import InputError
 from ..problem import Problem
+from .supports import breakpoints, held
 
 
 def dot(a: np.ndarray, b: np.ndarray) -> float:
@@ -32,36 +36,73 @@ def norm(a: np.ndarray) -> float:
     return dot(a, a) ** 0.5
 
 
-def hermite(t: np.ndarray, le: float) -> np.ndarray:
-    """Hermite shape functions of (w_a, θ_a, w_b, θ_b) at t = (s − s_a)/l_e, shape (4, len(t))."""
+def hermite(t: np.ndarray, le) -> np.ndarray:
+    """Hermite shape functions of (w_a, θ_a, w_b, θ_b) at t = (s − s_a)/l_e: shape (4, len(t)), or
+    (elements, 4, len(t)) for element lengths `le` of shape (elements, 1)."""
     t = np.asarray(t, dtype=float)
-    return np.stack([1 - 3 * t**2 + 2 * t**3, le * (t - 2 * t**2 + t**3), 3 * t**2 - 2 * t**3,
-                     le * (t**3 - t**2)])
+    return np.stack(np.broadcast_arrays(1 - 3 * t**2 + 2 * t**3, le * (t - 2 * t**2 + t**3), 3 * t**2 - 2 * t**3,
+                                        le * (t**3 - t**2)), axis=-2)
 
 
 class Mesh:
-    """Uniform mesh of `elements` elements on a cantilever of `problem.beam`, with its dof numbering."""
+    """Mesh of about `elements` elements on `problem.beam` with nodes at its breakpoints, and its dof numbering
+    with the supports' dofs condensed out."""
 
     def __init__(self, problem: Problem, elements: int):
         beam = problem.beam
         self.n = n = beam.layers
-        self.elements = elements
         self.length = beam.length
-        self.le = beam.length / elements
-        self.s = np.linspace(0.0, beam.length, elements + 1)
+        self.s, self.le = nodes(beam.length, breakpoints(problem), elements)
+        self.elements = len(self.le)
         self.b, self.h, self.delta, self.E = beam.width, beam.height, beam.layer_thickness, beam.youngs_modulus
         self.layer_y = -self.h / 2 + (np.arange(n) + 0.5) * self.delta
         self.interface_y = -self.h / 2 + np.arange(1, n) * self.delta
         self.m = n + 2  # dofs per node
         self.slot_w, self.slot_t, self.slot_u = 0, 1, np.arange(2, n + 2)
-        self.ndof = elements * self.m
+        self.ndof_full = (self.elements + 1) * self.m
+        self.fixed = self.held_dofs(problem)
+        keep = np.ones(self.ndof_full, dtype=bool)
+        keep[self.fixed] = False
+        self.index = np.where(keep, np.cumsum(keep) - 1, -1)  # full dof → condensed dof, −1 where held
+        self.ndof = int(keep.sum())
         self.kd = self.m + 1  # half-bandwidth: w at one node couples with θ at the next
         self.layer_inertia = self.b * self.delta**3 / 12
+        trib = np.zeros(self.elements + 1)
+        trib[:-1] += self.le / 2
+        trib[1:] += self.le / 2
+        self.tributary = trib  # length of s that each node's interface point stands for, mm
+
+    def node_at(self, s: float) -> int:
+        """Index of the node at arc length s (mm); s must be a breakpoint."""
+        j = int(np.argmin(np.abs(self.s - s)))
+        if abs(self.s[j] - s) > 1e-9 * self.length:
+            raise InputError("layers mesh", f"has no node at s = {s:g} mm")
+        return j
+
+    def held_dofs(self, problem: Problem) -> np.ndarray:
+        """Full dof numbers held by the supports and the rigid-mode constraint (`supports.held`)."""
+        slots = {"w": [self.slot_w], "theta": [self.slot_t]}
+        out = []
+        for c in held(problem):
+            node = self.node_at(c.s)
+            for name in c.dofs:
+                chosen = slots.get(name, list(self.slot_u if c.sheets == "all" else self.slot_u[:1]))
+                out += [node * self.m + slot for slot in chosen]
+        return np.unique(np.asarray(out, dtype=int))
+
+    def full_dof(self, node, slot):
+        """Full (uncondensed) dof number of `slot` at `node` (arrays broadcast)."""
+        return np.asarray(node) * self.m + np.asarray(slot)
 
     def dof(self, node, slot):
-        """Global dof number of `slot` at `node` (arrays broadcast); −1 at the clamped node 0."""
-        node = np.asarray(node)
-        return np.where(node == 0, -1, (node - 1) * self.m + np.asarray(slot))
+        """Condensed dof number of `slot` at `node` (arrays broadcast); −1 where a support holds it."""
+        return self.index[self.full_dof(node, slot)]
+
+    def expand(self, u: np.ndarray) -> np.ndarray:
+        """The full dof vector of condensed displacements u (0 at the held dofs)."""
+        full = np.zeros(self.ndof_full)
+        full[self.index >= 0] = u
+        return full
 
     # ---- element matrices ---------------------------------------------------------------------------
     def element_dofs(self) -> np.ndarray:
@@ -70,23 +111,33 @@ class Mesh:
         slots = np.arange(self.m)[None, :]
         return np.hstack([self.dof(e, slots), self.dof(e + 1, slots)])
 
+    def bending_matrices(self) -> np.ndarray:
+        """(elements, 4, 4) stiffness of the shared w (all layers' own bending, n·E·b·δ³/12) on the element
+        dofs (w_a, θ_a, w_b, θ_b)."""
+        le = self.le[:, None, None]
+        ei = self.n * self.E * self.layer_inertia
+        one, two = np.ones_like(le), le
+        return ei / le**3 * np.block([[12 * one, 6 * two, -12 * one, 6 * two],
+                                      [6 * two, 4 * two**2, -6 * two, 2 * two**2],
+                                      [-12 * one, -6 * two, 12 * one, -6 * two],
+                                      [6 * two, 2 * two**2, -6 * two, 4 * two**2]])
+
     def bulk_matrix(self) -> tuple[np.ndarray, sp.csr_matrix]:
         """Stiffness of the layers alone (axial E·b·δ per layer, bending n·E·b·δ³/12 of the shared w):
-        (upper band, full CSR)."""
-        le, m = self.le, self.m
-        ke = np.zeros((2 * m, 2 * m))
-        ei = self.n * self.E * self.layer_inertia
-        kb = ei / le**3 * np.array([[12, 6 * le, -12, 6 * le], [6 * le, 4 * le**2, -6 * le, 2 * le**2],
-                                    [-12, -6 * le, 12, -6 * le], [6 * le, 2 * le**2, -6 * le, 4 * le**2]])
+        (upper band, full CSR), condensed."""
+        m = self.m
+        ke = np.zeros((self.elements, 2 * m, 2 * m))
         wt = [self.slot_w, self.slot_t, m + self.slot_w, m + self.slot_t]
-        ke[np.ix_(wt, wt)] += kb
-        ea = self.E * self.b * self.delta / le
+        ke[:, np.array(wt)[:, None], np.array(wt)[None, :]] += self.bending_matrices()
+        ea = self.E * self.b * self.delta / self.le
+        bar = ea[:, None, None] * np.array([[1, -1], [-1, 1]])
         for slot in self.slot_u:
-            ke[np.ix_([slot, m + slot], [slot, m + slot])] += ea * np.array([[1, -1], [-1, 1]])
+            pair = np.array([slot, m + slot])
+            ke[:, pair[:, None], pair[None, :]] += bar
         dofs = self.element_dofs()
         rows = np.repeat(dofs, 2 * m, axis=1).ravel()
         cols = np.tile(dofs, (1, 2 * m)).ravel()
-        vals = np.broadcast_to(ke.ravel(), (self.elements, ke.size)).ravel()
+        vals = ke.ravel()
         keep = (rows >= 0) & (cols >= 0)
         full = sp.csr_matrix((vals[keep], (rows[keep], cols[keep])), shape=(self.ndof, self.ndof))
         return self.to_band(full), full
@@ -100,7 +151,7 @@ class Mesh:
 
     def interface_operator(self) -> tuple[sp.csr_matrix, np.ndarray, sp.csr_matrix]:
         """Slip operator B (g = B·u at every interface point, rows ordered (node, interface)), the
-        integration weights c = b·l_e (b·l_e/2 at the ends; mm²) per row, and the sparse map P from the stick
+        integration weights c = b·(tributary length of the node) per row (mm²), and the sparse map P from the stick
         stiffness per point (N/mm³) to the upper band of Σ c·k·Bᵀ·B (flattened).
 
         The interface points are the nodes (two-point Gauss–Lobatto rule per element): with the interior
@@ -117,9 +168,7 @@ class Mesh:
         r = np.repeat(np.arange(rows), 3)
         keep = cols.ravel() >= 0
         slip = sp.csr_matrix((vals.ravel()[keep], (r[keep], cols.ravel()[keep])), shape=(rows, self.ndof))
-        tributary = np.full(nodes, self.le)
-        tributary[[0, -1]] = self.le / 2
-        weight = np.repeat(self.b * tributary, n - 1)
+        weight = np.repeat(self.b * self.tributary, n - 1)
         ci, cj = cols[:, :, None], cols[:, None, :]
         pair = (ci >= 0) & (cj >= 0) & (ci <= cj)
         ci, cj = np.broadcast_to(ci, pair.shape)[pair], np.broadcast_to(cj, pair.shape)[pair]
@@ -131,48 +180,61 @@ class Mesh:
 
     # ---- loads --------------------------------------------------------------------------------------
     def load_vector(self, problem: Problem) -> np.ndarray:
-        """Consistent nodal loads at load factor 1 (N, N·mm): tip force (fx shared equally by the layer ends,
-        fy on the shared w), tip moment as the solid section's linear end stress σ = −M·y/(b·h³/12), and the
-        distributed load (qy on w, qx shared equally by the layers)."""
+        """Consistent nodal loads at load factor 1 (N, N·mm): point forces at their nodes (fx shared equally by
+        the layers, fy on the shared w), a cantilever's tip moment as the solid section's linear end stress
+        σ = −M·y/(b·h³/12), and the distributed load (qy on w, qx shared equally by the layers)."""
         loads = problem.loads
         f = np.zeros(self.ndof)
-        tip = self.elements
-        fx, fy = loads.tip_force
         solid = self.b * self.h**3 / 12
-        f[self.dof(tip, self.slot_u)] += fx / self.n - loads.tip_moment * self.layer_y * self.b * self.delta / solid
-        f[self.dof(tip, self.slot_w)] += fy
-        f[self.dof(tip, self.slot_t)] += loads.tip_moment * self.n * self.layer_inertia / solid
+        for point in problem.point_loads:
+            node = self.node_at(point.at)
+            fx, fy = point.force
+            self._add(f, self.dof(node, self.slot_u), fx / self.n)
+            self._add(f, self.dof(node, self.slot_w), fy)
+        if loads.tip_moment:
+            tip = self.elements
+            self._add(f, self.dof(tip, self.slot_u), -loads.tip_moment * self.layer_y * self.b * self.delta / solid)
+            self._add(f, self.dof(tip, self.slot_t), loads.tip_moment * self.n * self.layer_inertia / solid)
         if loads.has_distributed:
             qx_e, qy_h = self.distributed_moments(problem)
             dofs = self.element_dofs()
             wt = np.stack([dofs[:, self.slot_w], dofs[:, self.slot_t], dofs[:, self.m + self.slot_w],
                            dofs[:, self.m + self.slot_t]], axis=1)
-            keep = wt >= 0
-            np.add.at(f, wt[keep], qy_h[keep])
+            self._add(f, wt, qy_h)
             for side, node_shift in ((0, 0), (1, 1)):
                 ud = self.dof(np.arange(self.elements)[:, None] + node_shift, self.slot_u[None, :])
-                share = np.broadcast_to(qx_e[:, side, None] / self.n, ud.shape)
-                keep = ud >= 0
-                np.add.at(f, ud[keep], share[keep])
+                self._add(f, ud, np.broadcast_to(qx_e[:, side, None] / self.n, ud.shape))
         return f
+
+    @staticmethod
+    def _add(f: np.ndarray, dofs, values) -> None:
+        """f[dofs] += values where the dof is free (a held dof takes its load as a reaction)."""
+        dofs = np.asarray(dofs)
+        values = np.broadcast_to(values, dofs.shape)
+        keep = dofs >= 0
+        np.add.at(f, dofs[keep], values[keep])
 
     def distributed_moments(self, problem: Problem) -> tuple[np.ndarray, np.ndarray]:
         """Per element: ∫qx·(1 − t, t) ds (elements, 2) and ∫qy·H ds (elements, 4), by 4-point Gauss."""
         x, w = np.polynomial.legendre.leggauss(4)
         t = 0.5 * (x + 1)
-        s = self.s[:-1, None] + t[None, :] * self.le
+        le = self.le[:, None]
+        s = self.s[:-1, None] + t[None, :] * le
         qx, qy = problem.loads.distributed_at(s)
-        hv = hermite(t, self.le)
-        wj = 0.5 * w * self.le
+        hv = hermite(t, le)  # (elements, 4, gauss)
+        wj = 0.5 * w * le
         qx_e = np.stack([(qx * (1 - t) * wj).sum(1), (qx * t * wj).sum(1)], axis=1)
-        qy_h = np.einsum("eg,ig,g->ei", qy, hv, wj)
+        qy_h = np.einsum("eg,eig,eg->ei", qy, hv, wj)
         return qx_e, qy_h
 
-    def distributed_axial(self, problem: Problem) -> np.ndarray:
-        """Consistent nodal axial loads of qx/n on each layer, (n, nodes), N."""
-        out = np.zeros((self.n, self.elements + 1))
-        if problem.loads.has_distributed:
-            qx_e, _ = self.distributed_moments(problem)
-            out[:, :-1] += qx_e[:, 0] / self.n
-            out[:, 1:] += qx_e[:, 1] / self.n
-        return out
+
+def nodes(length: float, breaks: tuple[float, ...], elements: int) -> tuple[np.ndarray, np.ndarray]:
+    """Node positions (mm) and element lengths (mm): between two breakpoints, equal elements of about
+    length/`elements` (at least one)."""
+    size = length / elements
+    parts, lengths = [], []
+    for a, b in zip(breaks[:-1], breaks[1:], strict=True):
+        count = max(1, round((b - a) / size))
+        parts.append(np.linspace(a, b, count + 1)[:-1])
+        lengths.append(np.full(count, (b - a) / count))
+    return np.append(np.concatenate(parts), length), np.concatenate(lengths)

@@ -1,12 +1,17 @@
 """Recovery of section resultants, layer stresses and interface fields at the nodes, step by step.
 
 Shear tractions are reported with the project's sign, τ = −τ_xy, so that ∫τ·b dy = Q (positive for a
-downward tip force). Layer axial forces come from equilibrium of each layer with its interface tractions,
-summed from the free end: N_i(s) = N_i(L) + ∫_s^L [b·(τ_xy,i − τ_xy,i−1) + qx/n] dξ, each nodal force spread
-over its node's tributary length. N, Q, M of the
-cantilever are statically determinate (Eq. 1–2 on the initial shape); the moment shared equally by the layers'
+downward tip force). Everything comes from the element forces of the converged FE solution, for any support:
+r_e = K_e·u_e − f_e (the element's nodal forces less its consistent distributed load). At a cut just inside an
+element the outboard part receives r_e at the element's far node, so (project convention, MODEL-NOTES; Eq. 1–2 on
+the initial shape) the stack's N = Σ_i r[u_i], Q = −r[w], M = r[θ] − Σ_i y_i·r[u_i] at end b, and minus these at
+end a. At a node the value just beyond it is taken (as `statics.statics` does), at the last node the value just
+before. Each sheet's axial force N_i is its element force; at a node it takes half the interface force lumped
+there (that force stands for a traction spread over the node's tributary length), all of it at s = 0 and none
+at s = L, so that dN_i/ds = b·(τ_i − τ_{i−1}) − qx/n between nodes. The moment shared equally by the sheets'
 own bending is M_l = (M + Σ y_i·N_i)/n, so that σ_i(y) = N_i/(b·δ) − (y − y_i)·M_l/(b·δ³/12) and
-∫σ·y·b dy = −M.
+∫σ·y·b dy = −M; each sheet's shear force is Q_i = M_l′ + (δ/2)·b·(τ_i + τ_{i−1}) with M_l′ = (Q − b·δ·Σ_k τ_k)/n
+(outer faces τ = 0), so that Σ Q_i = Q.
 """
 
 from __future__ import annotations
@@ -14,9 +19,12 @@ from __future__ import annotations
 import numpy as np
 
 from ..cljm.section import SectionLaw
-from ..forces import internal_forces
+from ..problem import Clamped
 from ..result import FULL_JAMMING, FULL_SLIPPING, HALF_SLIPPING, Profile, Result
+from ..schedule import is_requested
+from ..statics import statics
 from .mesh import dot
+from .supports import rigid_mode_constraint
 
 #: a Gauss point counts as slipping when |τ| ≥ (1 − SLIP_TOLERANCE)·μp
 SLIP_TOLERANCE = 1e-9
@@ -31,22 +39,33 @@ class History:
         problem = run.problem
         self.mesh = mesh
         nodes = np.arange(mesh.elements + 1)
-        self.w_dof = mesh.dof(nodes, mesh.slot_w)
-        self.t_dof = mesh.dof(nodes, mesh.slot_t)
-        self.u_dof = mesh.dof(nodes[None, :], mesh.slot_u[:, None])  # (n, nodes)
-        zero = np.zeros_like(mesh.s)
-        q = problem.loads.distributed_at(mesh.s) if problem.loads.has_distributed else None
-        self.unit_nqm = internal_forces(mesh.s, zero, mesh.s, zero, problem.loads, 1.0, q)
-        solid = mesh.b * mesh.h**3 / 12
-        fx = problem.loads.tip_force[0]
-        self.tip_axial = fx / mesh.n - problem.loads.tip_moment * mesh.layer_y * mesh.b * mesh.delta / solid
-        self.axial_loads = mesh.distributed_axial(problem)  # (n, nodes) consistent nodal qx/n per layer, N
+        self.w_dof = mesh.full_dof(nodes, mesh.slot_w)
+        self.t_dof = mesh.full_dof(nodes, mesh.slot_t)
+        self.u_dof = mesh.full_dof(nodes[None, :], mesh.slot_u[:, None])  # (n, nodes)
+        self.bending = mesh.bending_matrices()
+        self.axial_stiffness = mesh.E * mesh.b * mesh.delta / mesh.le  # (elements,)
+        if problem.loads.has_distributed:
+            qx_e, self.qy_h = mesh.distributed_moments(problem)
+            self.qx_e = qx_e / mesh.n  # (elements, 2) consistent axial load of each sheet, N
+        else:
+            self.qx_e, self.qy_h = np.zeros((mesh.elements, 2)), np.zeros((mesh.elements, 4))
+        determinate = not isinstance(problem.support, Clamped)
+        self.statics = statics(problem, mesh.s) if determinate else None
+        rigid = rigid_mode_constraint(problem)
+        self.rigid_node = None if rigid is None else mesh.node_at(rigid.s)
+        self.rigid_sheets = slice(None) if rigid is None or rigid.sheets == "all" else slice(0, 1)
+        self.point_x = np.zeros(mesh.elements + 1)  # axial point force on each sheet at each node, N
+        for point in problem.point_loads:
+            self.point_x[mesh.node_at(point.at)] += point.force[0] / mesh.n
+        self.load_scale = float(np.hypot(*problem.total_load))
         self.rows: dict[str, list] = {k: [] for k in ("load_factor", "u", "theta", "w", "tau", "slip", "N_layer",
-                                                      "sigma", "y_s", "state")}
+                                                      "M_layer", "Q_layer", "sigma", "y_s", "state", "N", "Q",
+                                                      "M")}
         self.dissipated = [0.0]
         self.energy = [0.0]
         self.work = [0.0]
-        self.moment_error = 0.0
+        self.statics_error = 0.0 if determinate else float("nan")
+        self.rigid_reaction = 0.0
         self.profiles: list[Profile] = []
         self.previous = (0.0, np.zeros(mesh.ndof))
         self.record(0.0, np.zeros(mesh.ndof), np.zeros(run.slip_op.shape[0]), 0.0)
@@ -59,23 +78,17 @@ class History:
         """Store the converged state at `load_factor`; `dissipated` is the friction work of this step."""
         run, mesh, rows = self.run, self.mesh, self.rows
         n, ne = mesh.n, mesh.elements
-        ue = np.append(u, 0.0)  # dof −1 (clamped) reads 0
+        ue = mesh.expand(u)
         w, theta, layer_u = ue[self.w_dof], ue[self.t_dof], ue[self.u_dof]
         slip = layer_u[1:] - layer_u[:-1] + mesh.delta * theta  # g_k at the nodes, mm
         t = tau_xy.reshape(ne + 1, n - 1).T  # (n − 1, nodes) τ_xy at the interface points (the nodes)
         tau = -t  # project sign: ∫τ·b dy = Q
-        slipping = np.abs(t) >= (1 - SLIP_TOLERANCE) * run.mu_p
-        # layer axial forces by equilibrium from the free end: nodal forces on each layer spread over the
-        # node's tributary length (the mean of the two neighbouring element forces)
-        pad = np.zeros((1, ne + 1))
-        force = run.weight.reshape(ne + 1, n - 1).T * t
-        nodal = np.vstack([force, pad]) - np.vstack([pad, force]) + load_factor * self.axial_loads  # (n, nodes)
-        beyond = np.cumsum(nodal[:, ::-1], axis=1)[:, ::-1] - nodal  # Σ over nodes j' > j
-        share = np.full(ne + 1, 0.5)
-        share[0], share[-1] = 1.0, 0.0
-        layer_n = load_factor * self.tip_axial[:, None] + beyond + share * nodal  # (n, nodes)
-        moment = load_factor * self.unit_nqm[2]
+        slipping = np.abs(t) >= (1 - SLIP_TOLERANCE) * run.cap.reshape(ne + 1, n - 1).T
+        normal, shear, moment, layer_n = self.section_forces(load_factor, w, theta, layer_u, t)
         m_layer = (moment + np.einsum("i,ij->j", mesh.layer_y, layer_n)) / n
+        faces = np.vstack([np.zeros(ne + 1), tau, np.zeros(ne + 1)])  # τ at the bottom … top face of each sheet
+        own = (shear - mesh.b * mesh.delta * tau.sum(axis=0)) / n  # M_l′, N
+        q_layer = own + 0.5 * mesh.delta * mesh.b * (faces[1:] + faces[:-1])
         bend = 0.5 * mesh.delta * m_layer / mesh.layer_inertia
         mean = layer_n / (mesh.b * mesh.delta)
         sigma = np.stack([mean + bend, mean - bend], axis=1)  # (n, 2 = bottom, top, nodes)
@@ -84,12 +97,41 @@ class History:
         count = slipping.sum(axis=0)
         state = np.where(count == 0, FULL_JAMMING, np.where(count == n - 1, FULL_SLIPPING, HALF_SLIPPING))
         for key, value in (("load_factor", load_factor), ("u", layer_u.mean(axis=0)), ("theta", theta),
-                           ("w", w), ("tau", tau), ("slip", slip), ("N_layer", layer_n), ("sigma", sigma),
-                           ("y_s", y_s), ("state", state.astype(np.int8))):
+                           ("w", w), ("tau", tau), ("slip", slip), ("N_layer", layer_n), ("M_layer", m_layer),
+                           ("Q_layer", q_layer), ("sigma", sigma), ("y_s", y_s), ("state", state.astype(np.int8)),
+                           ("N", normal), ("Q", shear), ("M", moment)):
             rows[key].append(value)
         self._energy(load_factor, u, tau_xy, dissipated)
-        self._moment_check(u, moment)
+        self._checks(load_factor, normal, shear, moment)
         self._profiles(load_factor, layer_n, m_layer, tau)
+
+    def section_forces(self, load_factor, w, theta, layer_u, t):
+        """(N, Q, M) of the stack (nodes,) and N_i of each sheet (n, nodes) from the element forces."""
+        mesh = self.mesh
+        n = mesh.n
+        axial = self.axial_stiffness * np.diff(layer_u, axis=1)  # (n, elements) EA·Δu/l
+        r_a = -axial - load_factor * self.qx_e[:, 0]  # r_e at the u_i of node a, (n, elements)
+        r_b = axial - load_factor * self.qx_e[:, 1]
+        wt = np.stack([w[:-1], theta[:-1], w[1:], theta[1:]], axis=1)  # (elements, 4)
+        r_w = np.einsum("eij,ej->ei", self.bending, wt) - load_factor * self.qy_h  # (elements, 4)
+        y = mesh.layer_y
+        # just beyond node j (element j, end a) for j < ne; just before the last node (last element, end b)
+        sheet = np.hstack([-r_a, r_b[:, -1:]])  # (n, nodes)
+        normal = sheet.sum(axis=0)
+        shear = np.append(r_w[:, 0], -r_w[-1, 2])
+        moment = np.append(-(r_w[:, 1] - y @ r_a), r_w[-1, 3] - y @ r_b[:, -1])
+        pad = np.zeros((1, mesh.elements + 1))
+        force = self.run.weight.reshape(-1, n - 1).T * t
+        lumped = np.vstack([force, pad]) - np.vstack([pad, force])  # interface force on each sheet at each node, N
+        share = np.full(mesh.elements + 1, 0.5)
+        share[0], share[-1] = 1.0, -1.0
+        if self.rigid_node is not None:  # reaction = forces at the node − interface and point forces there
+            j = self.rigid_node
+            before = r_b[:, j - 1] if j > 0 else 0.0
+            after = -r_a[:, j] if j < mesh.elements else 0.0
+            reaction = before - after - lumped[:, j] - load_factor * self.point_x[j]
+            self.rigid_reaction = max(self.rigid_reaction, float(np.max(np.abs(reaction[self.rigid_sheets]))))
+        return normal, shear, moment, sheet + share * lumped
 
     def _energy(self, load_factor, u, tau_xy, dissipated):
         run = self.run
@@ -102,24 +144,21 @@ class History:
             self.dissipated.append(self.dissipated[-1] + dissipated)
         self.previous = (load_factor, u)
 
-    def _moment_check(self, u, moment):
-        """Largest |M from the element strains − M from statics| at element midpoints, relative to max|M|."""
-        mesh = self.mesh
-        ue = np.append(u, 0.0)
-        lu = ue[self.u_dof]
-        strain = np.diff(lu, axis=1) / mesh.le  # (n, ne)
-        th = ue[self.t_dof]
-        curvature = (th[1:] - th[:-1]) / mesh.le  # w'' at the element midpoint of the Hermite cubic
-        axial = mesh.E * mesh.b * mesh.delta * np.einsum("i,ij->j", mesh.layer_y, strain)
-        m_fe = -axial + mesh.n * mesh.E * mesh.layer_inertia * curvature
-        m_mid = 0.5 * (moment[1:] + moment[:-1])
-        scale = np.max(np.abs(moment))
-        if scale > 0:
-            self.moment_error = max(self.moment_error, float(np.max(np.abs(m_fe - m_mid)) / scale))
+    def _checks(self, load_factor, normal, shear, moment):
+        """Largest difference between the stack's N, Q, M from the element forces and from `statics.statics`
+        (determinate supports), relative to the load (N) and to the load × length (N·mm)."""
+        if self.statics is None or load_factor == 0:
+            return
+        st, length = self.statics, self.mesh.length
+        scale = abs(load_factor) * max(self.load_scale, float(np.max(np.abs(st.M))) / length, 1e-300)
+        error = max(float(np.max(np.abs(normal - load_factor * st.N))),
+                    float(np.max(np.abs(shear - load_factor * st.Q))),
+                    float(np.max(np.abs(moment - load_factor * st.M))) / length)
+        self.statics_error = max(self.statics_error, error / scale)
 
     def _profiles(self, load_factor, layer_n, m_layer, tau):
         problem, mesh = self.run.problem, self.mesh
-        if not any(abs(load_factor - f) <= 1e-12 for f in problem.profile_load_factors):
+        if not is_requested(problem, load_factor):
             return
         d = mesh.delta
         y = np.stack([mesh.layer_y - d / 2, mesh.layer_y + d / 2], axis=1).ravel()
@@ -132,39 +171,33 @@ class History:
             shear = np.concatenate([[0.0], np.repeat(ti, 2), [0.0]])
             self.profiles.append(Profile(self.steps - 1, float(station), float(load_factor), y, shear, sigma))
 
-    def result(self, info: dict) -> Result:
+    def result(self, info: dict, first_slip: float) -> Result:
+        """The `Result`; `first_slip` is the |load factor| of the first slip (`Solver.first_slip_factor`)."""
         run, mesh, rows = self.run, self.mesh, self.rows
         problem = run.problem
         lf = np.array(rows["load_factor"])
-        nqm = [lf[:, None] * f[None, :] for f in self.unit_nqm]
         w = np.array(rows["w"])
         u = np.array(rows["u"])
-        fields = {"theta": np.array(rows["theta"]), "x": mesh.s[None, :] + u, "y": w, "N": nqm[0], "Q": nqm[1],
-                  "M": nqm[2], "y_s": np.array(rows["y_s"]), "state": np.array(rows["state"])}
+        fields = {"theta": np.array(rows["theta"]), "x": mesh.s[None, :] + u, "y": w,
+                  **{key: np.array(rows[key]) for key in ("N", "Q", "M", "y_s", "state")}}
         law = SectionLaw.of(problem)
         extras = {
             "interface_y": mesh.interface_y, "layer_y": mesh.layer_y,
             "slip": np.array(rows["slip"]), "tau": np.array(rows["tau"]),
-            "layer_N": np.array(rows["N_layer"]), "layer_sigma": np.array(rows["sigma"]),
+            "layer_N": np.array(rows["N_layer"]), "layer_M": np.array(rows["M_layer"]),
+            "layer_Q": np.array(rows["Q_layer"]), "layer_sigma": np.array(rows["sigma"]),
             "elastic_energy": np.array(self.energy), "external_work": np.array(self.work),
         }
-        info = dict(info, moment_check=self.moment_error)
+        info = dict(info, statics_check=self.statics_error)
+        if self.rigid_node is not None:
+            info["rigid_mode_reaction_N"] = self.rigid_reaction
         flags = []
         kt_ref = problem.beam.youngs_modulus / mesh.delta
         if run.kt < 100 * kt_ref:
             flags.append(f"stick stiffness k_t = {run.kt:.4g} N/mm³ is below 100·E/δ = {100 * kt_ref:.4g} N/mm³: "
                          "the stuck stack is noticeably compliant")
+        slip_load = first_slip * self.load_scale if self.load_scale > 0 else float("nan")
         return Result(model="layers", problem=problem, s=mesh.s.copy(), load_factor=lf, tip_dx=u[:, -1],
                       tip_dy=w[:, -1], fields=fields, profiles=self.profiles, q_slip=law.q_slip, q_max=law.q_max,
-                      dissipated=np.array(self.dissipated), extras=extras, flags=flags, info=info)
-
-
-def _to_nodes(t: np.ndarray) -> np.ndarray:
-    """Gauss-point values (elements, interfaces, 2) to nodes (interfaces, nodes): the mean of the two
-    neighbouring points, the nearest point at the ends."""
-    ne = t.shape[0]
-    out = np.empty((t.shape[1], ne + 1))
-    out[:, 0] = t[0, :, 0]
-    out[:, -1] = t[-1, :, 1]
-    out[:, 1:-1] = 0.5 * (t[:-1, :, 1] + t[1:, :, 0]).T
-    return out
+                      first_slip=slip_load, dissipated=np.array(self.dissipated), extras=extras, flags=flags,
+                      info=info)

@@ -3,8 +3,11 @@
 Each load step solves R(u) = f_int(u) − λ·f = 0 by Newton–Raphson. The interface law is elastic–perfectly
 plastic with a return mapping at every interface node (history: plastic slip g_p per point):
 
-    τ_trial = k_t·(g − g_p,old);  |τ_trial| ≤ μp: τ = τ_trial (stick, tangent k_t);
-    else τ = μp·sign(τ_trial), g_p = g − τ/k_t (slip, consistent tangent 0).
+    τ_trial = k_t·(g − g_p,old);  |τ_trial| ≤ τ_c: τ = τ_trial (stick, tangent k_t);
+    else τ = τ_c·sign(τ_trial), g_p = g − τ/k_t (slip, consistent tangent 0),
+
+with the friction capacity τ_c of each point from `Solver.capacity`: μ·p, plus μ·T/(b·l) at the nodes where a
+surface passes a normal force T into the interface (`load_transfer = "surface"`).
 
 The tangent is the layers' constant stiffness plus Σ c·k·Bᵀ·B over the sticking points, a symmetric positive
 definite banded matrix factorised (LAPACK gbtrf) only when the stick set changes. A step that does
@@ -20,23 +23,28 @@ import numpy as np
 from scipy.linalg import lapack
 
 from ..errors import SolverError, UnsupportedFeatureError
-from ..problem import Problem
+from ..problem import Cantilever, Problem
+from ..schedule import TOLERANCE, legs
 from .mesh import Mesh, dot, norm
 from .options import AUTO_STICK_FACTOR, LayersOptions
 from .output import History
+from .supports import pressing_forces, rigid_mode_constraint, transmitted
 
 NAME = "layers"
 LINE_SEARCH_SLOPE = 0.01  # accept a step length once the slope of the potential has dropped to this fraction
 LINE_SEARCH_EVALUATIONS = 30
 ROUNDOFF_MARGIN = 1e3  # an exactly solved linear system may sit this far above `tolerance` by round-off
+#: tangent stiffness of a slipping point, relative to k_t, where sheets can float (two supports holding only w, an
+#: asymmetric load): it keeps Newton's matrix regular while a whole interface slips; the residual is unchanged
+FLOATING_TANGENT = 1e-10
 
 
 def check_supported(problem: Problem, options: LayersOptions) -> None:
     """Reject what the model does not do, naming the feature."""
-    if problem.support.type != "cantilever" or problem.loads.points:
-        raise UnsupportedFeatureError(NAME, f"support.type = '{problem.support.type}' and load.point_forces (not yet)",
-                                      "use the cantilever with a tip force")
     if options.geometry == "large":
+        if not isinstance(problem.support, Cantilever):
+            raise UnsupportedFeatureError(NAME, f"geometry = 'large' with support.type = '{problem.support.type}'",
+                                          "use geometry = 'small' for bending tests and two supports")
         raise UnsupportedFeatureError(NAME, "geometry = 'large' (large deflections of the shared centre line)",
                                       "use geometry = 'small', or the cljm model for large deflections")
     if not problem.beam.is_straight:
@@ -53,18 +61,18 @@ def stick_stiffness(problem: Problem, options: LayersOptions) -> float:
 
 
 def load_targets(problem: Problem, steps: int) -> list[float]:
-    """Load factors to land on, in order: `steps` equal steps per path segment, plus every vertex and every
-    requested profile load factor each time a segment passes it."""
+    """Load factors to land on, in order: the ends of every leg of `schedule.legs` (path vertices and requested
+    load factors), and between them the points of `steps` equal steps per path segment."""
     targets: list[float] = []
-    for a, b in zip(problem.path[:-1], problem.path[1:], strict=True):
-        grid = list(np.linspace(a, b, steps + 1)[1:])
-        lo, hi = min(a, b), max(a, b)
-        tol = 1e-9 * abs(b - a)
-        extra = [f for f in problem.profile_load_factors if lo < f < hi]
-        grid = [g for g in grid if all(abs(g - f) > tol for f in extra)] + extra
-        grid.sort(reverse=b < a)
-        grid[-1] = b
-        targets.extend(grid)
+    vertices = iter(zip(problem.path[:-1], problem.path[1:], strict=True))
+    a, b = next(vertices)
+    for start, end in legs(problem):
+        if start == b:
+            a, b = next(vertices)
+        tol = TOLERANCE * abs(b - a)
+        lo, hi = min(start, end) + tol, max(start, end) - tol
+        targets.extend(g for g in np.linspace(a, b, steps + 1)[1:-1] if lo < g < hi)
+        targets.append(end)
     return targets
 
 
@@ -75,9 +83,14 @@ class Solver:
         self.problem, self.options, self.progress = problem, options, progress
         self.mesh = mesh = Mesh(problem, options.elements)
         self.kt = stick_stiffness(problem, options)
-        self.mu_p = problem.beam.friction * problem.pressure
+        self.mu, self.pressure = problem.beam.friction, problem.pressure
+        self.mu_p = self.mu * self.pressure
         self.bulk_band, self.bulk = mesh.bulk_matrix()
         self.slip_op, self.weight, self.band_map = mesh.interface_operator()
+        self.contact = self.contact_forces(problem)
+        self.cap = self.capacity(0.0)
+        floating = rigid_mode_constraint(problem)
+        self.slip_tangent = FLOATING_TANGENT if floating is not None and floating.sheets != "all" else 0.0
         self.slip_op_t = self.slip_op.T.tocsr()
         self.force = mesh.load_vector(problem)
         self.force_norm = norm(self.force) or 1.0
@@ -89,6 +102,33 @@ class Solver:
         self.iterations = 0
         self.cuts = 0
         self.load_factor = 0.0
+
+    def contact_forces(self, problem: Problem) -> dict[int, np.ndarray]:
+        """Normal force (N) that surface-transferred loads pass into each interface point at load factor +1 and
+        −1 (`supports.transmitted`; zeros for `load_transfer = 'shared'`)."""
+        mesh, n = self.mesh, self.mesh.n
+        out = {1: np.zeros((mesh.elements + 1, n - 1)), -1: np.zeros((mesh.elements + 1, n - 1))}
+        for s, fy in pressing_forces(problem):
+            node = mesh.node_at(s)
+            for sign in (1, -1):
+                out[sign][node] += transmitted(sign * fy, n)
+        return {sign: value.ravel() for sign, value in out.items()}
+
+    def capacity(self, load_factor: float) -> np.ndarray:
+        """Friction capacity τ_c (MPa) of every interface point at `load_factor`: μ·p plus the point capacity
+        μ·T (N) of the normal force T a surface passes through it, per its area b·l."""
+        extra = self.contact[1 if load_factor >= 0 else -1]
+        return self.mu * (self.pressure + abs(load_factor) * extra / self.weight)
+
+    def first_slip_factor(self) -> float:
+        """|load factor| at which the first interface point slips on the first leg of the path: before any slip
+        the response is linear, τ = λ·τ₁ with τ₁ of the all-stick solution at λ = 1, and a point slips when
+        λ·|τ₁| reaches μp + λ·μT₁/(b·l). inf if no point ever slips."""
+        sign = 1 if self.problem.path[1] > 0 else -1
+        tau1 = np.abs(self.kt * (self.slip_op @ self.solve_tangent(np.zeros(len(self.gp), np.int8), self.force)))
+        margin = tau1 - self.mu * self.contact[sign] / self.weight
+        reached = margin > 0
+        return float(np.min(self.mu_p / margin[reached])) if reached.any() else float("inf")
 
     def predict(self, previous, current: float, target: float) -> np.ndarray | None:
         """Start of the Newton iteration for a step current → target: the last step's displacement increment
@@ -103,8 +143,9 @@ class Solver:
         signed state (0 stick, ±1 slipping in the sense of ±g)."""
         g = self.slip_op @ u
         trial = self.kt * (g - self.gp)
-        stick = np.abs(trial) <= self.mu_p
-        tau = np.where(stick, trial, self.mu_p * np.sign(trial))
+        cap = self.cap
+        stick = np.abs(trial) <= cap
+        tau = np.where(stick, trial, cap * np.sign(trial))
         gp = np.where(stick, self.gp, g - tau / self.kt)
         return g, tau, gp, np.where(stick, 0, np.sign(trial)).astype(np.int8)
 
@@ -116,8 +157,8 @@ class Solver:
         gbtrf/gbtrs; refactorised only when the stick set changed)."""
         stick = state == 0
         if self.factor is None or not np.array_equal(stick, self.factor_stick):
-            self.factor = self.factorise(self.bulk_band + (self.band_map @ (self.kt * stick)).reshape(
-                self.bulk_band.shape))
+            tangent = self.kt * np.where(stick, 1.0, self.slip_tangent)
+            self.factor = self.factorise(self.bulk_band + (self.band_map @ tangent).reshape(self.bulk_band.shape))
             self.factor_stick = stick
             self.factorisations += 1
         lu, piv = self.factor
@@ -136,7 +177,7 @@ class Solver:
         lu, piv, info = lapack.dgbtrf(full, kd, kd, overwrite_ab=True)
         if info != 0:
             raise SolverError(NAME, self.load_factor, f"the tangent stiffness is singular (LAPACK gbtrf info "
-                              f"{info})", "check the beam data; every layer must be clamped at s = 0")
+                              f"{info})", "check the beam data and the supports")
         return lu, piv
 
     def state(self, u: np.ndarray, load_factor: float):
@@ -155,6 +196,7 @@ class Solver:
         the state its tangent assumed (the piecewise linear equations are then solved exactly) and the residual
         is within ROUNDOFF_MARGIN of that tolerance."""
         self.load_factor = load_factor
+        self.cap = self.capacity(load_factor)
         current = self.state(self.u.copy() if start is None else start, load_factor)
         limit = self.options.tolerance * self.force_norm
         for _ in range(self.options.max_iterations):
@@ -163,7 +205,7 @@ class Solver:
             self.iterations += 1
             du = -self.solve_tangent(current[4], current[-1])
             following, full = self.line_search(current, du, load_factor)
-            if full and np.array_equal(following[4], current[4]) \
+            if full and not self.slip_tangent and np.array_equal(following[4], current[4]) \
                     and norm(following[-1]) <= ROUNDOFF_MARGIN * limit:
                 return following
             current = following
@@ -185,7 +227,7 @@ class Solver:
 
         def slope(alpha: float) -> float:
             trial = self.kt * (g0 + alpha * dg - self.gp)
-            return fixed + alpha * curvature + dot(np.clip(trial, -self.mu_p, self.mu_p), weighted)
+            return fixed + alpha * curvature + dot(np.clip(trial, -self.cap, self.cap), weighted)
 
         a, fa, b, fb = 0.0, slope0, 1.0, slope(1.0)
         if fb <= LINE_SEARCH_SLOPE * abs(slope0):
@@ -215,6 +257,7 @@ def solve(problem: Problem, options: LayersOptions | None = None, progress=None)
     check_supported(problem, options)
     started = time.perf_counter()
     run = Solver(problem, options, progress)
+    first_slip = run.first_slip_factor()
     history = History(run)
     current = 0.0
     previous = None  # (load factor, u) of the step before the last one, for the predictor
@@ -234,7 +277,7 @@ def solve(problem: Problem, options: LayersOptions | None = None, progress=None)
                 increment /= 2
                 continue
             u, tau, gp, _, _, _ = state
-            dissipated = float(np.sum(run.weight * run.mu_p * np.abs(gp - run.gp)))
+            dissipated = float(np.sum(run.weight * run.cap * np.abs(gp - run.gp)))
             previous = (current, run.u)
             run.u, run.gp = u, gp
             current = trial
@@ -246,4 +289,4 @@ def solve(problem: Problem, options: LayersOptions | None = None, progress=None)
     info = {"run_time_s": time.perf_counter() - started, "options": dataclasses.asdict(options),
             "stick_stiffness": run.kt, "newton_iterations": run.iterations, "factorisations": run.factorisations,
             "step_cuts": run.cuts, "dofs": run.mesh.ndof, "half_bandwidth": run.mesh.kd}
-    return history.result(info)
+    return history.result(info, first_slip)
