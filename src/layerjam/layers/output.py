@@ -58,9 +58,9 @@ class History:
         for point in problem.point_loads:
             self.point_x[mesh.node_at(point.at)] += point.force[0] / mesh.n
         self.load_scale = float(np.hypot(*problem.total_load))
-        self.rows: dict[str, list] = {k: [] for k in ("load_factor", "u", "theta", "w", "tau", "slip", "N_layer",
-                                                      "M_layer", "Q_layer", "sigma", "y_s", "state", "N", "Q",
-                                                      "M")}
+        keys = ("load_factor", "u", "theta", "w", "tau", "slip", "slipping", "N_layer", "M_layer", "Q_layer", "sigma",
+                "y_s", "state", "N", "Q", "M")
+        self.rows: dict[str, list] = {k: [] for k in keys}
         self.dissipated = [0.0]
         self.energy = [0.0]
         self.work = [0.0]
@@ -97,7 +97,8 @@ class History:
         count = slipping.sum(axis=0)
         state = np.where(count == 0, FULL_JAMMING, np.where(count == n - 1, FULL_SLIPPING, HALF_SLIPPING))
         for key, value in (("load_factor", load_factor), ("u", layer_u.mean(axis=0)), ("theta", theta),
-                           ("w", w), ("tau", tau), ("slip", slip), ("N_layer", layer_n), ("M_layer", m_layer),
+                           ("w", w), ("tau", tau), ("slip", slip), ("slipping", slipping), ("N_layer", layer_n),
+                           ("M_layer", m_layer),
                            ("Q_layer", q_layer), ("sigma", sigma), ("y_s", y_s), ("state", state.astype(np.int8)),
                            ("N", normal), ("Q", shear), ("M", moment)):
             rows[key].append(value)
@@ -183,7 +184,7 @@ class History:
         law = SectionLaw.of(problem)
         extras = {
             "interface_y": mesh.interface_y, "layer_y": mesh.layer_y,
-            "slip": np.array(rows["slip"]), "tau": np.array(rows["tau"]),
+            "slip": np.array(rows["slip"]), "tau": np.array(rows["tau"]), "slipping": np.array(rows["slipping"]),
             "layer_N": np.array(rows["N_layer"]), "layer_M": np.array(rows["M_layer"]),
             "layer_Q": np.array(rows["Q_layer"]), "layer_sigma": np.array(rows["sigma"]),
             "elastic_energy": np.array(self.energy), "external_work": np.array(self.work),

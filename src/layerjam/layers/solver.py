@@ -35,7 +35,8 @@ LINE_SEARCH_SLOPE = 0.01  # accept a step length once the slope of the potential
 LINE_SEARCH_EVALUATIONS = 30
 ROUNDOFF_MARGIN = 1e3  # an exactly solved linear system may sit this far above `tolerance` by round-off
 #: tangent stiffness of a slipping point, relative to k_t, where sheets can float (two supports holding only w, an
-#: asymmetric load): it keeps Newton's matrix regular while a whole interface slips; the residual is unchanged
+#: asymmetric load, μ > 0): it keeps Newton's matrix regular in an iteration where a whole interface slips; the
+#: residual, and so the converged answer, does not contain it
 FLOATING_TANGENT = 1e-10
 
 
@@ -205,7 +206,7 @@ class Solver:
             self.iterations += 1
             du = -self.solve_tangent(current[4], current[-1])
             following, full = self.line_search(current, du, load_factor)
-            if full and not self.slip_tangent and np.array_equal(following[4], current[4]) \
+            if full and np.array_equal(following[4], current[4]) \
                     and norm(following[-1]) <= ROUNDOFF_MARGIN * limit:
                 return following
             current = following

@@ -57,15 +57,19 @@ def rigid_mode_constraint(problem: Problem) -> Constraint | None:
 
     On two supports that hold only w, each sheet may translate along s wherever its interfaces slip (or μ = 0).
     For a mirror-symmetric problem every u_i is antisymmetric about mid-length, so u_i(L/2) = 0 for all sheets
-    is exact and carries no force. Otherwise the bottom sheet's u is held at the first support: the pin of a
-    simply supported beam, whose reaction is the axial load (zero without one); the remaining relative
-    translations are held by the sticking interface points (see `Solver.FLOATING_TANGENT`)."""
+    is exact and carries no force. Otherwise u is held at the first support (the pin of a simply supported beam,
+    whose reaction is the axial load, zero without one): of every sheet if μ = 0 (the sheets do not touch
+    tangentially, each floats on its own), else of the bottom sheet only, the global translation; holding more
+    sheets there would force the interfaces' slip to zero at that point. The sheets' relative translations are then
+    held by the interface points that stick (at equilibrium each interface has one: its friction forces must
+    balance); `Solver.FLOATING_TANGENT` keeps Newton's matrix regular in iterations where none does.
+    """
     support, beam = problem.support, problem.beam
     if any("u" in c.dofs for c in support.constraints(beam)):
         return None
     if is_symmetric(problem):
         return Constraint(beam.length / 2, ("u",), "all")
-    return Constraint(support.ends(beam)[0], ("u",), "bottom")
+    return Constraint(support.ends(beam)[0], ("u",), "all" if beam.friction == 0 else "bottom")
 
 
 def held(problem: Problem) -> tuple[Constraint, ...]:
