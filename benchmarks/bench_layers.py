@@ -1,8 +1,11 @@
-"""Speed of the layer-wise stick–slip model on the paper's FEA case with n = 25 layers and 400 elements.
+"""Speed of the layer-wise stick–slip model with n = 25 layers: the paper's FEA cantilever (400 elements) and a
+three-point bending test with overhangs (Caruso et al. 2023 strips: 180 mm on a 100 mm span, δ = 0.1 mm,
+b = 60 mm, E = 1.7 GPa, μ = 0.55, p = 68 kPa) loaded to 1.5 × its first-slip load.
 
-Run: python benchmarks/bench_layers.py. Prints the wall time of a monotonic curve (100 load steps, 0 → 5.5 N)
-and of one full load cycle 0 → 1 → 0 → −1 → 0 (100 and 25 steps per segment), the solver's counters, and the
-ratios to the 2 s target. The best of `REPEATS` runs is reported (the machine may be shared).
+Run: python benchmarks/bench_layers.py. Prints the wall time of a monotonic cantilever curve (100 load steps,
+0 → 5.5 N), of one full load cycle 0 → 1 → 0 → −1 → 0 (100 and 25 steps per segment), and of the three-point curve
+(50 steps, 200 and 400 elements), the solver's counters, and the ratios to the 2 s target. The best of `REPEATS`
+runs is reported (the machine may be shared).
 """
 
 from __future__ import annotations
@@ -44,6 +47,21 @@ def main() -> None:
         print(f"{'':44s} ratio to the monotonic curve: {seconds / monotonic:5.2f}")
     print(f"tip deflection at 5.5 N: {curve.tip_deflection[-1]:.4f} mm; dofs {curve.info['dofs']}, "
           f"half-bandwidth {curve.info['half_bandwidth']}")
+    bending = three_point(25)
+    for elements in (200, 400):
+        seconds, result = timed(bending, LayersOptions(elements=elements, steps=50))
+        report(f"three-point, overhangs 40 mm, {elements} elements", seconds, result)
+        print(f"{'':44s} ratio to the cantilever curve: {seconds / monotonic:5.2f}; first slip "
+              f"{result.first_slip:.4f} N, deflection at {result.load[-1]:.3f} N: {result.deflection[-1]:.4f} mm")
+
+
+def three_point(layers: int) -> lj.Problem:
+    """Caruso et al.'s strip of `layers` sheets in three-point bending to 1.5 × the first-slip load 2·Q_slip."""
+    beam = lj.Beam(length=180.0, width=60.0, height=0.1 * layers, layers=layers, youngs_modulus=1700.0,
+                   friction=0.55)
+    q_slip = 2 / 3 * 0.55 * 0.068 * beam.area  # Eq. 5
+    return lj.Problem(beam=beam, pressure=0.068, loads=lj.Loads(force=-1.5 * 2 * q_slip),
+                      support=lj.ThreePointBending(span=100.0))
 
 
 if __name__ == "__main__":

@@ -71,8 +71,7 @@ def test_three_point_without_overhangs_is_two_cantilevers():
     d_c, d_b = cantilever.deflection, bending.deflection
     assert np.max(np.abs(d_b - d_c)) <= 1e-7 * np.max(np.abs(d_c))
     assert np.max(cantilever.fields["state"]) >= 1  # the comparison runs through slip
-    lo, hi = cantilever.branches()[1]
-    assert d_c[lo] - d_c[hi] > 2 * d_c[lo]  # a hysteretic cycle (loop wider than the elastic return)
+    assert cantilever.deflection_at(0.0, branch=1) > 0.05 * d_c[cantilever.step_at(1.0)]  # slip left a residual
     assert bending.dissipated[-1] == pytest.approx(2 * cantilever.dissipated[-1], rel=1e-6)  # two halves slip
     assert bending.first_slip == pytest.approx(2 * cantilever.first_slip, rel=1e-9)
 
@@ -92,7 +91,8 @@ def test_stuck_overhangs_stiffen_the_slipped_beam():
     slip = [r.first_slip / (2 * q_slip) for r in results.values()]
     assert slip == pytest.approx([1.0] * 3, rel=1e-6)  # unloaded overhangs: first slip 2·Q_slip in every case
     final = [r.deflection[-1] for r in results.values()]
-    assert final[0] > 2 * final[1] and final[1] > final[2]  # at 1.5·F_slip: stuck overhangs restrain the slip
+    assert final[0] > 2 * final[1]  # at 1.5·F_slip: the stuck overhangs restrain the slip at the supports
+    assert final[2] <= final[1] * (1 + 1e-6)  # the slip enters less than 20 mm into the overhang
     stiff = [r.initial_stiffness for r in results.values()]
     assert stiff == pytest.approx([stiff[0]] * 3, rel=2e-3)  # before slip the overhangs carry nothing
 

@@ -38,6 +38,8 @@ ROUNDOFF_MARGIN = 1e3  # an exactly solved linear system may sit this far above 
 #: asymmetric load, μ > 0): it keeps Newton's matrix regular in an iteration where a whole interface slips; the
 #: residual, and so the converged answer, does not contain it
 FLOATING_TANGENT = 1e-10
+#: largest number of interface points whose state may differ from the factorised tangent before it is refactorised
+LOW_RANK = 24
 
 
 def check_supported(problem: Problem, options: LayersOptions) -> None:
@@ -99,6 +101,7 @@ class Solver:
         self.gp = np.zeros(self.slip_op.shape[0])
         self.factor = None
         self.factor_stick = None
+        self.columns: dict[int, np.ndarray] = {}
         self.factorisations = 0
         self.iterations = 0
         self.cuts = 0
@@ -155,13 +158,35 @@ class Solver:
 
     def solve_tangent(self, state: np.ndarray, rhs: np.ndarray) -> np.ndarray:
         """Solve K_t·x = rhs with the consistent tangent of the signed interface `state` (banded LU, LAPACK
-        gbtrf/gbtrs; refactorised only when the stick set changed)."""
+        gbtrf/gbtrs). The factors of the last factorised stick set are reused: where at most `LOW_RANK` points
+        changed state, K_t = K_0 + U·C·Uᵀ (U the slip-operator rows of those points, C their change of c·k) is
+        solved exactly by the Woodbury identity, x = y − Z·(C⁻¹ + Uᵀ·Z)⁻¹·Uᵀ·y with y = K_0⁻¹·rhs, Z = K_0⁻¹·U
+        (columns of Z are kept until the next factorisation); otherwise K_t is factorised afresh."""
         stick = state == 0
-        if self.factor is None or not np.array_equal(stick, self.factor_stick):
+        changed = None if self.factor is None else np.flatnonzero(stick != self.factor_stick)
+        if changed is None or len(changed) > LOW_RANK:
             tangent = self.kt * np.where(stick, 1.0, self.slip_tangent)
             self.factor = self.factorise(self.bulk_band + (self.band_map @ tangent).reshape(self.bulk_band.shape))
             self.factor_stick = stick
+            self.columns = {}
             self.factorisations += 1
+            changed = changed[:0] if changed is not None else np.zeros(0, int)
+        x = self.base_solve(rhs)
+        if len(changed):
+            missing = [p for p in changed if p not in self.columns]
+            if missing:
+                solved = self.base_solve(self.slip_op[missing].T.toarray())
+                self.columns.update(zip(missing, solved.T, strict=True))
+            z = np.stack([self.columns[p] for p in changed], axis=1)
+            rows = self.slip_op[changed]
+            sign = np.where(stick[changed], 1.0, -1.0)
+            c = sign * self.kt * (1.0 - self.slip_tangent) * self.weight[changed]
+            capacitance = np.diag(1.0 / c) + (rows @ z)
+            x = x - z @ np.linalg.solve(capacitance, rows @ x)
+        return x
+
+    def base_solve(self, rhs: np.ndarray) -> np.ndarray:
+        """K_0⁻¹·rhs with the stored factors (one or several right-hand sides)."""
         lu, piv = self.factor
         x, info = lapack.dgbtrs(lu, self.mesh.kd, self.mesh.kd, rhs, piv)
         return x
