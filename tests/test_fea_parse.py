@@ -37,7 +37,9 @@ def test_deck_writer_reproduces_stored_deck():
 def test_deck_contents():
     text = deck.write(fixture_problem(), FIXTURE_OPTIONS).text
     assert "TYPE=NODE TO SURFACE" in text and "*FRICTION\n0.5," in text
-    assert "PRESSURE-OVERCLOSURE=LINEAR" in text and "CLAMP,1,2" in text and "ZFACE,3,3" in text
+    assert "PRESSURE-OVERCLOSURE=LINEAR" in text and "HOLDX,1,1" in text and "ZFACE,3,3" in text
+    # the clamp is seated on its bottom face while the vacuum presses the stack, then frozen in y
+    assert "\nSEAT,2,2\n" in text and text.index("*BOUNDARY,FIXED\nHOLDY,2,2") > text.index("*DLOAD")
     # E scaled by b/t = 40 and by stiffness_scale 1000; p by b/t only
     assert "*ELASTIC\n12000000,0.3" in text and ",P3,4\n" in text
     frictionless = lj.Problem(beam=lj.Beam(40, 20, 5, 2, 300, 0.0), pressure=0.1, loads=lj.Loads((0, -1)))
@@ -59,8 +61,11 @@ def test_parser_round_trip_on_stored_output():
     parsed = parse.parse((DATA / "two_layers.dat").read_text(), d, (0.5,))
     np.testing.assert_allclose(parsed.load_factor, [0, 0.25, 0.5, 0.75, 1.0])
     # stuck branch: deflection proportional to load (1.3488 mm/N·4 N·load factor), then slip at 4 N
-    np.testing.assert_allclose(parsed.tip_dy[:4], [0.0, -0.3372024, -0.6744047, -1.0116333], atol=1e-6)
-    assert parsed.tip_dy[-1] == pytest.approx(-2.0399658, abs=1e-6)
+    np.testing.assert_allclose(parsed.tip_dy[:4], [0.0, -0.337091, -0.6742365, -1.011439], atol=1e-6)
+    assert parsed.tip_dy[-1] == pytest.approx(-2.0355978, abs=1e-6)
+    # first slip between the last stuck increment (3 N) and the first slipped one (4 N)
+    assert parsed.first_slip == pytest.approx(0.76651, abs=1e-4)
+    assert not parsed.state[3].any() and parsed.state[4].any()
     assert parsed.y.shape == (5, 6) and parsed.x.shape == (5, 6)
     assert parsed.y[-1, -1] == pytest.approx(parsed.tip_dy[-1], rel=0.01)
     assert np.all(parsed.friction_ratio <= 1.02) and parsed.friction_ratio[-1] == pytest.approx(1.0, abs=1e-5)
@@ -86,7 +91,7 @@ def test_read_dat_tables():
     (dict(beam=lj.Beam(40, 20, 5, 2, 300, 0.5, arc_radius=100.0)), "initial curvature"),
     (dict(loads=lj.Loads((0, -1), distributed=(0, -0.1))), "distributed load"),
     (dict(loads=lj.Loads((0, -1), tip_moment=1.0)), "tip moment"),
-    (dict(loads=lj.Loads((1.0, -1))), "x tip force"),
+    (dict(loads=lj.Loads((1.0, -1))), "x point or tip force"),
 ])
 def test_unsupported_features(change, feature):
     fields = dict(beam=lj.Beam(40, 20, 5, 2, 300, 0.5), pressure=0.1, loads=lj.Loads((0, -1)))

@@ -1,12 +1,14 @@
-"""The `calculix` model: a 2D finite-element check of a layer jamming cantilever with frictional contact,
-solved by CalculiX ccx (2.20), geometrically linear.
+"""The `calculix` model: a 2D finite-element check of a layer jamming beam on any support with frictional
+contact, solved by CalculiX ccx (2.20), geometrically linear.
 
 Each layer is its own mesh of bricks (a plane-stress slab, see `deck`); adjacent layers touch through
 node-to-surface contact with a linear penalty and Coulomb friction μ; the vacuum pressure p acts on the top and
-bottom faces, is applied first and held; the tip force (y only) is shared by all free-end nodes and ramped along
-the load path. See docs/fea.md for what a user must know (scaling, defaults, limits).
+bottom faces, is applied first and held; supports hold node columns and point forces (y only) load node columns
+(`problem.support.load_transfer`, see `deck`), ramped along the load path. See docs/fea.md for what a user
+must know (scaling, defaults, limits).
 
-Result: `tip_dx`, `tip_dy` (mm, mean of the free-end nodes), fields `x`, `y` (mm, mean over the layers at each
+Result: `tip_dx`, `tip_dy` (mm, mean of the nodes at s = L), `first_slip` (N, exact from the linear
+pre-slip contact tractions, see `parse.first_slip`), fields `x`, `y` (mm, mean over the layers at each
 node column), `theta` (rad, dy/dx, small rotations) and `state` (0 no interface slips at that x, 1 some, 2 all),
 profiles of σ_xx and τ_xy (MPa) at the integration-point heights of the elements at each station.
 extras: `friction_ratio` (per step, the largest |τ|/(μ·p_c) over slave nodes in contact; NaN for μ = 0),
@@ -39,9 +41,6 @@ ROTATION_LIMIT = 2e-4
 
 def check_supported(problem: Problem, options: FeaOptions) -> None:
     """Raise UnsupportedFeatureError for what the FE model does not represent."""
-    if problem.support.type != "cantilever" or problem.loads.points:
-        raise UnsupportedFeatureError(NAME, f"support.type = '{problem.support.type}' and load.point_forces (not yet)",
-                                      "use the cantilever with a tip force")
     beam, loads = problem.beam, problem.loads
     if options.geometry == "large":
         raise UnsupportedFeatureError(NAME, "geometry 'large'", "the FE model is geometrically linear by "
@@ -54,9 +53,9 @@ def check_supported(problem: Problem, options: FeaOptions) -> None:
         raise UnsupportedFeatureError(NAME, "a distributed load (load.distributed)", "use a tip force")
     if loads.tip_moment != 0:
         raise UnsupportedFeatureError(NAME, "a tip moment (load.tip_moment)", "use a tip force")
-    if loads.tip_force[0] != 0:
-        raise UnsupportedFeatureError(NAME, "an x tip force (load.tip_force[0])",
-                                      "only a transverse (y) tip force is modelled")
+    if any(point.force[0] != 0 for point in problem.point_loads):
+        raise UnsupportedFeatureError(NAME, "an x point or tip force (load.tip_force[0], load.point_forces)",
+                                      "only transverse (y) point forces are modelled")
 
 
 def solve(problem: Problem, options: FeaOptions | None = None, progress=None) -> Result:
@@ -87,6 +86,7 @@ def solve(problem: Problem, options: FeaOptions | None = None, progress=None) ->
         tip_dy=parsed.tip_dy,
         fields={"x": parsed.x, "y": parsed.y, "theta": parsed.theta, "state": parsed.state},
         profiles=parsed.profiles, q_slip=law.q_slip, q_max=law.q_max,
+        first_slip=parsed.first_slip * float(np.hypot(*problem.total_load)),
         extras={"friction_ratio": ratio, "slip_fraction": parsed.slip_fraction}, flags=flags,
         info={"run_time_s": time.perf_counter() - start, "ccx_time_s": output.seconds,
               "increments": output.increments, "options": dataclasses.asdict(options),

@@ -1,4 +1,5 @@
-"""Write the CalculiX input deck of a layer jamming cantilever: one brick mesh per layer, frictional contact.
+"""Write the CalculiX input deck of a layer jamming stack on any support: one brick mesh per layer, frictional
+contact.
 
 The plane-stress beam of width b is modelled as a slab of thickness t (`model_thickness`, one element across,
 u_z = 0 on the face z = 0, the other face free, so σ_zz ≈ 0). E, p, the contact penalty and the stick slope are
@@ -15,6 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import schedule
 from ..problem import Problem
 from .options import FeaOptions
 
@@ -69,28 +71,52 @@ class Deck:
 
 
 def legs_of(problem: Problem) -> list[Leg]:
-    """Split the load path into ccx steps that end on every path vertex and every profile load factor."""
-    legs, t = [], 1.0
-    marks = set(problem.profile_load_factors)
-    for a, b in zip(problem.path, problem.path[1:], strict=False):
-        lo, hi = min(a, b), max(a, b)
-        inner = sorted((m for m in marks if lo < m < hi), reverse=b < a)
-        for a0, a1 in zip([a, *inner], [*inner, b], strict=True):
-            legs.append(Leg(t, t + abs(a1 - a0), a0, a1))
-            t += abs(a1 - a0)
-    return legs
+    """The load path as ccx steps: `schedule.legs` (every path vertex and requested level), solver time
+    running from 1 (the end of the pressure step) by |Δ load factor| per step."""
+    out, t = [], 1.0
+    for a0, a1 in schedule.legs(problem):
+        out.append(Leg(t, t + abs(a1 - a0), a0, a1))
+        t += abs(a1 - a0)
+    return out
+
+
+def is_symmetric(problem: Problem) -> bool:
+    """Two supports (always centred) and point forces that mirror each other about s = L/2."""
+    length = problem.beam.length
+    here = sorted((p.at, p.force[1]) for p in problem.point_loads)
+    mirrored = sorted((length - p.at, p.force[1]) for p in problem.point_loads)
+    return len(problem.support.ends(problem.beam)) == 2 and all(
+        abs(a[0] - b[0]) <= 1e-9 * length and math.isclose(a[1], b[1], rel_tol=1e-12)
+        for a, b in zip(here, mirrored, strict=True))
+
+
+def stations_along(problem: Problem, mesh_size: float) -> np.ndarray:
+    """Node columns (mm): every support, point load, s = 0, L (and L/2 for a two-support beam), with
+    elements of at most `mesh_size` between them."""
+    length = problem.beam.length
+    marks = {0.0, length, *problem.support.ends(problem.beam), *(p.at for p in problem.point_loads)}
+    if len(problem.support.ends(problem.beam)) == 2:
+        marks.add(length / 2)
+    marks = sorted(marks)
+    points = [marks[0]]
+    for a, b in zip(marks[:-1], marks[1:], strict=True):
+        if b - a <= 1e-9 * length:
+            continue
+        count = max(1, math.ceil((b - a) / mesh_size - 1e-9))
+        points.extend(np.linspace(a, b, count + 1)[1:])
+    return np.array(points)
 
 
 def write(problem: Problem, options: FeaOptions) -> Deck:
-    """The ccx deck of `problem` (a straight cantilever with a y tip force) under `options`."""
+    """The ccx deck of `problem` (a straight stack on any support, y point forces) under `options`."""
     beam = problem.beam
     n, ny = beam.layers, options.elements_per_layer
-    nx = max(1, math.ceil(beam.length / options.mesh_size - 1e-9))
+    xs = stations_along(problem, options.mesh_size)
+    nx = len(xs) - 1
     delta = beam.layer_thickness
     t = options.model_thickness
     width_scale = beam.width / t
     k = options.stiffness_scale
-    xs = np.linspace(0.0, beam.length, nx + 1)
     ys_layer = np.linspace(0.0, delta, ny + 1)
     per_layer = 2 * (nx + 1) * (ny + 1)
 
@@ -99,6 +125,18 @@ def write(problem: Problem, options: FeaOptions) -> Deck:
 
     def element(layer: int, i: int, j: int) -> int:
         return 1 + layer * nx * ny + j * nx + i
+
+    def column(s: float) -> int:
+        return int(np.argmin(np.abs(xs - s)))
+
+    def whole(i: int) -> list[int]:
+        return [node(layer, i, j, z) for layer in range(n) for j in range(ny + 1) for z in (0, 1)]
+
+    def bottom_face(i: int) -> list[int]:
+        return [node(0, i, 0, z) for z in (0, 1)]
+
+    def top_face(i: int) -> list[int]:
+        return [node(n - 1, i, ny, z) for z in (0, 1)]
 
     out: list[str] = ["*HEADING", f"layerjam calculix model: {n} layers, {nx} x {ny} elements per layer", "*NODE"]
     for layer in range(n):
@@ -118,10 +156,12 @@ def write(problem: Problem, options: FeaOptions) -> Deck:
     out.append("*ELSET,ELSET=EALL")
     out.extend(f"L{layer + 1}" for layer in range(n))
 
-    clamp = [node(layer, 0, j, z) for layer in range(n) for j in range(ny + 1) for z in (0, 1)]
-    tip = [node(layer, nx, j, z) for layer in range(n) for j in range(ny + 1) for z in (0, 1)]
+    held_x, held_y = _holds(problem, column, whole, bottom_face, lambda i, layer: node(layer, i, 0, 0))
+    seated = sorted(set(held_y) & {nid for c in problem.support.constraints(beam) for nid in bottom_face(column(c.s))})
+    tip = whole(nx)
     face0 = [node(layer, i, j, 0) for layer in range(n) for j in range(ny + 1) for i in range(nx + 1)]
-    out += _nset("CLAMP", clamp) + _nset("TIP", tip) + _nset("ZFACE", face0)
+    out += (_nset("HOLDX", held_x) + _nset("SEAT", seated) + _nset("HOLDY", held_y) + _nset("TIP", tip)
+            + _nset("ZFACE", face0))
 
     for layer in range(n):
         out.append(f"*SURFACE,NAME=TOP{layer + 1},TYPE=ELEMENT")
@@ -141,7 +181,7 @@ def write(problem: Problem, options: FeaOptions) -> Deck:
     kind = "NODE TO SURFACE" if options.contact == "node-to-surface" else "SURFACE TO SURFACE"
     for layer in range(n - 1):
         out += [f"*CONTACT PAIR,INTERACTION=INTERLAYER,TYPE={kind}", f"BOT{layer + 2},TOP{layer + 1}"]
-    out += ["*BOUNDARY", "CLAMP,1,2", "ZFACE,3,3"]
+    out += ["*BOUNDARY"] + (["HOLDX,1,1"] if held_x else []) + ["SEAT,2,2", "ZFACE,3,3"]
 
     stations = sorted(set(problem.stations))
     profile_elements = {}
@@ -162,13 +202,21 @@ def write(problem: Problem, options: FeaOptions) -> Deck:
     out.extend(f"{element(n - 1, i, ny - 1)},P{FACE_TOP},{pressure_model:.12g}" for i in range(nx))
     out += _outputs(element_sets) + ["*END STEP"]
 
+    # point forces (y only): shared by every node of their column, or on the top sheet's top face
+    nodal: dict[int, float] = {}
+    for point in problem.point_loads:
+        i = column(point.at)
+        ids = top_face(i) if problem.support.load_transfer == "surface" else whole(i)
+        for nid in ids:
+            nodal[nid] = nodal.get(nid, 0.0) + point.force[1] / len(ids)
     legs = legs_of(problem)
-    fy = problem.loads.tip_force[1] / len(tip)
-    for leg in legs:
+    for number, leg in enumerate(legs):
         span = leg.t1 - leg.t0
         inc = min(options.max_increment, span)
-        out += ["*STEP,INC=10000", "*STATIC", f"{inc:.12g},{span:.12g},{1e-6 * span:.6g},{inc:.12g}", "*CLOAD"]
-        out.extend(f"{nid},2,{fy * leg.a1:.12g}" for nid in tip)
+        out += ["*STEP,INC=10000", "*STATIC", f"{inc:.12g},{span:.12g},{1e-6 * span:.6g},{inc:.12g}"]
+        out += ["*BOUNDARY,FIXED", "HOLDY,2,2"] if number == 0 else []
+        out += ["*CLOAD"]
+        out.extend(f"{nid},2,{fy * leg.a1:.12g}" for nid, fy in nodal.items())
         out += _outputs(element_sets) + ["*END STEP"]
 
     return Deck(text="\n".join(out) + "\n", x=xs, column_nodes=[[node(layer, i, j, 0) for layer in range(n)
@@ -177,6 +225,34 @@ def write(problem: Problem, options: FeaOptions) -> Deck:
                 stress_scale=1 / width_scale, friction=beam.friction, pressure_model=pressure_model,
                 slave_nodes={node(layer + 1, i, 0, z): (layer, i) for layer in range(n - 1) for i in range(nx + 1)
                              for z in (0, 1)})
+
+
+def _holds(problem: Problem, column, whole, bottom_face, sheet_node) -> tuple[list[int], list[int]]:
+    """Node ids held in x and in y, from `problem.support.constraints`.
+
+    w: u_y of the whole column ('all': no squeeze through the thickness there) or of the bottom sheet's bottom
+    face ('bottom', a roller); u or theta: u_x of the whole column (a clamp). Without any x hold the sheets'
+    rigid x modes are removed where that carries no force: the whole mid-span column of a symmetric problem
+    (u_x = 0 there by symmetry); otherwise one node of each sheet at mid-span if μ = 0 (a frictionless sheet
+    carries no axial force), one node of the bottom sheet if μ > 0 (the loads have no x resultant).
+    """
+    beam = problem.beam
+    held_x: list[int] = []
+    held_y: list[int] = []
+    for c in problem.support.constraints(beam):
+        i = column(c.s)
+        ids = whole(i) if c.sheets == "all" else bottom_face(i)
+        if "w" in c.dofs:
+            held_y += ids
+        if "u" in c.dofs or "theta" in c.dofs:
+            held_x += whole(i)
+    if not held_x:
+        mid = column(beam.length / 2)
+        if is_symmetric(problem):
+            held_x = whole(mid)
+        else:
+            held_x = [sheet_node(mid, layer) for layer in range(beam.layers if beam.friction == 0 else 1)]
+    return sorted(set(held_x)), sorted(set(held_y))
 
 
 def _outputs(element_sets: list[int]) -> list[str]:

@@ -104,6 +104,7 @@ class Parsed:
     friction_ratio: np.ndarray
     slip_fraction: np.ndarray
     profiles: list[Profile]
+    first_slip: float = math.nan
 
 
 def parse(text: str, deck: Deck, profile_load_factors: tuple[float, ...] = ()) -> Parsed:
@@ -120,14 +121,16 @@ def parse(text: str, deck: Deck, profile_load_factors: tuple[float, ...] = ()) -
         a = deck.load_factor(inc.time)
         lf.append(a)
         tip = _by_id(inc.u.get("TIP"), deck.tip_nodes)
-        dx.append(k * tip[:, 0].mean())
-        dy.append(k * tip[:, 1].mean())
         face = inc.u.get("ZFACE")
         table = dict(zip(face[:, 0].astype(int), face[:, 1:3], strict=True)) if face is not None else {}
         columns = np.array([np.mean([table[i] for i in ids], axis=0) if table else (np.nan, np.nan)
                             for ids in ids_by_column])
-        xs.append(deck.x + k * columns[:, 0])
-        ys.append(k * columns[:, 1])
+        if step == 0:  # displacements count from the pressed, unloaded stack (end of the vacuum step)
+            tip0, columns0 = tip.mean(axis=0), columns
+        dx.append(k * (tip[:, 0].mean() - tip0[0]))
+        dy.append(k * (tip[:, 1].mean() - tip0[1]))
+        xs.append(deck.x + k * (columns[:, 0] - columns0[:, 0]))
+        ys.append(k * (columns[:, 1] - columns0[:, 1]))
         r, slipping = _friction(inc.cstr, deck)
         ratio.append(r)
         fractions.append(slipping.mean(axis=1) if slipping.size else np.zeros(0))
@@ -135,9 +138,53 @@ def parse(text: str, deck: Deck, profile_load_factors: tuple[float, ...] = ()) -
         if inc.stress is not None and any(abs(a - m) <= 1e-9 for m in profile_load_factors):
             profiles += _profiles(step, a, inc.stress, deck)
     y = np.array(ys)
+    first = first_slip(incs, np.array(lf), [bool(np.any(s != FULL_JAMMING)) for s in states], deck)
     return Parsed(load_factor=np.array(lf), tip_dx=np.array(dx), tip_dy=np.array(dy), x=np.array(xs), y=y,
                   theta=np.gradient(y, deck.x, axis=1) if len(y) else y, state=np.array(states, dtype=np.int8),
-                  friction_ratio=np.array(ratio), slip_fraction=np.array(fractions), profiles=profiles)
+                  friction_ratio=np.array(ratio), slip_fraction=np.array(fractions), profiles=profiles,
+                  first_slip=first)
+
+
+def first_slip(incs: list[Increment], load_factor: np.ndarray, slipped: list[bool], deck: Deck) -> float:
+    """Load factor at which the first slave node slips (0 for μ = 0; NaN if no increment before slip).
+
+    Before slip the response is linear in the load factor a from the unloaded state (a = 0, after the
+    pressure step): the traction vector τ(a) = τ0 + (a/a_k)(τ_k − τ0) and the contact pressure
+    p(a) = p0 + (a/a_k)(p_k − p0), taken from the last increment k of the first branch where no node slips
+    along the beam. A node slips where |τ(a)| = μ·p(a), a quadratic in a; the answer is the smallest positive
+    root over the nodes. τ is the traction along the beam (ccx's first tangential direction): the second,
+    out of plane, is the slab's Poisson artefact (largest on the free face z = t at a clamp, where the sheets
+    cannot slip along x).
+    """
+    if deck.friction == 0:
+        return 0.0
+    if len(incs) < 2 or incs[0].cstr is None:
+        return math.nan
+    sense = np.sign(load_factor[1]) if load_factor[1] != 0 else 1.0
+    branch = 1
+    while branch + 1 < len(load_factor) and sense * (load_factor[branch + 1] - load_factor[branch]) > 0:
+        branch += 1
+    stuck = [k for k in range(1, branch + 1) if not slipped[k] and incs[k].cstr is not None]
+    if not stuck:
+        return math.nan
+    k = stuck[-1]
+    base = {int(r[0]): r[1:4] for r in incs[0].cstr}
+    rows = [(base[int(r[0])], r[1:4]) for r in incs[k].cstr if int(r[0]) in base]
+    if not rows:
+        return math.nan
+    v0, vk = np.array([r[0] for r in rows]), np.array([r[1] for r in rows])
+    mu = deck.friction
+    p0, c = v0[:, 0], vk[:, 0] - v0[:, 0]
+    t0, d = v0[:, 1:2], vk[:, 1:2] - v0[:, 1:2]  # the traction along the beam only (see the docstring)
+    qa = (d * d).sum(axis=1) - mu**2 * c**2  # |t0 + x·d|² = μ²(p0 + x·c)², x = a/a_k
+    qb = 2 * ((t0 * d).sum(axis=1) - mu**2 * p0 * c)
+    qc = (t0 * t0).sum(axis=1) - mu**2 * p0**2
+    with np.errstate(invalid="ignore", divide="ignore"):
+        disc = np.sqrt(np.where(qb**2 - 4 * qa * qc >= 0, qb**2 - 4 * qa * qc, np.nan))
+        roots = np.concatenate([(-qb + disc) / (2 * qa), (-qb - disc) / (2 * qa)])
+    active = np.concatenate([p0, p0]) > PRESSURE_FLOOR * deck.pressure_model
+    roots = roots[active & np.isfinite(roots) & (roots > 0)]
+    return float(load_factor[k] * roots.min()) if roots.size else math.nan
 
 
 def _by_id(rows: np.ndarray | None, ids: list[int]) -> np.ndarray:
@@ -148,19 +195,22 @@ def _by_id(rows: np.ndarray | None, ids: list[int]) -> np.ndarray:
 
 
 def _friction(cstr: np.ndarray | None, deck: Deck) -> tuple[float, np.ndarray]:
-    """Largest |τ|/(μ·p_c) over slave nodes in contact and the (interface, column) slip map."""
+    """Largest |τ|/(μ·p_c) over slave nodes in contact (τ the whole traction vector, the law ccx enforces) and
+    the (interface, column) map of slip along the beam (|τ_x|/(μ·p_c) ≥ SLIP_RATIO; the out-of-plane part is
+    the slab's Poisson artefact, see `first_slip`)."""
     interfaces = 1 + max((i for i, _ in deck.slave_nodes.values()), default=-1)
     slipping = np.zeros((interfaces, len(deck.x)), dtype=bool)
     if cstr is None or cstr.size == 0:
         return math.nan, slipping
     press = cstr[:, 1]
-    tang = np.hypot(cstr[:, 2], cstr[:, 3])
     active = press > PRESSURE_FLOOR * deck.pressure_model
     if deck.friction == 0:  # frictionless: every node in contact slips, the ratio is undefined
-        ratios = np.where(active, np.inf, 0.0)
+        ratios = along = np.where(active, np.inf, 0.0)
     else:
-        ratios = np.where(active, tang / (deck.friction * np.where(active, press, 1.0)), 0.0)
-    for nid, r in zip(cstr[:, 0].astype(int), ratios, strict=True):
+        capacity = deck.friction * np.where(active, press, 1.0)
+        ratios = np.where(active, np.hypot(cstr[:, 2], cstr[:, 3]) / capacity, 0.0)
+        along = np.where(active, np.abs(cstr[:, 2]) / capacity, 0.0)
+    for nid, r in zip(cstr[:, 0].astype(int), along, strict=True):
         where = deck.slave_nodes.get(nid)
         if where is not None and r >= SLIP_RATIO:
             slipping[where] = True
