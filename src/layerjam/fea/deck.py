@@ -45,7 +45,8 @@ class Deck:
     `tip_nodes`: ids of the nodes loaded by the tip force; `profile_elements[station]`: (element ids from
     bottom to top, their y-range (mm), x-range (mm)); `legs`: the load steps after the pressure step (whose
     total time runs 0 → 1); `length_scale`: real/model displacement; `stress_scale`: real/model stress;
-    `slave_nodes`: contact slave node id -> (interface index from the bottom, column index along x).
+    `slave_nodes`: contact slave node id -> (interface index from the bottom, column index along x);
+    `whole_columns[i]`: every node (all layers, both slab faces) at x[i].
     """
 
     text: str
@@ -59,6 +60,7 @@ class Deck:
     friction: float
     pressure_model: float
     slave_nodes: dict[int, tuple[int, int]] = field(default_factory=dict)
+    whole_columns: list[list[int]] = field(default_factory=list)
 
     def load_factor(self, time: float) -> float | None:
         """Load factor at ccx total time `time`; None inside the pressure step (time < 1)."""
@@ -156,7 +158,7 @@ def write(problem: Problem, options: FeaOptions) -> Deck:
     out.append("*ELSET,ELSET=EALL")
     out.extend(f"L{layer + 1}" for layer in range(n))
 
-    held_x, held_y = _holds(problem, column, whole, bottom_face, lambda i, layer: node(layer, i, 0, 0))
+    held_x, held_y, means = _holds(problem, column, whole, bottom_face, lambda i, layer: node(layer, i, 0, 0))
     seated = sorted(set(held_y) & {nid for c in problem.support.constraints(beam) for nid in bottom_face(column(c.s))})
     tip = whole(nx)
     face0 = [node(layer, i, j, 0) for layer in range(n) for j in range(ny + 1) for i in range(nx + 1)]
@@ -168,6 +170,10 @@ def write(problem: Problem, options: FeaOptions) -> Deck:
         out.extend(f"{element(layer, i, ny - 1)},S{FACE_TOP}" for i in range(nx))
         out.append(f"*SURFACE,NAME=BOT{layer + 1},TYPE=ELEMENT")
         out.extend(f"{element(layer, i, 0)},S{FACE_BOTTOM}" for i in range(nx))
+
+    for ids in means:  # a roller shared by all sheets: the column's mean u_y held, equal reactions on its nodes
+        terms = [f"{nid},2,1" for nid in ids]
+        out += ["*EQUATION", str(len(terms))] + [",".join(terms[i:i + 4]) for i in range(0, len(terms), 4)]
 
     e_model = beam.youngs_modulus * width_scale * k
     stiff = beam.youngs_modulus / delta * width_scale * k
@@ -181,7 +187,7 @@ def write(problem: Problem, options: FeaOptions) -> Deck:
     kind = "NODE TO SURFACE" if options.contact == "node-to-surface" else "SURFACE TO SURFACE"
     for layer in range(n - 1):
         out += [f"*CONTACT PAIR,INTERACTION=INTERLAYER,TYPE={kind}", f"BOT{layer + 2},TOP{layer + 1}"]
-    out += ["*BOUNDARY"] + (["HOLDX,1,1"] if held_x else []) + ["SEAT,2,2", "ZFACE,3,3"]
+    out += ["*BOUNDARY"] + (["HOLDX,1,1"] if held_x else []) + (["SEAT,2,2"] if seated else []) + ["ZFACE,3,3"]
 
     stations = sorted(set(problem.stations))
     profile_elements = {}
@@ -214,7 +220,7 @@ def write(problem: Problem, options: FeaOptions) -> Deck:
         span = leg.t1 - leg.t0
         inc = min(options.max_increment, span)
         out += ["*STEP,INC=10000", "*STATIC", f"{inc:.12g},{span:.12g},{1e-6 * span:.6g},{inc:.12g}"]
-        out += ["*BOUNDARY,FIXED", "HOLDY,2,2"] if number == 0 else []
+        out += ["*BOUNDARY,FIXED", "HOLDY,2,2"] if number == 0 and held_y != seated else []
         out += ["*CLOAD"]
         out.extend(f"{nid},2,{fy * leg.a1:.12g}" for nid, fy in nodal.items())
         out += _outputs(element_sets) + ["*END STEP"]
@@ -224,35 +230,44 @@ def write(problem: Problem, options: FeaOptions) -> Deck:
                 tip_nodes=tip, profile_elements=profile_elements, legs=legs, length_scale=k,
                 stress_scale=1 / width_scale, friction=beam.friction, pressure_model=pressure_model,
                 slave_nodes={node(layer + 1, i, 0, z): (layer, i) for layer in range(n - 1) for i in range(nx + 1)
-                             for z in (0, 1)})
+                             for z in (0, 1)},
+                whole_columns=[whole(i) for i in range(nx + 1)])
 
 
-def _holds(problem: Problem, column, whole, bottom_face, sheet_node) -> tuple[list[int], list[int]]:
-    """Node ids held in x and in y, from `problem.support.constraints`.
+def _holds(problem: Problem, column, whole, bottom_face, sheet_node) -> tuple[list[int], list[int], list[list[int]]]:
+    """Node ids held in x, node ids held in y, and the node columns whose mean u_y is held, from
+    `problem.support.constraints`.
 
-    w: u_y of the whole column ('all': no squeeze through the thickness there) or of the bottom sheet's bottom
-    face ('bottom', a roller); u or theta: u_x of the whole column (a clamp). Without any x hold the sheets'
-    rigid x modes are removed where that carries no force: the whole mid-span column of a symmetric problem
-    (u_x = 0 there by symmetry); otherwise one node of each sheet at mid-span if μ = 0 (a frictionless sheet
-    carries no axial force), one node of the bottom sheet if μ > 0 (the loads have no x resultant).
+    A clamp (u or theta held) holds u_x and u_y of the whole column (the deck seats it on its bottom face while
+    the vacuum presses the stack and freezes the rest in y after that step: the vacuum presses the clamped
+    part too, no further squeeze). A roller shared by all sheets ('all') holds the mean u_y of its column: one
+    constraint whose reaction is equal on every node, i.e. shared equally by the sheets, the exact mirror of a
+    cantilever's shared tip force. A roller on the bottom sheet ('bottom', load_transfer = 'surface') holds u_y
+    of the bottom sheet's bottom-face nodes. Without any x hold the rigid x modes of the sheets are removed where
+    that carries no force: the whole mid-span column of a symmetric problem (u_x = 0 there by symmetry);
+    otherwise one node of each sheet at mid-span if μ = 0 (a frictionless sheet carries no axial force), one
+    node of the bottom sheet if μ > 0 (the loads have no x resultant).
     """
     beam = problem.beam
     held_x: list[int] = []
     held_y: list[int] = []
+    means: list[list[int]] = []
     for c in problem.support.constraints(beam):
         i = column(c.s)
-        ids = whole(i) if c.sheets == "all" else bottom_face(i)
-        if "w" in c.dofs:
-            held_y += ids
-        if "u" in c.dofs or "theta" in c.dofs:
+        clamp = "u" in c.dofs or "theta" in c.dofs
+        if clamp:
             held_x += whole(i)
+        if "w" in c.dofs and (clamp or c.sheets != "all"):
+            held_y += whole(i) if c.sheets == "all" else bottom_face(i)
+        elif "w" in c.dofs:
+            means.append(whole(i))
     if not held_x:
         mid = column(beam.length / 2)
         if is_symmetric(problem):
             held_x = whole(mid)
         else:
             held_x = [sheet_node(mid, layer) for layer in range(beam.layers if beam.friction == 0 else 1)]
-    return sorted(set(held_x)), sorted(set(held_y))
+    return sorted(set(held_x)), sorted(set(held_y)), means
 
 
 def _outputs(element_sets: list[int]) -> list[str]:
@@ -263,7 +278,7 @@ def _outputs(element_sets: list[int]) -> list[str]:
 
 
 def _nset(name: str, ids: list[int]) -> list[str]:
-    return [f"*NSET,NSET={name}"] + _lines(ids)
+    return [f"*NSET,NSET={name}"] + _lines(ids) if ids else []
 
 
 def _lines(ids: list[int], per_line: int = 16) -> list[str]:
