@@ -101,9 +101,11 @@ def test_unsupported_features(change, feature):
     assert "calculix" in str(info.value)
 
 
-def test_large_geometry_rejected():
-    with pytest.raises(UnsupportedFeatureError, match="geometrically linear"):
-        solve(fixture_problem(), FeaOptions(geometry="large"))
+def test_large_geometry_only_for_the_cantilever():
+    bending = lj.Problem(beam=lj.Beam(40, 20, 5, 2, 300, 0.5), pressure=0.1, loads=lj.Loads(force=-1.0),
+                         support=lj.ThreePointBending())
+    with pytest.raises(UnsupportedFeatureError, match="large.*three_point"):
+        solve(bending, FeaOptions(geometry="large"))
 
 
 def test_options_validated():

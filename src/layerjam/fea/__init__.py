@@ -42,10 +42,10 @@ ROTATION_LIMIT = 2e-4
 def check_supported(problem: Problem, options: FeaOptions) -> None:
     """Raise UnsupportedFeatureError for what the FE model does not represent."""
     beam, loads = problem.beam, problem.loads
-    if options.geometry == "large":
-        raise UnsupportedFeatureError(NAME, "geometry 'large'", "the FE model is geometrically linear by "
-                                      "construction (see docs/fea.md); use geometry = 'small', or the cljm or layers "
-                                      "model for large deflections")
+    if options.geometry == "large" and problem.support.type != "cantilever":
+        raise UnsupportedFeatureError(NAME, f"geometry 'large' with support.type = '{problem.support.type}'",
+                                      "large deflections are run for the cantilever only; bending tests use "
+                                      "geometry = 'small'")
     if not beam.is_straight:
         raise UnsupportedFeatureError(NAME, "initial curvature (beam.arc_radius / beam.initial_angle)",
                                       "the deck meshes a straight stack")
@@ -78,7 +78,7 @@ def solve(problem: Problem, options: FeaOptions | None = None, progress=None) ->
                      f"(first at load factor {parsed.load_factor[np.argmax(ratio > FRICTION_TOLERANCE)]:.4g}); "
                      "not trustworthy, refine solver.max_increment or raise solver.stick_slope")
     rotation = float(np.nanmax(np.abs(parsed.theta), initial=0.0)) / deck.length_scale
-    if rotation > ROTATION_LIMIT:
+    if options.geometry == "small" and rotation > ROTATION_LIMIT:
         flags.append(f"rotations inside the ccx model reach {rotation:.2g} rad > {ROTATION_LIMIT:g}: contact on the "
                      "deformed geometry couples the layers artificially; raise solver.stiffness_scale")
     return Result(

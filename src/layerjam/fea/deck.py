@@ -22,6 +22,8 @@ from .options import FeaOptions
 
 #: brick faces (ccx numbering for C3D8 with nodes 1–4 at z = 0, 5–8 at z = t, counter-clockwise in x–y)
 FACE_BOTTOM, FACE_TOP = 3, 5
+#: brick faces at x = x_i (left) and x = x_(i+1) (right)
+FACE_LEFT, FACE_RIGHT = 6, 4
 
 
 @dataclass(frozen=True)
@@ -46,7 +48,7 @@ class Deck:
     bottom to top, their y-range (mm), x-range (mm)); `legs`: the load steps after the pressure step (whose
     total time runs 0 → 1); `length_scale`: real/model displacement; `stress_scale`: real/model stress;
     `slave_nodes`: contact slave node id -> (interface index from the bottom, column index along x);
-    `whole_columns[i]`: every node (all layers, both slab faces) at x[i].
+    `whole_columns[i]`: every node (all layers, both slab faces) at x[i]; `large`: NLGEOM steps.
     """
 
     text: str
@@ -61,6 +63,7 @@ class Deck:
     pressure_model: float
     slave_nodes: dict[int, tuple[int, int]] = field(default_factory=dict)
     whole_columns: list[list[int]] = field(default_factory=list)
+    large: bool = False
 
     def load_factor(self, time: float) -> float | None:
         """Load factor at ccx total time `time`; None inside the pressure step (time < 1)."""
@@ -118,7 +121,9 @@ def write(problem: Problem, options: FeaOptions) -> Deck:
     delta = beam.layer_thickness
     t = options.model_thickness
     width_scale = beam.width / t
-    k = options.stiffness_scale
+    large = options.geometry == "large"
+    k = 1.0 if large else options.stiffness_scale  # NLGEOM needs the real rotations
+    step = "*STEP,NLGEOM,INC=10000" if large else "*STEP,INC=10000"
     ys_layer = np.linspace(0.0, delta, ny + 1)
     per_layer = 2 * (nx + 1) * (ny + 1)
 
@@ -203,9 +208,14 @@ def write(problem: Problem, options: FeaOptions) -> Deck:
         out += ["*ELSET,ELSET=PROFILE"] + _lines(sorted(set(element_sets)))
 
     # step 1: vacuum pressure on the outer faces, held afterwards
-    out += ["*STEP,INC=10000", "*STATIC", "0.25,1.0,1e-6,0.25", "*DLOAD"]
+    out += [step, "*STATIC", "0.25,1.0,1e-6,0.25", "*DLOAD"]
     out.extend(f"{element(0, i, 0)},P{FACE_BOTTOM},{pressure_model:.12g}" for i in range(nx))
     out.extend(f"{element(n - 1, i, ny - 1)},P{FACE_TOP},{pressure_model:.12g}" for i in range(nx))
+    if large:  # the bag presses the free ends too: a hydrostatic vacuum (see docs/fea.md, NLGEOM)
+        free_ends = [(0, FACE_LEFT)] if 0 not in {round(c.s, 9) for c in problem.support.constraints(beam)} else []
+        free_ends += [(nx - 1, FACE_RIGHT)]
+        out.extend(f"{element(layer, i, j)},P{face},{pressure_model:.12g}" for i, face in free_ends
+                   for layer in range(n) for j in range(ny))
     out += _outputs(element_sets) + ["*END STEP"]
 
     # point forces (y only): shared by every node of their column, or on the top sheet's top face
@@ -219,7 +229,7 @@ def write(problem: Problem, options: FeaOptions) -> Deck:
     for number, leg in enumerate(legs):
         span = leg.t1 - leg.t0
         inc = min(options.max_increment, span)
-        out += ["*STEP,INC=10000", "*STATIC", f"{inc:.12g},{span:.12g},{1e-6 * span:.6g},{inc:.12g}"]
+        out += [step, "*STATIC", f"{inc:.12g},{span:.12g},{1e-6 * span:.6g},{inc:.12g}"]
         out += ["*BOUNDARY,FIXED", "HOLDY,2,2"] if number == 0 and held_y != seated else []
         out += ["*CLOAD"]
         out.extend(f"{nid},2,{fy * leg.a1:.12g}" for nid, fy in nodal.items())
@@ -231,7 +241,7 @@ def write(problem: Problem, options: FeaOptions) -> Deck:
                 stress_scale=1 / width_scale, friction=beam.friction, pressure_model=pressure_model,
                 slave_nodes={node(layer + 1, i, 0, z): (layer, i) for layer in range(n - 1) for i in range(nx + 1)
                              for z in (0, 1)},
-                whole_columns=[whole(i) for i in range(nx + 1)])
+                whole_columns=[whole(i) for i in range(nx + 1)], large=large)
 
 
 def _holds(problem: Problem, column, whole, bottom_face, sheet_node) -> tuple[list[int], list[int], list[list[int]]]:

@@ -28,14 +28,16 @@ class FeaOptions:
                                     low=0, low_open=True, dimension="length")
     stiffness_scale: float = option(1e4, "factor on E, penalty and stick slope (p and F kept, displacements "
                                     "divided back) that makes rotations negligible where ccx evaluates contact "
-                                    "on the deformed geometry; 1 switches the geometrically linear guard off",
+                                    "on the deformed geometry; 1 switches the geometrically linear guard off; "
+                                    "not applied with geometry = 'large'",
                                     low=1)
     max_increment: float = option(0.05, "largest load-factor increment of the automatic incrementation",
                                   low=0, low_open=True, high=1)
     time_limit: float = option(1800.0, "wall-clock limit of one ccx run, s", low=0, low_open=True)
     threads: int = option(1, "threads for ccx (OMP_NUM_THREADS); 0 uses every CPU core; more than 1 helps only "
                           "on an idle machine (2 threads ran 5x slower with one core busy)", low=0, integer=True)
-    geometry: str = option("small", "kinematics; only 'small' (geometrically linear) is supported",
+    geometry: str = option("small", "kinematics: 'small' (geometrically linear) or 'large' (NLGEOM, cantilever "
+                           "only; the vacuum then also presses the free ends and stiffness_scale is not applied)",
                            choices=("small", "large"))
     keep_files: bool = option(False, "keep the ccx working folder (its path goes to result.info['workdir'])",
                               kind=bool)

@@ -138,9 +138,13 @@ def parse(text: str, deck: Deck, profile_load_factors: tuple[float, ...] = ()) -
         if inc.stress is not None and any(abs(a - m) <= 1e-9 for m in profile_load_factors):
             profiles += _profiles(step, a, inc.stress, deck)
     y = np.array(ys)
+    if deck.large and len(y):  # tangent angle of the deformed centre line
+        theta = np.arctan2(np.gradient(y, deck.x, axis=1), np.gradient(np.array(xs), deck.x, axis=1))
+    else:  # small rotations
+        theta = np.gradient(y, deck.x, axis=1) if len(y) else y
     first = first_slip(incs, np.array(lf), [bool(np.any(s != FULL_JAMMING)) for s in states], deck)
     return Parsed(load_factor=np.array(lf), tip_dx=np.array(dx), tip_dy=np.array(dy), x=np.array(xs), y=y,
-                  theta=np.gradient(y, deck.x, axis=1) if len(y) else y, state=np.array(states, dtype=np.int8),
+                  theta=theta, state=np.array(states, dtype=np.int8),
                   friction_ratio=np.array(ratio), slip_fraction=np.array(fractions), profiles=profiles,
                   first_slip=first)
 
