@@ -1,4 +1,5 @@
-"""Run time of the CalculiX model on a small case, beside the continuum model (CLJM) on the same problem.
+"""Run time of the CalculiX model on a small case, beside the continuum model (CLJM) on the same problem, and of
+the same stack in three-point bending (span 0.8 L, overhangs, machine force 2 × the tip force).
 
 Usage: python benchmarks/bench_fea.py [--layers 4] [--mesh 1.0] [--force 4.0] [--repeat 1]
 Prints wall-clock seconds (ccx needs to be installed; the CLJM line is skipped if layerjam.cljm is absent).
@@ -38,6 +39,11 @@ def main() -> None:
     print(f"paper FEA case, n = {args.layers}, F = {args.force:g} N, FE mesh {args.mesh:g} mm "
           f"({fe.info['elements']} elements, {fe.info['increments']} ccx increments)")
     print(f"calculix  {fe_time:9.3f} s   tip deflection {fe.tip_deflection[-1]:.4f} mm")
+    bending = lj.Problem(beam=problem.beam, pressure=problem.pressure, loads=lj.Loads(force=-2 * args.force),
+                         support=lj.ThreePointBending(span=0.8 * problem.beam.length))
+    bend_time, bent = timed(lambda: solve_fea(bending, options), args.repeat)
+    print(f"calculix three-point bending {bend_time:9.3f} s   deflection {bent.deflection[-1]:.4f} mm, "
+          f"first slip {bent.first_slip:.4g} N ({bent.info['increments']} increments)")
     if importlib.util.find_spec("layerjam.cljm") is None:
         print("cljm      not importable; no ratio")
         return

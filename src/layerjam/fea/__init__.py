@@ -1,5 +1,5 @@
 """The `calculix` model: a 2D finite-element check of a layer jamming beam on any support with frictional
-contact, solved by CalculiX ccx (2.20), geometrically linear.
+contact, solved by CalculiX ccx (2.20), geometrically linear (`geometry = "large"`: NLGEOM, cantilever only).
 
 Each layer is its own mesh of bricks (a plane-stress slab, see `deck`); adjacent layers touch through
 node-to-surface contact with a linear penalty and Coulomb friction μ; the vacuum pressure p acts on the top and
@@ -96,6 +96,7 @@ def solve(problem: Problem, options: FeaOptions | None = None, progress=None) ->
 
 
 MODEL = Model(name=NAME, options_type=FeaOptions, solve=solve,
-              summary="CalculiX 2D FE with frictional contact between layers (geometrically linear)")
+              summary="CalculiX 2D FE with frictional contact between layers (any support; "
+                      "NLGEOM for the cantilever)")
 
 __all__ = ["MODEL", "FeaOptions", "solve", "check_supported"]
