@@ -1,42 +1,70 @@
 """The section responses the CLJM solver can use: the paper's tangent law, and the consistent and finite-n
-secant laws. Each gives the slip boundary, the section state and τ(y) from a shear force, its compliance,
-and σ(y) at the recorded stations. Units: N, mm, MPa; compliance 1/(N·mm²)."""
+secant laws, behind one protocol (`Formulation`) so that the solver never asks which one it runs.
+
+A formulation answers, for the sections of a beam on the current branch of the load path (origin `origin`, a
+`_Branch` with the forces and curvature at the branch start and the Masing factor m):
+- `response(Q, M, old, origin)`: the curvature κ, slip boundary y_s, shear measure q and the compliance ∂κ/∂M
+  at the trial forces, from the last accepted state `old` (a dict of arrays: M, kappa, y_s, q_eff);
+- `curvature_slope(Q, M, q, old, origin)`: ∂κ/∂Q at fixed M (for Newton on the shape or the redundants);
+- `branch_start(Q, old, origin)`: y_s at the start of a branch; `step_error(old, new)`: the step-size error
+  measure (> 1: the step is too big); `review(fields, at)`: the flags it raises on a result and its extras;
+- `first_onset` (N): the shear force at which its first interface slips; `extras`: its own thresholds;
+- the section picture: `slip_boundary`, `state`, `shear_stress`, `normal_stress`, `sigma_field`.
+A new contact law is a new formulation (or a parameter of one) that implements these. Units: N, mm, MPa;
+compliance 1/(N·mm²).
+"""
 
 from __future__ import annotations
 
 import numpy as np
 
+from ..result import FULL_SLIPPING
 from .consistent import ConsistentLaw, DiscreteLaw
 from .normal import axial_residual, jamming_axial_force, normal_stress, sliding_stress
 from .section import SectionLaw
 
 
-class PaperFormulation:
-    """The paper's CLJM: y_s of Eq. 9, the tangent law dκ = dM/(E·I_J) with I_J of Eq. 20 (or 'blocks')."""
+class Formulation:
+    """What every formulation shares: the section law's critical forces (Eq. 5, 6), the section picture of its
+    `model` (slip boundary, state, τ) and σ by Eq. 10; subclasses give the response and the step control."""
 
-    secant = False
+    model = None  # the section response: slip_boundary(q), state(q), shear_stress(q, y)
 
-    def __init__(self, section: SectionLaw, youngs_modulus: float, inertia: str):
-        self.law, self.E, self.inertia = section, youngs_modulus, inertia
-        self.q_slip, self.q_max = section.q_slip, section.q_max
+    def __init__(self, section: SectionLaw, youngs_modulus: float):
+        self.law, self.E = section, youngs_modulus
+        self.q_slip, self.q_max = section.q_slip, section.q_max  # Eq. 5, 6
+
+    @property
+    def first_onset(self) -> float:
+        """Shear force at which the first interface (or the mid-height) slips, N."""
+        return self.model.q_slip
+
+    @property
+    def extras(self) -> dict:
+        """Formulation-specific thresholds for `Result.extras`."""
+        return {}
+
+    @staticmethod
+    def measure(Q, origin) -> np.ndarray:
+        """The branch's shear measure q = |Q − Q_o|/m of every section (Masing), N."""
+        return np.abs(Q - origin.Q) / origin.m
 
     def slip_boundary(self, q):
-        return self.law.slip_boundary(q)  # Eq. 9
+        return self.model.slip_boundary(q)
 
     def state(self, q):
-        return self.law.state(q)
+        return self.model.state(q)
 
     def shear_stress(self, q, y):
-        return self.law.shear_stress(q, y)  # Eq. 3, 7, 8
+        return self.model.shear_stress(q, y)
 
-    def compliance(self, y_s):
-        """Tangent 1/(E·I_J) at slip boundary y_s (Eq. 20)."""
-        return 1.0 / (self.E * self.law.inertia(y_s, self.inertia))
+    def review(self, fields: dict, at) -> tuple[list[str], dict]:
+        """Flags on a solved history (`at(step)` names a step in messages) and the extras that go with them."""
+        return [], dict(inadmissible=np.zeros_like(fields["state"], dtype=bool))
 
     def normal_stress(self, s, stations, grids, N, M, kappa, y_s, station_q):
         """σ(y) at each station (lists of arrays), and a snapshot of N_J and the axial residual along s."""
         return eq10_profiles(self.law, s, stations, grids, N, M, y_s, [self.slip_boundary(q) for q in station_q])
-
 
     def sigma_field(self, y, N, M, kappa, q_eff):
         """σ (MPa) on heights y (mm) at every section, shape (sections, len(y)), for the energy balance: Eq. 10
@@ -50,36 +78,100 @@ class PaperFormulation:
         return n_j / (b * (h - 2 * y_s)) + np.where(jammed, k_j * (y - np.sign(y) * y_s), 0.0)  # Eq. 10
 
 
-class ConsistentFormulation(PaperFormulation):
-    """Vertex-at-boundary blocks: |Q| = (2/3)μpb(h + y_s), secant M = E·I_b(y_s)·κ (Eq. 12 kept exactly)."""
+class PaperFormulation(Formulation):
+    """The paper's CLJM: y_s of Eq. 9, the tangent law dκ = dM/(E·I_J) with I_J of Eq. 20 (or 'blocks'),
+    the compliance averaged over the step (`trapezoid`) or taken at its start; the step is bounded by the
+    change of y_s (`slip_tolerance`, mm)."""
 
-    secant = True
+    def __init__(self, section: SectionLaw, youngs_modulus: float, inertia: str, trapezoid: bool,
+                 slip_tolerance: float):
+        super().__init__(section, youngs_modulus)
+        self.model, self.inertia = section, inertia
+        self.trapezoid, self.slip_tolerance = trapezoid, slip_tolerance
+
+    def compliance(self, y_s):
+        """Tangent 1/(E·I_J) at slip boundary y_s (Eq. 20)."""
+        return 1.0 / (self.E * self.law.inertia(y_s, self.inertia))
+
+    def response(self, Q, M, old, origin):
+        q = self.measure(Q, origin)
+        y_s = self.slip_boundary(q)  # Eq. 9
+        compliance = self.compliance(old["y_s"])
+        if self.trapezoid:
+            compliance = 0.5 * (compliance + self.compliance(y_s))  # Eq. 20 at both ends of the step
+        return old["kappa"] + (M - old["M"]) * compliance, y_s, q, compliance  # Eq. 19 in increments
+
+    def curvature_slope(self, Q, M, q, old, origin):
+        """∂κ/∂Q through the end-of-step compliance of the trapezoid rule (finite difference in q)."""
+        if not self.trapezoid:
+            return np.zeros_like(q)
+        h = 1e-7 * np.maximum(q, 1e-3)
+        end = [self.compliance(self.slip_boundary(v)) for v in (q, q + h)]
+        return (M - old["M"]) * 0.5 * (end[1] - end[0]) / h * np.sign(Q - origin.Q) / origin.m
+
+    def branch_start(self, Q, old, origin):
+        return self.slip_boundary(self.measure(Q, origin))
+
+    def step_error(self, old, new) -> float:
+        """max|Δy_s| over its bound: the tangent law's only step-size error through the slip state."""
+        return float(np.max(np.abs(new["y_s"] - old["y_s"]))) / self.slip_tolerance
+
+    def review(self, fields, at):
+        flags = []
+        state = fields["state"]
+        slipping = np.flatnonzero((state == FULL_SLIPPING).any(axis=1))
+        if slipping.size:
+            flags.append(f"full slipping from {at(slipping[0])}: the CLJM is known to be poor there "
+                         "(see docs/cljm.md)")
+        inadmissible = (state == FULL_SLIPPING) & (np.abs(fields["Q"]) > self.law.q_admissible)
+        bad = np.flatnonzero(inadmissible.any(axis=1))
+        if bad.size:
+            flags.append(f"|Q| above μ·p·b·(h − 2δ/3) = {self.law.q_admissible:.4g} N from {at(bad[0])}: "
+                         "the paper's full-slip shear law gives |τ| > μp in the outer layers there")
+        return flags, dict(inadmissible=inadmissible)
+
+
+class ConsistentFormulation(Formulation):
+    """Vertex-at-boundary blocks: |Q| = (2/3)μpb(h + y_s), secant M = E·I_b(y_s)·κ (Eq. 12 kept exactly).
+    A secant law in the branch's largest shear measure so far: no step-size error through the slip state."""
+
+    law_type = ConsistentLaw
 
     def __init__(self, section: SectionLaw, youngs_modulus: float):
-        self.law, self.E = section, youngs_modulus
-        self.model = ConsistentLaw(section, youngs_modulus)
-        self.q_slip, self.q_max = self.model.q_slip, self.model.q_full
+        super().__init__(section, youngs_modulus)
+        self.model = self.law_type(section, youngs_modulus)
+        self.q_max = self.model.q_full
 
-    def slip_boundary(self, q):
-        return self.model.slip_boundary(q)
-
-    def state(self, q):
-        return self.model.state(q)
-
-    def shear_stress(self, q, y):
-        return self.model.shear_stress(q, y)
+    @property
+    def extras(self) -> dict:
+        return dict(q_full=self.model.q_full)
 
     def secant_compliance(self, q):
         return self.model.secant_compliance(q)
+
+    def response(self, Q, M, old, origin):
+        q = np.maximum(self.measure(Q, origin), old["q_eff"])  # slip is irreversible along a branch
+        compliance = self.secant_compliance(q)
+        return origin.kappa + (M - origin.M) * compliance, self.slip_boundary(q), q, compliance
+
+    def curvature_slope(self, Q, M, q, old, origin):
+        """∂κ/∂Q where the section is on its virgin branch (q above the branch's largest so far), else 0."""
+        h = 1e-7 * np.maximum(q, 1e-3)
+        dk_dq = (M - origin.M) * (self.secant_compliance(q + h) - self.secant_compliance(q)) / h
+        active = self.measure(Q, origin) >= old["q_eff"]
+        return np.where(active, dk_dq * np.sign(Q - origin.Q) / origin.m, 0.0)
+
+    def branch_start(self, Q, old, origin):
+        return self.slip_boundary(old["q_eff"])
+
+    def step_error(self, old, new) -> float:
+        return 0.0
 
 
 class DiscreteFormulation(ConsistentFormulation):
     """The finite-n variant: slip boundary on the real interfaces, the slipped core's own bending kept."""
 
-    def __init__(self, section: SectionLaw, youngs_modulus: float):
-        self.law, self.E = section, youngs_modulus
-        self.model = DiscreteLaw(section, youngs_modulus)
-        self.q_slip, self.q_max = self.model.q_slip, self.model.q_full
+    law_type = DiscreteLaw
 
     def sigma_field(self, y, N, M, kappa, q_eff):
         """σ (MPa) on heights y (mm) at every section, shape (sections, len(y))."""
@@ -130,7 +222,8 @@ def make(problem, options):
     section = SectionLaw.of(problem)
     E = problem.beam.youngs_modulus
     if options.formulation == "paper":
-        return PaperFormulation(section, E, options.inertia or "paper")
+        tolerance = max(options.slip_step * section.delta, options.slip_step_floor * problem.beam.height)
+        return PaperFormulation(section, E, options.inertia or "paper", options.step_rule == "trapezoid", tolerance)
     if options.discrete_layers:
         return DiscreteFormulation(section, E)
     return ConsistentFormulation(section, E)

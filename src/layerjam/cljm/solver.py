@@ -29,7 +29,7 @@ from scipy.linalg import lu_factor, lu_solve
 from ..errors import SolverError, UnsupportedFeatureError
 from ..forces import centre_line, cumulative, internal_forces
 from ..problem import Problem
-from ..result import FULL_SLIPPING, Profile, Result
+from ..result import Profile, Result
 from . import formulations
 from .options import CljmOptions
 
@@ -87,15 +87,12 @@ class _Run:
         self.small = options.geometry == "small"
         if self.small:
             self.unit_forces = internal_forces(self.s, self.theta0, self.x0, self.y0, loads, 1.0, self.q)
-        self.slip_tolerance = max(options.slip_step * self.law.delta, options.slip_step_floor * beam.height)
         zero = np.zeros_like(self.s)
         self.alpha, self.direction = 0.0, 0.0
         self.state = dict(theta=self.theta0.copy(), x=self.x0, y=self.y0, N=zero, Q=zero, M=zero, y_s=zero,
                           kappa=zero, q_eff=zero)
         self.branches = [_Branch(0.0, zero, zero, zero, zero, 1.0, zero, {})]
         self.last_increment = zero
-        if not self.form.secant:
-            self.compliance = self.form.compliance(zero)
         self.step = options.initial_step
         self.trials = 0
         self.history: dict[str, list] = {k: [] for k in ("theta", "x", "y", "N", "Q", "M", "y_s", "state")}
@@ -156,11 +153,8 @@ class _Run:
         """Reset the step control and the active slip boundary at the start of a branch."""
         self.last_increment = np.zeros_like(self.s)
         self.step = self.options.initial_step
-        origin, st = self.branches[-1], self.state
-        q_eff = st["q_eff"] if self.form.secant else np.abs(st["Q"] - origin.Q) / origin.m
-        st["y_s"] = self.form.slip_boundary(q_eff)
-        if not self.form.secant:
-            self.compliance = self.form.compliance(st["y_s"])
+        st = self.state
+        st["y_s"] = self.form.branch_start(st["Q"], st, self.branches[-1])
 
     # -- one step ---------------------------------------------------------------------------------------
     def _one_step(self, target: float, direction: float) -> None:
@@ -190,8 +184,6 @@ class _Run:
         self.last_increment = (trial["theta"] - self.state["theta"]) / size
         work = self._work_increment(self.state, trial, self.alpha, alpha)
         self.state, self.alpha = trial, alpha
-        if not self.form.secant:
-            self.compliance = self.form.compliance(trial["y_s"])
         # grow by at most β_α, less when the accepted step came close to its bounds
         self.step = min(size * min(opts.step_factor, 0.9 / max(ratio, 1e-12)), opts.max_step)
         self.work.append(self.work[-1] + work)
@@ -228,7 +220,8 @@ class _Run:
                 else:  # Newton on θ − G(θ) = 0, G the shape that the forces on θ produce; the factorised
                     # Jacobian is kept while the residual at least halves each iteration
                     if factors is None or size > 0.5 * last:
-                        slope = self._slip_slope(Q, N, M, q_eff)
+                        # ∂κ_i/∂θ_i through the slip state: ∂Q_i/∂θ_i = N_i for dead loads (Eq. 1–2)
+                        slope = self.form.curvature_slope(Q, M, q_eff, self.state, self.branches[-1]) * N
                         factors = lu_factor(self._shape_jacobian(theta, alpha, compliance, slope))
                     theta = theta + lu_solve(factors, residual)
                 last = size
@@ -237,25 +230,8 @@ class _Run:
             x, y = centre_line(self.s, theta, self.ds)
         # the rotation bound keeps the shape update accurate; with small geometry the shape does not enter
         rotation = 0.0 if self.small else np.max(np.abs(theta - old["theta"])) / self.options.max_rotation_step
-        # a secant law has no step-size error through the slip state: only the tangent law bounds Δy_s
-        slip = 0.0 if self.form.secant else np.max(np.abs(y_s - old["y_s"])) / self.slip_tolerance
-        return dict(theta=theta, x=x, y=y, N=N, Q=Q, M=M, y_s=y_s, kappa=kappa, q_eff=q_eff), rotation, slip
-
-    def _slip_slope(self, Q: np.ndarray, N: np.ndarray, M: np.ndarray, q_eff: np.ndarray) -> np.ndarray:
-        """∂κ_i/∂θ_i through the slip state: κ depends on θ_i via q = |Q − Q_o|/m and ∂Q_i/∂θ_i = N_i for dead
-        loads (Eq. 1–2); the compliance's slope in q is taken by a finite difference."""
-        origin, form, old = self.branches[-1], self.form, self.state
-        h = 1e-7 * np.maximum(q_eff, 1e-3)
-        if form.secant:
-            dk_dq = (M - origin.M) * (form.secant_compliance(q_eff + h) - form.secant_compliance(q_eff)) / h
-            active = np.abs(Q - origin.Q) / origin.m >= old["q_eff"]
-        else:
-            end = [form.compliance(form.slip_boundary(q)) for q in (q_eff, q_eff + h)]
-            factor = 0.5 if self.options.step_rule == "trapezoid" else 0.0
-            dk_dq = (M - old["M"]) * factor * (end[1] - end[0]) / h
-            active = np.ones_like(q_eff, dtype=bool)
-        dq_dtheta = np.sign(Q - origin.Q) / origin.m * N
-        return np.where(active, dk_dq * dq_dtheta, 0.0)
+        new = dict(theta=theta, x=x, y=y, N=N, Q=Q, M=M, y_s=y_s, kappa=kappa, q_eff=q_eff)
+        return new, rotation, self.form.step_error(old, new)
 
     def _shape_jacobian(self, theta: np.ndarray, alpha: float, compliance: np.ndarray,
                         slope: np.ndarray) -> np.ndarray:
@@ -284,21 +260,8 @@ class _Run:
 
     def _response(self, Q: np.ndarray, M: np.ndarray, with_compliance: bool = False):
         """(θ, κ, y_s, q) of the sections under Q and M on the current branch (and the compliance used)."""
-        old, origin, form = self.state, self.branches[-1], self.form
-        q_eff = np.abs(Q - origin.Q) / origin.m
-        if form.secant:
-            q_eff = np.maximum(q_eff, old["q_eff"])  # slip is irreversible along a branch
-            y_s = form.slip_boundary(q_eff)
-            compliance = form.secant_compliance(q_eff)
-            kappa = origin.kappa + (M - origin.M) * compliance
-            out = self.theta0 + cumulative(kappa, self.s, self.ds), kappa, y_s, q_eff
-            return (*out, compliance) if with_compliance else out
-        y_s = form.slip_boundary(q_eff)  # Eq. 9
-        compliance = self.compliance
-        if self.options.step_rule == "trapezoid":
-            compliance = 0.5 * (compliance + form.compliance(y_s))  # Eq. 20 at both ends of the step
-        increment = (M - old["M"]) * compliance
-        out = old["theta"] + cumulative(increment, self.s, self.ds), old["kappa"] + increment, y_s, q_eff  # Eq. 19
+        kappa, y_s, q_eff, compliance = self.form.response(Q, M, self.state, self.branches[-1])
+        out = self.theta0 + cumulative(kappa, self.s, self.ds), kappa, y_s, q_eff  # Eq. 19
         return (*out, compliance) if with_compliance else out
 
     def _linear_positions(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -372,22 +335,11 @@ class _Run:
 
     def result(self, run_time: float) -> Result:
         fields = {k: np.array(v) for k, v in self.history.items()}
-        flags = []
-        slipping = np.flatnonzero((fields["state"] == FULL_SLIPPING).any(axis=1))
-        if slipping.size and not self.form.secant:
-            flags.append(f"full slipping from {self._force(slipping[0])}: the CLJM is known to be poor there "
-                         "(see docs/cljm.md)")
-        inadmissible = np.zeros_like(fields["state"], dtype=bool)
-        if not self.form.secant:
-            inadmissible = (fields["state"] == FULL_SLIPPING) & (np.abs(fields["Q"]) > self.law.q_admissible)
-            bad = np.flatnonzero(inadmissible.any(axis=1))
-            if bad.size:
-                flags.append(f"|Q| above μ·p·b·(h − 2δ/3) = {self.law.q_admissible:.4g} N from {self._force(bad[0])}: "
-                             "the paper's full-slip shear law gives |τ| > μp in the outer layers there")
+        flags, extras = self.form.review(fields, self._force)
         rotation = np.max(np.abs(fields["theta"] - self.theta0))
         if self.small and rotation > 0.1:
             flags.append(f"geometry 'small' with rotations up to {rotation:.3g} rad: use geometry 'large'")
-        extras = dict(inadmissible=inadmissible, snapshots=self.snapshots, external_work=np.array(self.work))
+        extras.update(self.form.extras, snapshots=self.snapshots, external_work=np.array(self.work))
         dissipated = None
         if self.energy:
             extras["stored_energy"] = np.array(self.stored)
