@@ -1,4 +1,5 @@
-"""Shape and internal forces of a cantilever centre line under dead loads (Eq. 1–2).
+"""Shape and internal forces of a cantilever centre line under dead loads (Eq. 1–2), and the trapezoidal
+integrals along s (any increasing s; a doubled section, ds = 0, is allowed).
 
 The centre line is sampled at arc lengths s (mm, s[0] = 0 at the clamp, which sits at the origin). For dead
 (fixed-direction) loads, Eq. 1–2 integrated from the free end equal the resultant F_out of all loads outboard
@@ -11,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .problem import Loads
+from .problem import Loads, PointLoad
 
 
 def cumulative(f: np.ndarray, s: np.ndarray, ds: np.ndarray | None = None) -> np.ndarray:
@@ -33,16 +34,37 @@ def centre_line(s: np.ndarray, theta: np.ndarray, ds: np.ndarray | None = None) 
     return cumulative(np.cos(theta), s, ds), cumulative(np.sin(theta), s, ds)
 
 
+def point_section(s: np.ndarray, at: float) -> int:
+    """Index of the section at which a point force at arc length `at` (mm) acts: the last one at or before it
+    (the right-hand one where a section is doubled to carry both values of Q)."""
+    return int(np.searchsorted(s, at, side="right")) - 1
+
+
+def point_outboard(s: np.ndarray, k: int) -> np.ndarray:
+    """Sections for which a point force at section k is outboard: those before it, and all at the free end."""
+    return np.arange(len(s)) < k if k < len(s) - 1 else np.ones(len(s), dtype=bool)
+
+
 def internal_forces(s: np.ndarray, theta: np.ndarray, x: np.ndarray, y: np.ndarray, loads: Loads,
-                    alpha: float, q: tuple[np.ndarray, np.ndarray] | None = None):
+                    alpha: float, q: tuple[np.ndarray, np.ndarray] | None = None,
+                    points: tuple[PointLoad, ...] = ()):
     """N, Q (N) and M (N·mm) along s for the loads scaled by load factor `alpha` on the shape (θ, x, y).
 
-    `q` are the distributed load's global components at s (N/mm) at load factor 1, if any (Eq. 1–2).
+    `q` are the distributed load's global components at s (N/mm) at load factor 1, if any; `points` are dead
+    point forces at any s besides the tip force (each acts at `point_section` and is outboard of the sections
+    before it, so that a doubled section carries Q on both sides of the load) (Eq. 1–2).
     """
     fx, fy = alpha * loads.tip_force[0], alpha * loads.tip_force[1]
     gx = np.full_like(s, fx)
     gy = np.full_like(s, fy)
     moment = (x[-1] - x) * fy - (y[-1] - y) * fx + alpha * loads.tip_moment
+    for point in points:
+        k = point_section(s, point.at)
+        beyond = point_outboard(s, k)
+        px, py = alpha * point.force[0], alpha * point.force[1]
+        gx = gx + np.where(beyond, px, 0.0)
+        gy = gy + np.where(beyond, py, 0.0)
+        moment = moment + np.where(beyond, (x[k] - x) * py - (y[k] - y) * px, 0.0)
     if q is not None:
         qx, qy = alpha * q[0], alpha * q[1]
         gx = gx + outboard(qx, s)

@@ -165,8 +165,8 @@ class DiscreteLaw:
         k = self._level(q)
         kk = np.maximum(k, 0)
         psi = self.psi[kk] + (q - self.onsets[kk]) / (E * self.tangent[kk])
-        with np.errstate(divide="ignore", invalid="ignore"):
-            secant = psi / q
+        with np.errstate(divide="ignore", invalid="ignore"):  # q = 0 past an onset only when μp = 0: the tangent
+            secant = np.where(q > 0, psi / q, 1.0 / (E * self.tangent[kk]))
         solid = 1.0 / (E * self.section.width * self.section.height**3 / 12)
         return np.where(k < 0, solid, secant)
 

@@ -140,7 +140,6 @@ class ConsistentFormulation(Formulation):
     def __init__(self, section: SectionLaw, youngs_modulus: float):
         super().__init__(section, youngs_modulus)
         self.model = self.law_type(section, youngs_modulus)
-        self.q_max = self.model.q_full
 
     @property
     def extras(self) -> dict:

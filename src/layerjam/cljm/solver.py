@@ -27,9 +27,12 @@ import numpy as np
 from scipy.linalg import lu_factor, lu_solve
 
 from ..errors import SolverError, UnsupportedFeatureError
-from ..forces import centre_line, cumulative, internal_forces
-from ..problem import Problem
+from ..forces import centre_line, cumulative, internal_forces, point_outboard, point_section
+from ..kinematics import compatibility, elastic_line, elastic_redundants
+from ..problem import Cantilever, Problem
 from ..result import Profile, Result
+from ..schedule import is_requested, legs
+from ..statics import Statics, statics
 from . import formulations
 from .options import CljmOptions
 
@@ -38,19 +41,57 @@ ENERGY_POINTS = 160  # heights at which σ is summed for the stored energy
 SHAPE_TOLERANCE = 1e-9  # rad, absolute part of the convergence test of the shape iteration within a step
 JUMP_STEP = 1e-6  # load-factor step below which a jump of y_s is accepted
 FIXED_POINT_ITERATIONS = 8  # plain iterations of the shape before Newton takes over (soft or slipped stacks)
+REDUNDANT_TOLERANCE = 1e-11  # relative residual of the compatibility conditions of the clamped redundants
+SIDE = 1e-7  # relative offset (of L) at which the two values of Q at a doubled section are taken
 
 
 def solve(problem: Problem, options: CljmOptions | None = None, progress=None) -> Result:
     """Solve `problem` with the continuum layer jamming model; see the module docstring."""
     options = options or CljmOptions()
-    if problem.support.type != "cantilever" or problem.loads.points:
-        raise UnsupportedFeatureError("cljm", f"support.type = '{problem.support.type}' and load.point_forces (not "
-                                      "yet)", "use the cantilever with a tip force")
+    _check_supported(problem, options)
     started = time.perf_counter()
     run = _Run(problem, options, progress)
-    for target in problem.path[1:]:
-        run.advance_to(target)
+    for _, end in legs(problem):
+        run.advance_to(end)
     return run.result(time.perf_counter() - started)
+
+
+def _check_supported(problem: Problem, options: CljmOptions) -> None:
+    support = problem.support
+    if support.load_transfer != "shared":
+        raise UnsupportedFeatureError("cljm", "support.load_transfer = 'surface' (a continuum section has no "
+                                      "single outer sheet)", "use load_transfer = 'shared' or model = 'layers'")
+    if isinstance(support, Cantilever):
+        return
+    if options.geometry == "large":
+        raise UnsupportedFeatureError("cljm", f"geometry = 'large' with support.type = '{support.type}'",
+                                      'set solver.geometry = "small" (or use the cantilever)')
+    if not problem.beam.is_straight:
+        raise UnsupportedFeatureError("cljm", f"an initially curved beam with support.type = '{support.type}'",
+                                      "give a straight beam (or use the cantilever)")
+
+
+def sections(problem: Problem, count: int) -> np.ndarray:
+    """Arc lengths of the sections, mm: about `count` points, uniform between the key points (beam ends,
+    supports, point loads), each interior key point doubled (ds = 0) so that a section carries Q on either
+    side of the force there."""
+    beam = problem.beam
+    keys = sorted({0.0, beam.length, *problem.support.ends(beam), *(p.at for p in problem.point_loads)})
+    pieces = [np.linspace(a, b, max(1, round((count - 1) * (b - a) / beam.length)) + 1)
+              for a, b in zip(keys[:-1], keys[1:], strict=True)]
+    return np.concatenate(pieces)
+
+
+def unit_statics(problem: Problem, s: np.ndarray) -> Statics:
+    """`statics.statics` on sections that may be doubled: N and Q of a doubled section's first (second) copy are
+    taken just before (after) it, M (continuous) at it."""
+    shifted = s.copy()
+    pair = np.flatnonzero(np.diff(s) == 0)
+    shifted[pair] -= SIDE * problem.beam.length
+    shifted[pair + 1] += SIDE * problem.beam.length
+    at, side = statics(problem, s), statics(problem, shifted)
+    basis = tuple((nk, qk, mk) for (nk, qk, _), (_, _, mk) in zip(side.redundants, at.redundants, strict=True))
+    return Statics(s, side.N, side.Q, at.M, basis, at.reactions)
 
 
 @dataclass
@@ -78,19 +119,32 @@ class _Run:
         self.problem, self.options, self.progress = problem, options, progress
         self.form = formulations.make(problem, options)
         self.law = self.form.law
-        self.s = np.linspace(0.0, beam.length, options.sections)
+        self.s = sections(problem, options.sections)
         self.ds = np.diff(self.s)
         self.theta0 = beam.theta0(self.s)
         self.x0, self.y0 = centre_line(self.s, self.theta0)
         loads = problem.loads
         self.q = loads.distributed_at(self.s) if loads.has_distributed else None
         self.small = options.geometry == "small"
-        if self.small:
-            self.unit_forces = internal_forces(self.s, self.theta0, self.x0, self.y0, loads, 1.0, self.q)
+        self.basis: tuple = ()  # the redundants' unit fields (Q_k, M_k) of an indeterminate support
+        if self.small and beam.is_straight:
+            unit = unit_statics(problem, self.s)
+            self.unit_forces = (unit.N, unit.Q, unit.M)
+            self.basis = tuple((qk, mk) for _, qk, mk in unit.redundants)
+            # the elastic (fully jammed) redundants at load factor 1: the first predictor, and first slip's Q
+            solid = np.full_like(self.s, 1 / (beam.youngs_modulus * beam.solid_inertia))
+            self.redundant_rate = elastic_redundants(unit, solid, problem.support, beam)
+            unit_shear = unit.combined(self.redundant_rate)[1]
+        else:
+            unit_shear = internal_forces(self.s, self.theta0, self.x0, self.y0, loads, 1.0, self.q, loads.points)[1]
+            if self.small:
+                self.unit_forces = internal_forces(self.s, self.theta0, self.x0, self.y0, loads, 1.0, self.q,
+                                                   loads.points)
+        self.unit_shear = float(np.max(np.abs(unit_shear)))
         zero = np.zeros_like(self.s)
         self.alpha, self.direction = 0.0, 0.0
         self.state = dict(theta=self.theta0.copy(), x=self.x0, y=self.y0, N=zero, Q=zero, M=zero, y_s=zero,
-                          kappa=zero, q_eff=zero)
+                          kappa=zero, q_eff=zero, R=np.zeros(len(self.basis)))
         self.branches = [_Branch(0.0, zero, zero, zero, zero, 1.0, zero, {})]
         self.last_increment = zero
         self.step = options.initial_step
@@ -108,17 +162,16 @@ class _Run:
 
     # -- the load path ----------------------------------------------------------------------------------
     def advance_to(self, end: float) -> None:
-        """Load from the current load factor to `end`, landing on requested profile levels and on the load
-        factors where a loop closes."""
+        """Load from the current load factor to `end` (a leg of `schedule.legs`), landing on the load factors
+        where a loop closes."""
         direction = float(np.sign(end - self.alpha))
         if self.direction and direction != self.direction:
             self._reverse()
         self.direction = direction
         while self.alpha != end:
             closing = self._closing_level()
-            ahead = [a for a in (*self.problem.profile_load_factors, closing)
-                     if a is not None and 0 < (a - self.alpha) * direction < (end - self.alpha) * direction]
-            target = min(ahead, key=lambda a: abs(a - self.alpha)) if ahead else end
+            ahead = closing is not None and 0 < (closing - self.alpha) * direction < (end - self.alpha) * direction
+            target = closing if ahead else end
             while self.alpha != target:
                 self._one_step(target, direction)
             if target == closing:
@@ -182,13 +235,15 @@ class _Run:
                                   "solver.slip_step / solver.max_rotation_step")
             return
         self.last_increment = (trial["theta"] - self.state["theta"]) / size
+        if self.basis:
+            self.redundant_rate = (trial["R"] - self.state["R"]) / (alpha - self.alpha)
         work = self._work_increment(self.state, trial, self.alpha, alpha)
         self.state, self.alpha = trial, alpha
         # grow by at most β_α, less when the accepted step came close to its bounds
         self.step = min(size * min(opts.step_factor, 0.9 / max(ratio, 1e-12)), opts.max_step)
         self.work.append(self.work[-1] + work)
         self._record()
-        if alpha in self.problem.profile_load_factors and self.problem.stations:
+        if self.problem.stations and is_requested(self.problem, alpha):
             self.profiles.extend(self._station_profiles(len(self.load_factor) - 1))
         if self.progress is not None:
             self.progress(alpha, "cljm")
@@ -196,17 +251,23 @@ class _Run:
     def _trial(self, alpha: float):
         """The state at load factor α reached from the current one, and the ratios of its largest change of θ
         and of y_s to their bounds (> 1: the step is too big; infinite when the shape iteration fails)."""
-        old = self.state
+        old, R = self.state, self.state["R"]
         if self.small:
             N, Q, M = (alpha * f for f in self.unit_forces)
-            theta, kappa, y_s, q_eff = self._response(Q, M)
-            x, y = self._linear_positions(theta)
+            if self.basis:
+                R = self._redundants(alpha, Q, M)
+                if R is None:
+                    return None, np.inf, 0.0
+                Q, M = self._with_redundants(Q, M, R)
+            kappa, y_s, q_eff, _ = self.form.response(Q, M, old, self.branches[-1])
+            theta, x, y = self._small_shape(kappa)
         else:
             theta = old["theta"] + self.last_increment * abs(alpha - self.alpha)  # predictor
             newton, last, factors = False, np.inf, None
             for iteration in range(self.options.max_iterations):
                 x, y = centre_line(self.s, theta, self.ds)
-                N, Q, M = internal_forces(self.s, theta, x, y, self.problem.loads, alpha, self.q)  # Eq. 1–2
+                N, Q, M = internal_forces(self.s, theta, x, y, self.problem.loads, alpha, self.q,
+                                          self.problem.loads.points)  # Eq. 1–2
                 updated, kappa, y_s, q_eff, compliance = self._response(Q, M, with_compliance=True)
                 residual = updated - theta
                 size = np.max(np.abs(residual))
@@ -230,7 +291,7 @@ class _Run:
             x, y = centre_line(self.s, theta, self.ds)
         # the rotation bound keeps the shape update accurate; with small geometry the shape does not enter
         rotation = 0.0 if self.small else np.max(np.abs(theta - old["theta"])) / self.options.max_rotation_step
-        new = dict(theta=theta, x=x, y=y, N=N, Q=Q, M=M, y_s=y_s, kappa=kappa, q_eff=q_eff)
+        new = dict(theta=theta, x=x, y=y, N=N, Q=Q, M=M, y_s=y_s, kappa=kappa, q_eff=q_eff, R=R)
         return new, rotation, self.form.step_error(old, new)
 
     def _shape_jacobian(self, theta: np.ndarray, alpha: float, compliance: np.ndarray,
@@ -245,6 +306,11 @@ class _Run:
         fx, fy = self.problem.loads.tip_force
         s, c = np.sin(theta), np.cos(theta)
         dM = -self._outboard_matrix * (alpha * (fy * s + fx * c))[None, :]  # ∂M_i/∂θ_k of the tip force
+        for point in self.problem.loads.points:  # and of each point force: (r_k − r_i) × F for the i before k
+            k = point_section(self.s, point.at)
+            arm = self._cum_matrix[k][None, :] - self._cum_matrix
+            px, py = point.force
+            dM -= np.where(point_outboard(self.s, k)[:, None], arm, 0.0) * (alpha * (py * s + px * c))[None, :]
         if self.q is not None:
             qx_term, qy_term = self._q_terms
             dM -= alpha * (qy_term * s[None, :] + qx_term * c[None, :])
@@ -264,10 +330,42 @@ class _Run:
         out = self.theta0 + cumulative(kappa, self.s, self.ds), kappa, y_s, q_eff  # Eq. 19
         return (*out, compliance) if with_compliance else out
 
-    def _linear_positions(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _small_shape(self, kappa: np.ndarray):
+        """(θ, x, y) in small geometry: a straight beam's elastic line on its supports (`kinematics`); an initially
+        curved cantilever rotates each element of its initial shape by θ − θ0."""
+        if self.problem.beam.is_straight:
+            theta, w = elastic_line(self.s, kappa, self.problem.support, self.problem.beam)
+            return theta, self.x0, self.y0 + w
+        theta = self.theta0 + cumulative(kappa, self.s, self.ds)
         rot = theta - self.theta0
-        return (self.x0 - cumulative(np.sin(self.theta0) * rot, self.s, self.ds),
+        return (theta, self.x0 - cumulative(np.sin(self.theta0) * rot, self.s, self.ds),
                 self.y0 + cumulative(np.cos(self.theta0) * rot, self.s, self.ds))
+
+    def _with_redundants(self, Q: np.ndarray, M: np.ndarray, R: np.ndarray):
+        """Q and M with the redundants R (the clamped support moments, N·mm) added."""
+        for value, (qk, mk) in zip(R, self.basis, strict=True):
+            Q, M = Q + value * qk, M + value * mk
+        return Q, M
+
+    def _redundants(self, alpha: float, Q0: np.ndarray, M0: np.ndarray) -> np.ndarray | None:
+        """The redundants at load factor α that make the section response compatible with the supports
+        (`kinematics.compatibility`), by Newton with ∂κ/∂R_k = compliance·M_k + ∂κ/∂Q·Q_k; None if it fails.
+        With the paper's tangent law and the explicit rule the increment is linear in R: one update."""
+        old, origin, form = self.state, self.branches[-1], self.form
+        support, beam = self.problem.support, self.problem.beam
+        R = old["R"] + (alpha - self.alpha) * self.redundant_rate
+        for _ in range(self.options.max_iterations):
+            Q, M = self._with_redundants(Q0, M0, R)
+            kappa, _, q, compliance = form.response(Q, M, old, origin)
+            residual = compatibility(self.s, kappa, support, beam)
+            scale = compatibility(self.s, np.abs(kappa), support, beam)
+            if np.all(np.abs(residual) <= REDUNDANT_TOLERANCE * scale + 1e-300):
+                return R
+            slope = form.curvature_slope(Q, M, q, old, origin)
+            jacobian = np.stack([compatibility(self.s, compliance * mk + slope * qk, support, beam)
+                                 for qk, mk in self.basis], axis=-1)
+            R = R - np.linalg.solve(jacobian, residual)
+        return None
 
     def _work_increment(self, old: dict, new: dict, old_alpha: float, alpha: float) -> float:
         """Work of the loads over a step from load factor `old_alpha` to `alpha` (trapezoidal), N·mm."""
@@ -275,6 +373,9 @@ class _Run:
         mean = 0.5 * (old_alpha + alpha)
         fx, fy = loads.tip_force
         work = fx * (new["x"][-1] - old["x"][-1]) + fy * (new["y"][-1] - old["y"][-1])
+        for point in loads.points:
+            k = point_section(self.s, point.at)
+            work += point.force[0] * (new["x"][k] - old["x"][k]) + point.force[1] * (new["y"][k] - old["y"][k])
         work += loads.tip_moment * (new["theta"][-1] - old["theta"][-1])
         if self.q is not None:
             work += np.trapezoid(self.q[0] * (new["x"] - old["x"]) + self.q[1] * (new["y"] - old["y"]), self.s)
@@ -328,10 +429,17 @@ class _Run:
         return out
 
     def _force(self, step: int) -> str:
-        """'load factor α (tip force F N)' of a recorded step, for messages."""
+        """'load factor α (load F N)' of a recorded step, for messages."""
         alpha = self.load_factor[step]
-        force = self.problem.loads.tip_force_magnitude
-        return f"load factor {alpha:.4g}" + (f" (tip force {alpha * force:.4g} N)" if force else "")
+        force = float(np.hypot(*self.problem.total_load))
+        return f"load factor {alpha:.4g}" + (f" (load {alpha * force:.4g} N)" if force else "")
+
+    def _first_slip(self) -> float:
+        """The load (N) at which the first interface slips: the formulation's first onset shear over the largest
+        |Q| per unit load factor (with the elastic redundants; on the initial shape), times the load."""
+        if self.unit_shear == 0:
+            return float("nan")
+        return self.form.first_onset / self.unit_shear * float(np.hypot(*self.problem.total_load))
 
     def result(self, run_time: float) -> Result:
         fields = {k: np.array(v) for k, v in self.history.items()}
@@ -347,7 +455,8 @@ class _Run:
         return Result(
             model=self.options.label, problem=self.problem, s=self.s, load_factor=np.array(self.load_factor),
             tip_dx=fields["x"][:, -1] - self.x0[-1], tip_dy=fields["y"][:, -1] - self.y0[-1], fields=fields,
-            profiles=self.profiles, q_slip=self.form.q_slip, q_max=self.form.q_max, dissipated=dissipated,
+            profiles=self.profiles, q_slip=self.form.q_slip, q_max=self.form.q_max, first_slip=self._first_slip(),
+            dissipated=dissipated,
             extras=extras, flags=flags,
             info=dict(run_time_s=run_time, options=dataclasses.asdict(self.options),
                       accepted_steps=len(self.load_factor) - 1, trial_steps=self.trials),
