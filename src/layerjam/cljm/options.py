@@ -46,6 +46,10 @@ class CljmOptions:
                             integer=True, low=1)
     max_iterations: int = option(50, "largest number of shape iterations in one step (geometry 'large')",
                                  integer=True, low=1)
+    overhangs: str = option("free", "two supports with overhangs, after the first slip: 'free' = the section law alone "
+                            "(no restraint of the slip at the supports); 'restrain' = the stuck overhangs clamp the "
+                            "span's curvature increments at the supports, as in the sequential-slip model of Caruso "
+                            "et al. (docs/cljm.md)", choices=("free", "restrain"))
 
     def __post_init__(self):
         check_options(self)

@@ -29,7 +29,7 @@ from scipy.linalg import lu_factor, lu_solve
 from ..errors import SolverError, UnsupportedFeatureError
 from ..forces import centre_line, cumulative, internal_forces, point_outboard, point_section
 from ..kinematics import compatibility, elastic_line, elastic_redundants
-from ..problem import Cantilever, Problem
+from ..problem import Cantilever, Clamped, Loads, Problem
 from ..result import Profile, Result
 from ..schedule import is_requested, legs
 from ..statics import Statics, statics
@@ -127,6 +127,8 @@ class _Run:
         self.q = loads.distributed_at(self.s) if loads.has_distributed else None
         self.small = options.geometry == "small"
         self.basis: tuple = ()  # the redundants' unit fields (Q_k, M_k) of an indeterminate support
+        self.restrain_at = None  # load factor of first slip where stuck overhangs start to clamp the span
+        self.kappa_ref = np.zeros_like(self.s)  # the curvature the redundants' compatibility is measured from
         if self.small and beam.is_straight:
             unit = unit_statics(problem, self.s)
             self.unit_forces = (unit.N, unit.Q, unit.M)
@@ -141,6 +143,13 @@ class _Run:
                 self.unit_forces = internal_forces(self.s, self.theta0, self.x0, self.y0, loads, 1.0, self.q,
                                                    loads.points)
         self.unit_shear = float(np.max(np.abs(unit_shear)))
+        if options.overhangs == "restrain" and self._has_overhangs():
+            # the clamps' support moments act on the span's bending only: statics keeps Q (Caruso et al.)
+            clamps = statics(dataclasses.replace(problem, support=Clamped(span=problem.support.span_of(beam)),
+                                                 loads=Loads()), self.s)
+            self.basis = tuple((np.zeros_like(self.s), mk) for _, _, mk in clamps.redundants)
+            self.redundant_rate = np.zeros(2)
+            self.restrain_at = self.form.first_onset / self.unit_shear if self.unit_shear else np.inf
         zero = np.zeros_like(self.s)
         self.alpha, self.direction = 0.0, 0.0
         self.state = dict(theta=self.theta0.copy(), x=self.x0, y=self.y0, N=zero, Q=zero, M=zero, y_s=zero,
@@ -169,13 +178,26 @@ class _Run:
             self._reverse()
         self.direction = direction
         while self.alpha != end:
-            closing = self._closing_level()
-            ahead = closing is not None and 0 < (closing - self.alpha) * direction < (end - self.alpha) * direction
-            target = closing if ahead else end
+            closing, restraint = self._closing_level(), self._restraint_level(direction)
+            ahead = [a for a in (closing, restraint)
+                     if a is not None and 0 < (a - self.alpha) * direction < (end - self.alpha) * direction]
+            target = min(ahead, key=lambda a: abs(a - self.alpha)) if ahead else end
             while self.alpha != target:
                 self._one_step(target, direction)
             if target == closing:
                 self._close()
+            if target == restraint:
+                self.restrain_at, self.kappa_ref = None, self.state["kappa"].copy()
+
+    def _has_overhangs(self) -> bool:
+        support, beam = self.problem.support, self.problem.beam
+        return not isinstance(support, Cantilever | Clamped) and support.ends(beam)[0] > 0
+
+    def _restraint_level(self, direction: float) -> float | None:
+        """The load factor of first slip while the overhangs' restraint waits for it (option overhangs)."""
+        if self.restrain_at is None or not np.isfinite(self.restrain_at):
+            return None
+        return direction * self.restrain_at
 
     def _closing_level(self) -> float | None:
         if len(self.branches) == 1:
@@ -254,7 +276,7 @@ class _Run:
         old, R = self.state, self.state["R"]
         if self.small:
             N, Q, M = (alpha * f for f in self.unit_forces)
-            if self.basis:
+            if self.basis and self.restrain_at is None:
                 R = self._redundants(alpha, Q, M)
                 if R is None:
                     return None, np.inf, 0.0
@@ -352,13 +374,15 @@ class _Run:
         (`kinematics.compatibility`), by Newton with ∂κ/∂R_k = compliance·M_k + ∂κ/∂Q·Q_k; None if it fails.
         With the paper's tangent law and the explicit rule the increment is linear in R: one update."""
         old, origin, form = self.state, self.branches[-1], self.form
-        support, beam = self.problem.support, self.problem.beam
+        beam = self.problem.beam
+        support = self.problem.support if isinstance(self.problem.support, Clamped) else \
+            Clamped(span=self.problem.support.span_of(beam))
         R = old["R"] + (alpha - self.alpha) * self.redundant_rate
         for _ in range(self.options.max_iterations):
             Q, M = self._with_redundants(Q0, M0, R)
             kappa, _, q, compliance = form.response(Q, M, old, origin)
-            residual = compatibility(self.s, kappa, support, beam)
-            scale = compatibility(self.s, np.abs(kappa), support, beam)
+            residual = compatibility(self.s, kappa - self.kappa_ref, support, beam)
+            scale = compatibility(self.s, np.abs(kappa - self.kappa_ref) + np.abs(kappa), support, beam)
             if np.all(np.abs(residual) <= REDUNDANT_TOLERANCE * scale + 1e-300):
                 return R
             slope = form.curvature_slope(Q, M, q, old, origin)
