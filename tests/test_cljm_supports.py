@@ -212,3 +212,63 @@ def test_clamped_uniform_load_redistributes_the_moment_past_slip(name):
     assert np.max(np.abs(theta[[0, -1]])) <= 1e-9 * np.max(np.abs(theta))
     assert -m[0] < 0.95 * q * span**2 / 12
     assert np.interp(span / 2, result.s, m) - m[0] == pytest.approx(q * span**2 / 8, rel=1e-6)
+
+
+LEVELS = tuple(np.round(np.arange(0.05, 1.0001, 0.05), 4))  # the loads compared: 0.7 … 14 N in steps of 0.7 N
+
+
+def bending(length, span=80.0, force=14.0):
+    """Three-point bending of the FEA case's section (n = 10) on an 80 mm span, landing on LEVELS."""
+    return problem(length, lj.ThreePointBending(span=span), force=-force, profile_load_factors=LEVELS)
+
+
+def ratios(result, reference, levels=LEVELS):
+    return np.array([result.deflection_at(a) / reference.deflection_at(a) for a in levels])
+
+
+def test_three_point_bending_without_overhangs_agrees_with_layers():
+    """Span = length: the finite-n variant within 0.5 % of the layer-wise stack before and past slip (as for the
+    cantilever, whose mirror image this is)."""
+    p = bending(80.0)
+    r = ratios(solve(p, SMALL["finite-n"]), layer_wise(p))
+    assert np.all(np.abs(r - 1) < 5e-3), r
+
+
+def test_clamped_point_load_agrees_with_layers():
+    """Clamped–clamped 80 mm span, central 14 N: the finite-n variant within 1.5 % of the stack at every load (the
+    stack's elastic stick makes it 1 % softer before slip)."""
+    p = problem(80.0, lj.Clamped(), points=(lj.PointLoad(40.0, (0.0, -14.0)),), profile_load_factors=LEVELS)
+    result, reference = solve(p, SMALL["finite-n"]), layer_wise(p)
+    assert result.first_slip == pytest.approx(reference.first_slip, rel=1e-3)
+    assert np.all(np.abs(ratios(result, reference) - 1) < 1.5e-2)
+
+
+def test_clamped_uniform_load_against_layers():
+    """Clamped, uniform load: before slip within 1.5 %, first slip within 2 % (the stack slips first next to the
+    clamps, 1.8 % later than the section law says). Past slip the local section law misses the sheet forces that
+    a slip zone starting at a clamp carries through the inflection points (docs/cljm.md: up to 2× softer, then
+    40 % stiffer); only the pre-slip part is asserted."""
+    p = problem(80.0, lj.Clamped(), distributed=(0.0, -0.25), profile_load_factors=LEVELS)
+    result, reference = solve(p, SMALL["finite-n"]), layer_wise(p)
+    assert result.first_slip == pytest.approx(reference.first_slip, rel=2e-2)
+    before = [a for a in LEVELS if a * 20.0 < 0.99 * result.first_slip]
+    assert np.all(np.abs(ratios(result, reference, before) - 1) < 1.5e-2)
+
+
+@pytest.mark.parametrize("length", [100.0, 180.0])
+def test_overhangs_bracket_the_layer_wise_stack(length):
+    """Overhangs of 10 and 50 mm on an 80 mm span (finite-n variant): the same first slip (2·Q_slip) and the same
+    curve before it as the stack (within 1.5 %); past slip the stuck overhangs restrain the slip at the supports
+    in the stack, so the unrestrained continuum reading ('free') is softer than the stack (1.6–3× from 8.4 N on)
+    and the clamped reading ('restrain', Caruso et al.) stiffer (by 4–40 %): the stack lies between them."""
+    p = bending(length)
+    reference = layer_wise(p)
+    free = solve(p, SMALL["finite-n"])
+    restrained = solve(p, CljmOptions(geometry="small", overhangs="restrain", **FORMULATIONS["finite-n"]))
+    assert free.first_slip == pytest.approx(reference.first_slip, rel=1e-3)
+    before = [a for a in LEVELS if a * 14.0 < free.first_slip]
+    past = [a for a in LEVELS if a * 14.0 >= 8.4]
+    for result in (free, restrained):
+        assert np.all(np.abs(ratios(result, reference, before) - 1) < 1.5e-2)
+    assert np.all((ratios(free, reference, past) > 1.6) & (ratios(free, reference, past) < 3.2))
+    assert np.all((ratios(restrained, reference, past) > 0.6) & (ratios(restrained, reference, past) < 0.97))
