@@ -272,3 +272,25 @@ def test_overhangs_bracket_the_layer_wise_stack(length):
         assert np.all(np.abs(ratios(result, reference, before) - 1) < 1.5e-2)
     assert np.all((ratios(free, reference, past) > 1.6) & (ratios(free, reference, past) < 3.2))
     assert np.all((ratios(restrained, reference, past) > 0.6) & (ratios(restrained, reference, past) < 0.97))
+
+
+@pytest.mark.parametrize("name", SMALL)
+def test_restrained_overhangs_clamp_the_increments_after_first_slip(name):
+    """overhangs = 'restrain' (Caruso et al.): up to first slip the simply supported curve (48EI/S³), then the
+    increments of the clamped beam (192EI/S³ while jammed): with |Q| = F/2 on the whole span of both beams,
+    w(F) = w_3pt(F_slip) + w_clamped(F) − w_clamped(F_slip) exactly, past slip."""
+    span, force = 80.0, 10.0
+    p = problem(100.0, lj.ThreePointBending(span=span), force=-force, profile_load_factors=(0.7, 0.85, 1.0))
+    restrained = solve(p, CljmOptions(geometry="small", overhangs="restrain", **FORMULATIONS[name]))
+    free = solve(p, SMALL[name])
+    clamped = solve(problem(span, lj.Clamped(), points=(lj.PointLoad(40.0, (0.0, -force)),),
+                            profile_load_factors=(0.7, 0.85, 1.0)), SMALL[name])
+    start = free.first_slip / force
+    assert restrained.first_slip == free.first_slip and start < 0.7
+    jammed = free.first_slip * span**3 / (E * SOLID)  # F_slip·S³/EI: the jammed beams are linear up to first slip
+    assert restrained.deflection_at(start) == pytest.approx(jammed / 48, rel=1e-4)
+    for a in (0.7, 0.85, 1.0):
+        expected = jammed / 48 + clamped.deflection_at(a) - jammed / 192
+        # the paper's tangent law carries its step-size error (0.03 %, the runs take different steps)
+        assert restrained.deflection_at(a) == pytest.approx(expected, rel=1e-3 if name == "paper" else 1e-4)
+        assert restrained.deflection_at(a) < free.deflection_at(a)
