@@ -1,5 +1,5 @@
 """Speed of the continuum model: one large-deformation curve of the experiment case, the section law's
-throughput, the cost of thin layers, and the consistent formulations beside the paper's.
+throughput, the cost of thin layers, the consistent formulations beside the paper's, and two-support beams.
 
 Run: python benchmarks/bench_cljm.py   (prints medians and ratios measured side by side in one run)
 """
@@ -11,7 +11,7 @@ import time
 
 import numpy as np
 
-from layerjam import paper_experiment, paper_fea
+from layerjam import Beam, Clamped, Loads, Problem, ThreePointBending, paper_experiment, paper_fea
 from layerjam.cljm import CljmOptions, solve
 from layerjam.cljm.section import SectionLaw
 
@@ -64,6 +64,17 @@ def main() -> None:
         opts = CljmOptions(geometry="small", **options)
         value = median_time(lambda o=opts: solve(cycle, o), repeat=5)
         print(f"load cycle 0→1→0→−1→0→1 with energy, {label:10s}: {1e3 * value:6.1f} ms")
+
+    beam = Beam(length=100.0, width=20.0, height=5.0, layers=10, youngs_modulus=300.0, friction=0.5)
+    supports = {"three-point, 80 mm span, 10 mm overhangs": (ThreePointBending(span=80.0), Loads(force=-12.0)),
+                "clamped, uniform load": (Clamped(span=80.0), Loads(distributed=(0.0, -0.2)))}
+    for label, (support, loads) in supports.items():
+        bending = Problem(beam=beam, pressure=0.1, loads=loads, support=support)
+        for name, options in (("paper", {}), ("consistent", {"formulation": "consistent"}),
+                              ("finite-n", {"formulation": "consistent", "discrete_layers": True})):
+            opts = CljmOptions(geometry="small", **options)
+            value = median_time(lambda o=opts, p=bending: solve(p, o), repeat=5)
+            print(f"{label}, small, {name:10s}: {1e3 * value:6.1f} ms")
 
 
 if __name__ == "__main__":
