@@ -294,3 +294,12 @@ def test_restrained_overhangs_clamp_the_increments_after_first_slip(name):
         # the paper's tangent law carries its step-size error (0.03 %, the runs take different steps)
         assert restrained.deflection_at(a) == pytest.approx(expected, rel=1e-3 if name == "paper" else 1e-4)
         assert restrained.deflection_at(a) < free.deflection_at(a)
+
+
+def test_restrained_free_layers_are_a_clamped_span():
+    """μ = 0 with overhangs = 'restrain': the span slips from the first load on, so it is clamped from the start:
+    F·S³/(192·E·n·b·δ³/12)."""
+    p = problem(100.0, lj.ThreePointBending(span=80.0), 0.0, force=-0.05)
+    for name in ("consistent", "finite-n"):
+        result = solve(p, CljmOptions(geometry="small", overhangs="restrain", **FORMULATIONS[name]))
+        assert result.deflection[-1] == pytest.approx(0.05 * 80.0**3 / (192 * E * FREE), rel=1e-3)

@@ -150,6 +150,8 @@ class _Run:
             self.basis = tuple((np.zeros_like(self.s), mk) for _, _, mk in clamps.redundants)
             self.redundant_rate = np.zeros(2)
             self.restrain_at = self.form.first_onset / self.unit_shear if self.unit_shear else np.inf
+            if self.restrain_at == 0:
+                self.restrain_at = None  # μp = 0: the span slips from the start and is clamped from the start
         zero = np.zeros_like(self.s)
         self.alpha, self.direction = 0.0, 0.0
         self.state = dict(theta=self.theta0.copy(), x=self.x0, y=self.y0, N=zero, Q=zero, M=zero, y_s=zero,
