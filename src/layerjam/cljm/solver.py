@@ -5,7 +5,10 @@ Each step changes the load factor α, computes N, Q, M on the shape (Eq. 1–2),
 Δθ(s) = ∫₀ˢ ΔM/(E·I_J) dξ (Eq. 19–20 applied to increments, since slip is irreversible); the consistent
 formulations use their secant law κ = M·S(q). Geometry 'large' iterates the shape within the step so that
 each accepted state is in equilibrium on its own shape; 'small' takes the forces on the initial shape and uses
-linear kinematics. A step is accepted when max|Δy_s| ≤ max(β_δ·δ, floor·h), max|Δθ| ≤ the rotation bound and
+linear kinematics: the support's statics (`statics.statics`, point loads anywhere, sections doubled where Q jumps)
+and elastic line (`kinematics.elastic_line`); a clamped beam's two support moments are found in every step by
+Newton on `kinematics.compatibility` with the current compliance field. Large geometry is the cantilever's.
+A step is accepted when max|Δy_s| ≤ max(β_δ·δ, floor·h), max|Δθ| ≤ the rotation bound and
 Δα ≤ the largest step; it then grows by up to β_α; a rejected step shrinks by at least β_α down to the smallest
 step, where the solver stops with a SolverError.
 
@@ -118,7 +121,6 @@ class _Run:
         beam = problem.beam
         self.problem, self.options, self.progress = problem, options, progress
         self.form = formulations.make(problem, options)
-        self.law = self.form.law
         self.s = sections(problem, options.sections)
         self.ds = np.diff(self.s)
         self.theta0 = beam.theta0(self.s)
@@ -137,11 +139,9 @@ class _Run:
             solid = np.full_like(self.s, 1 / (beam.youngs_modulus * beam.solid_inertia))
             self.redundant_rate = elastic_redundants(unit, solid, problem.support, beam)
             unit_shear = unit.combined(self.redundant_rate)[1]
-        else:
-            unit_shear = internal_forces(self.s, self.theta0, self.x0, self.y0, loads, 1.0, self.q, loads.points)[1]
-            if self.small:
-                self.unit_forces = internal_forces(self.s, self.theta0, self.x0, self.y0, loads, 1.0, self.q,
-                                                   loads.points)
+        else:  # a cantilever on its initial shape
+            self.unit_forces = internal_forces(self.s, self.theta0, self.x0, self.y0, loads, 1.0, self.q, loads.points)
+            unit_shear = self.unit_forces[1]
         self.unit_shear = float(np.max(np.abs(unit_shear)))
         if options.overhangs == "restrain" and self._has_overhangs():
             # the clamps' support moments act on the span's bending only: statics keeps Q (Caruso et al.)
