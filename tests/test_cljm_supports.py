@@ -56,13 +56,20 @@ def test_distributed_loads_match_the_closed_forms(name, mu, inertia):
 
 
 def test_clamped_redundants_are_the_support_moments():
-    """Clamped–clamped with a central point load in full jamming: M = −FS/8 at the supports, +FS/8 at mid-span."""
+    """Clamped–clamped with a central point load in full jamming: M = −FS/8 at the supports, +FS/8 at mid-span;
+    with overhangs the clamps' moments jump to 0 at the supports and the overhangs stay put, past slip too."""
     span, force = 80.0, 2.0
     result = solve(problem(span, lj.Clamped(), 1e4, points=(lj.PointLoad(40.0, (0.0, -force)),)), SMALL["paper"])
     m = result.fields["M"][-1]
     assert m[0] == pytest.approx(-force * span / 8, rel=1e-6)
     assert m[-1] == pytest.approx(-force * span / 8, rel=1e-6)
     assert np.interp(40.0, result.s, m) == pytest.approx(force * span / 8, rel=1e-6)
+    for name, options in SMALL.items():
+        result = solve(problem(100.0, lj.Clamped(span=span), points=(lj.PointLoad(50.0, (0.0, -9.0)),)), options)
+        outside = (result.s <= 10.0) | (result.s >= 90.0)
+        assert result.fields["state"][-1].max() >= 1, name
+        assert np.max(np.abs(result.fields["y"][-1][outside])) <= 1e-12 * np.max(np.abs(result.fields["y"][-1]))
+        assert np.all(result.fields["M"][-1][(result.s < 10.0) | (result.s > 90.0)] == 0)
 
 
 @pytest.mark.parametrize("name", SMALL)
@@ -294,6 +301,9 @@ def test_restrained_overhangs_clamp_the_increments_after_first_slip(name):
         # the paper's tangent law carries its step-size error (0.03 %, the runs take different steps)
         assert restrained.deflection_at(a) == pytest.approx(expected, rel=1e-3 if name == "paper" else 1e-4)
         assert restrained.deflection_at(a) < free.deflection_at(a)
+    overhang = restrained.s <= 10.0
+    theta = restrained.fields["theta"][-1]
+    assert np.ptp(theta[overhang]) <= 1e-12 * np.max(np.abs(theta))  # M = 0 there: straight
 
 
 def test_restrained_free_layers_are_a_clamped_span():

@@ -87,13 +87,15 @@ def sections(problem: Problem, count: int) -> np.ndarray:
 
 def unit_statics(problem: Problem, s: np.ndarray) -> Statics:
     """`statics.statics` on sections that may be doubled: N and Q of a doubled section's first (second) copy are
-    taken just before (after) it, M (continuous) at it."""
+    taken just before (after) it, M (continuous under point forces) at it; a clamp's unit support moment M_k, which
+    jumps at the clamp, is that of the copy's own side (zero outside the span, where Q_k is)."""
     shifted = s.copy()
     pair = np.flatnonzero(np.diff(s) == 0)
     shifted[pair] -= SIDE * problem.beam.length
     shifted[pair + 1] += SIDE * problem.beam.length
     at, side = statics(problem, s), statics(problem, shifted)
-    basis = tuple((nk, qk, mk) for (nk, qk, _), (_, _, mk) in zip(side.redundants, at.redundants, strict=True))
+    basis = tuple((nk, qk, np.where(qk != 0, mk, 0.0))
+                  for (nk, qk, _), (_, _, mk) in zip(side.redundants, at.redundants, strict=True))
     return Statics(s, side.N, side.Q, at.M, basis, at.reactions)
 
 
@@ -145,8 +147,8 @@ class _Run:
         self.unit_shear = float(np.max(np.abs(unit_shear)))
         if options.overhangs == "restrain" and self._has_overhangs():
             # the clamps' support moments act on the span's bending only: statics keeps Q (Caruso et al.)
-            clamps = statics(dataclasses.replace(problem, support=Clamped(span=problem.support.span_of(beam)),
-                                                 loads=Loads()), self.s)
+            clamps = unit_statics(dataclasses.replace(problem, support=Clamped(span=problem.support.span_of(beam)),
+                                                      loads=Loads()), self.s)
             self.basis = tuple((np.zeros_like(self.s), mk) for _, _, mk in clamps.redundants)
             self.redundant_rate = np.zeros(2)
             self.restrain_at = self.form.first_onset / self.unit_shear if self.unit_shear else np.inf
