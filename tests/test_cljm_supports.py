@@ -87,6 +87,10 @@ def test_symmetric_three_point_bending_is_two_cantilevers(name):
     assert np.allclose(bending.load, 2 * cantilever.load, rtol=1e-12)
     assert np.allclose(bending.deflection, cantilever.deflection, rtol=1e-9, atol=1e-12)
     assert bending.first_slip == pytest.approx(2 * cantilever.first_slip)
+    # the work of the nose force and the stored energy are those of the two halves
+    work, stored = (bending.extras[k] for k in ("external_work", "stored_energy"))
+    assert np.allclose(work, 2 * cantilever.extras["external_work"], rtol=1e-9, atol=1e-12 * np.max(work))
+    assert np.allclose(stored, 2 * cantilever.extras["stored_energy"], rtol=1e-6, atol=1e-9 * np.max(stored))
     assert len(bending.profiles) == len(cantilever.profiles) == 6  # 0.8 three times
     for p, q in zip(bending.profiles, cantilever.profiles, strict=True):
         assert np.allclose(p.tau, q.tau, atol=1e-9) and np.allclose(p.sigma, -q.sigma, atol=1e-9)

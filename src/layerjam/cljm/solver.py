@@ -399,9 +399,8 @@ class _Run:
         """Work of the loads over a step from load factor `old_alpha` to `alpha` (trapezoidal), N·mm."""
         loads = self.problem.loads
         mean = 0.5 * (old_alpha + alpha)
-        fx, fy = loads.tip_force
-        work = fx * (new["x"][-1] - old["x"][-1]) + fy * (new["y"][-1] - old["y"][-1])
-        for point in loads.points:
+        work = 0.0
+        for point in self.problem.point_loads:  # a cantilever's tip force, a machine's noses, load.point_forces
             k = point_section(self.s, point.at)
             work += point.force[0] * (new["x"][k] - old["x"][k]) + point.force[1] * (new["y"][k] - old["y"][k])
         work += loads.tip_moment * (new["theta"][-1] - old["theta"][-1])
