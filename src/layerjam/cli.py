@@ -167,6 +167,104 @@ def options(model: str | None):
             click.echo(f"  {key} = {default!r}\n      {doc}")
 
 
+@cli.command()
+@click.argument("case", type=click.Path(dir_okay=False, path_type=Path))
+@click.argument("measured", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--params", "params", default="youngs_modulus,friction", show_default=True,
+              help="comma-separated case keys to fit (youngs_modulus, friction, pressure, height, ...)")
+@click.option("--out", "out", type=click.Path(file_okay=False, path_type=Path), required=True,
+              help="folder for fit.json, fitted.toml, fit.png and residuals.png")
+@click.option("--bounds", "bounds", multiple=True, help="key=low:high, e.g. friction=0.1:1.5 (units allowed)")
+@click.option("--columns", "columns", default=None,
+              help="name the CSV columns: force=NAME,deflection=NAME[,test=NAME]")
+@click.option("--model", "model", default=None,
+              help="model or variant (default: the finite-n continuum variant, geometry from the case)")
+@click.option("--loss", "loss", default="linear", show_default=True,
+              help="least_squares loss: linear, soft_l1, huber, cauchy, arctan")
+@click.option("--no-figures", is_flag=True, help="skip fit.png and residuals.png")
+def fit(case: Path, measured: Path, params: str, out: Path, bounds, columns, model, loss, no_figures):
+    """Fit case keys of CASE to the measured load-deflection curve(s) in MEASURED (CSV)."""
+    import tomllib
+
+    from .config import load_case
+    from .design.fitting import fit as run_fit
+    from .design.fitting import parse_bounds
+    from .export import check_target
+
+    parsed = load_case(case)
+    check_target(out)
+    named = {}
+    for item in filter(None, (t.strip() for t in (columns or "").split(","))):
+        role, eq, name = item.partition("=")
+        if not eq:
+            raise InputError("--columns", f"must be role=NAME such as force=Load [kN], got {item!r}")
+        named[role.strip()] = name.strip()
+    geometry = parsed.options.geometry if hasattr(parsed.options, "geometry") else None
+    result = run_fit(parsed.problem, measured, params=params, model=model, bounds=parse_bounds(bounds),
+                     loss=loss, columns=named, geometry=geometry)
+    base = tomllib.loads(case.read_text(encoding="utf-8-sig"))
+    result.save(out, base_case=base, figures=not no_figures)
+    click.echo(f"model {result.model}")
+    for name, p in result.parameters.items():
+        unit = f" {p['unit']}" if p["unit"] else ""
+        if p["identifiable"]:
+            lo, hi = p["ci95"]
+            click.echo(f"  {name} = {p['value']:.6g}{unit} ± {p['stderr']:.3g} (95 %: {lo:.6g} … {hi:.6g}), "
+                       f"start {p['start']:.6g}")
+        else:
+            click.echo(f"  {name} = {p['value']:.6g}{unit}: not identifiable ({p['note']})")
+    click.echo(f"RMS residual {result.rms:.4g} mm, max {result.max_residual:.4g} mm, {result.residuals.size} points, "
+               f"{result.evaluations} evaluations, {result.time_s:.3g} s")
+    for note in list(result.measured.notes) + result.notes[1:]:
+        click.echo(f"note: {note}")
+    click.echo(f"results in {out}")
+
+
+@cli.command()
+@click.argument("case", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--vary", "vary", multiple=True, required=True,
+              help="key=low:high:count, key=log:low:high:count or key=v1,v2,...; several make a grid")
+@click.option("--samples", type=int, default=None, help="draw this many Latin hypercube designs instead of the grid")
+@click.option("--seed", type=int, default=0, show_default=True, help="seed of the Latin hypercube")
+@click.option("--require", "require", multiple=True, help="a target such as \"stiffness_range>=50\" (best.csv)")
+@click.option("--model", "model", default=None,
+              help="model or variant (default: the finite-n continuum variant, geometry from the case or small)")
+@click.option("--at-deflection", "at_deflection", default=None, help="also report the load at this deflection")
+@click.option("--density", "density", default="1380 kg/m^3", show_default=True,
+              help="sheet density for the mass per unit area (default: rigid PVC)")
+@click.option("--workers", type=int, default=None, help="local processes (default: the CPU count; 1 = serial)")
+@click.option("--scheduler", default=None, help="tcp://HOST:PORT of a Dask scheduler, or 'local' for a LocalCluster")
+@click.option("--resume", is_flag=True, help="continue an interrupted sweep into the same OUT")
+@click.option("--out", "out", type=click.Path(file_okay=False, path_type=Path), required=True,
+              help="folder for designs.csv (+ .parquet), best.csv and charts")
+@click.option("--no-figures", is_flag=True, help="skip the charts")
+def sweep(case: Path, vary, samples, seed, require, model, at_deflection, density, workers, scheduler, resume, out,
+          no_figures):
+    """Solve a grid (or a Latin hypercube) of designs around CASE and tabulate the designer's metrics."""
+    from .config import load_case
+    from .design.sweeping import parse_vary
+    from .design.sweeping import sweep as run_sweep
+    from .units import to_core
+
+    parsed = load_case(case)
+    axes = {a.key: a for a in (parse_vary(v) for v in vary)}
+    if len(axes) != len(vary):
+        raise InputError("--vary", "varies a key twice; give each key once")
+    geometry = parsed.options.geometry if "geometry" in parsed.solver_keys else "small"
+    table = run_sweep(parsed.problem, axes, model=model, samples=samples, seed=seed, require=require,
+                      workers=workers, scheduler=scheduler, resume=resume, out=out, geometry=geometry,
+                      at_deflection=None if at_deflection is None else to_core(at_deflection, "length",
+                                                                                  "--at-deflection"),
+                      density=to_core(density, "density", "--density"), progress=True, figures=not no_figures)
+    errors = int((table["error"] != "").sum())
+    rate = table.attrs["solved"] / max(table.attrs["time_s"], 1e-9) * 60
+    click.echo(f"model {table.attrs['model']}: {len(table)} designs ({table.attrs['solved']} solved now, "
+               f"{errors} failed) in {table.attrs['time_s']:.3g} s, {rate:.3g} designs/min")
+    if "meets" in table:
+        click.echo(f"{int(table['meets'].sum())} designs meet {', '.join(require)} (best.csv)")
+    click.echo(f"results in {out}")
+
+
 def _report(result, out: Path) -> None:
     click.echo(f"model {result.model}: Q_slip = {result.q_slip:.4g} N, Q_max = {result.q_max:.4g} N")
     click.echo(f"final load factor {result.load_factor[-1]:.4g}: tip displacement "
