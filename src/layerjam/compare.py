@@ -3,7 +3,6 @@ in, the default reference, and measured curves to overlay."""
 
 from __future__ import annotations
 
-import csv
 import dataclasses
 from pathlib import Path
 
@@ -154,33 +153,14 @@ def _deflection(result: Result, load_factor: float) -> float | None:
 
 
 def read_measured(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
-    """(deflection mm, load N) of a measured curve: a CSV file with a header row naming a deflection column
-    ('deflection', 'displacement', 'd', 'w'; in mm) and a load column ('load', 'force', 'F'; in N)."""
-    path = Path(path)
-    try:
-        with path.open(newline="", encoding="utf-8-sig") as handle:
-            rows = list(csv.reader(handle))
-    except OSError as exc:
-        raise InputError("--data", f"{str(path)!r} cannot be read ({type(exc).__name__}); give a CSV file") from None
-    if len(rows) < 3:
-        raise InputError("--data", f"{str(path)!r} needs a header row and at least two rows of numbers")
-    header = [h.strip().lower() for h in rows[0]]
+    """(deflection mm, load N) of a measured curve, every test of the file in order, read by the same rules as
+    `layerjam fit` (`design.data.read_csv`: a header naming the force/load and deflection/displacement columns,
+    units in the header)."""
+    from .design.data import read_csv
 
-    def column(words):
-        return next((i for i, h in enumerate(header) if any(h == w or h.startswith(w) for w in words)), None)
-
-    d, f = column(("deflection", "displacement", "d_", "w_", "d ", "w ", "d", "w")), column(("load", "force", "f"))
-    if d is None or f is None:
-        raise InputError("--data", f"needs a deflection column (mm) and a load column (N) named in its header "
-                         f"such as deflection_mm,load_N; got {rows[0]}")
-    try:
-        data = np.array([[float(row[d]), float(row[f])] for row in rows[1:] if any(c.strip() for c in row)])
-    except (ValueError, IndexError):
-        raise InputError("--data", f"{str(path)!r} has a row that is not two numbers in its columns "
-                         f"{rows[0][d]!r}, {rows[0][f]!r}") from None
-    if not np.all(np.isfinite(data)):
-        raise InputError("--data", f"{str(path)!r} holds values that are not finite numbers")
-    return data[:, 0], data[:, 1]
+    measured = read_csv(path)
+    return (np.concatenate([t.deflection for t in measured.tests]),
+            np.concatenate([t.force for t in measured.tests]))
 
 
 def rms_difference(result: Result, deflection: np.ndarray, load: np.ndarray) -> float:
