@@ -10,7 +10,7 @@ from layerjam.cljm import CljmOptions, solve
 from layerjam.cljm.section import SectionLaw
 
 E, B, H = 300.0, 20.0, 5.0
-FORMULATIONS = {"paper": dict(), "consistent": dict(formulation="consistent"),
+FORMULATIONS = {"paper": dict(formulation="paper"), "consistent": dict(formulation="consistent"),
                 "finite-n": dict(formulation="consistent", discrete_layers=True)}
 SMALL = {name: CljmOptions(geometry="small", **o) for name, o in FORMULATIONS.items()}
 SOLID, FREE = B * H**3 / 12, 10 * B * (H / 10) ** 3 / 12  # n = 10
@@ -177,7 +177,11 @@ def test_point_load_inside_a_cantilever_in_large_geometry(name):
 def test_what_the_continuum_model_cannot_do_is_named():
     bending = problem(100.0, lj.ThreePointBending(span=80.0), force=-2.0)
     with pytest.raises(lj.UnsupportedFeatureError, match="geometry = 'large' with support.type = 'three_point'"):
-        solve(bending)
+        solve(bending, CljmOptions(geometry="large"))
+    auto = solve(bending)  # the default geometry, 'auto', is small on two supports and large for a cantilever
+    assert auto.info["options"]["geometry"] == "small"
+    assert auto.deflection[-1] == pytest.approx(solve(bending, CljmOptions(geometry="small")).deflection[-1], rel=1e-12)
+    assert solve(problem(40.0, lj.Cantilever(), 0.5, tip_force=(0.0, -2.0))).info["options"]["geometry"] == "large"
     surface = problem(100.0, lj.ThreePointBending(span=80.0, load_transfer="surface"), force=-2.0)
     with pytest.raises(lj.UnsupportedFeatureError, match="load_transfer = 'surface'"):
         solve(surface, SMALL["paper"])

@@ -34,10 +34,12 @@ def test_fast_rows_equal_single_runs():
         i = int(np.flatnonzero(r.load_factor == 1.0)[0])
         assert row["deflection_mm"] == pytest.approx(r.tip_deflection[i], rel=1e-12)
         assert row["jammed_stiffness_N_per_mm"] == pytest.approx(r.tip_force[1] / r.tip_deflection[1], rel=1e-12)
-        assert row["first_slip_N"] == r.q_slip and row["full_slip_N"] == r.q_max
+        assert row["first_slip_N"] == pytest.approx(r.first_slip, rel=1e-12)
+        assert row["full_slip_N"] == pytest.approx(r.extras["full_slip"], rel=1e-12)
+        assert row["jammed_stiffness_N_per_mm"] == pytest.approx(r.initial_stiffness, rel=1e-12)
         assert row["stiffness_range"] == pytest.approx(row["layers"] ** 2, rel=1e-12)
         assert row["mass_per_area_kg_per_m2"] == pytest.approx(1380 * 5e-3)
-    assert table.attrs["fast"] is True and table["model"].iloc[0] == "cljm:consistent:discrete:small"
+    assert table.attrs["fast"] is True and table["model"].iloc[0] == "finite-n, small geometry"
 
 
 def test_slow_rows_equal_single_runs_with_cycle_energy():
@@ -51,13 +53,15 @@ def test_slow_rows_equal_single_runs_with_cycle_energy():
         assert row["deflection_mm"] == r.tip_deflection[i]
         steps = [int(np.flatnonzero(r.load_factor == 1.0)[k]) for k in (0, 1)]
         assert row["dissipated_per_cycle_Nmm"] == pytest.approx(r.dissipated[steps[1]] - r.dissipated[steps[0]])
-        assert row["dissipated_per_cycle_Nmm"] > 0
+        # μ = 0.4 slips (Q_slip = 2.67 N < 4 N) and dissipates; μ = 0.6 reaches Q_slip = 4 N only at the peak
+        assert (row["dissipated_per_cycle_Nmm"] > 100) if row["friction"] == 0.4 else \
+            (abs(row["dissipated_per_cycle_Nmm"]) < 1e-3)
         d, f = r.tip_deflection[:i + 1], r.tip_force[:i + 1]
         assert row["load_at_deflection_N"] == pytest.approx(np.interp(1.0, d, f))
 
 
 def test_failing_design_is_a_row_with_its_error():
-    table = lj.sweep(BASE, {"pressure": "0,0.1"}, workers=1)
+    table = lj.sweep(BASE, {"pressure": "-0.1,0.1"}, workers=1)  # a negative vacuum is rejected
     assert "load.pressure" in table["error"].iloc[0] and np.isnan(table["deflection_mm"].iloc[0])
     assert table["error"].iloc[1] == "" and table["deflection_mm"].iloc[1] > 0
 

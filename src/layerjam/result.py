@@ -114,17 +114,9 @@ class Result:
 
     @property
     def initial_stiffness(self) -> float:
-        """Load over deflection before the first slip, N/mm (the last such step of the first branch; the first
-        step if the first slip load is not known)."""
-        load, deflection = self.load, self.deflection
-        if len(load) < 2:
-            return float("nan")
-        k = 1
-        if np.isfinite(self.first_slip):
-            end = self.branches()[0][1]
-            before = np.flatnonzero(np.abs(load[1:end + 1]) <= abs(self.first_slip) * (1 + 1e-12)) + 1
-            k = int(before[-1]) if before.size else 1
-        return float(load[k] / deflection[k]) if deflection[k] != 0 else float("nan")
+        """Load over deflection before the first slip, N/mm (see `initial_stiffness`)."""
+        end = self.branches()[0][1] + 1
+        return initial_stiffness(self.load[:end], self.deflection[:end], self.first_slip)
 
     def displacement_at(self, s: float) -> tuple[np.ndarray, np.ndarray]:
         """(dx, dy) of the centre line at arc length s (mm) at each step, relative to the supports, mm."""
@@ -362,3 +354,16 @@ def _self_intersects(x: np.ndarray, y: np.ndarray, points: int = 200) -> bool:
     d4 = side(ax[None, :], ay[None, :], bx[None, :], by[None, :], bx[:, None], by[:, None])
     crossing = (d1 * d2 < 0) & (d3 * d4 < 0)
     return bool(np.any(np.triu(crossing, k=2)))
+
+
+def initial_stiffness(load: np.ndarray, deflection: np.ndarray, first_slip: float) -> float:
+    """Secant load/deflection (N/mm) at the last step of a monotonic branch with |load| ≤ first_slip (the
+    response is linear there, so this is the initial stiffness exactly); the first step if none or the first
+    slip load is unknown."""
+    if len(load) < 2:
+        return float("nan")
+    k = 1
+    if np.isfinite(first_slip):
+        before = np.flatnonzero(np.abs(load[1:]) <= abs(first_slip) * (1 + 1e-12)) + 1
+        k = int(before[-1]) if before.size else 1
+    return float(load[k] / deflection[k]) if deflection[k] != 0 else float("nan")

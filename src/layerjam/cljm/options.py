@@ -27,9 +27,10 @@ class CljmOptions:
     discrete_layers: bool | None = option(None, "old spelling: true = formulation 'finite_n', false = 'continuum' "
                                           "(with formulation 'consistent', 'continuum' or 'finite_n')",
                                           choices=(None, True, False))
-    geometry: str = option("large", "'large': the Algorithm on the current shape; 'small': the same "
-                           "increments with forces on the initial shape and linear kinematics",
-                           choices=("large", "small"))
+    geometry: str = option("auto", "'large': the Algorithm on the current shape; 'small': the same "
+                           "increments with forces on the initial shape and linear kinematics; 'auto' (default): "
+                           "large for a cantilever, small on two supports (bending tests)",
+                           choices=("auto", "large", "small"))
     energy: bool | None = option(None, "compute the stored energy and the friction work (Result.dissipated) at "
                                  "every step; default: when the load path has a reversal", choices=(None, True, False))
     sections: int = option(401, "number of sections along s", integer=True, low=3, high=200001)

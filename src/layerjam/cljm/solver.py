@@ -51,6 +51,9 @@ SIDE = 1e-7  # relative offset (of L) at which the two values of Q at a doubled 
 def solve(problem: Problem, options: CljmOptions | None = None, progress=None) -> Result:
     """Solve `problem` with the continuum layer jamming model; see the module docstring."""
     options = options or CljmOptions()
+    if options.geometry == "auto":
+        geometry = "large" if isinstance(problem.support, Cantilever) else "small"
+        options = dataclasses.replace(options, geometry=geometry)
     _check_supported(problem, options)
     started = time.perf_counter()
     run = _Run(problem, options, progress)
@@ -468,13 +471,22 @@ class _Run:
             return float("nan")
         return self.form.first_onset / self.unit_shear * float(np.hypot(*self.problem.total_load))
 
+    def _full_slip(self) -> float:
+        """The load (N) at which the most loaded section slips through (the formulation's full-slip shear, Eq. 6
+        for the paper's), like `_first_slip`."""
+        if self.unit_shear == 0:
+            return float("nan")
+        full = self.form.extras.get("q_full", self.form.q_max)
+        return full / self.unit_shear * float(np.hypot(*self.problem.total_load))
+
     def result(self, run_time: float) -> Result:
         fields = {k: np.array(v) for k, v in self.history.items()}
         flags, extras = self.form.review(fields, self._force)
         rotation = np.max(np.abs(fields["theta"] - self.theta0))
         if self.small and rotation > 0.1:
             flags.append(f"geometry 'small' with rotations up to {rotation:.3g} rad: use geometry 'large'")
-        extras.update(self.form.extras, snapshots=self.snapshots, external_work=np.array(self.work))
+        extras.update(self.form.extras, full_slip=self._full_slip(), snapshots=self.snapshots,
+                      external_work=np.array(self.work))
         dissipated = None
         if self.energy:
             extras["stored_energy"] = np.array(self.stored)

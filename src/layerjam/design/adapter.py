@@ -1,9 +1,4 @@
-"""The one place where design/ reads a Result: load, deflection, first/full slip and initial stiffness.
-
-Result is about to gain `load` (N), `deflection` (mm), `first_slip` (N) and `initial_stiffness` (N/mm); until it
-does, they are derived here from `tip_force`, `tip_deflection`, `q_slip` and `q_max`, so that switching is a
-change of this function only.
-"""
+"""The one place where design/ reads a Result: load, deflection, first/full slip and initial stiffness."""
 
 from __future__ import annotations
 
@@ -26,10 +21,8 @@ class Measures:
 
 
 def measures(result) -> Measures:
-    """Measures of `result` (a cantilever with a transverse tip load: the shear force is the load, so the
-    section law's Q_slip and Q_max are the first- and full-slip loads)."""
-    load = np.asarray(result.tip_force, dtype=float)
-    deflection = np.asarray(result.tip_deflection, dtype=float)
-    initial = load[1] / deflection[1] if len(load) > 1 and deflection[1] != 0 else float("nan")
-    return Measures(np.asarray(result.load_factor, dtype=float), load, deflection, float(result.q_slip),
-                    float(result.q_max), float(initial))
+    """Measures of `result`: `Result.load`, `deflection`, `first_slip` and `initial_stiffness`; the full-slip
+    load from `extras["full_slip"]` where the model gives it (NaN otherwise)."""
+    return Measures(np.asarray(result.load_factor, dtype=float), np.asarray(result.load, dtype=float),
+                    np.asarray(result.deflection, dtype=float), float(result.first_slip),
+                    float(result.extras.get("full_slip", np.nan)), float(result.initial_stiffness))

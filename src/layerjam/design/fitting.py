@@ -26,8 +26,8 @@ from . import params as P
 from .adapter import measures
 from .data import Measured, from_arrays, read_csv
 
-DEFAULT_MODEL = "cljm:consistent+discrete_layers=true"
-DEFAULT_MODEL_NOTE = "the finite-n continuum variant (cljm, formulation = consistent, discrete_layers = true)"
+DEFAULT_MODEL = "cljm:finite_n"
+DEFAULT_MODEL_NOTE = "the finite-n continuum variant (cljm, formulation = finite_n)"
 TURN_FRACTION = 0.02  # a reversal of the load by more than this fraction of the largest load starts a new branch
 LOSSES = ("linear", "soft_l1", "huber", "cauchy", "arctan")
 SENSITIVITY_FLOOR = 1e-6  # a parameter whose Jacobian column is below this fraction of the largest is not determined
@@ -100,7 +100,7 @@ def fit(problem: Problem, data, params=("youngs_modulus", "friction"), model: st
     """Fit `params` of `problem` to measured curves.
 
     `data`: a CSV path, a `Measured`, or a mapping with `force` (N) and `deflection` (mm) arrays (and `test`).
-    `model`: a model or variant spec such as 'layers' or 'cljm:consistent+discrete_layers=true' (default: the
+    `model`: a model or variant spec such as 'layers' or 'cljm:finite_n' (default: the
     finite-n continuum variant, geometry `geometry` or 'large'); `options` overrides the variant's options.
     `bounds`: {key: (low, high)} in core units. `loss`: least_squares' loss; `f_scale` (mm, default 2 % of the
     largest measured deflection) is where a robust loss starts to discount residuals. `restarts` starts

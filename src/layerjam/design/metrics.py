@@ -98,7 +98,9 @@ def fast_applies(problem, model_name: str, options) -> bool:
     (a secant law κ = M·S(|Q|), no step-size dependence) on a straight cantilever under a tip force alone along
     a monotonic path, without energy."""
     loads = problem.loads
-    return (model_name == "cljm" and options.formulation == "consistent" and options.geometry == "small"
+    return (model_name == "cljm" and options.formulation in ("continuum", "finite_n")
+            and options.geometry == "small"
+            and problem.support.type == "cantilever" and not loads.points
             and problem.beam.is_straight and not loads.has_distributed and loads.tip_moment == 0
             and problem.is_monotonic and not options.energy)
 
@@ -108,6 +110,7 @@ def fast_curve(problem, options, load_factors: np.ndarray) -> Measures:
     secant law do not depend on the design), all steps at once with the solver's own operations."""
     from ..cljm import formulations
     from ..forces import centre_line, internal_forces
+    from ..result import initial_stiffness
 
     beam, loads = problem.beam, problem.loads
     form = formulations.make(problem, options)
@@ -126,8 +129,9 @@ def fast_curve(problem, options, load_factors: np.ndarray) -> Measures:
     fx, fy = loads.tip_force
     deflection = (tip_dx * fx + tip_dy * fy) / np.hypot(fx, fy)
     load = load_factors * loads.tip_force_magnitude
-    initial = load[1] / deflection[1] if len(load) > 1 and deflection[1] != 0 else math.nan
-    return Measures(load_factors, load, deflection, float(form.q_slip), float(form.q_max), float(initial))
+    first, full = form.first_onset, form.extras["q_full"]  # |Q| = the tip force all along a cantilever
+    return Measures(load_factors, load, deflection, float(first), float(full),
+                    initial_stiffness(load, deflection, first))
 
 
 def _cumulative_rows(f: np.ndarray, ds: np.ndarray) -> np.ndarray:

@@ -29,7 +29,7 @@ from ..units import to_core
 from . import params as P
 from .metrics import METRICS, fast_applies, fast_curve, metrics, result_row
 
-DEFAULT_MODEL = "cljm:consistent+discrete_layers=true"
+DEFAULT_MODEL = "cljm:finite_n"
 DEFAULT_DENSITY = 1380.0  # kg/m³, rigid PVC sheets (the paper's experiment)
 FAST_CHUNK, SLOW_CHUNK = 500, 4  # designs per task; fixed so that results never depend on the workers
 _REQUIRE = re.compile(r"^\s*(?P<key>[A-Za-z_][\w]*)\s*(?P<op>>=|<=|==|>|<)\s*(?P<value>\S+)\s*$")
