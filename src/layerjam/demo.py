@@ -7,13 +7,30 @@ import time
 from pathlib import Path
 
 from . import models
-from .cases import paper_experiment, paper_fea
+from .cases import caruso_strip, paper_experiment, paper_fea
 from .errors import InputError
 from .export import atomic_directory, slug, write_result
 from .result import finish
 
 FEA_LOADS = (3.0, 4.0, 5.5)
 EXPERIMENT_LOADS = (1.0, 2.0, 3.0, 4.0)
+BENDING_LOADS = (4.0, 7.0, 9.0)
+
+
+def _bending_variants():
+    """(label, model, options) of the three-point bending case: the peer models, the continuum models, layers."""
+    cljm = models.get("cljm")
+    out = [(label, models.get(name), models.get(name).options_type()) for label, name in
+           (("classic bounds", "classic"), ("sequential slip (Caruso)", "sequential"))]
+    out += [("paper CLJM, small", cljm, cljm.options_type(geometry="small", formulation="paper")),
+            ("finite-n, small", cljm, cljm.options_type(geometry="small", formulation="finite_n")),
+            ("finite-n, overhangs restrain", cljm, cljm.options_type(geometry="small", overhangs="restrain"))]
+    try:
+        layers = models.get("layers")
+    except InputError:  # the layer-wise model is not installed
+        return out
+    out.append(("layers, small", layers, layers.options_type(geometry="small")))
+    return out
 
 
 def _variants():
@@ -44,6 +61,9 @@ def run_demo(out: Path, formats=("png",), dpi: int = 200) -> str:
         ("experiment", "experiment, n = 20", paper_experiment(
             EXPERIMENT_LOADS[-1], profile_load_factors=tuple(f / EXPERIMENT_LOADS[-1] for f in EXPERIMENT_LOADS)),
          EXPERIMENT_LOADS),
+        ("three_point", "three-point bending, Caruso's strip, n = 20", caruso_strip(
+            BENDING_LOADS[-1], profile_load_factors=tuple(f / BENDING_LOADS[-1] for f in BENDING_LOADS)),
+         BENDING_LOADS),
     ]
     lines = []
     with atomic_directory(out) as work:
@@ -53,7 +73,7 @@ def run_demo(out: Path, formats=("png",), dpi: int = 200) -> str:
         for tag, title, problem, loads in cases:
             results = []
             figured = with_levels(problem, shape_levels(problem))  # the shapes drawn are solved steps
-            for label, model, options in _variants():
+            for label, model, options in (_bending_variants() if tag == "three_point" else _variants()):
                 started = time.perf_counter()
                 result = keep_profiles(finish(model.solve(figured, options), model.name, options), problem)
                 result.model = label

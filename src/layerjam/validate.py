@@ -16,10 +16,9 @@ from pathlib import Path
 import numpy as np
 
 from . import models
-from .cases import paper_experiment, paper_fea
+from .cases import caruso_strip, paper_experiment, paper_fea
 from .errors import LayerjamError, UnsupportedFeatureError
 from .export import atomic_directory
-from .problem import Beam, Loads, Problem, ThreePointBending
 from .result import Result
 from .statics import statics
 
@@ -93,9 +92,8 @@ def caruso_case() -> Case:
     instant): 20 sheets of 0.1 mm, 180 × 60 mm on a 100 mm span, E = 1.7 GPa, μ = 0.55, 68 kPa, up to 9 N, near the
     end of sequential slip (9.28 N)."""
     loads = (3.0, 6.0, 7.0, 8.0, 8.5, 9.0)
-    beam = Beam(length=180.0, width=60.0, height=2.0, layers=20, youngs_modulus=1700.0, friction=0.55)
-    problem = Problem(beam=beam, pressure=0.068, loads=Loads(force=-loads[-1]), support=ThreePointBending(span=100.0),
-                      stations=(50.0, 70.0), profile_load_factors=tuple(f / loads[-1] for f in (3.0, 7.0, 9.0)))
+    problem = caruso_strip(loads[-1], stations=(50.0, 70.0),
+                           profile_load_factors=tuple(f / loads[-1] for f in (3.0, 7.0, 9.0)))
     return Case(CARUSO, "Caruso's strip in three-point bending, n = 20 (L = 180, span 100, b = 60, h = 2 mm, "
                 "E = 1.7 GPa, μ = 0.55, p = 68 kPa)", problem, loads, (3.0, 7.0, 9.0))
 
