@@ -1,0 +1,130 @@
+"""Discretisation of the layer-wise stack in large geometry (docs/large-deflections.md): a shared centre line of
+finite rotation θ(s), each sheet's axial displacement u_i(s) along the current tangent, small strains.
+
+Per element (length l): θ and u_i linear, so κ = Δθ/l, ε_i = Δu_i/l; the centre line's stretch is the mean
+sheet strain ē and its chord Δr = l·(1 + ē)·(cos θ̄, sin θ̄) at the mid-element angle θ̄. Interface k slips by
+
+    g_k = u_{k+1} − u_k + δ·(θ − θ0)   (θ0 = 0: straight beams)
+
+at the nodes (two-point Gauss–Lobatto rule, weight b·l, b·l/2 at the ends). Dead loads enter through their
+potential −λ·Σ_e F_e·Δr_e, F_e the resultant of all loads outboard of element e (tip force plus the
+distributed load lumped at the nodes beyond it), and the tip moment as the small model applies it (the solid
+section's linear end stress: axial end forces on the sheets, the rest on θ).
+
+Dofs: the clamped node 0 is removed; node j > 0 holds [θ, u_0 … u_{n−1}] (m = n + 1 dofs), half-bandwidth m.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+from ..problem import Problem
+
+
+class Mesh:
+    """Uniform mesh of `elements` elements on a cantilever of `problem.beam`, its operators and loads."""
+
+    def __init__(self, problem: Problem, elements: int):
+        beam = problem.beam
+        self.n = n = beam.layers
+        self.elements = ne = elements
+        self.le = beam.length / elements
+        self.s = np.linspace(0.0, beam.length, ne + 1)
+        self.b, self.h, self.delta, self.E = beam.width, beam.height, beam.layer_thickness, beam.youngs_modulus
+        self.layer_y = -self.h / 2 + (np.arange(n) + 0.5) * self.delta
+        self.interface_y = -self.h / 2 + np.arange(1, n) * self.delta
+        self.layer_inertia = self.b * self.delta**3 / 12
+        self.m = n + 1
+        self.kd = self.m
+        self.ndof = ne * self.m
+        node = np.arange(ne + 1)
+        self.theta_dof = self.dof(node, 0)  # (nodes,)
+        self.u_dof = self.dof(node[None, :], 1 + np.arange(n)[:, None])  # (n, nodes)
+
+    def dof(self, node, slot):
+        """Global dof of `slot` (0 θ, 1 + i sheet i) at `node`; −1 at the clamped node 0."""
+        node = np.asarray(node)
+        return np.where(node == 0, -1, (node - 1) * self.m + np.asarray(slot))
+
+    def nodal(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(θ at the nodes, u (n, nodes)) of the dof vector x (zeros at the clamp)."""
+        xe = np.append(x, 0.0)
+        return xe[self.theta_dof], xe[self.u_dof]
+
+    def to_band(self, matrix: sp.spmatrix) -> np.ndarray:
+        """Upper banded storage ab[kd + i − j, j] = A[i, j] (i ≤ j) of a symmetric sparse matrix."""
+        coo = sp.triu(matrix).tocoo()
+        band = np.zeros((self.kd + 1, self.ndof))
+        np.add.at(band, (self.kd + coo.row - coo.col, coo.col), coo.data)
+        return band
+
+    def bulk_matrix(self) -> tuple[np.ndarray, sp.csr_matrix]:
+        """Linear stiffness: sheets' axial E·b·δ and the shared bending n·E·b·δ³/12 (upper band, CSR)."""
+        ne, m, le = self.elements, self.m, self.le
+        e = np.arange(ne)[:, None]
+        slots = np.arange(m)[None, :]
+        a, b = self.dof(e, slots), self.dof(e + 1, slots)  # (ne, m)
+        stiff = np.full(m, self.E * self.b * self.delta / le)
+        stiff[0] = self.n * self.E * self.layer_inertia / le
+        rows = np.concatenate([a, b, a, b], axis=1).ravel()
+        cols = np.concatenate([a, b, b, a], axis=1).ravel()
+        vals = np.tile(np.concatenate([stiff, stiff, -stiff, -stiff]), ne)
+        keep = (rows >= 0) & (cols >= 0)
+        full = sp.csr_matrix((vals[keep], (rows[keep], cols[keep])), shape=(self.ndof, self.ndof))
+        return self.to_band(full), full
+
+    def interface_operator(self) -> tuple[sp.csr_matrix, np.ndarray, sp.csr_matrix]:
+        """Slip operator B (g = B·x, rows ordered (node, interface)), weights c = b·l (b·l/2 at the ends, mm²) and
+        the map P from a stick stiffness per point (N/mm³) to the upper band of Σ c·k·Bᵀ·B (flattened)."""
+        n, nodes = self.n, self.elements + 1
+        j = np.arange(nodes)[:, None]
+        k = np.arange(n - 1)[None, :]
+        shape = (nodes, n - 1)
+        cols = [self.dof(j, 0), self.dof(j, k + 2), self.dof(j, k + 1)]
+        cols = np.stack([np.broadcast_to(c, shape).ravel() for c in cols], axis=1)  # (rows, 3)
+        vals = np.where(cols >= 0, np.array([self.delta, 1.0, -1.0])[None, :], 0.0)
+        rows = cols.shape[0]
+        r = np.repeat(np.arange(rows), 3)
+        keep = cols.ravel() >= 0
+        slip = sp.csr_matrix((vals.ravel()[keep], (r[keep], cols.ravel()[keep])), shape=(rows, self.ndof))
+        tributary = np.full(nodes, self.le)
+        tributary[[0, -1]] = self.le / 2
+        weight = np.repeat(self.b * tributary, n - 1)
+        ci, cj = cols[:, :, None], cols[:, None, :]
+        pair = (ci >= 0) & (cj >= 0) & (ci <= cj)
+        ci, cj = np.broadcast_to(ci, pair.shape)[pair], np.broadcast_to(cj, pair.shape)[pair]
+        pv = (weight[:, None, None] * vals[:, :, None] * vals[:, None, :])[pair]
+        pr = np.broadcast_to(np.arange(rows)[:, None, None], pair.shape)[pair]
+        flat = (self.kd + ci - cj) * self.ndof + cj
+        band_map = sp.csr_matrix((pv, (flat, pr)), shape=((self.kd + 1) * self.ndof, rows))
+        return slip, weight, band_map
+
+    def outboard_forces(self, problem: Problem) -> np.ndarray:
+        """(elements, 2) dead resultant (N, global x, y) at load factor 1 of the loads outboard of each element:
+        the tip force plus the distributed load lumped at the nodes beyond it (trapezoidal weights)."""
+        loads = problem.loads
+        out = np.broadcast_to(np.asarray(loads.tip_force, dtype=float), (self.elements, 2)).copy()
+        if loads.has_distributed:
+            qx, qy = loads.distributed_at(self.s)
+            w = np.full(self.s.size, self.le)
+            w[[0, -1]] = self.le / 2
+            nodal = np.stack([qx * w, qy * w], axis=1)[1:]  # nodes 1 … ne
+            out += np.cumsum(nodal[::-1], axis=0)[::-1]  # element e: nodes e + 1 … ne
+        return out
+
+    def moment_vector(self, problem: Problem) -> np.ndarray:
+        """Generalised load of the tip moment at load factor 1 (the solid section's linear end stress
+        σ = −M·y/(b·h³/12): axial forces on the sheet ends, the sheets' own share on θ)."""
+        f = np.zeros(self.ndof)
+        moment = problem.loads.tip_moment
+        solid = self.b * self.h**3 / 12
+        tip = self.elements
+        f[self.u_dof[:, tip]] -= moment * self.layer_y * self.b * self.delta / solid
+        f[self.theta_dof[tip]] += moment * self.n * self.layer_inertia / solid
+        return f
+
+    def tip_axial(self, problem: Problem) -> np.ndarray:
+        """Axial end force of each sheet from the tip moment at load factor 1, N."""
+        solid = self.b * self.h**3 / 12
+        return -problem.loads.tip_moment * self.layer_y * self.b * self.delta / solid

@@ -1,0 +1,388 @@
+"""The layer-wise stick–slip model in large geometry (`geometry = "large"`, docs/large-deflections.md): a shared
+centre line of finite rotation, every sheet its own axial displacement along the current tangent, interfaces
+slipping by g_k = u_{k+1} − u_k + δ·θ, elastic–perfectly-plastic with the return mapping of the small model
+(`Solver.interface`) and the friction limit of a `ContactLaw` (vacuum or curvature), dead loads, any load path.
+
+Each load step is solved by Newton–Raphson (tangent: the linear stiffness, the stick stiffness at sticking
+points and the geometric stiffness of the loads on θ; the small coupling of θ with the stack's mean stretch
+through the loads is left out of the tangent, so that the half-bandwidth stays n + 1, which costs a few more
+iterations, not accuracy) with a line search on the slope R(x + α·dx)·dx. With the curvature contact law the
+friction limit is explicit within a Newton solve and iterated to a fixed point per step (staggered): the step
+is re-solved with the limit of its own solution until the limit changes by less than `CAP_TOLERANCE`·μp.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+
+import numpy as np
+
+from ..cljm.section import SectionLaw
+from ..contact import ContactLaw
+from ..errors import SolverError, UnsupportedFeatureError
+from ..forces import internal_forces
+from ..problem import Problem
+from ..result import FULL_JAMMING, FULL_SLIPPING, HALF_SLIPPING, Profile, Result
+from ..schedule import is_requested, legs
+from .corotational import Mesh
+from .mesh import dot, norm
+from .options import LayersOptions
+from .output import SLIP_TOLERANCE
+from .solver import LINE_SEARCH_EVALUATIONS, LINE_SEARCH_SLOPE, NAME, Solver, stick_stiffness
+
+CAP_TOLERANCE = 1e-6  # fixed point of the curvature friction limit, relative to μp
+CAP_PASSES = 40
+
+
+def check_supported(problem: Problem) -> None:
+    """Reject what the large-geometry model does not do, naming the feature."""
+    if problem.support.type != "cantilever" or problem.loads.points:
+        raise UnsupportedFeatureError(NAME, f"geometry = 'large' with support.type = '{problem.support.type}' "
+                                      "or load.point_forces", "use the cantilever, or geometry = 'small'")
+    if not problem.beam.is_straight:
+        raise UnsupportedFeatureError(NAME, "an initially curved beam (beam.arc_radius or beam.initial_angle)",
+                                      "give a straight beam")
+
+
+class LargeSolver(Solver):
+    """State of one incremental solve in large geometry; reuses the small model's return mapping
+    (`interface`), factorisation and predictor."""
+
+    def __init__(self, problem: Problem, options: LayersOptions, law: ContactLaw, progress=None):
+        self.problem, self.options, self.law, self.progress = problem, options, law, progress
+        self.mesh = mesh = Mesh(problem, options.elements)
+        self.kt = stick_stiffness(problem, options)
+        self.bulk_band, self.bulk = mesh.bulk_matrix()
+        self.slip_op, self.weight, self.band_map = mesh.interface_operator()
+        self.slip_op_t = self.slip_op.T.tocsr()
+        self.outboard = mesh.outboard_forces(problem)  # (ne, 2) at load factor 1
+        self.moment = mesh.moment_vector(problem)
+        n = mesh.n
+        self.fraction = (n - 1 - np.arange(n - 1)) / n  # height fraction above interface k
+        self.mu_p = np.full(self.slip_op.shape[0], law.friction_limit())
+        self.pk = np.full(self.slip_op.shape[0], law.pressure)
+        self.u = np.zeros(mesh.ndof)
+        self.gp = np.zeros(self.slip_op.shape[0])
+        self.force_norm = norm(self.residual_loads(self.u, 1.0)) or 1.0
+        self.factor, self.factor_stick = None, None
+        self.factorisations = self.iterations = self.cuts = self.passes = 0
+        self.load_factor = 0.0
+
+    # ---- geometry of the loads -----------------------------------------------------------------------
+    def _element_terms(self, x: np.ndarray, load_factor: float):
+        mesh = self.mesh
+        theta, u = mesh.nodal(x)
+        mid = 0.5 * (theta[1:] + theta[:-1])
+        stretch = (u[:, 1:] - u[:, :-1]).mean(axis=0) / mesh.le
+        g = load_factor * self.outboard
+        c, sn = np.cos(mid), np.sin(mid)
+        axial = g[:, 0] * c + g[:, 1] * sn  # F_out·t (Eq. 2)
+        shear = g[:, 0] * sn - g[:, 1] * c  # −F_out·n (Eq. 2)
+        return mid, stretch, axial, shear
+
+    def residual_loads(self, x: np.ndarray, load_factor: float) -> np.ndarray:
+        """−∂(load potential)/∂x at x, i.e. the generalised external forces (dead loads on the current shape)."""
+        mesh = self.mesh
+        _, stretch, axial, shear = self._element_terms(x, load_factor)
+        out = np.zeros(mesh.ndof + 1)  # slot −1 collects the clamped dofs
+        half = 0.5 * mesh.le * (1 + stretch) * shear
+        np.add.at(out, mesh.theta_dof[:-1], -half)
+        np.add.at(out, mesh.theta_dof[1:], -half)
+        share = axial / mesh.n
+        np.add.at(out, mesh.u_dof[:, :-1].ravel(), -np.tile(share, mesh.n))
+        np.add.at(out, mesh.u_dof[:, 1:].ravel(), np.tile(share, mesh.n))
+        return out[:-1] + load_factor * self.moment
+
+    def load_potential(self, x: np.ndarray) -> float:
+        """Work conjugate of the loads at load factor 1: Σ F_e·(Δr_e − Δr_e,0) + f_M·x, N·mm."""
+        mid, stretch, _, _ = self._element_terms(x, 1.0)
+        le = self.mesh.le
+        chord = np.stack([(1 + stretch) * np.cos(mid) - 1, (1 + stretch) * np.sin(mid)], axis=1) * le
+        return float(np.sum(self.outboard * chord)) + dot(self.moment, x)
+
+    def positions(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(θ, x, y) of the centre line at the nodes, clamp at the origin."""
+        mid, stretch, _, _ = self._element_terms(x, 0.0)
+        le = self.mesh.le
+        px = np.concatenate([[0.0], np.cumsum(le * (1 + stretch) * np.cos(mid))])
+        py = np.concatenate([[0.0], np.cumsum(le * (1 + stretch) * np.sin(mid))])
+        return self.mesh.nodal(x)[0], px, py
+
+    # ---- equilibrium ----------------------------------------------------------------------------------
+    def residual(self, x: np.ndarray, tau: np.ndarray, load_factor: float) -> np.ndarray:
+        return self.bulk @ x + self.slip_op_t @ (self.weight * tau) - self.residual_loads(x, load_factor)
+
+    def solve_tangent(self, x: np.ndarray, state: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+        """Solve K_t·dx = rhs with the tangent at x (banded LU, refactorised every iteration)."""
+        from scipy.linalg import lapack
+
+        mesh = self.mesh
+        band = self.bulk_band + (self.band_map @ (self.kt * (state == 0))).reshape(self.bulk_band.shape)
+        _, stretch, axial, _ = self._element_terms(x, self.load_factor)
+        k = 0.25 * mesh.le * (1 + stretch) * axial  # ∂²(−λF·Δr)/∂θ̄² · (½)²
+        a, b = mesh.theta_dof[:-1], mesh.theta_dof[1:]
+        inner = a >= 0
+        np.add.at(band[mesh.kd], a[inner], k[inner])
+        np.add.at(band[mesh.kd], b, k)
+        np.add.at(band[mesh.kd - mesh.m], b[inner], k[inner])
+        self.factor = self.factorise(band)
+        self.factorisations += 1
+        lu, piv = self.factor
+        dx, _ = lapack.dgbtrs(lu, mesh.kd, mesh.kd, rhs, piv)
+        return dx
+
+    def state(self, x: np.ndarray, load_factor: float):
+        g, tau, gp, state = self.interface(x)
+        return x, tau, gp, g, state, self.residual(x, tau, load_factor)
+
+    def step(self, load_factor: float, start: np.ndarray | None = None):
+        """Newton iterations at `load_factor` for the current friction limit: the converged (x, τ, g_p, g,
+        state, residual), or None."""
+        self.load_factor = load_factor
+        current = self.state(self.u.copy() if start is None else start, load_factor)
+        limit = self.options.tolerance * self.force_norm
+        for _ in range(self.options.max_iterations):
+            if norm(current[-1]) <= limit:
+                return current
+            self.iterations += 1
+            dx = -self.solve_tangent(current[0], current[4], current[-1])
+            current = self.line_search(current, dx, load_factor)
+        return current if norm(current[-1]) <= limit else None
+
+    def line_search(self, start, dx: np.ndarray, load_factor: float):
+        """State at x + α·dx where the slope R·dx has dropped to LINE_SEARCH_SLOPE of its start (Illinois)."""
+        slope0 = dot(start[-1], dx)
+        full = self.state(start[0] + dx, load_factor)
+        if slope0 >= 0:
+            return full
+        fb = dot(full[-1], dx)
+        if fb <= LINE_SEARCH_SLOPE * abs(slope0):
+            return full
+        a, fa, b, side, trial = 0.0, slope0, 1.0, 0, full
+        for _ in range(LINE_SEARCH_EVALUATIONS):
+            alpha = (a * fb - b * fa) / (fb - fa)
+            trial = self.state(start[0] + alpha * dx, load_factor)
+            value = dot(trial[-1], dx)
+            if abs(value) <= LINE_SEARCH_SLOPE * abs(slope0):
+                break
+            if value < 0:
+                a, fa = alpha, value
+                if side == -1:
+                    fb /= 2
+                side = -1
+            else:
+                b, fb = alpha, value
+                if side == 1:
+                    fa /= 2
+                side = 1
+        return trial
+
+    # ---- contact pressure -----------------------------------------------------------------------------
+    def sections(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(κ at the nodes, sheet axial forces (n, nodes)): element values averaged to the nodes."""
+        mesh = self.mesh
+        theta, u = mesh.nodal(x)
+        kappa = np.diff(theta) / mesh.le
+        forces = mesh.E * mesh.b * mesh.delta * np.diff(u, axis=1) / mesh.le
+        return _to_nodes(kappa), _to_nodes(forces)
+
+    def pressure(self, x: np.ndarray) -> np.ndarray:
+        """Interface pressure p_k at every interface point (rows (node, interface)), MPa."""
+        kappa, forces = self.sections(x)
+        above = np.cumsum(forces[::-1], axis=0)[::-1][1:]  # (n − 1, nodes): S_k = Σ_{j > k} N_j
+        p = self.law.pressure_at(kappa[None, :], above, forces.sum(axis=0)[None, :], self.fraction[:, None])
+        return p.T.ravel()
+
+    def advance(self, load_factor: float, start: np.ndarray | None):
+        """Solve one step with the friction limit at its fixed point (a single Newton solve for the vacuum
+        law); returns the state or None."""
+        if not self.law.curved:
+            return self.step(load_factor, start)
+        cap = self.mu_p
+        scale = self.law.friction_limit()
+        for _ in range(CAP_PASSES):
+            self.passes += 1
+            current = self.step(load_factor, start)
+            if current is None:
+                break
+            pk = self.pressure(current[0])
+            new = self.law.friction * np.maximum(pk, 0.0)
+            if np.max(np.abs(new - self.mu_p)) <= CAP_TOLERANCE * scale:
+                self.pk = pk
+                return current
+            self.mu_p, start = new, current[0]
+        self.mu_p = cap
+        return None
+
+
+def _to_nodes(values: np.ndarray) -> np.ndarray:
+    """Element values (…, elements) to the nodes: the mean of the neighbours, the end element at the ends."""
+    out = np.empty(values.shape[:-1] + (values.shape[-1] + 1,))
+    out[..., 0], out[..., -1] = values[..., 0], values[..., -1]
+    out[..., 1:-1] = 0.5 * (values[..., 1:] + values[..., :-1])
+    return out
+
+
+def targets(problem: Problem, steps: int) -> list[float]:
+    """Load factors to solve at: each leg of `schedule.legs` in equal steps no longer than 1/`steps` of its path
+    segment."""
+    out = []
+    for (a, b) in legs(problem):
+        segment = next(abs(q - p) for p, q in zip(problem.path[:-1], problem.path[1:], strict=True)
+                       if min(p, q) - 1e-12 <= a <= max(p, q) + 1e-12 and min(p, q) - 1e-12 <= b <= max(p, q) + 1e-12)
+        count = max(1, math.ceil(abs(b - a) / (segment / steps) - 1e-9))
+        out.extend(list(np.linspace(a, b, count + 1)[1:-1]) + [b])
+    return out
+
+
+def solve(problem: Problem, options: LayersOptions, progress=None) -> Result:
+    """Solve `problem` with the layer-wise model in large geometry (contact law `options.contact_pressure`)."""
+    check_supported(problem)
+    contact = options.contact_pressure
+    started = time.perf_counter()
+    run = LargeSolver(problem, options, ContactLaw.of(problem, contact), progress)
+    history = LargeHistory(run)
+    current, previous = 0.0, None
+    for target in targets(problem, options.steps):
+        increment, cuts = target - current, 0
+        while current != target:
+            trial = target if abs(target - current) <= abs(increment) * (1 + 1e-12) else current + increment
+            state = run.advance(trial, run.predict(previous, current, trial))
+            if state is None:
+                cuts += 1
+                run.cuts += 1
+                if cuts > options.max_cuts:
+                    raise SolverError(NAME, current, f"Newton did not converge in {options.max_iterations} "
+                                      f"iterations after {options.max_cuts} step halvings",
+                                      "raise solver.max_iterations or solver.max_cuts, or solver.steps")
+                increment /= 2
+                continue
+            x, tau, gp = state[0], state[1], state[2]
+            dissipated = float(np.sum(run.weight * run.mu_p * np.abs(gp - run.gp)))
+            previous = (current, run.u)
+            run.u, run.gp = x, gp
+            current = trial
+            history.record(current, x, tau, dissipated)
+            if cuts:
+                increment *= 2
+            if progress is not None:
+                progress(current, f"{history.steps} steps, {run.factorisations} factorisations")
+    info = {"run_time_s": time.perf_counter() - started, "options": dataclasses.asdict(options),
+            "contact_pressure": contact, "stick_stiffness": run.kt, "newton_iterations": run.iterations,
+            "factorisations": run.factorisations, "step_cuts": run.cuts, "contact_passes": run.passes,
+            "dofs": run.mesh.ndof, "half_bandwidth": run.mesh.kd}
+    return history.result(info)
+
+
+class LargeHistory:
+    """Per-step records of a `LargeSolver` run and their assembly into a `Result`."""
+
+    KEYS = ("load_factor", "theta", "x", "y", "tau", "slip", "layer_N", "pressure", "limit", "y_s", "state")
+
+    def __init__(self, run: LargeSolver):
+        self.run = run
+        self.rows: dict[str, list] = {k: [] for k in self.KEYS}
+        self.dissipated, self.energy, self.work = [0.0], [0.0], [0.0]
+        self.potential = 0.0
+        self.last_factor = 0.0
+        self.profiles: list[Profile] = []
+        self.record(0.0, np.zeros(run.mesh.ndof), np.zeros(run.slip_op.shape[0]), 0.0)
+
+    @property
+    def steps(self) -> int:
+        return len(self.rows["load_factor"])
+
+    def record(self, load_factor: float, x: np.ndarray, tau_xy: np.ndarray, dissipated: float) -> None:
+        run, mesh = self.run, self.run.mesh
+        n, nodes = mesh.n, mesh.elements + 1
+        theta, px, py = run.positions(x)
+        g = (run.slip_op @ x).reshape(nodes, n - 1).T
+        t = tau_xy.reshape(nodes, n - 1).T
+        cap = run.mu_p.reshape(nodes, n - 1).T
+        slipping = np.abs(t) >= (1 - SLIP_TOLERANCE) * cap
+        kappa, forces = run.sections(x)
+        y_s = np.where(slipping, np.abs(mesh.interface_y)[:, None], 0.0).max(axis=0)
+        count = slipping.sum(axis=0)
+        state = np.where(count == 0, FULL_JAMMING, np.where(count == n - 1, FULL_SLIPPING, HALF_SLIPPING))
+        for key, value in (("load_factor", load_factor), ("theta", theta), ("x", px), ("y", py), ("tau", -t),
+                           ("slip", g), ("layer_N", forces), ("pressure", run.pressure(x).reshape(nodes, n - 1).T),
+                           ("limit", cap), ("y_s", y_s), ("state", state.astype(np.int8))):
+            self.rows[key].append(value)
+        potential = run.load_potential(x)
+        if self.steps > 1:
+            stored = 0.5 * dot(x, run.bulk @ x) + float(np.sum(run.weight * tau_xy**2)) / (2 * run.kt)
+            self.energy.append(stored)
+            self.work.append(self.work[-1] + 0.5 * (self.last_factor + load_factor) * (potential - self.potential))
+            self.dissipated.append(self.dissipated[-1] + dissipated)
+        self.potential, self.last_factor = potential, load_factor
+        if is_requested(run.problem, load_factor):
+            self._profiles(load_factor, kappa, forces, -t)
+
+    def _profiles(self, load_factor, kappa, forces, tau):
+        mesh = self.run.mesh
+        d = mesh.delta
+        y = np.stack([mesh.layer_y - d / 2, mesh.layer_y + d / 2], axis=1).ravel()
+        for station in self.run.problem.stations:
+            ni = np.array([np.interp(station, mesh.s, row) for row in forces]) / (mesh.b * d)
+            bend = 0.5 * d * mesh.E * np.interp(station, mesh.s, kappa)  # σ_i = E·(ε_i − (y − y_i)·κ)
+            sigma = np.stack([ni + bend, ni - bend], axis=1).ravel()
+            ti = np.array([np.interp(station, mesh.s, row) for row in tau])
+            shear = np.concatenate([[0.0], np.repeat(ti, 2), [0.0]])
+            self.profiles.append(Profile(self.steps - 1, float(station), float(load_factor), y, shear, sigma))
+
+    def first_slip(self, load: np.ndarray, tau: np.ndarray, limit: np.ndarray) -> float:
+        """Load of the first slip: linear from the last step with every point stuck (the stuck response is
+        proportional to the load there), NaN if nothing slips."""
+        slipping = np.abs(tau) >= (1 - SLIP_TOLERANCE) * limit
+        hit = np.flatnonzero(slipping.any(axis=(1, 2)) & (np.arange(len(load)) > 0))
+        if hit.size == 0:
+            return float("nan")
+        k = int(hit[0])
+        if k == 1:
+            return float(load[1])
+        with np.errstate(divide="ignore"):
+            ratio = np.min(np.where(np.abs(tau[k - 1]) > 0, limit[k - 1] / np.abs(tau[k - 1]), np.inf))
+        return float(min(load[k - 1] * ratio, load[k]) if load[k] >= 0 else max(load[k - 1] * ratio, load[k]))
+
+    def result(self, info: dict) -> Result:
+        run, rows, mesh = self.run, self.rows, self.run.mesh
+        problem = run.problem
+        lf = np.array(rows["load_factor"])
+        theta, px, py = (np.array(rows[k]) for k in ("theta", "x", "y"))
+        q = problem.loads.distributed_at(mesh.s) if problem.loads.has_distributed else None
+        nqm = [internal_forces(mesh.s, th, xx, yy, problem.loads, a, q)
+               for th, xx, yy, a in zip(theta, px, py, lf, strict=True)]
+        fields = {"theta": theta, "x": px, "y": py, "N": np.array([f[0] for f in nqm]),
+                  "Q": np.array([f[1] for f in nqm]), "M": np.array([f[2] for f in nqm]),
+                  "y_s": np.array(rows["y_s"]), "state": np.array(rows["state"])}
+        law = SectionLaw.of(problem)
+        tau, limit, pressure = np.array(rows["tau"]), np.array(rows["limit"]), np.array(rows["pressure"])
+        extras = {"interface_y": mesh.interface_y, "layer_y": mesh.layer_y, "slip": np.array(rows["slip"]),
+                  "tau": tau, "layer_N": np.array(rows["layer_N"]), "pressure": pressure,
+                  "friction_limit": limit, "elastic_energy": np.array(self.energy),
+                  "external_work": np.array(self.work)}
+        flags = self.flags(lf, pressure)
+        result = Result(model="layers", problem=problem, s=mesh.s.copy(), load_factor=lf, tip_dx=px[:, -1] - mesh.s[-1],
+                        tip_dy=py[:, -1], fields=fields, profiles=self.profiles, q_slip=law.q_slip, q_max=law.q_max,
+                        dissipated=np.array(self.dissipated), extras=extras, flags=flags, info=info)
+        result.first_slip = self.first_slip(result.load, tau, limit)
+        return result
+
+    def flags(self, lf: np.ndarray, pressure: np.ndarray) -> list[str]:
+        run, mesh = self.run, self.run.mesh
+        flags = []
+        reference = mesh.E / mesh.delta
+        if run.kt < 100 * reference:
+            flags.append(f"stick stiffness k_t = {run.kt:.4g} N/mm³ is below 100·E/δ = {100 * reference:.4g} N/mm³: "
+                         "the stuck stack is noticeably compliant")
+        if run.law.kind == "curvature":
+            separated = pressure <= 0
+            if separated.any():
+                step, k, j = (int(v[0]) for v in np.nonzero(separated))
+                load = lf[step] * float(np.hypot(*run.problem.total_load))
+                flags.append(f"contact pressure p_k ≤ 0 (the sheets would separate; friction limit set to 0) first "
+                             f"at interface {k} (y = {mesh.interface_y[k]:.4g} mm), s = {mesh.s[j]:.4g} mm, load "
+                             f"{load:.4g} N (load factor {lf[step]:.4g}); {int(separated[step].sum())} points then")
+        return flags
