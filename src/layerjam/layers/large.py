@@ -33,7 +33,8 @@ from .output import SLIP_TOLERANCE
 from .solver import LINE_SEARCH_EVALUATIONS, LINE_SEARCH_SLOPE, NAME, Solver, stick_stiffness
 
 CAP_TOLERANCE = 1e-6  # fixed point of the curvature friction limit, relative to μp
-CAP_PASSES = 40
+RANK = 48  # stick/slip changes absorbed by low-rank updates before the tangent is refactorised
+SLOW = 0.1  # refactorise the tangent after an iteration that reduced the residual by less than this factor
 
 
 def check_supported(problem: Problem) -> None:
@@ -67,7 +68,7 @@ class LargeSolver(Solver):
         self.gp = np.zeros(self.slip_op.shape[0])
         self.force_norm = norm(self.residual_loads(self.u, 1.0)) or 1.0
         self.factor, self.factor_stick = None, None
-        self.factorisations = self.iterations = self.cuts = self.passes = 0
+        self.factorisations = self.iterations = self.cuts = 0
         self.load_factor = 0.0
 
     # ---- geometry of the loads -----------------------------------------------------------------------
@@ -114,45 +115,86 @@ class LargeSolver(Solver):
     def residual(self, x: np.ndarray, tau: np.ndarray, load_factor: float) -> np.ndarray:
         return self.bulk @ x + self.slip_op_t @ (self.weight * tau) - self.residual_loads(x, load_factor)
 
-    def solve_tangent(self, x: np.ndarray, state: np.ndarray, rhs: np.ndarray) -> np.ndarray:
-        """Solve K_t·dx = rhs with the tangent at x (banded LU, refactorised every iteration)."""
+    def solve_tangent(self, x: np.ndarray, state: np.ndarray, rhs: np.ndarray, fresh: bool) -> np.ndarray:
+        """Solve K_t·dx = rhs (banded LU, LAPACK gbtrf/gbtrs).
+
+        The factors are kept while fewer than RANK points have changed between stick and slip since they were
+        made: each changed point adds ±c·k_t·bᵀb (b its row of B), solved exactly by the Woodbury identity with
+        cached K⁻¹·bᵀ, so that a slip front moving a node per iteration costs a few back substitutions, not a
+        factorisation. The geometric part of the tangent (the loads on θ) lags until the next factorisation,
+        or is refreshed when `fresh` (the last iteration converged slowly with an unchanged stick set)."""
         from scipy.linalg import lapack
 
         mesh = self.mesh
-        band = self.bulk_band + (self.band_map @ (self.kt * (state == 0))).reshape(self.bulk_band.shape)
-        _, stretch, axial, _ = self._element_terms(x, self.load_factor)
-        k = 0.25 * mesh.le * (1 + stretch) * axial  # ∂²(−λF·Δr)/∂θ̄² · (½)²
-        a, b = mesh.theta_dof[:-1], mesh.theta_dof[1:]
-        inner = a >= 0
-        np.add.at(band[mesh.kd], a[inner], k[inner])
-        np.add.at(band[mesh.kd], b, k)
-        np.add.at(band[mesh.kd - mesh.m], b[inner], k[inner])
-        self.factor = self.factorise(band)
-        self.factorisations += 1
+        stick = state == 0
+        changed = None if self.factor is None else np.flatnonzero(stick != self.factor_stick)
+        if fresh or changed is None or changed.size > RANK:
+            band = self.bulk_band + (self.band_map @ (self.kt * stick)).reshape(self.bulk_band.shape)
+            _, stretch, axial, _ = self._element_terms(x, self.load_factor)
+            k = 0.25 * mesh.le * (1 + stretch) * axial  # ∂²(−λF·Δr)/∂θ̄² · (½)²
+            band[mesh.kd, mesh.theta_dof[1:-1]] += k[1:] + k[:-1]
+            band[mesh.kd, mesh.theta_dof[-1]] += k[-1]
+            band[mesh.kd - mesh.m, mesh.theta_dof[2:]] += k[1:]
+            self.factor = self.factorise(band)
+            self.factor_stick = stick
+            self.factorisations += 1
+            self.cache = {}  # point -> column of self.columns holding K⁻¹·bᵀ
+            self.columns = np.empty((mesh.ndof, RANK))
+            changed = changed[:0] if changed is not None else np.zeros(0, dtype=int)
         lu, piv = self.factor
-        dx, _ = lapack.dgbtrs(lu, mesh.kd, mesh.kd, rhs, piv)
-        return dx
+
+        def back(b):
+            return lapack.dgbtrs(lu, mesh.kd, mesh.kd, b, piv)[0]
+
+        dx = back(rhs)
+        if changed.size == 0:
+            return dx
+        rows = self.slip_op[changed]  # (r, ndof)
+        new = [i for i, point in enumerate(changed) if point not in self.cache]
+        if new:
+            if len(self.cache) + len(new) > RANK:  # columns of points that changed back are dropped
+                kept = [p for p in changed if p in self.cache]
+                self.columns[:, :len(kept)] = self.columns[:, [self.cache[p] for p in kept]]
+                self.cache = {p: j for j, p in enumerate(kept)}
+            start = len(self.cache)
+            self.columns[:, start:start + len(new)] = back(rows[new].toarray().T)
+            self.cache.update({int(changed[i]): start + j for j, i in enumerate(new)})
+        z = self.columns[:, [self.cache[int(p)] for p in changed]]  # K⁻¹·Bᵀ (ndof, r)
+        d = self.weight[changed] * self.kt * np.where(stick[changed], 1.0, -1.0)
+        capacitance = np.diag(1.0 / d) + rows @ z
+        return dx - z @ np.linalg.solve(capacitance, rows @ dx)
 
     def state(self, x: np.ndarray, load_factor: float):
         g, tau, gp, state = self.interface(x)
         return x, tau, gp, g, state, self.residual(x, tau, load_factor)
 
     def step(self, load_factor: float, start: np.ndarray | None = None):
-        """Newton iterations at `load_factor` for the current friction limit: the converged (x, τ, g_p, g,
-        state, residual), or None."""
+        """Newton iterations at `load_factor`: the converged (x, τ, g_p, g, state, residual), or None. With the
+        curvature law the friction limit is re-evaluated from every iterate (explicit in the return mapping)
+        and the step has converged when the residual is small and the limit has stopped moving."""
         self.load_factor = load_factor
+        cap, pk = self.mu_p, self.pk
         current = self.state(self.u.copy() if start is None else start, load_factor)
         limit = self.options.tolerance * self.force_norm
+        fresh, last = True, None
         for _ in range(self.options.max_iterations):
-            if norm(current[-1]) <= limit:
+            moved = self.law.curved and self.update_limit(current[0])
+            if moved:
+                current = self.state(current[0], load_factor)
+            size = norm(current[-1])
+            if not moved and size <= limit:
                 return current
+            fresh = last is not None and size > SLOW * last[0] and np.array_equal(current[4], last[1])
+            last = (size, current[4])
             self.iterations += 1
-            dx = -self.solve_tangent(current[0], current[4], current[-1])
+            dx = -self.solve_tangent(current[0], current[4], current[-1], fresh)
             current = self.line_search(current, dx, load_factor)
-        return current if norm(current[-1]) <= limit else None
+        self.mu_p, self.pk = cap, pk
+        return None
 
     def line_search(self, start, dx: np.ndarray, load_factor: float):
-        """State at x + α·dx where the slope R·dx has dropped to LINE_SEARCH_SLOPE of its start (Illinois)."""
+        """State at x + α·dx where the slope R·dx has dropped to LINE_SEARCH_SLOPE of its start (Illinois
+        regula falsi; α = 1 if it has there)."""
         slope0 = dot(start[-1], dx)
         full = self.state(start[0] + dx, load_factor)
         if slope0 >= 0:
@@ -195,26 +237,13 @@ class LargeSolver(Solver):
         p = self.law.pressure_at(kappa[None, :], above, forces.sum(axis=0)[None, :], self.fraction[:, None])
         return p.T.ravel()
 
-    def advance(self, load_factor: float, start: np.ndarray | None):
-        """Solve one step with the friction limit at its fixed point (a single Newton solve for the vacuum
-        law); returns the state or None."""
-        if not self.law.curved:
-            return self.step(load_factor, start)
-        cap = self.mu_p
-        scale = self.law.friction_limit()
-        for _ in range(CAP_PASSES):
-            self.passes += 1
-            current = self.step(load_factor, start)
-            if current is None:
-                break
-            pk = self.pressure(current[0])
-            new = self.law.friction * np.maximum(pk, 0.0)
-            if np.max(np.abs(new - self.mu_p)) <= CAP_TOLERANCE * scale:
-                self.pk = pk
-                return current
-            self.mu_p, start = new, current[0]
-        self.mu_p = cap
-        return None
+    def update_limit(self, x: np.ndarray) -> bool:
+        """Set the friction limit μ·max(p_k, 0) of state x; whether it moved by more than CAP_TOLERANCE·μp."""
+        self.pk = self.pressure(x)
+        new = self.law.friction * np.maximum(self.pk, 0.0)
+        moved = bool(np.max(np.abs(new - self.mu_p)) > CAP_TOLERANCE * self.law.friction_limit())
+        self.mu_p = new
+        return moved
 
 
 def _to_nodes(values: np.ndarray) -> np.ndarray:
@@ -249,7 +278,7 @@ def solve(problem: Problem, options: LayersOptions, progress=None) -> Result:
         increment, cuts = target - current, 0
         while current != target:
             trial = target if abs(target - current) <= abs(increment) * (1 + 1e-12) else current + increment
-            state = run.advance(trial, run.predict(previous, current, trial))
+            state = run.step(trial, run.predict(previous, current, trial))
             if state is None:
                 cuts += 1
                 run.cuts += 1
@@ -271,7 +300,7 @@ def solve(problem: Problem, options: LayersOptions, progress=None) -> Result:
                 progress(current, f"{history.steps} steps, {run.factorisations} factorisations")
     info = {"run_time_s": time.perf_counter() - started, "options": dataclasses.asdict(options),
             "contact_pressure": contact, "stick_stiffness": run.kt, "newton_iterations": run.iterations,
-            "factorisations": run.factorisations, "step_cuts": run.cuts, "contact_passes": run.passes,
+            "factorisations": run.factorisations, "step_cuts": run.cuts,
             "dofs": run.mesh.ndof, "half_bandwidth": run.mesh.kd}
     return history.result(info)
 
