@@ -33,6 +33,7 @@ from .output import SLIP_TOLERANCE
 from .solver import LINE_SEARCH_EVALUATIONS, LINE_SEARCH_SLOPE, NAME, Solver, stick_stiffness
 
 CAP_TOLERANCE = 1e-6  # fixed point of the curvature friction limit, relative to μp
+AHEAD, AHEAD_ITERATIONS = 0.05, 4  # see LargeSolver.step
 RANK = 48  # stick/slip changes absorbed by low-rank updates before the tangent is refactorised
 SLOW = 0.1  # refactorise the tangent after an iteration that reduced the residual by less than this factor
 
@@ -84,17 +85,17 @@ class LargeSolver(Solver):
         return mid, stretch, axial, shear
 
     def residual_loads(self, x: np.ndarray, load_factor: float) -> np.ndarray:
-        """−∂(load potential)/∂x at x, i.e. the generalised external forces (dead loads on the current shape)."""
+        """−∂(load potential)/∂x at x: the generalised external forces of the dead loads on the current shape."""
         mesh = self.mesh
         _, stretch, axial, shear = self._element_terms(x, load_factor)
-        out = np.zeros(mesh.ndof + 1)  # slot −1 collects the clamped dofs
-        half = 0.5 * mesh.le * (1 + stretch) * shear
-        np.add.at(out, mesh.theta_dof[:-1], -half)
-        np.add.at(out, mesh.theta_dof[1:], -half)
-        share = axial / mesh.n
-        np.add.at(out, mesh.u_dof[:, :-1].ravel(), -np.tile(share, mesh.n))
-        np.add.at(out, mesh.u_dof[:, 1:].ravel(), np.tile(share, mesh.n))
-        return out[:-1] + load_factor * self.moment
+        half = 0.5 * mesh.le * (1 + stretch) * shear  # on θ at both nodes of the element
+        share = axial / mesh.n  # on every sheet: +share at the element's end node, −share at its start
+        out = np.empty((mesh.elements, mesh.m))  # rows: nodes 1 … ne
+        out[:, 0] = -half
+        out[:-1, 0] -= half[1:]
+        out[:, 1:] = share[:, None]
+        out[:-1, 1:] -= share[1:, None]
+        return out.ravel() + load_factor * self.moment
 
     def load_potential(self, x: np.ndarray) -> float:
         """Work conjugate of the loads at load factor 1: Σ F_e·(Δr_e − Δr_e,0) + f_M·x, N·mm."""
@@ -177,7 +178,7 @@ class LargeSolver(Solver):
         current = self.state(self.u.copy() if start is None else start, load_factor)
         limit = self.options.tolerance * self.force_norm
         fresh, last = True, None
-        for _ in range(self.options.max_iterations):
+        for iteration in range(self.options.max_iterations):
             moved = self.law.curved and self.update_limit(current[0])
             if moved:
                 current = self.state(current[0], load_factor)
@@ -187,7 +188,10 @@ class LargeSolver(Solver):
             fresh = last is not None and size > SLOW * last[0] and np.array_equal(current[4], last[1])
             last = (size, current[4])
             self.iterations += 1
-            dx = -self.solve_tangent(current[0], current[4], current[-1], fresh)
+            assumed = current[4]
+            if iteration < AHEAD_ITERATIONS:  # stuck points within AHEAD of the limit are taken as slipping
+                assumed = np.where((assumed == 0) & (np.abs(current[1]) >= (1 - AHEAD) * self.mu_p), 1, assumed)
+            dx = -self.solve_tangent(current[0], assumed, current[-1], fresh)
             current = self.line_search(current, dx, load_factor)
         self.mu_p, self.pk = cap, pk
         return None

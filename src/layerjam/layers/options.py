@@ -14,8 +14,11 @@ AUTO_STICK_FACTOR = 100.0
 class LayersOptions:
     """Options of the `layers` model: n Euler–Bernoulli layers with elastic–perfectly-plastic interfaces."""
 
-    geometry: str = option("small", "'small': linear kinematics, loads on the initial shape (the only one "
-                           "implemented; 'large' is rejected)", choices=("small", "large"))
+    geometry: str = option("small", "'small': linear kinematics, loads on the initial shape; 'large': finite "
+                           "rotations of the shared centre line (cantilever)", choices=("small", "large"))
+    contact_pressure: str = option("vacuum", "interface pressure of the friction limit: 'vacuum' (μ·p) or "
+                                   "'curvature' (μ·max(p_k, 0), p_k from the curved sheets' equilibrium)",
+                                   choices=("vacuum", "curvature"))
     stick_stiffness: float = option(0.0, "k_t, interface shear stiffness per unit area while it sticks, N/mm³; "
                                     f"0 = automatic, {AUTO_STICK_FACTOR:g}·E/δ", low=0.0,
                                     dimension="stiffness_per_area")

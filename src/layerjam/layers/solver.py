@@ -212,6 +212,9 @@ class Solver:
 def solve(problem: Problem, options: LayersOptions | None = None, progress=None):
     """Solve `problem` with the layer-wise stick–slip model (see the package docstring)."""
     options = options or LayersOptions()
+    if options.geometry == "large":
+        from .large import solve as solve_large  # noqa: PLC0415 (large imports this module)
+        return solve_large(problem, options, progress)
     check_supported(problem, options)
     started = time.perf_counter()
     run = Solver(problem, options, progress)
