@@ -1,0 +1,110 @@
+"""The layer-wise model in large geometry: elastica limits (stuck and frictionless, past 90°), the small-geometry
+model at small rotations, energy balance on a load cycle, convergence with mesh and steps, equilibrium on the
+current shape, unsupported features."""
+
+import numpy as np
+import pytest
+
+import layerjam as lj
+from elastica import continued
+from layerjam import cases
+from layerjam.layers import LayersOptions
+
+E, B, H, L = 300.0, 20.0, 5.0, 40.0
+
+
+def problem(layers=10, friction=0.5, force=(0.0, -5.5), moment=0.0, youngs_modulus=E, **fields):
+    beam = lj.Beam(length=L, width=B, height=H, layers=layers, youngs_modulus=youngs_modulus, friction=friction)
+    return lj.Problem(beam=beam, pressure=0.1, loads=lj.Loads(tip_force=force, tip_moment=moment), **fields)
+
+
+def large(p, **options):
+    return lj.solve(p, "layers", LayersOptions(geometry="large", **options))
+
+
+def tip_error(result, reference):
+    """Largest tip position error relative to the tip displacement, and the tip angle error relative to θ."""
+    _, theta, x, y, _ = reference
+    d = np.hypot(x[-1] - L, y[-1])
+    position = np.hypot(result.tip_dx[-1] - (x[-1] - L), result.tip_dy[-1] - y[-1]) / d
+    return position, abs(result.fields["theta"][-1, -1] / theta[-1] - 1)
+
+
+@pytest.mark.parametrize("force, moment", [((0.0, -40.0), 0.0), ((0.0, -20.0), -3000.0)])
+def test_stuck_stack_is_the_elastica_of_the_solid_section(force, moment):
+    result = large(problem(friction=1e4, force=force, moment=moment), elements=200, steps=20)
+    reference = continued(L, E * B * H**3 / 12, E * B * H, force, moment)
+    position, angle = tip_error(result, reference)
+    assert position < 5e-3 and angle < 5e-3
+    assert np.all(result.fields["state"] == 0)
+    if moment:
+        assert result.fields["theta"][-1, -1] < -np.pi / 2  # past 90°
+
+
+def test_frictionless_stack_is_the_elastica_of_n_free_sheets_past_90_degrees():
+    force = (-3.0, -3.0)
+    result = large(problem(friction=0.0, force=force), elements=200, steps=20)
+    reference = continued(L, 10 * E * B * (H / 10) ** 3 / 12, E * B * H, force)
+    position, angle = tip_error(result, reference)
+    assert position < 5e-3 and angle < 5e-3
+    assert result.fields["theta"][-1, -1] < -np.pi / 2
+    assert result.dissipated[-1] == 0
+
+
+def test_small_rotations_equal_the_small_geometry_model_through_slip():
+    """A stiff beam (E × 1000) slips at the same loads but rotates by 1e-4 rad: both geometries must agree."""
+    p = problem(youngs_modulus=1000 * E, force=(0.0, -5.0), profile_load_factors=(0.6, 0.8, 1.0))
+    small = lj.solve(p, "layers", LayersOptions(elements=400, steps=50))
+    big = large(p, elements=400, steps=50)
+    for factor in (0.6, 0.8, 1.0):  # 3, 4, 5 N: stuck, half slipping, past Q_max
+        assert big.deflection_at(factor) == pytest.approx(small.deflection_at(factor), rel=2e-3)
+    assert big.first_slip == pytest.approx(10 / 3, rel=2e-3)  # Q_slip = (2/3)·μ·p·b·h
+    assert np.abs(big.fields["theta"]).max() < 1e-3
+
+
+def test_load_cycle_closes_its_energy_balance():
+    result = large(problem(force=(0.0, -4.6), path=(0.0, 1.0, -0.7, 0.9, 0.0)), elements=200, steps=40)
+    work = result.extras["external_work"]
+    balance = result.extras["elastic_energy"] + result.dissipated
+    assert result.dissipated[-1] > 0.05 * np.max(work)  # the cycle does slip
+    assert np.max(np.abs(work - balance)) <= 1e-3 * np.max(work)
+
+
+def test_converges_with_mesh_and_step_size():
+    p = problem(force=(0.0, -5.5))
+    d = [large(p, elements=e, steps=25).tip_deflection[-1] for e in (100, 200, 400)]
+    assert abs(d[1] - d[2]) < 0.5 * abs(d[0] - d[1]) + 1e-9  # the error falls with the mesh
+    assert abs(d[1] / d[2] - 1) < 2e-3
+    fine = large(p, elements=200, steps=100).tip_deflection[-1]
+    assert fine == pytest.approx(d[1], rel=1e-4)
+
+
+def test_internal_forces_are_equilibrium_on_the_current_shape():
+    result = large(problem(force=(1.0, -5.5)), elements=200, steps=25)
+    theta, x, y = (result.fields[k][-1] for k in ("theta", "x", "y"))
+    fx, fy = 1.0, -5.5
+    assert np.allclose(result.fields["N"][-1], fx * np.cos(theta) + fy * np.sin(theta))
+    assert np.allclose(result.fields["Q"][-1], fx * np.sin(theta) - fy * np.cos(theta))
+    assert np.allclose(result.fields["M"][-1], (x[-1] - x) * fy - (y[-1] - y) * fx)
+    assert result.tip_dy[-1] < 0 and result.fields["M"][-1, 0] < 0  # down, hogging
+    # the sheets carry the axial force of the section
+    assert np.allclose(result.extras["layer_N"][-1].sum(axis=0)[1:-1], result.fields["N"][-1][1:-1], atol=0.05)
+
+
+def test_profiles_and_first_slip_are_recorded():
+    p = problem(force=(0.0, -4.0), stations=(10.0,), profile_load_factors=(1.0,))
+    result = large(p, elements=200, steps=40)
+    profile = result.profile(10.0, 1.0)
+    assert profile.sigma[-1] > 0 > profile.sigma[0]  # top fibres in tension
+    assert np.all(profile.tau[1:-1] > 0)
+    assert 10 / 3 <= result.first_slip <= 10 / 3 + 4.0 / 40
+
+
+@pytest.mark.parametrize("support, loads", [
+    (lj.ThreePointBending(span=30.0), lj.Loads(force=1.0)),
+    (lj.Cantilever(), lj.Loads(points=(lj.PointLoad(20.0, (0.0, -1.0)),))),
+])
+def test_other_supports_and_point_forces_are_rejected(support, loads):
+    p = lj.Problem(beam=cases.paper_fea().beam, pressure=0.1, support=support, loads=loads)
+    with pytest.raises(lj.UnsupportedFeatureError, match="geometry = 'large'"):
+        large(p)
