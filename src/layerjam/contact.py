@@ -61,6 +61,15 @@ class ContactLaw:
         """Friction limit μ·max(p_k, 0), MPa (never negative)."""
         return self.friction * np.maximum(self.pressure_at(kappa, above, total, fraction), 0.0)
 
+    def stack_pressure(self, kappa: np.ndarray, layer_forces: np.ndarray) -> np.ndarray:
+        """p_k (MPa) at the n − 1 interfaces of a stack of n sheets (0 at the bottom) with axial forces
+        `layer_forces` (n, points; N) and curvature κ (points; 1/mm): shape (n − 1, points)."""
+        forces = np.asarray(layer_forces, dtype=float)
+        n = forces.shape[0]
+        above = np.cumsum(forces[::-1], axis=0)[::-1][1:]  # S_k = Σ_{j > k} N_j
+        fraction = ((n - 1 - np.arange(n - 1)) / n)[:, None]
+        return self.pressure_at(np.asarray(kappa)[None, :], above, forces.sum(axis=0)[None, :], fraction)
+
     def friction_limit(self) -> float:
         """μ·p, MPa: the limit of the vacuum law and of the curvature law on a straight, unloaded stack."""
         return self.friction * self.pressure

@@ -61,8 +61,6 @@ class LargeSolver(Solver):
         self.slip_op_t = self.slip_op.T.tocsr()
         self.outboard = mesh.outboard_forces(problem)  # (ne, 2) at load factor 1
         self.moment = mesh.moment_vector(problem)
-        n = mesh.n
-        self.fraction = (n - 1 - np.arange(n - 1)) / n  # height fraction above interface k
         self.mu_p = np.full(self.slip_op.shape[0], law.friction_limit())
         self.pk = np.full(self.slip_op.shape[0], law.pressure)
         self.u = np.zeros(mesh.ndof)
@@ -236,10 +234,7 @@ class LargeSolver(Solver):
 
     def pressure(self, x: np.ndarray) -> np.ndarray:
         """Interface pressure p_k at every interface point (rows (node, interface)), MPa."""
-        kappa, forces = self.sections(x)
-        above = np.cumsum(forces[::-1], axis=0)[::-1][1:]  # (n − 1, nodes): S_k = Σ_{j > k} N_j
-        p = self.law.pressure_at(kappa[None, :], above, forces.sum(axis=0)[None, :], self.fraction[:, None])
-        return p.T.ravel()
+        return self.law.stack_pressure(*self.sections(x)).T.ravel()
 
     def update_limit(self, x: np.ndarray) -> bool:
         """Set the friction limit μ·max(p_k, 0) of state x; whether it moved by more than CAP_TOLERANCE·μp."""
