@@ -57,23 +57,24 @@ def test_reduces_to_the_vacuum_law_without_curvature():
     assert b.tip_dx[-1] == pytest.approx(50.0 * 40.0 / (300.0 * 100.0), rel=1e-9)
 
 
-@pytest.mark.parametrize("geometry", ["large"])
+@pytest.mark.parametrize("geometry", ["small", "large"])
 def test_same_curve_in_full_jamming_and_stiffer_after_slip(geometry):
     p = cases.paper_fea(layers=10, tip_force=4.5)
     a = solve(p, geometry, elements=200, steps=45)
     b = solve(p, geometry, elements=200, steps=45, contact_pressure="curvature")
-    stuck = a.load < a.first_slip
+    stuck = a.load < a.q_slip  # Q_slip = 10/3 N: the first slip of the mid-height interface, both geometries
     assert stuck.sum() > 20
     assert np.allclose(a.tip_dy[stuck], b.tip_dy[stuck], rtol=1e-9, atol=0)  # to the solver's tolerance
-    assert b.first_slip >= a.first_slip
+    assert np.allclose(a.extras["tau"][stuck], b.extras["tau"][stuck], rtol=1e-7, atol=1e-12)
     assert b.deflection[-1] < 0.97 * a.deflection[-1]
     assert not b.flags
 
 
-def two_sheet_ode(force, law, elements):
-    """Two sheets in full slip, large geometry: θ' = (M + δ·D)/(2·E·I_δ), M' = (1 + ε)·(fx·sin θ − fy·cos θ),
+def two_sheet_ode(force, law, elements, geometry):
+    """Two sheets in full slip: θ' = (M + δ·D)/(2·E·I_δ), M' = (1 + ε)·(fx·sin θ − fy·cos θ),
     r' = (1 + ε)·t, D' = −b·μ·max(p_1, 0) with p_1 = p − κ·D/b (curvature law; p for the vacuum law), D the
-    top sheet's axial force above its share N/2 of the section's force, ε = N/(E·b·h); solved by solve_bvp."""
+    top sheet's axial force above its share N/2 of the section's force, ε = N/(E·b·h); in small geometry
+    θ = 0 in the loads and y' = θ. Solved by solve_bvp."""
     E, b, h, length = 300.0, 20.0, 5.0, 40.0
     delta = h / 2
     bending = 2 * E * b * delta**3 / 12
@@ -82,10 +83,13 @@ def two_sheet_ode(force, law, elements):
     def rhs(_, z):
         theta, m, _x, _y, d = z
         kappa = (m + delta * d) / bending
-        stretch = 1 + (fx * np.cos(theta) + fy * np.sin(theta)) / (E * b * h)
         p1 = law.pressure - (kappa * d / b if law.kind == "curvature" else 0.0 * d)
+        slide = -b * law.friction * np.maximum(p1, 0.0)
+        if geometry == "small":
+            return np.vstack([kappa, -fy + 0 * d, 1 + 0 * d, theta, slide])
+        stretch = 1 + (fx * np.cos(theta) + fy * np.sin(theta)) / (E * b * h)
         return np.vstack([kappa, stretch * (fx * np.sin(theta) - fy * np.cos(theta)), stretch * np.cos(theta),
-                          stretch * np.sin(theta), -b * law.friction * np.maximum(p1, 0.0)])
+                          stretch * np.sin(theta), slide])
 
     def bc(za, zb):
         return np.array([za[0], zb[1], za[2], za[3], zb[4]])
@@ -97,12 +101,13 @@ def two_sheet_ode(force, law, elements):
     return sol.sol(s)
 
 
+@pytest.mark.parametrize("geometry", ["small", "large"])
 @pytest.mark.parametrize("kind", ["vacuum", "curvature"])
-def test_two_sheets_match_the_ode_along_the_beam(kind):
+def test_two_sheets_match_the_ode_along_the_beam(kind, geometry):
     force = (0.0, -8.0)
     p = lj.Problem(beam=lj.Beam(40.0, 20.0, 5.0, 2, 300.0, 0.5), pressure=0.1, loads=lj.Loads(tip_force=force))
-    result = solve(p, elements=400, steps=20, contact_pressure=kind)
-    z = two_sheet_ode(force, ContactLaw.of(p, kind), 400)
+    result = solve(p, geometry, elements=400, steps=20, contact_pressure=kind)
+    z = two_sheet_ode(force, ContactLaw.of(p, kind), 400, geometry)
     assert np.all(result.fields["state"][-1][1:] == 2)  # the interface slips everywhere but at the clamp
     forces = result.extras["layer_N"][-1]
     d = forces[1] - forces.sum(axis=0) / 2

@@ -169,14 +169,6 @@ def test_every_path_vertex_and_profile_factor_is_landed_on():
     assert result.extras["layer_sigma"].shape == (result.steps, 10, 2, 201)
 
 
-@pytest.mark.parametrize("change, feature", [
-    (dict(geometry="large"), "geometry"),
-])
-def test_large_geometry_is_rejected(change, feature):
-    with pytest.raises(lj.UnsupportedFeatureError, match=feature):
-        solve(stack(), **change)
-
-
 def test_curved_beam_is_rejected():
     beam = lj.Beam(layers=4, friction=0.5, arc_radius=100.0, **FEA)
     with pytest.raises(lj.UnsupportedFeatureError, match="layers"):

@@ -62,7 +62,6 @@ class LargeSolver(Solver):
         self.outboard = mesh.outboard_forces(problem)  # (ne, 2) at load factor 1
         self.moment = mesh.moment_vector(problem)
         self.mu_p = np.full(self.slip_op.shape[0], law.friction_limit())
-        self.pk = np.full(self.slip_op.shape[0], law.pressure)
         self.u = np.zeros(mesh.ndof)
         self.gp = np.zeros(self.slip_op.shape[0])
         self.force_norm = norm(self.residual_loads(self.u, 1.0)) or 1.0
@@ -172,7 +171,7 @@ class LargeSolver(Solver):
         curvature law the friction limit is re-evaluated from every iterate (explicit in the return mapping)
         and the step has converged when the residual is small and the limit has stopped moving."""
         self.load_factor = load_factor
-        cap, pk = self.mu_p, self.pk
+        cap = self.mu_p
         current = self.state(self.u.copy() if start is None else start, load_factor)
         limit = self.options.tolerance * self.force_norm
         fresh, last = True, None
@@ -191,7 +190,7 @@ class LargeSolver(Solver):
                 assumed = np.where((assumed == 0) & (np.abs(current[1]) >= (1 - AHEAD) * self.mu_p), 1, assumed)
             dx = -self.solve_tangent(current[0], assumed, current[-1], fresh)
             current = self.line_search(current, dx, load_factor)
-        self.mu_p, self.pk = cap, pk
+        self.mu_p = cap
         return None
 
     def line_search(self, start, dx: np.ndarray, load_factor: float):
@@ -238,11 +237,12 @@ class LargeSolver(Solver):
 
     def update_limit(self, x: np.ndarray) -> bool:
         """Set the friction limit μ·max(p_k, 0) of state x; whether it moved by more than CAP_TOLERANCE·μp."""
-        self.pk = self.pressure(x)
-        new = self.law.friction * np.maximum(self.pk, 0.0)
-        moved = bool(np.max(np.abs(new - self.mu_p)) > CAP_TOLERANCE * self.law.friction_limit())
+        pk = self.pressure(x)
+        new = self.law.friction * np.maximum(pk, 0.0)
+        if np.max(np.abs(new - self.mu_p)) <= CAP_TOLERANCE * self.law.friction_limit():
+            return False  # keep the limit x was solved with
         self.mu_p = new
-        return moved
+        return True
 
 
 def _to_nodes(values: np.ndarray) -> np.ndarray:

@@ -64,7 +64,7 @@ class History:
         slip = layer_u[1:] - layer_u[:-1] + mesh.delta * theta  # g_k at the nodes, mm
         t = tau_xy.reshape(ne + 1, n - 1).T  # (n − 1, nodes) τ_xy at the interface points (the nodes)
         tau = -t  # project sign: ∫τ·b dy = Q
-        slipping = np.abs(t) >= (1 - SLIP_TOLERANCE) * run.mu_p
+        slipping = np.abs(t) >= (1 - SLIP_TOLERANCE) * np.broadcast_to(run.mu_p, tau_xy.shape).reshape(t.T.shape).T
         # layer axial forces by equilibrium from the free end: nodal forces on each layer spread over the
         # node's tributary length (the mean of the two neighbouring element forces)
         pad = np.zeros((1, ne + 1))

@@ -19,11 +19,13 @@ import time
 import numpy as np
 from scipy.linalg import lapack
 
+from ..contact import ContactLaw
 from ..errors import SolverError, UnsupportedFeatureError
 from ..problem import Problem
 from .mesh import Mesh, dot, norm
 from .options import AUTO_STICK_FACTOR, LayersOptions
 from .output import History
+from .pressure import contact_step
 
 NAME = "layers"
 LINE_SEARCH_SLOPE = 0.01  # accept a step length once the slope of the potential has dropped to this fraction
@@ -36,9 +38,6 @@ def check_supported(problem: Problem, options: LayersOptions) -> None:
     if problem.support.type != "cantilever" or problem.loads.points:
         raise UnsupportedFeatureError(NAME, f"support.type = '{problem.support.type}' and load.point_forces (not yet)",
                                       "use the cantilever with a tip force")
-    if options.geometry == "large":
-        raise UnsupportedFeatureError(NAME, "geometry = 'large' (large deflections of the shared centre line)",
-                                      "use geometry = 'small', or the cljm model for large deflections")
     if not problem.beam.is_straight:
         raise UnsupportedFeatureError(NAME, "an initially curved beam (beam.arc_radius or beam.initial_angle)",
                                       "give a straight beam")
@@ -76,6 +75,7 @@ class Solver:
         self.mesh = mesh = Mesh(problem, options.elements)
         self.kt = stick_stiffness(problem, options)
         self.mu_p = problem.beam.friction * problem.pressure
+        self.law = ContactLaw.of(problem, options.contact_pressure)
         self.bulk_band, self.bulk = mesh.bulk_matrix()
         self.slip_op, self.weight, self.band_map = mesh.interface_operator()
         self.slip_op_t = self.slip_op.T.tocsr()
@@ -226,7 +226,7 @@ def solve(problem: Problem, options: LayersOptions | None = None, progress=None)
         cuts = 0
         while current != target:
             trial = target if abs(target - current) <= abs(increment) * (1 + 1e-12) else current + increment
-            state = run.step(trial, run.predict(previous, current, trial))
+            state = contact_step(run, trial, run.predict(previous, current, trial))
             if state is None:
                 cuts += 1
                 run.cuts += 1
