@@ -61,7 +61,7 @@ class LargeSolver(Solver):
         self.slip_op_t = self.slip_op.T.tocsr()
         self.outboard = mesh.outboard_forces(problem)  # (ne, 2) at load factor 1
         self.moment = mesh.moment_vector(problem)
-        self.mu_p = np.full(self.slip_op.shape[0], law.friction_limit())
+        self.cap = np.full(self.slip_op.shape[0], law.friction_limit())
         self.u = np.zeros(mesh.ndof)
         self.gp = np.zeros(self.slip_op.shape[0])
         self.force_norm = norm(self.residual_loads(self.u, 1.0)) or 1.0
@@ -171,7 +171,7 @@ class LargeSolver(Solver):
         curvature law the friction limit is re-evaluated from every iterate (explicit in the return mapping)
         and the step has converged when the residual is small and the limit has stopped moving."""
         self.load_factor = load_factor
-        cap = self.mu_p
+        cap = self.cap
         current = self.state(self.u.copy() if start is None else start, load_factor)
         limit = self.options.tolerance * self.force_norm
         fresh, last = True, None
@@ -187,10 +187,10 @@ class LargeSolver(Solver):
             self.iterations += 1
             assumed = current[4]
             if iteration < AHEAD_ITERATIONS:  # stuck points within AHEAD of the limit are taken as slipping
-                assumed = np.where((assumed == 0) & (np.abs(current[1]) >= (1 - AHEAD) * self.mu_p), 1, assumed)
+                assumed = np.where((assumed == 0) & (np.abs(current[1]) >= (1 - AHEAD) * self.cap), 1, assumed)
             dx = -self.solve_tangent(current[0], assumed, current[-1], fresh)
             current = self.line_search(current, dx, load_factor)
-        self.mu_p = cap
+        self.cap = cap
         return None
 
     def line_search(self, start, dx: np.ndarray, load_factor: float):
@@ -239,9 +239,9 @@ class LargeSolver(Solver):
         """Set the friction limit μ·max(p_k, 0) of state x; whether it moved by more than CAP_TOLERANCE·μp."""
         pk = self.pressure(x)
         new = self.law.friction * np.maximum(pk, 0.0)
-        if np.max(np.abs(new - self.mu_p)) <= CAP_TOLERANCE * self.law.friction_limit():
+        if np.max(np.abs(new - self.cap)) <= CAP_TOLERANCE * self.law.friction_limit():
             return False  # keep the limit x was solved with
-        self.mu_p = new
+        self.cap = new
         return True
 
 
@@ -288,7 +288,7 @@ def solve(problem: Problem, options: LayersOptions, progress=None) -> Result:
                 increment /= 2
                 continue
             x, tau, gp = state[0], state[1], state[2]
-            dissipated = float(np.sum(run.weight * run.mu_p * np.abs(gp - run.gp)))
+            dissipated = float(np.sum(run.weight * run.cap * np.abs(gp - run.gp)))
             previous = (current, run.u)
             run.u, run.gp = x, gp
             current = trial
@@ -328,7 +328,7 @@ class LargeHistory:
         theta, px, py = run.positions(x)
         g = (run.slip_op @ x).reshape(nodes, n - 1).T
         t = tau_xy.reshape(nodes, n - 1).T
-        cap = run.mu_p.reshape(nodes, n - 1).T
+        cap = run.cap.reshape(nodes, n - 1).T
         slipping = np.abs(t) >= (1 - SLIP_TOLERANCE) * cap
         kappa, forces = run.sections(x)
         y_s = np.where(slipping, np.abs(mesh.interface_y)[:, None], 0.0).max(axis=0)

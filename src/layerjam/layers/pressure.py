@@ -1,7 +1,8 @@
 """The curvature contact law in the small-geometry layer-wise model (`contact_pressure = "curvature"`): each load
-step is solved with a fixed friction limit and re-solved with the limit μ·max(p_k, 0) of its own solution until
-that limit moves by less than CAP_TOLERANCE·μp (a staggered fixed point; docs/large-deflections.md). p_k comes
-from `ContactLaw.stack_pressure` with κ = w'' and the sheets' axial forces E·b·δ·u_i' at the nodes."""
+step is solved with a fixed friction capacity and re-solved with the capacity of its own solution, p_k in place
+of p in `Solver.capacity`, until that capacity moves by less than CAP_TOLERANCE·μp (a staggered fixed point;
+docs/large-deflections.md). p_k comes from `ContactLaw.stack_pressure` with κ = w'' and the sheets' axial forces
+E·b·δ·u_i' at the nodes; where p_k ≤ 0 the sheets would separate: p_k is taken as 0 and the result is flagged."""
 
 from __future__ import annotations
 
@@ -15,9 +16,9 @@ def small_pressure(run, u: np.ndarray) -> np.ndarray:
     """p_k (MPa) at every interface point of the small-geometry `Solver` run (rows (node, interface))."""
     mesh = run.mesh
     nodes = np.arange(mesh.elements + 1)
-    ue = np.append(u, 0.0)
-    theta = ue[mesh.dof(nodes, mesh.slot_t)]
-    layer_u = ue[mesh.dof(nodes[None, :], mesh.slot_u[:, None])]
+    ue = mesh.expand(u)
+    theta = ue[mesh.full_dof(nodes, mesh.slot_t)]
+    layer_u = ue[mesh.full_dof(nodes[None, :], mesh.slot_u[:, None])]
     forces = mesh.E * mesh.b * mesh.delta * np.diff(layer_u, axis=1) / mesh.le
     nodal = np.empty((mesh.n, nodes.size))
     nodal[:, 0], nodal[:, -1] = forces[:, 0], forces[:, -1]
@@ -26,18 +27,36 @@ def small_pressure(run, u: np.ndarray) -> np.ndarray:
 
 
 def contact_step(run, load_factor: float, start):
-    """`run.step` at `load_factor` with the friction limit of the contact law `run.options.contact_pressure`
-    at its fixed point; the converged state or None (the limit is then restored)."""
+    """`run.step` at `load_factor` with the friction capacity of the contact law at its fixed point; the
+    converged state or None (p_k is then restored)."""
     if not run.law.curved:
         return run.step(load_factor, start)
-    cap = run.mu_p
+    kept = run.pk
     for _ in range(CAP_PASSES):
         state = run.step(load_factor, start)
         if state is None:
             break
-        new = run.law.friction * np.maximum(small_pressure(run, state[0]), 0.0)
-        if np.max(np.abs(new - run.mu_p)) <= CAP_TOLERANCE * run.law.friction_limit():
-            return state  # (solved with the limit it was checked against)
-        run.mu_p, start = new, state[0]
-    run.mu_p = cap
+        used = run.cap
+        pk = small_pressure(run, state[0])
+        run.pk = np.maximum(pk, 0.0)
+        if np.any(pk <= 0) and run.separated is None:
+            point = int(np.flatnonzero(pk <= 0)[0])
+            run.separated = (load_factor, point, int(np.sum(pk <= 0)))
+        if np.max(np.abs(run.capacity(load_factor) - used)) <= CAP_TOLERANCE * run.law.friction_limit():
+            return state  # solved with the capacity `used`, which run.cap still holds
+        start = state[0]
+    run.pk = kept
     return None
+
+
+def separation_flags(run, result):
+    """`result` with a flag where p_k ≤ 0 was met (interface, s, load), if it was."""
+    if run.separated is not None:
+        load_factor, point, count = run.separated
+        mesh = run.mesh
+        node, k = divmod(point, mesh.n - 1)
+        load = load_factor * float(np.hypot(*run.problem.total_load))
+        result.flags.append(f"contact pressure p_k ≤ 0 (the sheets would separate; friction capacity set to μ·0) "
+                            f"first at interface {k} (y = {mesh.interface_y[k]:.4g} mm), s = {mesh.s[node]:.4g} mm, "
+                            f"load {load:.4g} N (load factor {load_factor:.4g}); {count} points then")
+    return result
