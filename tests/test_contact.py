@@ -135,3 +135,19 @@ def test_curvature_pressure_on_the_paper_fea_case_has_the_size_the_issue_states(
     assert at4[:, 0].max() == pytest.approx(0.10, abs=0.02)
     assert at55[:, 0].max() == pytest.approx(1.2, rel=0.1)
     assert np.all(at55[:, 0] >= 0) and np.abs(at55[:, -1]).max() < 0.01
+
+
+@pytest.mark.parametrize("geometry, force, moment", [("large", 5.0, 80.0), ("small", 3.0, 60.0)])
+def test_separation_is_flagged_and_the_limit_never_negative(geometry, force, moment):
+    """Sheet forces set by a tip moment (the solid section's end stress, barely changed by μ = 0.05) on a stack
+    that a tip force bends the other way near the clamp: κ·(S_k − f_k·N) > 0 there, p_k falls below zero."""
+    beam = lj.Beam(length=40.0, width=20.0, height=5.0, layers=10, youngs_modulus=300.0, friction=0.05)
+    p = lj.Problem(beam=beam, pressure=0.1, loads=lj.Loads(tip_force=(0.0, -force), tip_moment=moment))
+    result = solve(p, geometry, elements=100, steps=20, contact_pressure="curvature")
+    assert any("p_k ≤ 0" in flag and "s = 0 mm" in flag for flag in result.flags)
+    vacuum = solve(p, geometry, elements=100, steps=20)
+    assert not vacuum.flags
+    if geometry == "large":
+        separated = result.extras["pressure"] <= 0
+        assert separated.any()
+        assert np.all(result.extras["friction_limit"] >= 0) and np.all(result.extras["friction_limit"][separated] == 0)

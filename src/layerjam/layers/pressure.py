@@ -56,7 +56,7 @@ def separation_flags(run, result):
         mesh = run.mesh
         node, k = divmod(point, mesh.n - 1)
         load = load_factor * float(np.hypot(*run.problem.total_load))
-        result.flags.append(f"contact pressure p_k ≤ 0 (the sheets would separate; friction capacity set to μ·0) "
+        result.flags.append(f"contact pressure p_k ≤ 0 (the sheets would separate; friction limit set to 0) "
                             f"first at interface {k} (y = {mesh.interface_y[k]:.4g} mm), s = {mesh.s[node]:.4g} mm, "
                             f"load {load:.4g} N (load factor {load_factor:.4g}); {count} points then")
     return result
