@@ -22,14 +22,13 @@ import time
 import numpy as np
 from scipy.linalg import lapack
 
-from ..contact import ContactLaw
 from ..errors import SolverError, UnsupportedFeatureError
 from ..problem import Problem
 from ..schedule import TOLERANCE, legs
 from .mesh import Mesh, dot, norm
 from .options import AUTO_STICK_FACTOR, LayersOptions
 from .output import History
-from .pressure import contact_step, separation_flags
+from .pressure import Contact, contact_step, separation_flags
 from .supports import pressing_forces, rigid_mode_constraint, transmitted
 
 NAME = "layers"
@@ -84,7 +83,7 @@ class Solver:
         self.kt = stick_stiffness(problem, options)
         self.mu, self.pressure = problem.beam.friction, problem.pressure
         self.mu_p = self.mu * self.pressure
-        self.law, self.pk, self.separated = ContactLaw.of(problem, options.contact_pressure), self.pressure, None
+        self.contact_state = Contact(problem, options)  # p_k of the contact law (layers/pressure.py)
         self.bulk_band, self.bulk = mesh.bulk_matrix()
         self.slip_op, self.weight, self.band_map = mesh.interface_operator()
         self.contact = self.contact_forces(problem)
@@ -119,7 +118,7 @@ class Solver:
         """Friction capacity τ_c (MPa) of every interface point at `load_factor`: μ·p plus the point capacity
         μ·T (N) of the normal force T a surface passes through it, per its area b·l."""
         extra = self.contact[1 if load_factor >= 0 else -1]
-        return self.mu * (self.pk + abs(load_factor) * extra / self.weight)
+        return self.mu * (self.contact_state.pk + abs(load_factor) * extra / self.weight)
 
     def first_slip_factor(self) -> float:
         """|load factor| at which the first interface point slips on the first leg of the path: before any slip
