@@ -6,15 +6,15 @@ slipping by g_k = u_{k+1} − u_k + δ·θ, elastic–perfectly-plastic with the
 Each load step is solved by Newton–Raphson (tangent: the linear stiffness, the stick stiffness at sticking
 points and the geometric stiffness of the loads on θ; the small coupling of θ with the stack's mean stretch
 through the loads is left out of the tangent, so that the half-bandwidth stays n + 1, which costs a few more
-iterations, not accuracy) with a line search on the slope R(x + α·dx)·dx. With the curvature contact law the
-friction limit is explicit within a Newton solve and iterated to a fixed point per step (staggered): the step
-is re-solved with the limit of its own solution until the limit changes by less than `CAP_TOLERANCE`·μp.
+iterations, not accuracy) with a line search on the slope R(x + α·dx)·dx; the LU factors are kept across stick/
+slip changes by Woodbury updates. With the curvature contact law the friction limit is explicit in the return
+mapping and re-evaluated from every Newton iterate; a step has converged when the residual is small and the limit
+has moved by less than `CAP_TOLERANCE`·μp in the last iteration.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import math
 import time
 
 import numpy as np
@@ -25,12 +25,12 @@ from ..errors import SolverError, UnsupportedFeatureError
 from ..forces import internal_forces
 from ..problem import Problem
 from ..result import FULL_JAMMING, FULL_SLIPPING, HALF_SLIPPING, Profile, Result
-from ..schedule import is_requested, legs
+from ..schedule import is_requested
 from .corotational import Mesh
 from .mesh import dot, norm
 from .options import LayersOptions
 from .output import SLIP_TOLERANCE
-from .solver import LINE_SEARCH_EVALUATIONS, LINE_SEARCH_SLOPE, NAME, Solver, stick_stiffness
+from .solver import LINE_SEARCH_EVALUATIONS, LINE_SEARCH_SLOPE, NAME, Solver, load_targets, stick_stiffness
 
 CAP_TOLERANCE = 1e-6  # fixed point of the curvature friction limit, relative to μp
 AHEAD, AHEAD_ITERATIONS = 0.05, 4  # see LargeSolver.step
@@ -174,7 +174,7 @@ class LargeSolver(Solver):
         cap = self.cap
         current = self.state(self.u.copy() if start is None else start, load_factor)
         limit = self.options.tolerance * self.force_norm
-        fresh, last = True, None
+        last = None
         for iteration in range(self.options.max_iterations):
             moved = self.law.curved and self.update_limit(current[0])
             if moved:
@@ -253,18 +253,6 @@ def _to_nodes(values: np.ndarray) -> np.ndarray:
     return out
 
 
-def targets(problem: Problem, steps: int) -> list[float]:
-    """Load factors to solve at: each leg of `schedule.legs` in equal steps no longer than 1/`steps` of its path
-    segment."""
-    out = []
-    for (a, b) in legs(problem):
-        segment = next(abs(q - p) for p, q in zip(problem.path[:-1], problem.path[1:], strict=True)
-                       if min(p, q) - 1e-12 <= a <= max(p, q) + 1e-12 and min(p, q) - 1e-12 <= b <= max(p, q) + 1e-12)
-        count = max(1, math.ceil(abs(b - a) / (segment / steps) - 1e-9))
-        out.extend(list(np.linspace(a, b, count + 1)[1:-1]) + [b])
-    return out
-
-
 def solve(problem: Problem, options: LayersOptions, progress=None) -> Result:
     """Solve `problem` with the layer-wise model in large geometry (contact law `options.contact_pressure`)."""
     check_supported(problem)
@@ -273,7 +261,7 @@ def solve(problem: Problem, options: LayersOptions, progress=None) -> Result:
     run = LargeSolver(problem, options, ContactLaw.of(problem, contact), progress)
     history = LargeHistory(run)
     current, previous = 0.0, None
-    for target in targets(problem, options.steps):
+    for target in load_targets(problem, options.steps):
         increment, cuts = target - current, 0
         while current != target:
             trial = target if abs(target - current) <= abs(increment) * (1 + 1e-12) else current + increment
