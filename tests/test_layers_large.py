@@ -62,8 +62,11 @@ def test_small_rotations_equal_the_small_geometry_model_through_slip():
     assert np.abs(big.fields["theta"]).max() < 1e-3
 
 
-def test_load_cycle_closes_its_energy_balance():
-    result = large(problem(force=(0.0, -4.6), path=(0.0, 1.0, -0.7, 0.9, 0.0)), elements=200, steps=40)
+@pytest.mark.parametrize("contact", ["vacuum", "curvature"])
+def test_load_cycle_closes_its_energy_balance(contact):
+    """With the curvature law the friction limit changes within a step: its work is ½(limit before + after)·Δg_p."""
+    result = large(problem(force=(0.0, -4.6), path=(0.0, 1.0, -0.7, 0.9, 0.0)), elements=200, steps=40,
+                   contact_pressure=contact)
     work = result.extras["external_work"]
     balance = result.extras["elastic_energy"] + result.dissipated
     assert result.dissipated[-1] > 0.05 * np.max(work)  # the cycle does slip

@@ -265,6 +265,7 @@ def solve(problem: Problem, options: LayersOptions, progress=None) -> Result:
         increment, cuts = target - current, 0
         while current != target:
             trial = target if abs(target - current) <= abs(increment) * (1 + 1e-12) else current + increment
+            start_cap = run.cap
             state = run.step(trial, run.predict(previous, current, trial))
             if state is None:
                 cuts += 1
@@ -276,7 +277,7 @@ def solve(problem: Problem, options: LayersOptions, progress=None) -> Result:
                 increment /= 2
                 continue
             x, tau, gp = state[0], state[1], state[2]
-            dissipated = float(np.sum(run.weight * run.cap * np.abs(gp - run.gp)))
+            dissipated = float(np.sum(run.weight * 0.5 * (start_cap + run.cap) * np.abs(gp - run.gp)))
             previous = (current, run.u)
             run.u, run.gp = x, gp
             current = trial
