@@ -30,11 +30,10 @@ from .corotational import Mesh
 from .mesh import dot, norm
 from .options import LayersOptions
 from .output import SLIP_TOLERANCE
-from .solver import LINE_SEARCH_EVALUATIONS, LINE_SEARCH_SLOPE, NAME, Solver, load_targets, stick_stiffness
+from .solver import LINE_SEARCH_EVALUATIONS, LINE_SEARCH_SLOPE, LOW_RANK, NAME, Solver, load_targets, stick_stiffness
 
 CAP_TOLERANCE = 1e-6  # fixed point of the curvature friction limit, relative to μp
 AHEAD, AHEAD_ITERATIONS = 0.05, 4  # see LargeSolver.step
-RANK = 48  # stick/slip changes absorbed by low-rank updates before the tangent is refactorised
 SLOW = 0.1  # refactorise the tangent after an iteration that reduced the residual by less than this factor
 
 
@@ -116,7 +115,7 @@ class LargeSolver(Solver):
     def solve_tangent(self, x: np.ndarray, state: np.ndarray, rhs: np.ndarray, fresh: bool) -> np.ndarray:
         """Solve K_t·dx = rhs (banded LU, LAPACK gbtrf/gbtrs).
 
-        The factors are kept while fewer than RANK points have changed between stick and slip since they were
+        The factors are kept while fewer than LOW_RANK points have changed between stick and slip since they were
         made: each changed point adds ±c·k_t·bᵀb (b its row of B), solved exactly by the Woodbury identity with
         cached K⁻¹·bᵀ, so that a slip front moving a node per iteration costs a few back substitutions, not a
         factorisation. The geometric part of the tangent (the loads on θ) lags until the next factorisation,
@@ -126,7 +125,7 @@ class LargeSolver(Solver):
         mesh = self.mesh
         stick = state == 0
         changed = None if self.factor is None else np.flatnonzero(stick != self.factor_stick)
-        if fresh or changed is None or changed.size > RANK:
+        if fresh or changed is None or changed.size > LOW_RANK:
             band = self.bulk_band + (self.band_map @ (self.kt * stick)).reshape(self.bulk_band.shape)
             _, stretch, axial, _ = self._element_terms(x, self.load_factor)
             k = 0.25 * mesh.le * (1 + stretch) * axial  # ∂²(−λF·Δr)/∂θ̄² · (½)²
@@ -137,7 +136,7 @@ class LargeSolver(Solver):
             self.factor_stick = stick
             self.factorisations += 1
             self.cache = {}  # point -> column of self.columns holding K⁻¹·bᵀ
-            self.columns = np.empty((mesh.ndof, RANK))
+            self.columns = np.empty((mesh.ndof, LOW_RANK))
             changed = changed[:0] if changed is not None else np.zeros(0, dtype=int)
         lu, piv = self.factor
 
@@ -150,7 +149,7 @@ class LargeSolver(Solver):
         rows = self.slip_op[changed]  # (r, ndof)
         new = [i for i, point in enumerate(changed) if point not in self.cache]
         if new:
-            if len(self.cache) + len(new) > RANK:  # columns of points that changed back are dropped
+            if len(self.cache) + len(new) > LOW_RANK:  # columns of points that changed back are dropped
                 kept = [p for p in changed if p in self.cache]
                 self.columns[:, :len(kept)] = self.columns[:, [self.cache[p] for p in kept]]
                 self.cache = {p: j for j, p in enumerate(kept)}
