@@ -5,7 +5,10 @@ Each step changes the load factor α, computes N, Q, M on the shape (Eq. 1–2),
 Δθ(s) = ∫₀ˢ ΔM/(E·I_J) dξ (Eq. 19–20 applied to increments, since slip is irreversible); the consistent
 formulations use their secant law κ = M·S(q). Geometry 'large' iterates the shape within the step so that
 each accepted state is in equilibrium on its own shape; 'small' takes the forces on the initial shape and uses
-linear kinematics. A step is accepted when max|Δy_s| ≤ max(β_δ·δ, floor·h), max|Δθ| ≤ the rotation bound and
+linear kinematics: the support's statics (`statics.statics`, point loads anywhere, sections doubled where Q jumps)
+and elastic line (`kinematics.elastic_line`); a clamped beam's two support moments are found in every step by
+Newton on `kinematics.compatibility` with the current compliance field. Large geometry is the cantilever's.
+A step is accepted when max|Δy_s| ≤ max(β_δ·δ, floor·h), max|Δθ| ≤ the rotation bound and
 Δα ≤ the largest step; it then grows by up to β_α; a rejected step shrinks by at least β_α down to the smallest
 step, where the solver stops with a SolverError.
 
@@ -27,9 +30,12 @@ import numpy as np
 from scipy.linalg import lu_factor, lu_solve
 
 from ..errors import SolverError, UnsupportedFeatureError
-from ..forces import centre_line, cumulative, internal_forces
-from ..problem import Problem
-from ..result import FULL_SLIPPING, Profile, Result
+from ..forces import centre_line, cumulative, internal_forces, point_outboard, point_section
+from ..kinematics import compatibility, elastic_line, elastic_redundants
+from ..problem import Cantilever, Clamped, Loads, Problem
+from ..result import Profile, Result
+from ..schedule import is_requested, legs
+from ..statics import Statics, statics
 from . import formulations
 from .options import CljmOptions
 
@@ -38,19 +44,59 @@ ENERGY_POINTS = 160  # heights at which σ is summed for the stored energy
 SHAPE_TOLERANCE = 1e-9  # rad, absolute part of the convergence test of the shape iteration within a step
 JUMP_STEP = 1e-6  # load-factor step below which a jump of y_s is accepted
 FIXED_POINT_ITERATIONS = 8  # plain iterations of the shape before Newton takes over (soft or slipped stacks)
+REDUNDANT_TOLERANCE = 1e-11  # relative residual of the compatibility conditions of the clamped redundants
+SIDE = 1e-7  # relative offset (of L) at which the two values of Q at a doubled section are taken
 
 
 def solve(problem: Problem, options: CljmOptions | None = None, progress=None) -> Result:
     """Solve `problem` with the continuum layer jamming model; see the module docstring."""
     options = options or CljmOptions()
-    if problem.support.type != "cantilever" or problem.loads.points:
-        raise UnsupportedFeatureError("cljm", f"support.type = '{problem.support.type}' and load.point_forces (not "
-                                      "yet)", "use the cantilever with a tip force")
+    _check_supported(problem, options)
     started = time.perf_counter()
     run = _Run(problem, options, progress)
-    for target in problem.path[1:]:
-        run.advance_to(target)
+    for _, end in legs(problem):
+        run.advance_to(end)
     return run.result(time.perf_counter() - started)
+
+
+def _check_supported(problem: Problem, options: CljmOptions) -> None:
+    support = problem.support
+    if support.load_transfer != "shared":
+        raise UnsupportedFeatureError("cljm", "support.load_transfer = 'surface' (a continuum section has no "
+                                      "single outer sheet)", "use load_transfer = 'shared' or model = 'layers'")
+    if isinstance(support, Cantilever):
+        return
+    if options.geometry == "large":
+        raise UnsupportedFeatureError("cljm", f"geometry = 'large' with support.type = '{support.type}'",
+                                      'set solver.geometry = "small" (or use the cantilever)')
+    if not problem.beam.is_straight:
+        raise UnsupportedFeatureError("cljm", f"an initially curved beam with support.type = '{support.type}'",
+                                      "give a straight beam (or use the cantilever)")
+
+
+def sections(problem: Problem, count: int) -> np.ndarray:
+    """Arc lengths of the sections, mm: about `count` points, uniform between the key points (beam ends,
+    supports, point loads), each interior key point doubled (ds = 0) so that a section carries Q on either
+    side of the force there."""
+    beam = problem.beam
+    keys = sorted({0.0, beam.length, *problem.support.ends(beam), *(p.at for p in problem.point_loads)})
+    pieces = [np.linspace(a, b, max(1, round((count - 1) * (b - a) / beam.length)) + 1)
+              for a, b in zip(keys[:-1], keys[1:], strict=True)]
+    return np.concatenate(pieces)
+
+
+def unit_statics(problem: Problem, s: np.ndarray) -> Statics:
+    """`statics.statics` on sections that may be doubled: N and Q of a doubled section's first (second) copy are
+    taken just before (after) it, M (continuous under point forces) at it; a clamp's unit support moment M_k, which
+    jumps at the clamp, is that of the copy's own side (zero outside the span, where Q_k is)."""
+    shifted = s.copy()
+    pair = np.flatnonzero(np.diff(s) == 0)
+    shifted[pair] -= SIDE * problem.beam.length
+    shifted[pair + 1] += SIDE * problem.beam.length
+    at, side = statics(problem, s), statics(problem, shifted)
+    basis = tuple((nk, qk, np.where(qk != 0, mk, 0.0))
+                  for (nk, qk, _), (_, _, mk) in zip(side.redundants, at.redundants, strict=True))
+    return Statics(s, side.N, side.Q, at.M, basis, at.reactions)
 
 
 @dataclass
@@ -77,25 +123,43 @@ class _Run:
         beam = problem.beam
         self.problem, self.options, self.progress = problem, options, progress
         self.form = formulations.make(problem, options)
-        self.law = self.form.law
-        self.s = np.linspace(0.0, beam.length, options.sections)
+        self.s = sections(problem, options.sections)
         self.ds = np.diff(self.s)
         self.theta0 = beam.theta0(self.s)
         self.x0, self.y0 = centre_line(self.s, self.theta0)
         loads = problem.loads
         self.q = loads.distributed_at(self.s) if loads.has_distributed else None
         self.small = options.geometry == "small"
-        if self.small:
-            self.unit_forces = internal_forces(self.s, self.theta0, self.x0, self.y0, loads, 1.0, self.q)
-        self.slip_tolerance = max(options.slip_step * self.law.delta, options.slip_step_floor * beam.height)
+        self.basis: tuple = ()  # the redundants' unit fields (Q_k, M_k) of an indeterminate support
+        self.restrain_at = None  # load factor of first slip where stuck overhangs start to clamp the span
+        self.kappa_ref = np.zeros_like(self.s)  # the curvature the redundants' compatibility is measured from
+        if self.small and beam.is_straight:
+            unit = unit_statics(problem, self.s)
+            self.unit_forces = (unit.N, unit.Q, unit.M)
+            self.basis = tuple((qk, mk) for _, qk, mk in unit.redundants)
+            # the elastic (fully jammed) redundants at load factor 1: the first predictor, and first slip's Q
+            solid = np.full_like(self.s, 1 / (beam.youngs_modulus * beam.solid_inertia))
+            self.redundant_rate = elastic_redundants(unit, solid, problem.support, beam)
+            unit_shear = unit.combined(self.redundant_rate)[1]
+        else:  # a cantilever on its initial shape
+            self.unit_forces = internal_forces(self.s, self.theta0, self.x0, self.y0, loads, 1.0, self.q, loads.points)
+            unit_shear = self.unit_forces[1]
+        self.unit_shear = float(np.max(np.abs(unit_shear)))
+        if options.overhangs == "restrain" and self._has_overhangs():
+            # the clamps' support moments act on the span's bending only: statics keeps Q (Caruso et al.)
+            clamps = unit_statics(dataclasses.replace(problem, support=Clamped(span=problem.support.span_of(beam)),
+                                                      loads=Loads()), self.s)
+            self.basis = tuple((np.zeros_like(self.s), mk) for _, _, mk in clamps.redundants)
+            self.redundant_rate = np.zeros(2)
+            self.restrain_at = self.form.first_onset / self.unit_shear if self.unit_shear else np.inf
+            if self.restrain_at == 0:
+                self.restrain_at = None  # μp = 0: the span slips from the start and is clamped from the start
         zero = np.zeros_like(self.s)
         self.alpha, self.direction = 0.0, 0.0
         self.state = dict(theta=self.theta0.copy(), x=self.x0, y=self.y0, N=zero, Q=zero, M=zero, y_s=zero,
-                          kappa=zero, q_eff=zero)
+                          kappa=zero, q_eff=zero, R=np.zeros(len(self.basis)))
         self.branches = [_Branch(0.0, zero, zero, zero, zero, 1.0, zero, {})]
         self.last_increment = zero
-        if not self.form.secant:
-            self.compliance = self.form.compliance(zero)
         self.step = options.initial_step
         self.trials = 0
         self.history: dict[str, list] = {k: [] for k in ("theta", "x", "y", "N", "Q", "M", "y_s", "state")}
@@ -111,21 +175,33 @@ class _Run:
 
     # -- the load path ----------------------------------------------------------------------------------
     def advance_to(self, end: float) -> None:
-        """Load from the current load factor to `end`, landing on requested profile levels and on the load
-        factors where a loop closes."""
+        """Load from the current load factor to `end` (a leg of `schedule.legs`), landing on the load factors
+        where a loop closes."""
         direction = float(np.sign(end - self.alpha))
         if self.direction and direction != self.direction:
             self._reverse()
         self.direction = direction
         while self.alpha != end:
-            closing = self._closing_level()
-            ahead = [a for a in (*self.problem.profile_load_factors, closing)
+            closing, restraint = self._closing_level(), self._restraint_level(direction)
+            ahead = [a for a in (closing, restraint)
                      if a is not None and 0 < (a - self.alpha) * direction < (end - self.alpha) * direction]
             target = min(ahead, key=lambda a: abs(a - self.alpha)) if ahead else end
             while self.alpha != target:
                 self._one_step(target, direction)
             if target == closing:
                 self._close()
+            if target == restraint:
+                self.restrain_at, self.kappa_ref = None, self.state["kappa"].copy()
+
+    def _has_overhangs(self) -> bool:
+        support, beam = self.problem.support, self.problem.beam
+        return not isinstance(support, Cantilever | Clamped) and support.ends(beam)[0] > 0
+
+    def _restraint_level(self, direction: float) -> float | None:
+        """The load factor of first slip while the overhangs' restraint waits for it (option overhangs)."""
+        if self.restrain_at is None or not np.isfinite(self.restrain_at):
+            return None
+        return direction * self.restrain_at
 
     def _closing_level(self) -> float | None:
         if len(self.branches) == 1:
@@ -156,11 +232,8 @@ class _Run:
         """Reset the step control and the active slip boundary at the start of a branch."""
         self.last_increment = np.zeros_like(self.s)
         self.step = self.options.initial_step
-        origin, st = self.branches[-1], self.state
-        q_eff = st["q_eff"] if self.form.secant else np.abs(st["Q"] - origin.Q) / origin.m
-        st["y_s"] = self.form.slip_boundary(q_eff)
-        if not self.form.secant:
-            self.compliance = self.form.compliance(st["y_s"])
+        st = self.state
+        st["y_s"] = self.form.branch_start(st["Q"], st, self.branches[-1])
 
     # -- one step ---------------------------------------------------------------------------------------
     def _one_step(self, target: float, direction: float) -> None:
@@ -188,15 +261,15 @@ class _Run:
                                   "solver.slip_step / solver.max_rotation_step")
             return
         self.last_increment = (trial["theta"] - self.state["theta"]) / size
+        if self.basis:
+            self.redundant_rate = (trial["R"] - self.state["R"]) / (alpha - self.alpha)
         work = self._work_increment(self.state, trial, self.alpha, alpha)
         self.state, self.alpha = trial, alpha
-        if not self.form.secant:
-            self.compliance = self.form.compliance(trial["y_s"])
         # grow by at most β_α, less when the accepted step came close to its bounds
         self.step = min(size * min(opts.step_factor, 0.9 / max(ratio, 1e-12)), opts.max_step)
         self.work.append(self.work[-1] + work)
         self._record()
-        if alpha in self.problem.profile_load_factors and self.problem.stations:
+        if self.problem.stations and is_requested(self.problem, alpha):
             self.profiles.extend(self._station_profiles(len(self.load_factor) - 1))
         if self.progress is not None:
             self.progress(alpha, "cljm")
@@ -204,17 +277,23 @@ class _Run:
     def _trial(self, alpha: float):
         """The state at load factor α reached from the current one, and the ratios of its largest change of θ
         and of y_s to their bounds (> 1: the step is too big; infinite when the shape iteration fails)."""
-        old = self.state
+        old, R = self.state, self.state["R"]
         if self.small:
             N, Q, M = (alpha * f for f in self.unit_forces)
-            theta, kappa, y_s, q_eff = self._response(Q, M)
-            x, y = self._linear_positions(theta)
+            if self.basis and self.restrain_at is None:
+                R = self._redundants(alpha, Q, M)
+                if R is None:
+                    return None, np.inf, 0.0
+                Q, M = self._with_redundants(Q, M, R)
+            kappa, y_s, q_eff, _ = self.form.response(Q, M, old, self.branches[-1])
+            theta, x, y = self._small_shape(kappa)
         else:
             theta = old["theta"] + self.last_increment * abs(alpha - self.alpha)  # predictor
             newton, last, factors = False, np.inf, None
             for iteration in range(self.options.max_iterations):
                 x, y = centre_line(self.s, theta, self.ds)
-                N, Q, M = internal_forces(self.s, theta, x, y, self.problem.loads, alpha, self.q)  # Eq. 1–2
+                N, Q, M = internal_forces(self.s, theta, x, y, self.problem.loads, alpha, self.q,
+                                          self.problem.loads.points)  # Eq. 1–2
                 updated, kappa, y_s, q_eff, compliance = self._response(Q, M, with_compliance=True)
                 residual = updated - theta
                 size = np.max(np.abs(residual))
@@ -228,7 +307,8 @@ class _Run:
                 else:  # Newton on θ − G(θ) = 0, G the shape that the forces on θ produce; the factorised
                     # Jacobian is kept while the residual at least halves each iteration
                     if factors is None or size > 0.5 * last:
-                        slope = self._slip_slope(Q, N, M, q_eff)
+                        # ∂κ_i/∂θ_i through the slip state: ∂Q_i/∂θ_i = N_i for dead loads (Eq. 1–2)
+                        slope = self.form.curvature_slope(Q, M, q_eff, self.state, self.branches[-1]) * N
                         factors = lu_factor(self._shape_jacobian(theta, alpha, compliance, slope))
                     theta = theta + lu_solve(factors, residual)
                 last = size
@@ -237,25 +317,8 @@ class _Run:
             x, y = centre_line(self.s, theta, self.ds)
         # the rotation bound keeps the shape update accurate; with small geometry the shape does not enter
         rotation = 0.0 if self.small else np.max(np.abs(theta - old["theta"])) / self.options.max_rotation_step
-        # a secant law has no step-size error through the slip state: only the tangent law bounds Δy_s
-        slip = 0.0 if self.form.secant else np.max(np.abs(y_s - old["y_s"])) / self.slip_tolerance
-        return dict(theta=theta, x=x, y=y, N=N, Q=Q, M=M, y_s=y_s, kappa=kappa, q_eff=q_eff), rotation, slip
-
-    def _slip_slope(self, Q: np.ndarray, N: np.ndarray, M: np.ndarray, q_eff: np.ndarray) -> np.ndarray:
-        """∂κ_i/∂θ_i through the slip state: κ depends on θ_i via q = |Q − Q_o|/m and ∂Q_i/∂θ_i = N_i for dead
-        loads (Eq. 1–2); the compliance's slope in q is taken by a finite difference."""
-        origin, form, old = self.branches[-1], self.form, self.state
-        h = 1e-7 * np.maximum(q_eff, 1e-3)
-        if form.secant:
-            dk_dq = (M - origin.M) * (form.secant_compliance(q_eff + h) - form.secant_compliance(q_eff)) / h
-            active = np.abs(Q - origin.Q) / origin.m >= old["q_eff"]
-        else:
-            end = [form.compliance(form.slip_boundary(q)) for q in (q_eff, q_eff + h)]
-            factor = 0.5 if self.options.step_rule == "trapezoid" else 0.0
-            dk_dq = (M - old["M"]) * factor * (end[1] - end[0]) / h
-            active = np.ones_like(q_eff, dtype=bool)
-        dq_dtheta = np.sign(Q - origin.Q) / origin.m * N
-        return np.where(active, dk_dq * dq_dtheta, 0.0)
+        new = dict(theta=theta, x=x, y=y, N=N, Q=Q, M=M, y_s=y_s, kappa=kappa, q_eff=q_eff, R=R)
+        return new, rotation, self.form.step_error(old, new)
 
     def _shape_jacobian(self, theta: np.ndarray, alpha: float, compliance: np.ndarray,
                         slope: np.ndarray) -> np.ndarray:
@@ -269,6 +332,11 @@ class _Run:
         fx, fy = self.problem.loads.tip_force
         s, c = np.sin(theta), np.cos(theta)
         dM = -self._outboard_matrix * (alpha * (fy * s + fx * c))[None, :]  # ∂M_i/∂θ_k of the tip force
+        for point in self.problem.loads.points:  # and of each point force: (r_k − r_i) × F for the i before k
+            k = point_section(self.s, point.at)
+            arm = self._cum_matrix[k][None, :] - self._cum_matrix
+            px, py = point.force
+            dM -= np.where(point_outboard(self.s, k)[:, None], arm, 0.0) * (alpha * (py * s + px * c))[None, :]
         if self.q is not None:
             qx_term, qy_term = self._q_terms
             dM -= alpha * (qy_term * s[None, :] + qx_term * c[None, :])
@@ -284,34 +352,57 @@ class _Run:
 
     def _response(self, Q: np.ndarray, M: np.ndarray, with_compliance: bool = False):
         """(θ, κ, y_s, q) of the sections under Q and M on the current branch (and the compliance used)."""
-        old, origin, form = self.state, self.branches[-1], self.form
-        q_eff = np.abs(Q - origin.Q) / origin.m
-        if form.secant:
-            q_eff = np.maximum(q_eff, old["q_eff"])  # slip is irreversible along a branch
-            y_s = form.slip_boundary(q_eff)
-            compliance = form.secant_compliance(q_eff)
-            kappa = origin.kappa + (M - origin.M) * compliance
-            out = self.theta0 + cumulative(kappa, self.s, self.ds), kappa, y_s, q_eff
-            return (*out, compliance) if with_compliance else out
-        y_s = form.slip_boundary(q_eff)  # Eq. 9
-        compliance = self.compliance
-        if self.options.step_rule == "trapezoid":
-            compliance = 0.5 * (compliance + form.compliance(y_s))  # Eq. 20 at both ends of the step
-        increment = (M - old["M"]) * compliance
-        out = old["theta"] + cumulative(increment, self.s, self.ds), old["kappa"] + increment, y_s, q_eff  # Eq. 19
+        kappa, y_s, q_eff, compliance = self.form.response(Q, M, self.state, self.branches[-1])
+        out = self.theta0 + cumulative(kappa, self.s, self.ds), kappa, y_s, q_eff  # Eq. 19
         return (*out, compliance) if with_compliance else out
 
-    def _linear_positions(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _small_shape(self, kappa: np.ndarray):
+        """(θ, x, y) in small geometry: a straight beam's elastic line on its supports (`kinematics`); an initially
+        curved cantilever rotates each element of its initial shape by θ − θ0."""
+        if self.problem.beam.is_straight:
+            theta, w = elastic_line(self.s, kappa, self.problem.support, self.problem.beam)
+            return theta, self.x0, self.y0 + w
+        theta = self.theta0 + cumulative(kappa, self.s, self.ds)
         rot = theta - self.theta0
-        return (self.x0 - cumulative(np.sin(self.theta0) * rot, self.s, self.ds),
+        return (theta, self.x0 - cumulative(np.sin(self.theta0) * rot, self.s, self.ds),
                 self.y0 + cumulative(np.cos(self.theta0) * rot, self.s, self.ds))
+
+    def _with_redundants(self, Q: np.ndarray, M: np.ndarray, R: np.ndarray):
+        """Q and M with the redundants R (the clamped support moments, N·mm) added."""
+        for value, (qk, mk) in zip(R, self.basis, strict=True):
+            Q, M = Q + value * qk, M + value * mk
+        return Q, M
+
+    def _redundants(self, alpha: float, Q0: np.ndarray, M0: np.ndarray) -> np.ndarray | None:
+        """The redundants at load factor α that make the section response compatible with the supports
+        (`kinematics.compatibility`), by Newton with ∂κ/∂R_k = compliance·M_k + ∂κ/∂Q·Q_k; None if it fails.
+        With the paper's tangent law and the explicit rule the increment is linear in R: one update."""
+        old, origin, form = self.state, self.branches[-1], self.form
+        beam = self.problem.beam
+        support = self.problem.support if isinstance(self.problem.support, Clamped) else \
+            Clamped(span=self.problem.support.span_of(beam))
+        R = old["R"] + (alpha - self.alpha) * self.redundant_rate
+        for _ in range(self.options.max_iterations):
+            Q, M = self._with_redundants(Q0, M0, R)
+            kappa, _, q, compliance = form.response(Q, M, old, origin)
+            residual = compatibility(self.s, kappa - self.kappa_ref, support, beam)
+            scale = compatibility(self.s, np.abs(kappa - self.kappa_ref) + np.abs(kappa), support, beam)
+            if np.all(np.abs(residual) <= REDUNDANT_TOLERANCE * scale + 1e-300):
+                return R
+            slope = form.curvature_slope(Q, M, q, old, origin)
+            jacobian = np.stack([compatibility(self.s, compliance * mk + slope * qk, support, beam)
+                                 for qk, mk in self.basis], axis=-1)
+            R = R - np.linalg.solve(jacobian, residual)
+        return None
 
     def _work_increment(self, old: dict, new: dict, old_alpha: float, alpha: float) -> float:
         """Work of the loads over a step from load factor `old_alpha` to `alpha` (trapezoidal), N·mm."""
         loads = self.problem.loads
         mean = 0.5 * (old_alpha + alpha)
-        fx, fy = loads.tip_force
-        work = fx * (new["x"][-1] - old["x"][-1]) + fy * (new["y"][-1] - old["y"][-1])
+        work = 0.0
+        for point in self.problem.point_loads:  # a cantilever's tip force, a machine's noses, load.point_forces
+            k = point_section(self.s, point.at)
+            work += point.force[0] * (new["x"][k] - old["x"][k]) + point.force[1] * (new["y"][k] - old["y"][k])
         work += loads.tip_moment * (new["theta"][-1] - old["theta"][-1])
         if self.q is not None:
             work += np.trapezoid(self.q[0] * (new["x"] - old["x"]) + self.q[1] * (new["y"] - old["y"]), self.s)
@@ -365,29 +456,25 @@ class _Run:
         return out
 
     def _force(self, step: int) -> str:
-        """'load factor α (tip force F N)' of a recorded step, for messages."""
+        """'load factor α (load F N)' of a recorded step, for messages."""
         alpha = self.load_factor[step]
-        force = self.problem.loads.tip_force_magnitude
-        return f"load factor {alpha:.4g}" + (f" (tip force {alpha * force:.4g} N)" if force else "")
+        force = float(np.hypot(*self.problem.total_load))
+        return f"load factor {alpha:.4g}" + (f" (load {alpha * force:.4g} N)" if force else "")
+
+    def _first_slip(self) -> float:
+        """The load (N) at which the first interface slips: the formulation's first onset shear over the largest
+        |Q| per unit load factor (with the elastic redundants; on the initial shape), times the load."""
+        if self.unit_shear == 0:
+            return float("nan")
+        return self.form.first_onset / self.unit_shear * float(np.hypot(*self.problem.total_load))
 
     def result(self, run_time: float) -> Result:
         fields = {k: np.array(v) for k, v in self.history.items()}
-        flags = []
-        slipping = np.flatnonzero((fields["state"] == FULL_SLIPPING).any(axis=1))
-        if slipping.size and not self.form.secant:
-            flags.append(f"full slipping from {self._force(slipping[0])}: the CLJM is known to be poor there "
-                         "(see docs/cljm.md)")
-        inadmissible = np.zeros_like(fields["state"], dtype=bool)
-        if not self.form.secant:
-            inadmissible = (fields["state"] == FULL_SLIPPING) & (np.abs(fields["Q"]) > self.law.q_admissible)
-            bad = np.flatnonzero(inadmissible.any(axis=1))
-            if bad.size:
-                flags.append(f"|Q| above μ·p·b·(h − 2δ/3) = {self.law.q_admissible:.4g} N from {self._force(bad[0])}: "
-                             "the paper's full-slip shear law gives |τ| > μp in the outer layers there")
+        flags, extras = self.form.review(fields, self._force)
         rotation = np.max(np.abs(fields["theta"] - self.theta0))
         if self.small and rotation > 0.1:
             flags.append(f"geometry 'small' with rotations up to {rotation:.3g} rad: use geometry 'large'")
-        extras = dict(inadmissible=inadmissible, snapshots=self.snapshots, external_work=np.array(self.work))
+        extras.update(self.form.extras, snapshots=self.snapshots, external_work=np.array(self.work))
         dissipated = None
         if self.energy:
             extras["stored_energy"] = np.array(self.stored)
@@ -395,7 +482,8 @@ class _Run:
         return Result(
             model=self.options.label, problem=self.problem, s=self.s, load_factor=np.array(self.load_factor),
             tip_dx=fields["x"][:, -1] - self.x0[-1], tip_dy=fields["y"][:, -1] - self.y0[-1], fields=fields,
-            profiles=self.profiles, q_slip=self.form.q_slip, q_max=self.form.q_max, dissipated=dissipated,
+            profiles=self.profiles, q_slip=self.form.q_slip, q_max=self.form.q_max, first_slip=self._first_slip(),
+            dissipated=dissipated,
             extras=extras, flags=flags,
             info=dict(run_time_s=run_time, options=dataclasses.asdict(self.options),
                       accepted_steps=len(self.load_factor) - 1, trial_steps=self.trials),

@@ -1,4 +1,5 @@
-"""Write the CalculiX input deck of a layer jamming cantilever: one brick mesh per layer, frictional contact.
+"""Write the CalculiX input deck of a layer jamming stack on any support: one brick mesh per layer, frictional
+contact.
 
 The plane-stress beam of width b is modelled as a slab of thickness t (`model_thickness`, one element across,
 u_z = 0 on the face z = 0, the other face free, so σ_zz ≈ 0). E, p, the contact penalty and the stick slope are
@@ -15,11 +16,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import schedule
 from ..problem import Problem
 from .options import FeaOptions
 
 #: brick faces (ccx numbering for C3D8 with nodes 1–4 at z = 0, 5–8 at z = t, counter-clockwise in x–y)
 FACE_BOTTOM, FACE_TOP = 3, 5
+#: brick faces at x = x_i (left) and x = x_(i+1) (right)
+FACE_LEFT, FACE_RIGHT = 6, 4
 
 
 @dataclass(frozen=True)
@@ -43,7 +47,8 @@ class Deck:
     `tip_nodes`: ids of the nodes loaded by the tip force; `profile_elements[station]`: (element ids from
     bottom to top, their y-range (mm), x-range (mm)); `legs`: the load steps after the pressure step (whose
     total time runs 0 → 1); `length_scale`: real/model displacement; `stress_scale`: real/model stress;
-    `slave_nodes`: contact slave node id -> (interface index from the bottom, column index along x).
+    `slave_nodes`: contact slave node id -> (interface index from the bottom, column index along x);
+    `whole_columns[i]`: every node (all layers, both slab faces) at x[i]; `large`: NLGEOM steps.
     """
 
     text: str
@@ -57,6 +62,8 @@ class Deck:
     friction: float
     pressure_model: float
     slave_nodes: dict[int, tuple[int, int]] = field(default_factory=dict)
+    whole_columns: list[list[int]] = field(default_factory=list)
+    large: bool = False
 
     def load_factor(self, time: float) -> float | None:
         """Load factor at ccx total time `time`; None inside the pressure step (time < 1)."""
@@ -69,28 +76,54 @@ class Deck:
 
 
 def legs_of(problem: Problem) -> list[Leg]:
-    """Split the load path into ccx steps that end on every path vertex and every profile load factor."""
-    legs, t = [], 1.0
-    marks = set(problem.profile_load_factors)
-    for a, b in zip(problem.path, problem.path[1:], strict=False):
-        lo, hi = min(a, b), max(a, b)
-        inner = sorted((m for m in marks if lo < m < hi), reverse=b < a)
-        for a0, a1 in zip([a, *inner], [*inner, b], strict=True):
-            legs.append(Leg(t, t + abs(a1 - a0), a0, a1))
-            t += abs(a1 - a0)
-    return legs
+    """The load path as ccx steps: `schedule.legs` (every path vertex and requested level), solver time
+    running from 1 (the end of the pressure step) by |Δ load factor| per step."""
+    out, t = [], 1.0
+    for a0, a1 in schedule.legs(problem):
+        out.append(Leg(t, t + abs(a1 - a0), a0, a1))
+        t += abs(a1 - a0)
+    return out
+
+
+def is_symmetric(problem: Problem) -> bool:
+    """Two supports (always centred) and point forces that mirror each other about s = L/2."""
+    length = problem.beam.length
+    here = sorted((p.at, p.force[1]) for p in problem.point_loads)
+    mirrored = sorted((length - p.at, p.force[1]) for p in problem.point_loads)
+    return len(problem.support.ends(problem.beam)) == 2 and all(
+        abs(a[0] - b[0]) <= 1e-9 * length and math.isclose(a[1], b[1], rel_tol=1e-12)
+        for a, b in zip(here, mirrored, strict=True))
+
+
+def stations_along(problem: Problem, mesh_size: float) -> np.ndarray:
+    """Node columns (mm): every support, point load, s = 0, L (and L/2 for a two-support beam), with
+    elements of at most `mesh_size` between them."""
+    length = problem.beam.length
+    marks = {0.0, length, *problem.support.ends(problem.beam), *(p.at for p in problem.point_loads)}
+    if len(problem.support.ends(problem.beam)) == 2:
+        marks.add(length / 2)
+    marks = sorted(marks)
+    points = [marks[0]]
+    for a, b in zip(marks[:-1], marks[1:], strict=True):
+        if b - a <= 1e-9 * length:
+            continue
+        count = max(1, math.ceil((b - a) / mesh_size - 1e-9))
+        points.extend(np.linspace(a, b, count + 1)[1:])
+    return np.array(points)
 
 
 def write(problem: Problem, options: FeaOptions) -> Deck:
-    """The ccx deck of `problem` (a straight cantilever with a y tip force) under `options`."""
+    """The ccx deck of `problem` (a straight stack on any support, y point forces) under `options`."""
     beam = problem.beam
     n, ny = beam.layers, options.elements_per_layer
-    nx = max(1, math.ceil(beam.length / options.mesh_size - 1e-9))
+    xs = stations_along(problem, options.mesh_size)
+    nx = len(xs) - 1
     delta = beam.layer_thickness
     t = options.model_thickness
     width_scale = beam.width / t
-    k = options.stiffness_scale
-    xs = np.linspace(0.0, beam.length, nx + 1)
+    large = options.geometry == "large"
+    k = 1.0 if large else options.stiffness_scale  # NLGEOM needs the real rotations
+    step = "*STEP,NLGEOM,INC=10000" if large else "*STEP,INC=10000"
     ys_layer = np.linspace(0.0, delta, ny + 1)
     per_layer = 2 * (nx + 1) * (ny + 1)
 
@@ -99,6 +132,18 @@ def write(problem: Problem, options: FeaOptions) -> Deck:
 
     def element(layer: int, i: int, j: int) -> int:
         return 1 + layer * nx * ny + j * nx + i
+
+    def column(s: float) -> int:
+        return int(np.argmin(np.abs(xs - s)))
+
+    def whole(i: int) -> list[int]:
+        return [node(layer, i, j, z) for layer in range(n) for j in range(ny + 1) for z in (0, 1)]
+
+    def bottom_face(i: int) -> list[int]:
+        return [node(0, i, 0, z) for z in (0, 1)]
+
+    def top_face(i: int) -> list[int]:
+        return [node(n - 1, i, ny, z) for z in (0, 1)]
 
     out: list[str] = ["*HEADING", f"layerjam calculix model: {n} layers, {nx} x {ny} elements per layer", "*NODE"]
     for layer in range(n):
@@ -118,16 +163,22 @@ def write(problem: Problem, options: FeaOptions) -> Deck:
     out.append("*ELSET,ELSET=EALL")
     out.extend(f"L{layer + 1}" for layer in range(n))
 
-    clamp = [node(layer, 0, j, z) for layer in range(n) for j in range(ny + 1) for z in (0, 1)]
-    tip = [node(layer, nx, j, z) for layer in range(n) for j in range(ny + 1) for z in (0, 1)]
+    held_x, held_y, means = _holds(problem, column, whole, bottom_face, lambda i, layer: node(layer, i, 0, 0))
+    seated = sorted(set(held_y) & {nid for c in problem.support.constraints(beam) for nid in bottom_face(column(c.s))})
+    tip = whole(nx)
     face0 = [node(layer, i, j, 0) for layer in range(n) for j in range(ny + 1) for i in range(nx + 1)]
-    out += _nset("CLAMP", clamp) + _nset("TIP", tip) + _nset("ZFACE", face0)
+    out += (_nset("HOLDX", held_x) + _nset("SEAT", seated) + _nset("HOLDY", held_y) + _nset("TIP", tip)
+            + _nset("ZFACE", face0))
 
     for layer in range(n):
         out.append(f"*SURFACE,NAME=TOP{layer + 1},TYPE=ELEMENT")
         out.extend(f"{element(layer, i, ny - 1)},S{FACE_TOP}" for i in range(nx))
         out.append(f"*SURFACE,NAME=BOT{layer + 1},TYPE=ELEMENT")
         out.extend(f"{element(layer, i, 0)},S{FACE_BOTTOM}" for i in range(nx))
+
+    for ids in means:  # a roller shared by all sheets: the column's mean u_y held, equal reactions on its nodes
+        terms = [f"{nid},2,1" for nid in ids]
+        out += ["*EQUATION", str(len(terms))] + [",".join(terms[i:i + 4]) for i in range(0, len(terms), 4)]
 
     e_model = beam.youngs_modulus * width_scale * k
     stiff = beam.youngs_modulus / delta * width_scale * k
@@ -141,7 +192,7 @@ def write(problem: Problem, options: FeaOptions) -> Deck:
     kind = "NODE TO SURFACE" if options.contact == "node-to-surface" else "SURFACE TO SURFACE"
     for layer in range(n - 1):
         out += [f"*CONTACT PAIR,INTERACTION=INTERLAYER,TYPE={kind}", f"BOT{layer + 2},TOP{layer + 1}"]
-    out += ["*BOUNDARY", "CLAMP,1,2", "ZFACE,3,3"]
+    out += ["*BOUNDARY"] + (["HOLDX,1,1"] if held_x else []) + (["SEAT,2,2"] if seated else []) + ["ZFACE,3,3"]
 
     stations = sorted(set(problem.stations))
     profile_elements = {}
@@ -157,18 +208,31 @@ def write(problem: Problem, options: FeaOptions) -> Deck:
         out += ["*ELSET,ELSET=PROFILE"] + _lines(sorted(set(element_sets)))
 
     # step 1: vacuum pressure on the outer faces, held afterwards
-    out += ["*STEP,INC=10000", "*STATIC", "0.25,1.0,1e-6,0.25", "*DLOAD"]
+    out += [step, "*STATIC", "0.25,1.0,1e-6,0.25", "*DLOAD"]
     out.extend(f"{element(0, i, 0)},P{FACE_BOTTOM},{pressure_model:.12g}" for i in range(nx))
     out.extend(f"{element(n - 1, i, ny - 1)},P{FACE_TOP},{pressure_model:.12g}" for i in range(nx))
+    if large:  # the bag presses the free ends too: a hydrostatic vacuum (see docs/fea.md, NLGEOM)
+        free_ends = [(0, FACE_LEFT)] if 0 not in {round(c.s, 9) for c in problem.support.constraints(beam)} else []
+        free_ends += [(nx - 1, FACE_RIGHT)]
+        out.extend(f"{element(layer, i, j)},P{face},{pressure_model:.12g}" for i, face in free_ends
+                   for layer in range(n) for j in range(ny))
     out += _outputs(element_sets) + ["*END STEP"]
 
+    # point forces (y only): shared by every node of their column, or on the top sheet's top face
+    nodal: dict[int, float] = {}
+    for point in problem.point_loads:
+        i = column(point.at)
+        ids = top_face(i) if problem.support.load_transfer == "surface" else whole(i)
+        for nid in ids:
+            nodal[nid] = nodal.get(nid, 0.0) + point.force[1] / len(ids)
     legs = legs_of(problem)
-    fy = problem.loads.tip_force[1] / len(tip)
-    for leg in legs:
+    for number, leg in enumerate(legs):
         span = leg.t1 - leg.t0
         inc = min(options.max_increment, span)
-        out += ["*STEP,INC=10000", "*STATIC", f"{inc:.12g},{span:.12g},{1e-6 * span:.6g},{inc:.12g}", "*CLOAD"]
-        out.extend(f"{nid},2,{fy * leg.a1:.12g}" for nid in tip)
+        out += [step, "*STATIC", f"{inc:.12g},{span:.12g},{1e-6 * span:.6g},{inc:.12g}"]
+        out += ["*BOUNDARY,FIXED", "HOLDY,2,2"] if number == 0 and held_y != seated else []
+        out += ["*CLOAD"]
+        out.extend(f"{nid},2,{fy * leg.a1:.12g}" for nid, fy in nodal.items())
         out += _outputs(element_sets) + ["*END STEP"]
 
     return Deck(text="\n".join(out) + "\n", x=xs, column_nodes=[[node(layer, i, j, 0) for layer in range(n)
@@ -176,7 +240,44 @@ def write(problem: Problem, options: FeaOptions) -> Deck:
                 tip_nodes=tip, profile_elements=profile_elements, legs=legs, length_scale=k,
                 stress_scale=1 / width_scale, friction=beam.friction, pressure_model=pressure_model,
                 slave_nodes={node(layer + 1, i, 0, z): (layer, i) for layer in range(n - 1) for i in range(nx + 1)
-                             for z in (0, 1)})
+                             for z in (0, 1)},
+                whole_columns=[whole(i) for i in range(nx + 1)], large=large)
+
+
+def _holds(problem: Problem, column, whole, bottom_face, sheet_node) -> tuple[list[int], list[int], list[list[int]]]:
+    """Node ids held in x, node ids held in y, and the node columns whose mean u_y is held, from
+    `problem.support.constraints`.
+
+    A clamp (u or theta held) holds u_x and u_y of the whole column (the deck seats it on its bottom face while
+    the vacuum presses the stack and freezes the rest in y after that step: the vacuum presses the clamped
+    part too, no further squeeze). A roller shared by all sheets ('all') holds the mean u_y of its column: one
+    constraint whose reaction is equal on every node, i.e. shared equally by the sheets, the exact mirror of a
+    cantilever's shared tip force. A roller on the bottom sheet ('bottom', load_transfer = 'surface') holds u_y
+    of the bottom sheet's bottom-face nodes. Without any x hold the rigid x modes of the sheets are removed where
+    that carries no force: the whole mid-span column of a symmetric problem (u_x = 0 there by symmetry);
+    otherwise one node of each sheet at mid-span if μ = 0 (a frictionless sheet carries no axial force), one
+    node of the bottom sheet if μ > 0 (the loads have no x resultant).
+    """
+    beam = problem.beam
+    held_x: list[int] = []
+    held_y: list[int] = []
+    means: list[list[int]] = []
+    for c in problem.support.constraints(beam):
+        i = column(c.s)
+        clamp = "u" in c.dofs or "theta" in c.dofs
+        if clamp:
+            held_x += whole(i)
+        if "w" in c.dofs and (clamp or c.sheets != "all"):
+            held_y += whole(i) if c.sheets == "all" else bottom_face(i)
+        elif "w" in c.dofs:
+            means.append(whole(i))
+    if not held_x:
+        mid = column(beam.length / 2)
+        if is_symmetric(problem):
+            held_x = whole(mid)
+        else:
+            held_x = [sheet_node(mid, layer) for layer in range(beam.layers if beam.friction == 0 else 1)]
+    return sorted(set(held_x)), sorted(set(held_y)), means
 
 
 def _outputs(element_sets: list[int]) -> list[str]:
@@ -187,7 +288,7 @@ def _outputs(element_sets: list[int]) -> list[str]:
 
 
 def _nset(name: str, ids: list[int]) -> list[str]:
-    return [f"*NSET,NSET={name}"] + _lines(ids)
+    return [f"*NSET,NSET={name}"] + _lines(ids) if ids else []
 
 
 def _lines(ids: list[int], per_line: int = 16) -> list[str]:
