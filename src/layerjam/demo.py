@@ -39,12 +39,16 @@ def _variants():
     out = [("paper CLJM, large", cljm, cljm.options_type(formulation="paper")),
            ("paper CLJM, small", cljm, cljm.options_type(geometry="small", formulation="paper")),
            ("continuum, small", cljm, cljm.options_type(geometry="small", formulation="continuum")),
-           ("finite-n, small", cljm, cljm.options_type(geometry="small", formulation="finite_n"))]
+           ("finite-n, small", cljm, cljm.options_type(geometry="small", formulation="finite_n")),
+           ("finite-n, large", cljm, cljm.options_type(geometry="large", formulation="finite_n"))]
     try:
         layers = models.get("layers")
     except InputError:  # the layer-wise model is not installed
         return out
-    out.append(("layers, small", layers, layers.options_type(geometry="small")))
+    out += [("layers, small", layers, layers.options_type(geometry="small")),
+            ("layers, large", layers, layers.options_type(geometry="large")),
+            ("layers, large, curvature contact", layers,
+             layers.options_type(geometry="large", contact_pressure="curvature"))]
     return out
 
 
@@ -86,14 +90,14 @@ def run_demo(out: Path, formats=("png",), dpi: int = 200) -> str:
                                load_factors=problem.profile_load_factors, curves=[refined(r) for r in results])
             first = results[0]
             lines.append(f"{title}: Q_slip = {first.q_slip:.4f} N, Q_max = {first.q_max:.4f} N")
-            lines.append(f"  {'model':<24}" + "".join(f"{f'd({F:g} N)':>13}" for F in loads) + f"{'time':>11}")
+            lines.append(f"  {'model':<34}" + "".join(f"{f'd({F:g} N)':>13}" for F in loads) + f"{'time':>11}")
             for r in results:  # the loads are requested levels of the problem: values at solved steps
                 cells = "".join(f"{r.deflection_at(force=F):>10.4f} mm" for F in loads)
-                lines.append(f"  {r.model:<24}{cells}{1e3 * r.info['wall_time_s']:>8.1f} ms")
+                lines.append(f"  {r.model:<34}{cells}{1e3 * r.info['wall_time_s']:>8.1f} ms")
             for r in results:
                 (work / tag / f"{slug(r.model)}_notes.txt").write_text("\n".join(r.flags) + "\n", encoding="utf-8")
             lines.append(f"  notes: {sum(len(r.flags) for r in results)} in {tag}/*_notes.txt; small deflections "
-                         "beyond L/2 are not physical (use geometry 'large')")
+                         "beyond L/2 are not physical: read the large-geometry rows")
         lines.append("deflections at the load point (mm), each at a solved step")
         (work / "summary.md").write_text("# layerjam demo\n\n```\n" + "\n".join(lines) + "\n```\n", encoding="utf-8")
     lines.append(f"figures and tables (summary.md) in {out}/")
