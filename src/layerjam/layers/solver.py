@@ -23,11 +23,12 @@ import numpy as np
 from scipy.linalg import lapack
 
 from ..errors import SolverError, UnsupportedFeatureError
-from ..problem import Cantilever, Problem
+from ..problem import Problem
 from ..schedule import TOLERANCE, legs
 from .mesh import Mesh, dot, norm
 from .options import AUTO_STICK_FACTOR, LayersOptions
 from .output import History
+from .pressure import Contact, contact_step, separation_flags
 from .supports import pressing_forces, rigid_mode_constraint, transmitted
 
 NAME = "layers"
@@ -44,12 +45,6 @@ LOW_RANK = 24
 
 def check_supported(problem: Problem, options: LayersOptions) -> None:
     """Reject what the model does not do, naming the feature."""
-    if options.geometry == "large":
-        if not isinstance(problem.support, Cantilever):
-            raise UnsupportedFeatureError(NAME, f"geometry = 'large' with support.type = '{problem.support.type}'",
-                                          "use geometry = 'small' for bending tests and two supports")
-        raise UnsupportedFeatureError(NAME, "geometry = 'large' (large deflections of the shared centre line)",
-                                      "use geometry = 'small', or the cljm model for large deflections")
     if not problem.beam.is_straight:
         raise UnsupportedFeatureError(NAME, "an initially curved beam (beam.arc_radius or beam.initial_angle)",
                                       "give a straight beam")
@@ -88,6 +83,7 @@ class Solver:
         self.kt = stick_stiffness(problem, options)
         self.mu, self.pressure = problem.beam.friction, problem.pressure
         self.mu_p = self.mu * self.pressure
+        self.contact_state = Contact(problem, options)  # p_k of the contact law (layers/pressure.py)
         self.bulk_band, self.bulk = mesh.bulk_matrix()
         self.slip_op, self.weight, self.band_map = mesh.interface_operator()
         self.contact = self.contact_forces(problem)
@@ -122,7 +118,7 @@ class Solver:
         """Friction capacity τ_c (MPa) of every interface point at `load_factor`: μ·p plus the point capacity
         μ·T (N) of the normal force T a surface passes through it, per its area b·l."""
         extra = self.contact[1 if load_factor >= 0 else -1]
-        return self.mu * (self.pressure + abs(load_factor) * extra / self.weight)
+        return self.mu * (self.contact_state.pk + abs(load_factor) * extra / self.weight)
 
     def first_slip_factor(self) -> float:
         """|load factor| at which the first interface point slips on the first leg of the path: before any slip
@@ -280,6 +276,9 @@ class Solver:
 def solve(problem: Problem, options: LayersOptions | None = None, progress=None):
     """Solve `problem` with the layer-wise stick–slip model (see the package docstring)."""
     options = options or LayersOptions()
+    if options.geometry == "large":
+        from .large import solve as solve_large  # noqa: PLC0415 (large imports this module)
+        return solve_large(problem, options, progress)
     check_supported(problem, options)
     started = time.perf_counter()
     run = Solver(problem, options, progress)
@@ -292,7 +291,7 @@ def solve(problem: Problem, options: LayersOptions | None = None, progress=None)
         cuts = 0
         while current != target:
             trial = target if abs(target - current) <= abs(increment) * (1 + 1e-12) else current + increment
-            state = run.step(trial, run.predict(previous, current, trial))
+            state = contact_step(run, trial, run.predict(previous, current, trial))
             if state is None:
                 cuts += 1
                 run.cuts += 1
@@ -315,4 +314,4 @@ def solve(problem: Problem, options: LayersOptions | None = None, progress=None)
     info = {"run_time_s": time.perf_counter() - started, "options": dataclasses.asdict(options),
             "stick_stiffness": run.kt, "newton_iterations": run.iterations, "factorisations": run.factorisations,
             "step_cuts": run.cuts, "dofs": run.mesh.ndof, "half_bandwidth": run.mesh.kd}
-    return history.result(info, first_slip)
+    return separation_flags(run, history.result(info, first_slip))
