@@ -110,6 +110,7 @@ class DiscreteLaw:
     levels: np.ndarray = field(init=False)  # |y| of that level, mm
     tangent: np.ndarray = field(init=False)  # tangent inertia after that onset, mm⁴
     psi: np.ndarray = field(init=False)  # ψ at that onset, 1/(N·mm)
+    gain: np.ndarray = field(init=False)  # ∂onsets/∂(limit of each level), N/MPa (the curvature contact law)
 
     def __post_init__(self):
         sec = self.section
@@ -134,6 +135,55 @@ class DiscreteLaw:
         object.__setattr__(self, "levels", levels)
         object.__setattr__(self, "tangent", tangents)
         object.__setattr__(self, "psi", np.cumsum(psi))
+        object.__setattr__(self, "gain", self._gain())
+
+    def _gain(self) -> np.ndarray:
+        """G with onsets = G·L when interface level j slips at the friction limit L_j (MPa) instead of μp: the
+        onsets above with μp of each slipped interface replaced by its own limit (docs/cljm.md), (m, m) in N/MPa.
+        q_0 = L_0·(2/3)·b·h/(1 − 4y_0²/h²); after level k (block thickness t_k) the couple of the slipped
+        interfaces b·Σ L_j·a_j (a_j the distance between the centroids either side, both halves) plus the own
+        bending I_k·c with τ(δ) = (t − δ)(L_k/t + c·δ/2) = L_{k+1}."""
+        sec = self.section
+        b, h, d = sec.width, sec.height, sec.delta
+        levels, m = self.levels, len(self.levels)
+        even = sec.layers % 2 == 0
+        t = h / 2 - levels
+        inner = np.where((np.arange(m) == 0) & even, d, 2 * d)  # lever of a level inside the slipped core
+        outer = np.where((np.arange(m) == 0) & even, h / 2, t + d)  # lever of the outermost slipped level
+        gain = np.zeros((m, m))
+        if m:
+            gain[0, 0] = 2 * b * h / 3 / (1 - 4 * levels[0] ** 2 / h**2)
+        for k in range(m - 1):
+            gain[k + 1, :k] = b * inner[:k]
+            own = self.tangent[k]
+            gain[k + 1, k] = b * outer[k] + own * (2 / (t[k] * (t[k] - d)) - 2 / (d * (t[k] - d)))
+            gain[k + 1, k + 1] = own * 2 / (d * (t[k] - d))
+        return gain
+
+    def section_law(self, limits: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(onsets, ψ) of sections whose interface levels slip at `limits` (…, m; MPa): the onsets of μp plus
+        G·(L − μp) (exactly the vacuum onsets when L = μp), made non-decreasing (a level whose onset falls
+        below the one inside it slips with it), and ψ at each onset, 1/(N·mm)."""
+        E, sec = self.youngs_modulus, self.section
+        onsets = self.onsets + (np.asarray(limits) - sec.mu_p) @ self.gain.T
+        onsets = np.maximum.accumulate(np.maximum(onsets, 0.0), axis=-1)
+        first = onsets[..., :1] / (E * sec.width * sec.height**3 / 12)
+        psi = np.cumsum(np.concatenate([first, np.diff(onsets, axis=-1) / (E * self.tangent[:-1])], axis=-1),
+                        axis=-1)
+        return onsets, psi
+
+    def section_secant(self, q: np.ndarray, onsets: np.ndarray, psi: np.ndarray):
+        """(S(q), level) of sections with their own `onsets` and ψ (rows), as `secant_compliance` and `_level`."""
+        q = np.abs(np.asarray(q, dtype=float))
+        E = self.youngs_modulus
+        k = np.sum(onsets <= q[:, None], axis=-1) - 1
+        kk = np.maximum(k, 0)
+        rows = np.arange(q.size)
+        psi_q = psi[rows, kk] + (q - onsets[rows, kk]) / (E * self.tangent[kk])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            secant = np.where(q > 0, psi_q / q, 1.0 / (E * self.tangent[kk]))
+        solid = 1.0 / (E * self.section.width * self.section.height**3 / 12)
+        return np.where(k < 0, solid, secant), k
 
     @property
     def q_slip(self) -> float:

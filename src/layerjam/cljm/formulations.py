@@ -3,8 +3,9 @@ secant laws, behind one protocol (`Formulation`) so that the solver never asks w
 
 A formulation answers, for the sections of a beam on the current branch of the load path (origin `origin`, a
 `_Branch` with the forces and curvature at the branch start and the Masing factor m):
-- `response(Q, M, old, origin)`: the curvature κ, slip boundary y_s, shear measure q and the compliance ∂κ/∂M
-  at the trial forces, from the last accepted state `old` (a dict of arrays: M, kappa, y_s, q_eff);
+- `response(Q, M, old, origin, N)`: the curvature κ, slip boundary y_s, shear measure q and the compliance ∂κ/∂M
+  at the trial forces (N the axial force, used by the curvature contact law), from the last accepted state `old`
+  (a dict of arrays: M, kappa, y_s, q_eff); `section_state(state)`, `record(state, α)` on accepted states;
 - `curvature_slope(Q, M, q, old, origin)`: ∂κ/∂Q at fixed M (for Newton on the shape or the redundants);
 - `branch_start(Q, old, origin)`: y_s at the start of a branch; `step_error(old, new)`: the step-size error
   measure (> 1: the step is too big); `review(fields, at)`: the flags it raises on a result and its extras;
@@ -18,7 +19,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..result import FULL_SLIPPING
+from ..contact import ContactLaw
+from ..errors import UnsupportedFeatureError
+from ..result import FULL_JAMMING, FULL_SLIPPING, HALF_SLIPPING
 from .consistent import ConsistentLaw, DiscreteLaw
 from .normal import axial_residual, jamming_axial_force, normal_stress, sliding_stress
 from .section import SectionLaw
@@ -58,6 +61,13 @@ class Formulation:
     def shear_stress(self, q, y):
         return self.model.shear_stress(q, y)
 
+    def section_state(self, state: dict) -> np.ndarray:
+        """The stage code of every section of an accepted solver state (dict of arrays)."""
+        return self.state(state["q_eff"])
+
+    def record(self, state: dict, alpha: float) -> None:
+        """Called with every accepted state (load factor α); formulations with a history of their own keep it."""
+
     def review(self, fields: dict, at) -> tuple[list[str], dict]:
         """Flags on a solved history (`at(step)` names a step in messages) and the extras that go with them."""
         return [], dict(inadmissible=np.zeros_like(fields["state"], dtype=bool))
@@ -93,7 +103,7 @@ class PaperFormulation(Formulation):
         """Tangent 1/(E·I_J) at slip boundary y_s (Eq. 20)."""
         return 1.0 / (self.E * self.law.inertia(y_s, self.inertia))
 
-    def response(self, Q, M, old, origin):
+    def response(self, Q, M, old, origin, N=None):
         q = self.measure(Q, origin)
         y_s = self.slip_boundary(q)  # Eq. 9
         compliance = self.compliance(old["y_s"])
@@ -148,7 +158,7 @@ class ConsistentFormulation(Formulation):
     def secant_compliance(self, q):
         return self.model.secant_compliance(q)
 
-    def response(self, Q, M, old, origin):
+    def response(self, Q, M, old, origin, N=None):
         q = np.maximum(self.measure(Q, origin), old["q_eff"])  # slip is irreversible along a branch
         compliance = self.secant_compliance(q)
         return origin.kappa + (M - origin.M) * compliance, self.slip_boundary(q), q, compliance
@@ -177,11 +187,12 @@ class DiscreteFormulation(ConsistentFormulation):
         return self._layers_sigma(np.asarray(y)[None, :], *(np.asarray(v, dtype=float)[:, None]
                                                              for v in (N, M, kappa, q_eff)))
 
-    def _layers_sigma(self, y, n_s, m_s, k_s, q):
-        """σ(y) of the layers for section values N, M, κ and shear measure q (broadcasting), MPa."""
+    def _layers_sigma(self, y, n_s, m_s, k_s, q, level=None):
+        """σ(y) of the layers for section values N, M, κ and shear measure q (broadcasting; or the outermost
+        slipped `level`, −1 for none, given), MPa."""
         law, model = self.law, self.model
         b, h, d = law.width, law.height, law.delta
-        level = model._level(q)
+        level = model._level(q) if level is None else level
         kk = np.maximum(level, 0)
         ys = model.levels[kk]
         t = h / 2 - ys
@@ -199,6 +210,107 @@ class DiscreteFormulation(ConsistentFormulation):
             n_s, m_s, k_s = (float(np.interp(station, s, v)) for v in (N, M, kappa))
             out.append(self._layers_sigma(y, n_s, m_s, k_s, q))
         return out, {}
+
+
+class CurvatureDiscreteFormulation(DiscreteFormulation):
+    """The finite-n variant with the curvature contact law (`contact.ContactLaw`, kind 'curvature'): each
+    interface level j slips at its own limit L_j = μ·max(p_j, 0), p_j = p − κ·(S_j − f_j·N)/b with S_j the force
+    of the sheets above it from this formulation's σ (`_layers_sigma` at the sheet centroids, whose force it is
+    exactly: σ is linear within each sheet). A local section law: the onsets and ψ of `DiscreteLaw.section_law`
+    with the section's own limits, found per section by a staggered fixed point (limits from the last iterate's
+    κ and slip level) until no limit moves by more than `tolerance`·μp, at most `iterations` times.
+    Monotonic load paths only (no Masing branches)."""
+
+    def __init__(self, section: SectionLaw, youngs_modulus: float, contact, tolerance: float = 1e-6,
+                 iterations: int = 50):
+        super().__init__(section, youngs_modulus)
+        self.contact, self.tolerance, self.iterations = contact, tolerance, iterations
+        n, d, h = section.layers, section.delta, section.height
+        self.centres = -h / 2 + (np.arange(n) + 0.5) * d
+        self.upper = np.rint((self.model.levels + h / 2) / d).astype(int) - 1  # interface (0 at the bottom) of level j
+        self.last = None  # (pressure (sections, m), level, iterations) of the last response
+        self.pressures: list[np.ndarray] = []  # per accepted state, (levels, sections), MPa
+        self.loads: list[float] = []
+        self.worst_iterations = 0
+        self.unconverged: list[float] = []
+
+    def pressure(self, N, M, kappa, q, level) -> np.ndarray:
+        """p_j (MPa) at every interface level of every section, shape (sections, m)."""
+        sigma = self._layers_sigma(self.centres[None, :], *(v[:, None] for v in (N, M, kappa, q, level)))
+        forces = sigma * self.law.width * self.law.delta  # each sheet's axial force, N
+        return self.contact.stack_pressure(kappa, forces.T)[self.upper].T
+
+    @staticmethod
+    def carried(limits, M):
+        """The limit each section's sheet forces have accumulated: L̄ = ∫L·|dM| / ∫|dM| from the end of zero
+        moment (the free end, a support) to the section (sheets slipped all the way, dF/ds = b·L), the local L
+        where |M| = 0; (sections, m) MPa. With a uniform L it is L."""
+        dm = np.abs(np.diff(M))[:, None]
+        segment = 0.5 * (limits[1:] + limits[:-1]) * dm
+        left = np.concatenate([np.zeros((1, limits.shape[1])), np.cumsum(segment, axis=0)])
+        w_left = np.concatenate([[0.0], np.cumsum(dm[:, 0])])[:, None]
+        right, w_right = left[-1] - left, w_left[-1] - w_left
+        free = np.abs(M[[0, -1]]) <= 1e-12 * max(float(np.max(np.abs(M))), 1e-300)
+        use_right = free[1] & (~free[0] | (w_right < w_left)) if free.any() else w_right < w_left
+        area, weight = np.where(use_right, right, left), np.where(use_right, w_right, w_left)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            mean = area / weight
+        return np.where(weight > 0, mean, limits)
+
+    def response(self, Q, M, old, origin, N=None):
+        q = np.maximum(self.measure(Q, origin), old["q_eff"])
+        N = np.zeros_like(q) if N is None else N
+        kappa, level = old["kappa"], self.model._level(q)
+        limits = None
+        for iteration in range(1, self.iterations + 1):  # noqa: B007 (kept: the count) staggered: p_k from the last iterate
+            p = self.pressure(N, M, kappa, q, level)
+            new = self.contact.friction * np.maximum(p, 0.0)  # never a negative limit
+            onsets, psi = self.model.section_law(self.carried(new, M))
+            compliance, level = self.model.section_secant(q, onsets, psi)
+            kappa = origin.kappa + (M - origin.M) * compliance
+            if limits is not None and np.max(np.abs(new - limits)) <= self.tolerance * self.law.mu_p:
+                converged = True
+                break
+            limits = new
+        else:
+            converged = False
+        self.last = (p, level, iteration, converged)
+        y_s = np.where(level >= 0, self.model.levels[np.maximum(level, 0)], 0.0)
+        return kappa, y_s, q, compliance
+
+    def section_state(self, state):
+        if self.last is None:  # the unloaded start
+            return self.state(state["q_eff"])
+        level = self.last[1]
+        code = np.where(level < 0, FULL_JAMMING, HALF_SLIPPING)
+        return np.where(level == len(self.model.onsets) - 1, FULL_SLIPPING, code).astype(np.int8)
+
+    def record(self, state, alpha):
+        if self.last is None:  # the unloaded start: p_k = p
+            p = np.full((len(self.model.levels), state["M"].size), self.contact.pressure)
+        else:
+            p, _, iterations, converged = self.last
+            p = p.T
+            self.worst_iterations = max(self.worst_iterations, iterations)
+            if not converged:
+                self.unconverged.append(alpha)
+        self.pressures.append(p.copy())
+        self.loads.append(alpha)
+
+    def review(self, fields, at):
+        flags, extras = super().review(fields, at)
+        pressure = np.array(self.pressures)  # (steps, levels, sections)
+        separated = np.argwhere(pressure <= 0)
+        if separated.size:
+            step, level, section = separated[0]
+            flags.append(f"the sheets would separate (p_k ≤ 0, friction limit 0 there) at interface level "
+                         f"|y| = {self.model.levels[level]:.4g} mm, section {section}, from {at(step)}")
+        if self.unconverged:
+            flags.append(f"the curvature-pressure fixed point did not converge in {self.iterations} iterations "
+                         f"at {len(self.unconverged)} steps, first at load factor {self.unconverged[0]:.4g}")
+        extras.update(pressure=pressure, pressure_levels=self.model.levels.copy(),
+                      pressure_iterations=self.worst_iterations)
+        return flags, extras
 
 
 def eq10_profiles(law: SectionLaw, s, stations, grids, N, M, y_s, station_y_s):
@@ -223,6 +335,15 @@ def make(problem, options):
     if options.formulation == "paper":
         tolerance = max(options.slip_step * section.delta, options.slip_step_floor * problem.beam.height)
         return PaperFormulation(section, E, options.inertia or "paper", options.step_rule == "trapezoid", tolerance)
+    contact = ContactLaw.of(problem, options.contact_pressure)
+    if contact.curved:
+        if not options.discrete_layers:
+            raise UnsupportedFeatureError("cljm", "contact_pressure = 'curvature' with formulation 'continuum'",
+                                          'use formulation = "finite_n" (docs/cljm.md)')
+        if not problem.is_monotonic:
+            raise UnsupportedFeatureError("cljm", "contact_pressure = 'curvature' on a load path with a reversal",
+                                          "give a monotonic load.path or use model = 'layers'")
+        return CurvatureDiscreteFormulation(section, E, contact)
     if options.discrete_layers:
         return DiscreteFormulation(section, E)
     return ConsistentFormulation(section, E)

@@ -57,6 +57,10 @@ class CljmOptions:
                             "(no restraint of the slip at the supports); 'restrain' = the stuck overhangs clamp the "
                             "span's curvature increments at the supports, as in the sequential-slip model of Caruso "
                             "et al. (docs/cljm.md)", choices=("free", "restrain"))
+    contact_pressure: str = option("vacuum", "interface pressure of the friction limit: 'vacuum' (μ·p, the paper's) "
+                                   "or 'curvature' (μ·max(p_k, 0), p_k from the curved sheets' equilibrium, "
+                                   "layerjam.contact; finite_n formulation, monotonic load paths; docs/cljm.md)",
+                                   choices=("vacuum", "curvature"))
 
     def __post_init__(self):
         check_options(self)
@@ -65,6 +69,9 @@ class CljmOptions:
         if self.formulation != "paper" and self.inertia is not None:
             raise InputError("solver.inertia", f"belongs to the paper formulation only, got inertia = "
                              f"{self.inertia!r} with formulation = {self.formulation!r}; remove it")
+        if self.formulation == "paper" and self.contact_pressure != "vacuum":
+            raise InputError("solver.contact_pressure", "the paper formulation has the vacuum law only; set "
+                             "formulation = \"finite_n\" or contact_pressure = \"vacuum\"")
         if self.min_step > self.max_step:
             raise InputError("solver.min_step", f"must not exceed solver.max_step = {self.max_step:g}, "
                              f"got {self.min_step:g}")
@@ -74,7 +81,8 @@ class CljmOptions:
         """What a legend calls this model ('finite-n', 'continuum', 'paper CLJM', with its non-default choices)."""
         name = LABELS[self.formulation]
         extras = [text for text, on in (("blocks I", self.inertia == "blocks"),
-                                        ("small geometry", self.geometry == "small")) if on]
+                                        ("small geometry", self.geometry == "small"),
+                                        ("curvature contact", self.contact_pressure == "curvature")) if on]
         return f"{name}, {', '.join(extras)}" if extras else name
 
 

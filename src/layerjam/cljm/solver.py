@@ -288,7 +288,7 @@ class _Run:
                 if R is None:
                     return None, np.inf, 0.0
                 Q, M = self._with_redundants(Q, M, R)
-            kappa, y_s, q_eff, _ = self.form.response(Q, M, old, self.branches[-1])
+            kappa, y_s, q_eff, _ = self.form.response(Q, M, old, self.branches[-1], N)
             theta, x, y = self._small_shape(kappa)
         else:
             theta = old["theta"] + self.last_increment * abs(alpha - self.alpha)  # predictor
@@ -297,7 +297,7 @@ class _Run:
                 x, y = centre_line(self.s, theta, self.ds)
                 N, Q, M = internal_forces(self.s, theta, x, y, self.problem.loads, alpha, self.q,
                                           self.problem.loads.points)  # Eq. 1–2
-                updated, kappa, y_s, q_eff, compliance = self._response(Q, M, with_compliance=True)
+                updated, kappa, y_s, q_eff, compliance = self._response(Q, M, N, with_compliance=True)
                 residual = updated - theta
                 size = np.max(np.abs(residual))
                 if size <= SHAPE_TOLERANCE + 1e-6 * np.max(np.abs(updated - old["theta"])):
@@ -353,9 +353,9 @@ class _Run:
         np.cumsum(0.5 * (X[1:] + X[:-1]) * self.ds[:, None], axis=0, out=out[1:])
         return out
 
-    def _response(self, Q: np.ndarray, M: np.ndarray, with_compliance: bool = False):
-        """(θ, κ, y_s, q) of the sections under Q and M on the current branch (and the compliance used)."""
-        kappa, y_s, q_eff, compliance = self.form.response(Q, M, self.state, self.branches[-1])
+    def _response(self, Q: np.ndarray, M: np.ndarray, N: np.ndarray, with_compliance: bool = False):
+        """(θ, κ, y_s, q) of the sections under Q, M and N on the current branch (and the compliance used)."""
+        kappa, y_s, q_eff, compliance = self.form.response(Q, M, self.state, self.branches[-1], N)
         out = self.theta0 + cumulative(kappa, self.s, self.ds), kappa, y_s, q_eff  # Eq. 19
         return (*out, compliance) if with_compliance else out
 
@@ -387,7 +387,7 @@ class _Run:
         R = old["R"] + (alpha - self.alpha) * self.redundant_rate
         for _ in range(self.options.max_iterations):
             Q, M = self._with_redundants(Q0, M0, R)
-            kappa, _, q, compliance = form.response(Q, M, old, origin)
+            kappa, _, q, compliance = form.response(Q, M, old, origin, alpha * self.unit_forces[0])
             residual = compatibility(self.s, kappa - self.kappa_ref, support, beam)
             scale = compatibility(self.s, np.abs(kappa - self.kappa_ref) + np.abs(kappa), support, beam)
             if np.all(np.abs(residual) <= REDUNDANT_TOLERANCE * scale + 1e-300):
@@ -416,8 +416,9 @@ class _Run:
         st = self.state
         for key in self.history.keys() - {"state"}:
             self.history[key].append(st[key])
-        self.history["state"].append(self.form.state(st["q_eff"]))
+        self.history["state"].append(self.form.section_state(st))
         self.load_factor.append(self.alpha)
+        self.form.record(st, self.alpha)
         if self.energy:
             self.stored.append(self._stored_energy())
 
