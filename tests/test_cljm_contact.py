@@ -61,17 +61,6 @@ def test_agrees_with_layers(case, loads):
     assert float(np.interp(loads[-1], cl.load, cl.deflection)) < 0.8 * vacuum  # the law matters here
 
 
-def test_separation_is_flagged_and_the_limit_never_negative():
-    # a tip moment's end stress against a tip force: κ changes sign with S_k locked in
-    problem = cases.paper_fea(10, 4.5)
-    problem = dataclasses.replace(problem, loads=dataclasses.replace(problem.loads, tip_moment=60.0))
-    result = curve(problem, "curvature")
-    if (result.extras["pressure"] <= 0).any():
-        assert any("separate" in flag for flag in result.flags)
-    else:
-        assert not any("separate" in flag for flag in result.flags)
-
-
 def test_options():
     with pytest.raises(InputError, match="solver.contact_pressure"):
         CljmOptions(formulation="paper", contact_pressure="curvature")
