@@ -171,3 +171,24 @@ def test_bad_data_one_line_exit_2(tmp_path, capsys, kind):
     assert err.count("\n") == 1 and err.startswith("layerjam: error:"), err
     assert expected in err, err
     assert not (tmp_path / "out").exists()
+
+
+def test_a_three_point_bending_test_is_fitted_and_its_case_written(tmp_path):
+    """Bending tests are what users measure: a three-point curve made by `layers` (with overhangs, past first
+    slip) is fitted with the finite-n continuum model, and fitted.toml keeps the support and runs."""
+    from layerjam.config import load_case
+
+    beam = lj.Beam(length=120.0, width=20.0, height=2.0, layers=10, youngs_modulus=1700.0, friction=0.5)
+    truth = lj.Problem(beam=beam, pressure=0.06, loads=lj.Loads(force=-3.0), support=lj.ThreePointBending(span=120.0),
+                       profile_load_factors=tuple(np.linspace(0.1, 1.0, 10)))
+    made = lj.solve(truth, "layers")
+    steps = [made.step_at(a) for a in truth.profile_load_factors]
+    start = lj.Problem(beam=dataclasses.replace(beam, youngs_modulus=1200.0, friction=0.7), pressure=0.06,
+                       loads=lj.Loads(force=-3.0), support=lj.ThreePointBending(span=120.0))
+    fitted = fit(start, from_arrays(made.load[steps], made.deflection[steps]), params=["youngs_modulus", "friction"],
+                 model=FINITE_N_SMALL)
+    assert fitted.parameters["youngs_modulus"]["value"] == pytest.approx(1700.0, rel=0.02)
+    assert fitted.parameters["friction"]["value"] == pytest.approx(0.5, rel=0.02)
+    fitted.save(tmp_path / "fit")
+    case = load_case(tmp_path / "fit" / "fitted.toml")
+    assert case.problem.support == truth.support and case.problem.loads.force == pytest.approx(-3.0)

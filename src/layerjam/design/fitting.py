@@ -122,9 +122,10 @@ def fit(problem: Problem, data, params=("youngs_modulus", "friction"), model: st
     spec = _model(model, options, geometry)
     restarts = 6 * len(names) if restarts is None else int(restarts)
     loads = problem.loads
-    if loads.tip_force_magnitude == 0 or loads.has_distributed or loads.tip_moment != 0:
-        raise InputError("load.tip_force", "the measured force is the tip force: the case needs a nonzero tip "
-                         "force (its direction) and no distributed load or tip moment")
+    if not problem.point_loads or loads.has_distributed or loads.tip_moment != 0:
+        raise InputError("load", "the measured force is the machine force (a cantilever's tip force, a bending "
+                         "test's load.force, or the sum of load.point_forces): the case needs one, and no distributed "
+                         "load or tip moment")
     starts = np.array([P.value_of(problem, n) for n in names], dtype=float)
     for n, s in zip(names, starts, strict=True):
         if s == 0:
@@ -336,14 +337,19 @@ def _plan(problem: Problem, measured: Measured) -> list[_Group]:
 def _group_problem(problem: Problem, group: _Group, measured: Measured) -> tuple[Problem, list]:
     """The problem of one solve (tip force of `reference` N along the case's direction, the group's path,
     landing on every measured load) and each test's load factors."""
-    fx, fy = problem.loads.tip_force
-    norm = math.hypot(fx, fy)
-    loads = dataclasses.replace(problem.loads, tip_force=(fx / norm * group.reference, fy / norm * group.reference))
+    loads = scaled_loads(problem.loads, group.reference / math.hypot(*problem.total_load))
     lo, hi = min(group.path), max(group.path)
     factors = [np.clip(measured.tests[k].force / group.reference, lo, hi) for k in group.tests]
     levels = tuple(float(a) for a in np.unique(np.concatenate(factors)) if lo <= a <= hi)
     return dataclasses.replace(problem, loads=loads, path=group.path, stations=(), profile_load_factors=levels), \
         factors
+
+
+def scaled_loads(loads, factor: float):
+    """`loads` with every point force (tip force, machine force, load.point_forces) times `factor`."""
+    points = tuple(dataclasses.replace(p, force=(p.force[0] * factor, p.force[1] * factor)) for p in loads.points)
+    return dataclasses.replace(loads, tip_force=(loads.tip_force[0] * factor, loads.tip_force[1] * factor),
+                               force=loads.force * factor, points=points)
 
 
 def _residuals(problem: Problem, plan, measured: Measured, spec, keep: bool):
@@ -454,8 +460,14 @@ def case_text(problem: Problem, model_name: str, options, base: dict | None = No
         beam_t["arc_radius"] = _quantity(beam.arc_radius, "mm")
     if "initial_angle" in base.get("beam", {}):
         beam_t["initial_angle"] = base["beam"]["initial_angle"]
-    load_t = {"pressure": _quantity(problem.pressure, "MPa"),
-              "tip_force": [_quantity(loads.tip_force[0], "N"), _quantity(loads.tip_force[1], "N")]}
+    load_t = {"pressure": _quantity(problem.pressure, "MPa")}
+    if loads.tip_force != (0.0, 0.0):
+        load_t["tip_force"] = [_quantity(loads.tip_force[0], "N"), _quantity(loads.tip_force[1], "N")]
+    if loads.force:
+        load_t["force"] = _quantity(loads.force, "N")
+    if loads.points:
+        load_t["point_forces"] = [{"at": _quantity(p.at, "mm"), "force": [_quantity(v, "N") for v in p.force]}
+                                  for p in loads.points]
     if loads.tip_moment:
         load_t["tip_moment"] = _quantity(loads.tip_moment, "N*mm")
     if loads.has_distributed:
@@ -469,6 +481,15 @@ def case_text(problem: Problem, model_name: str, options, base: dict | None = No
         if value is not None and value != f.default:
             solver_t[f.name] = value
     tables = {"beam": beam_t, "load": load_t, "solver": solver_t}
+    support = problem.support
+    if support.type != "cantilever":
+        support_t = {"type": support.type}
+        for key in ("span", "load_span"):
+            if getattr(support, key, None) is not None:
+                support_t[key] = _quantity(getattr(support, key), "mm")
+        if support.load_transfer != "shared":
+            support_t["load_transfer"] = support.load_transfer
+        tables = {"beam": beam_t, "support": support_t, "load": load_t, "solver": solver_t}
     if problem.stations:
         tables["output"] = {"stations": [_quantity(s, "mm") for s in problem.stations],
                             "load_factors": list(problem.profile_load_factors)}
