@@ -39,7 +39,7 @@ def variants(quick: bool, tag: str = "", layers: int = 10) -> list[Variant]:
     a too small increment), 1 mm with smaller increments on the 100 mm experiment beam (2 mm stopped at 2.6 N).
     The layer-wise mesh grows with n so that its clamp boundary layer stays resolved."""
     fe_mesh = fe_mesh_size(quick, tag)
-    return [
+    out = [
         Variant("CLJM paper (Eq. 20)", "cljm", dict(geometry="small", formulation="paper")),
         Variant("CLJM paper, blocks I", "cljm", dict(geometry="small", formulation="paper", inertia="blocks")),
         Variant("CLJM consistent", "cljm", dict(geometry="small", formulation="continuum")),
@@ -50,11 +50,24 @@ def variants(quick: bool, tag: str = "", layers: int = 10) -> list[Variant]:
         Variant("sequential (Caruso 2023)", "sequential", {}),
         Variant("CLJM paper, large deformation", "cljm", dict(geometry="large", formulation="paper"), extra=True),
     ]
+    if tag == CARUSO:  # the stuck overhangs: the continuum model's restraining reading
+        out.insert(4, Variant("CLJM finite-n, overhangs restrain", "cljm",
+                              dict(geometry="small", formulation="finite_n", overhangs="restrain")))
+        if quick:  # 20 sheets on 180 mm: minutes of ccx, too long for the quick report
+            out = [v for v in out if v.model != "calculix"]
+    else:  # large deflections of the cantilevers (issue 10): the models that have them, both contact laws
+        out += [Variant("CLJM finite-n, large", "cljm", dict(geometry="large", formulation="finite_n"), extra=True),
+                Variant("layer-wise, large", "layers", dict(geometry="large"), extra=True),
+                Variant("layer-wise, large, curvature contact", "layers",
+                        dict(geometry="large", contact_pressure="curvature"), extra=True)]
+    return out
 
 
 def fe_mesh_size(quick: bool, tag: str) -> float:
-    """Element length (mm) of the CalculiX model in the report (1 mm on Caruso's 180 mm strip)."""
-    return 1.0 if quick or tag in ("experiment", CARUSO) else 0.5
+    """Element length (mm) of the CalculiX model in the report (2 mm on Caruso's 180 mm strip)."""
+    if tag == CARUSO:
+        return 2.0
+    return 1.0 if quick or tag == "experiment" else 0.5
 
 
 CARUSO = "caruso_three_point"
@@ -290,7 +303,15 @@ named by the paper's section law (Q_slip, Q_max); a real stack of n layers enter
 "finite_n"`, the default) for any n ≥ 2, the continuum formulation (`"continuum"`) for many layers away from full
 slip; not the paper's CLJM, whose slip zone (Eq. 9) is too wide and whose stiffness (Eq. 20) too high. Full slipping:
 the finite-n variant or the layer-wise model; the paper's shear law leaves μp there. Stresses near the clamp and the
-free end: the FE model.
+free end: the FE model. Bending tests with overhangs (a strip longer than its span): the layer-wise model, which
+alone represents the stuck overhangs restraining the slip at the supports; the continuum model's `overhangs =
+"restrain"` and the sequential model bracket it from the stiff side (within about 15 % on Caruso's strip), its
+default free reading from the soft side. The CalculiX first-slip load of a cantilever is a mesh artefact of the
+clamp's stress concentration (its curve is not affected). Large deflections (rows marked large, not part of the
+small-geometry comparison): the layer-wise model in large geometry; past first slip the interfaces pressed by the
+curved sheets (`contact_pressure = "curvature"`, docs/large-deflections.md) stiffen the stack markedly, and no
+independent large-deflection reference exists yet (the NLGEOM FE model stops shortly after first slip,
+docs/fea.md).
 
 The peer models of the literature are rows too (docs/peers.md): the classic bounds (jammed up to the first slip of
 the section law, then the free sheets) on every support, and Caruso et al.'s sequential slip (2023) for three-point
