@@ -30,7 +30,7 @@ from .corotational import Mesh
 from .mesh import dot, norm
 from .options import LayersOptions
 from .output import SLIP_TOLERANCE
-from .solver import LINE_SEARCH_EVALUATIONS, LINE_SEARCH_SLOPE, LOW_RANK, NAME, Solver, load_targets, stick_stiffness
+from .solver import LINE_SEARCH_SLOPE, LOW_RANK, NAME, Solver, illinois, load_targets, stick_stiffness
 
 CAP_TOLERANCE = 1e-6  # fixed point of the curvature friction limit, relative to μp
 AHEAD, AHEAD_ITERATIONS = 0.05, 4  # see LargeSolver.step
@@ -202,24 +202,14 @@ class LargeSolver(Solver):
         fb = dot(full[-1], dx)
         if fb <= LINE_SEARCH_SLOPE * abs(slope0):
             return full
-        a, fa, b, side, trial = 0.0, slope0, 1.0, 0, full
-        for _ in range(LINE_SEARCH_EVALUATIONS):
-            alpha = (a * fb - b * fa) / (fb - fa)
-            trial = self.state(start[0] + alpha * dx, load_factor)
-            value = dot(trial[-1], dx)
-            if abs(value) <= LINE_SEARCH_SLOPE * abs(slope0):
-                break
-            if value < 0:
-                a, fa = alpha, value
-                if side == -1:
-                    fb /= 2
-                side = -1
-            else:
-                b, fb = alpha, value
-                if side == 1:
-                    fa /= 2
-                side = 1
-        return trial
+        trials = [full]
+
+        def slope(alpha: float) -> float:
+            trials.append(self.state(start[0] + alpha * dx, load_factor))
+            return dot(trials[-1][-1], dx)
+
+        illinois(slope, slope0, fb)
+        return trials[-1]
 
     # ---- contact pressure -----------------------------------------------------------------------------
     def sections(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -251,26 +251,34 @@ class Solver:
             trial = self.kt * (g0 + alpha * dg - self.gp)
             return fixed + alpha * curvature + dot(np.clip(trial, -self.cap, self.cap), weighted)
 
-        a, fa, b, fb = 0.0, slope0, 1.0, slope(1.0)
+        fb = slope(1.0)
         if fb <= LINE_SEARCH_SLOPE * abs(slope0):
             return self.state(u0 + du, load_factor), True
-        alpha, side = 1.0, 0
-        for _ in range(LINE_SEARCH_EVALUATIONS):
-            alpha = (a * fb - b * fa) / (fb - fa)
-            value = slope(alpha)
-            if abs(value) <= LINE_SEARCH_SLOPE * abs(slope0):
-                break
-            if value < 0:
-                a, fa = alpha, value
-                if side == -1:
-                    fb /= 2
-                side = -1
-            else:
-                b, fb = alpha, value
-                if side == 1:
-                    fa /= 2
-                side = 1
-        return self.state(u0 + alpha * du, load_factor), False
+        return self.state(u0 + illinois(slope, slope0, fb) * du, load_factor), False
+
+
+def illinois(slope, slope0: float, slope1: float) -> float:
+    """Step length α in (0, 1) where the potential's slope(α) has dropped to LINE_SEARCH_SLOPE of |slope(0)|, by
+    Illinois regula falsi between slope(0) = slope0 < 0 and slope(1) = slope1 > 0 (the last iterate if it runs
+    out of evaluations)."""
+    a, fa, b, fb = 0.0, slope0, 1.0, slope1
+    alpha, side = 1.0, 0
+    for _ in range(LINE_SEARCH_EVALUATIONS):
+        alpha = (a * fb - b * fa) / (fb - fa)
+        value = slope(alpha)
+        if abs(value) <= LINE_SEARCH_SLOPE * abs(slope0):
+            break
+        if value < 0:
+            a, fa = alpha, value
+            if side == -1:
+                fb /= 2
+            side = -1
+        else:
+            b, fb = alpha, value
+            if side == 1:
+                fa /= 2
+            side = 1
+    return alpha
 
 
 def solve(problem: Problem, options: LayersOptions | None = None, progress=None):
