@@ -10,7 +10,7 @@ from layerjam.cljm import CljmOptions, solve
 from layerjam.cljm.section import SectionLaw
 
 E, B, H = 300.0, 20.0, 5.0
-FORMULATIONS = {"paper": dict(), "consistent": dict(formulation="consistent"),
+FORMULATIONS = {"paper": dict(formulation="paper"), "consistent": dict(formulation="consistent"),
                 "finite-n": dict(formulation="consistent", discrete_layers=True)}
 SMALL = {name: CljmOptions(geometry="small", **o) for name, o in FORMULATIONS.items()}
 SOLID, FREE = B * H**3 / 12, 10 * B * (H / 10) ** 3 / 12  # n = 10

@@ -37,13 +37,13 @@ def test_fast_rows_equal_single_runs():
         assert row["first_slip_N"] == r.q_slip and row["full_slip_N"] == r.q_max
         assert row["stiffness_range"] == pytest.approx(row["layers"] ** 2, rel=1e-12)
         assert row["mass_per_area_kg_per_m2"] == pytest.approx(1380 * 5e-3)
-    assert table.attrs["fast"] is True and table["model"].iloc[0] == "cljm:consistent:discrete:small"
+    assert table.attrs["fast"] is True and table["model"].iloc[0] == "finite-n, small geometry"
 
 
 def test_slow_rows_equal_single_runs_with_cycle_energy():
     cycle = lj.Problem(beam=BASE.beam, pressure=0.1, loads=BASE.loads, path=(0, 1, -1, 1))
     options = CljmOptions(formulation="consistent", geometry="small")  # a cycle: solved design by design
-    table = lj.sweep(cycle, {"friction": "0.4,0.6"}, model="cljm:formulation=consistent+geometry=small", workers=1,
+    table = lj.sweep(cycle, {"friction": "0.3,0.4"}, model="cljm:formulation=consistent+geometry=small", workers=1,
                      at_deflection=1.0)
     for _, row in table.iterrows():
         r = lj.solve(P.apply(cycle, {"friction": row["friction"]}), "cljm", options)
@@ -57,7 +57,7 @@ def test_slow_rows_equal_single_runs_with_cycle_energy():
 
 
 def test_failing_design_is_a_row_with_its_error():
-    table = lj.sweep(BASE, {"pressure": "0,0.1"}, workers=1)
+    table = lj.sweep(BASE, {"pressure": "-0.1,0.1"}, workers=1)  # pressure 0 is the unjammed stack (issue 12)
     assert "load.pressure" in table["error"].iloc[0] and np.isnan(table["deflection_mm"].iloc[0])
     assert table["error"].iloc[1] == "" and table["deflection_mm"].iloc[1] > 0
 

@@ -98,9 +98,9 @@ def fast_applies(problem, model_name: str, options) -> bool:
     (a secant law κ = M·S(|Q|), no step-size dependence) on a straight cantilever under a tip force alone along
     a monotonic path, without energy."""
     loads = problem.loads
-    return (model_name == "cljm" and options.formulation == "consistent" and options.geometry == "small"
-            and problem.beam.is_straight and not loads.has_distributed and loads.tip_moment == 0
-            and problem.is_monotonic and not options.energy)
+    return (model_name == "cljm" and options.formulation in ("finite_n", "continuum")
+            and options.geometry == "small" and problem.beam.is_straight and not loads.has_distributed
+            and loads.tip_moment == 0 and problem.is_monotonic and not options.energy)
 
 
 def fast_curve(problem, options, load_factors: np.ndarray) -> Measures:
