@@ -14,7 +14,7 @@ from layerjam.cljm import CljmOptions
 from layerjam.design.data import from_arrays, read_csv
 from layerjam.design.fitting import fit
 
-FINITE_N_SMALL = "cljm:consistent+discrete_layers=true+geometry=small"
+FINITE_N_SMALL = "cljm:finite_n+geometry=small"
 TRUTH = dict(youngs_modulus=300.0, friction=0.5)
 BEAM = lj.Beam(length=40, width=20, height=5, layers=10, **TRUTH)  # the paper's FEA case, n = 10
 
