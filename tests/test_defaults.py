@@ -56,16 +56,25 @@ def test_compare_without_models_on_a_large_geometry_case(tmp_path, capsys):
     case = tmp_path / "finger.toml"
     case.write_text(FINGER + '[solver]\ngeometry = "large"\n')
     assert main(["compare", str(case), "--out", str(tmp_path / "cmp"), "--no-figures"]) == 0
-    printed = capsys.readouterr().out
-    assert "layers skipped" in printed  # no large geometry in the layer-wise model
     table = (tmp_path / "cmp" / "comparison.txt").read_text()
     head, rows = table.splitlines()[0], table.splitlines()[2:6]
     assert "finite-n (layers = 15)" in head and "paper CLJM" in head and "regime" in head
-    assert "differences relative to finite-n (layers = 15)" in table  # the best validated model that solved it
+    assert "differences relative to layer-wise (layers)" in table  # the best validated model that solved it
     assert any("full slipping" in r for r in rows) and any("full jamming" in r for r in rows)
-    # trusted: all three in full jamming; the paper's CLJM not past first slip; the continuum not in full slipping
-    expected = {"full jamming": 3, "half slipping": 2, "full slipping": 1}
+    # trusted: all four in full jamming; the paper's CLJM not past first slip; the continuum not in full slipping
+    expected = {"full jamming": 4, "half slipping": 3, "full slipping": 2}
     assert all(r.count("✓") == expected[next(k for k in expected if k in r)] for r in rows)
+
+
+def test_compare_without_models_skips_a_model_that_cannot_solve_the_case(tmp_path, capsys):
+    assert main(["compare", str(EXAMPLES / "gripper_arc.toml"), "--out", str(tmp_path / "cmp"), "--no-figures"]) == 0
+    printed = capsys.readouterr().out
+    assert "note: layers skipped: model 'layers' does not support an initially curved beam" in printed
+    table = (tmp_path / "cmp" / "comparison.txt").read_text()
+    assert "differences relative to finite-n (layers = 12)" in table and "note: layers skipped" in table
+    # asked for explicitly, a model that cannot solve the case is an error (exit code 2)
+    assert main(["compare", str(EXAMPLES / "gripper_arc.toml"), "--models", "cljm,layers", "--out",
+                 str(tmp_path / "cmp3"), "--no-figures"]) == 2
 
 
 def test_compare_reference_and_tabulated_loads_are_solved_steps(tmp_path, capsys):
@@ -114,7 +123,7 @@ def test_demo_writes_its_tables_to_summary_md(tmp_path, monkeypatch):
                                                                                            sections=41))])
     printed = demo.run_demo(tmp_path / "demo")
     text = (tmp_path / "demo" / "summary.md").read_text()
-    assert "Q_slip = 3.3333 N" in text and "d(5.5 N)" in text and text.count("finite-n, small") == 3
+    assert "Q_slip = 3.3333 N" in text and "d(5.5 N)" in text and text.count("\n  finite-n, small   ") >= 3
     assert "summary.md" in printed
 
 
