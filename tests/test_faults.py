@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 
+import layerjam as lj
 from conftest import FEA_CASE
 from layerjam import demo, export, paper_fea
 from layerjam.cli import main
@@ -179,3 +180,20 @@ def test_sigkill_mid_write_leaves_earlier_results_and_a_later_run_works(tmp_path
     assert len(leftovers(tmp_path)) == 1  # the killed run's temporary folder
     assert main(["run", str(case_file(tmp_path)), "--out", str(earlier)]) == 0
     assert leftovers(tmp_path) == [] and (earlier / "fields.csv").exists()
+
+
+def test_layers_that_stop_part_way_return_the_curve_so_far():
+    """A layer-wise solve that cannot go on carries its solved steps (the CLI writes them, marked partial)."""
+    from layerjam.layers import LayersOptions
+
+    problem = lj.paper_fea(10, 5.5)
+    with pytest.raises(lj.SolverError) as info:
+        lj.solve(problem, "layers", LayersOptions(max_iterations=1, max_cuts=0))
+    partial = info.value.partial
+    assert partial is not None and 2 <= partial.steps and partial.load_factor[-1] == info.value.load_factor < 1
+    assert partial.deflection[-1] > 0
+
+
+def test_calculix_rejects_the_unpressed_stack_by_name():
+    with pytest.raises(lj.UnsupportedFeatureError, match="load.pressure = 0"):
+        lj.solve(lj.Problem(beam=lj.paper_fea().beam, pressure=0.0, loads=lj.Loads(tip_force=(0, -1))), "calculix")

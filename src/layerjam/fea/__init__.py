@@ -42,6 +42,9 @@ ROTATION_LIMIT = 2e-4
 def check_supported(problem: Problem, options: FeaOptions) -> None:
     """Raise UnsupportedFeatureError for what the FE model does not represent."""
     beam, loads = problem.beam, problem.loads
+    if problem.pressure == 0:
+        raise UnsupportedFeatureError(NAME, "load.pressure = 0 (unpressed sheets give the penalty contact nothing to "
+                                      "start from)", "use model = \"layers\" or \"cljm\" for the unjammed stack")
     if options.geometry == "large" and problem.support.type != "cantilever":
         raise UnsupportedFeatureError(NAME, f"geometry 'large' with support.type = '{problem.support.type}'",
                                       "large deflections are run for the cantilever only; bending tests use "
@@ -67,9 +70,17 @@ def solve(problem: Problem, options: FeaOptions | None = None, progress=None) ->
     output = run(deck.text, deck.load_factor, time_limit=options.time_limit, threads=options.threads,
                  progress=progress, keep=options.keep_files)
     parsed = parse_module.parse(output.dat, deck, problem.profile_load_factors)
-    if parsed.load_factor.size == 0 or abs(parsed.load_factor[-1] - problem.path[-1]) > 1e-9:
-        reached = float(parsed.load_factor[-1]) if parsed.load_factor.size else 0.0
-        raise SolverError(NAME, reached, "ccx stopped before the end of the load path", "see the ccx log")
+    if parsed.load_factor.size == 0:
+        raise SolverError(NAME, 0.0, "ccx stopped before the first load step", "see the ccx log")
+    result = _result(problem, options, deck, parsed, output, start)
+    if abs(parsed.load_factor[-1] - problem.path[-1]) > 1e-9:
+        raise SolverError(NAME, float(parsed.load_factor[-1]), "ccx stopped before the end of the load path",
+                          "see the ccx log", partial=result)
+    return result
+
+
+def _result(problem: Problem, options: FeaOptions, deck, parsed, output, start: float) -> Result:
+    """The Result of a parsed ccx run (up to where ccx got)."""
     law = SectionLaw.of(problem)
     flags = []
     ratio = parsed.friction_ratio

@@ -260,9 +260,12 @@ def solve(problem: Problem, options: LayersOptions, progress=None) -> Result:
                 cuts += 1
                 run.cuts += 1
                 if cuts > options.max_cuts:
+                    partial = history.result({"run_time_s": time.perf_counter() - started,
+                                              "options": dataclasses.asdict(options), "contact_pressure": contact})
                     raise SolverError(NAME, current, f"Newton did not converge in {options.max_iterations} "
                                       f"iterations after {options.max_cuts} step halvings",
-                                      "raise solver.max_iterations or solver.max_cuts, or solver.steps")
+                                      "raise solver.max_iterations or solver.max_cuts, or solver.steps",
+                                      partial=partial)
                 increment /= 2
                 continue
             x, tau, gp = state[0], state[1], state[2]
