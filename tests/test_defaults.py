@@ -2,6 +2,7 @@
 regime reached and which model to use where the chosen one is poor, a stopped solver leaves a partial curve."""
 
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -132,5 +133,7 @@ def test_gitignore_matches_the_folders_the_readme_writes():
     ignored = (root / ".gitignore").read_text().split()
     readme = (root / "README.md").read_text()
     assert "/layerjam-demo/" in ignored and "layerjam demo" in readme
-    for folder in ("results", "cmp"):
-        assert f"--out {folder}/" in readme and f"/{folder}/" in ignored
+    folders = set(re.findall(r"--out (\w[\w-]*)/", readme)) - {"docs"}  # docs/: the validation report, committed
+    assert {"results", "cmp"} <= folders
+    for folder in folders:
+        assert f"/{folder}/" in ignored, folder
