@@ -15,11 +15,15 @@ import numpy as np
 from .problem import Loads, PointLoad
 
 
-def cumulative(f: np.ndarray, s: np.ndarray, ds: np.ndarray | None = None) -> np.ndarray:
-    """∫_0^s f dξ by the trapezoidal rule, same length as s (first entry 0); `ds` = np.diff(s) if known."""
-    out = np.empty_like(f, dtype=float)
+def cumulative(f: np.ndarray, s: np.ndarray, ds: np.ndarray | None = None,
+               half_ds: np.ndarray | None = None) -> np.ndarray:
+    """∫_0^s f dξ by the trapezoidal rule, same length as s (first entry 0); `ds` = np.diff(s) or
+    `half_ds` = 0.5·np.diff(s) if known (a solver that integrates often keeps the latter)."""
+    out = np.empty(len(f))
     out[0] = 0.0
-    np.cumsum((f[1:] + f[:-1]) * (0.5 * np.diff(s) if ds is None else 0.5 * ds), out=out[1:])
+    terms = np.add(f[1:], f[:-1], out=out[1:])
+    terms *= half_ds if half_ds is not None else 0.5 * (np.diff(s) if ds is None else ds)
+    np.add.accumulate(terms, out=out[1:])
     return out
 
 
@@ -29,9 +33,13 @@ def outboard(f: np.ndarray, s: np.ndarray, ds: np.ndarray | None = None) -> np.n
     return c[-1] - c
 
 
-def centre_line(s: np.ndarray, theta: np.ndarray, ds: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """Positions (x, y) in mm of the centre line with tangent angle θ(s), clamp at the origin."""
-    return cumulative(np.cos(theta), s, ds), cumulative(np.sin(theta), s, ds)
+def centre_line(s: np.ndarray, theta: np.ndarray, ds: np.ndarray | None = None,
+                half_ds: np.ndarray | None = None, trig: tuple[np.ndarray, np.ndarray] | None = None
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """Positions (x, y) in mm of the centre line with tangent angle θ(s), clamp at the origin; `trig` =
+    (cos θ, sin θ) if known."""
+    c, sn = trig if trig is not None else (np.cos(theta), np.sin(theta))
+    return cumulative(c, s, ds, half_ds), cumulative(sn, s, ds, half_ds)
 
 
 def point_section(s: np.ndarray, at: float) -> int:
@@ -47,16 +55,16 @@ def point_outboard(s: np.ndarray, k: int) -> np.ndarray:
 
 def internal_forces(s: np.ndarray, theta: np.ndarray, x: np.ndarray, y: np.ndarray, loads: Loads,
                     alpha: float, q: tuple[np.ndarray, np.ndarray] | None = None,
-                    points: tuple[PointLoad, ...] = ()):
+                    points: tuple[PointLoad, ...] = (), trig: tuple[np.ndarray, np.ndarray] | None = None):
     """N, Q (N) and M (N·mm) along s for the loads scaled by load factor `alpha` on the shape (θ, x, y).
 
     `q` are the distributed load's global components at s (N/mm) at load factor 1, if any; `points` are dead
     point forces at any s besides the tip force (each acts at `point_section` and is outboard of the sections
-    before it, so that a doubled section carries Q on both sides of the load) (Eq. 1–2).
+    before it, so that a doubled section carries Q on both sides of the load) (Eq. 1–2); `trig` = (cos θ, sin θ)
+    if known.
     """
     fx, fy = alpha * loads.tip_force[0], alpha * loads.tip_force[1]
-    gx = np.full_like(s, fx)
-    gy = np.full_like(s, fy)
+    gx, gy = fx, fy  # the outboard resultant: a scalar while only the tip force acts
     moment = (x[-1] - x) * fy - (y[-1] - y) * fx + alpha * loads.tip_moment
     for point in points:
         k = point_section(s, point.at)
@@ -71,7 +79,7 @@ def internal_forces(s: np.ndarray, theta: np.ndarray, x: np.ndarray, y: np.ndarr
         gy = gy + outboard(qy, s)
         # moment about s of the outboard distributed load: ∫ (r(ξ) − r(s)) × q(ξ) dξ
         moment = moment + outboard(x * qy - y * qx, s) - (x * outboard(qy, s) - y * outboard(qx, s))
-    c, sn = np.cos(theta), np.sin(theta)
+    c, sn = trig if trig is not None else (np.cos(theta), np.sin(theta))
     normal = gx * c + gy * sn  # Eq. 2: N = F_out·t
     shear = gx * sn - gy * c  # Eq. 2: Q = −F_out·n
     return normal, shear, moment

@@ -128,6 +128,9 @@ class _Run:
         self.form = formulations.make(problem, options)
         self.s = sections(problem, options.sections)
         self.ds = np.diff(self.s)
+        self.half_ds = 0.5 * self.ds  # the trapezoidal weights, kept: the shape iteration integrates often
+        # a cantilever's tip force, a machine's noses, load.point_forces: (section, force) for the work
+        self.point_work = [(point_section(self.s, p.at), p.force) for p in problem.point_loads]
         self.theta0 = beam.theta0(self.s)
         self.x0, self.y0 = centre_line(self.s, self.theta0)
         loads = problem.loads
@@ -294,13 +297,14 @@ class _Run:
             theta = old["theta"] + self.last_increment * abs(alpha - self.alpha)  # predictor
             newton, last, factors = False, np.inf, None
             for iteration in range(self.options.max_iterations):
-                x, y = centre_line(self.s, theta, self.ds)
+                trig = np.cos(theta), np.sin(theta)
+                x, y = centre_line(self.s, theta, half_ds=self.half_ds, trig=trig)
                 N, Q, M = internal_forces(self.s, theta, x, y, self.problem.loads, alpha, self.q,
-                                          self.problem.loads.points)  # Eq. 1–2
+                                          self.problem.loads.points, trig)  # Eq. 1–2
                 updated, kappa, y_s, q_eff, compliance = self._response(Q, M, N, with_compliance=True)
                 residual = updated - theta
-                size = np.max(np.abs(residual))
-                if size <= SHAPE_TOLERANCE + 1e-6 * np.max(np.abs(updated - old["theta"])):
+                size = np.abs(residual).max()
+                if size <= SHAPE_TOLERANCE + 1e-6 * np.abs(updated - old["theta"]).max():
                     theta = updated
                     break
                 # plain iteration while it contracts; Newton once it diverges or lags
@@ -317,7 +321,7 @@ class _Run:
                 last = size
             else:
                 return None, np.inf, 0.0
-            x, y = centre_line(self.s, theta, self.ds)
+            x, y = centre_line(self.s, theta, half_ds=self.half_ds)
         # the rotation bound keeps the shape update accurate; with small geometry the shape does not enter
         rotation = 0.0 if self.small else np.max(np.abs(theta - old["theta"])) / self.options.max_rotation_step
         new = dict(theta=theta, x=x, y=y, N=N, Q=Q, M=M, y_s=y_s, kappa=kappa, q_eff=q_eff, R=R)
@@ -356,7 +360,7 @@ class _Run:
     def _response(self, Q: np.ndarray, M: np.ndarray, N: np.ndarray, with_compliance: bool = False):
         """(θ, κ, y_s, q) of the sections under Q, M and N on the current branch (and the compliance used)."""
         kappa, y_s, q_eff, compliance = self.form.response(Q, M, self.state, self.branches[-1], N)
-        out = self.theta0 + cumulative(kappa, self.s, self.ds), kappa, y_s, q_eff  # Eq. 19
+        out = self.theta0 + cumulative(kappa, self.s, half_ds=self.half_ds), kappa, y_s, q_eff  # Eq. 19
         return (*out, compliance) if with_compliance else out
 
     def _small_shape(self, kappa: np.ndarray):
@@ -403,9 +407,8 @@ class _Run:
         loads = self.problem.loads
         mean = 0.5 * (old_alpha + alpha)
         work = 0.0
-        for point in self.problem.point_loads:  # a cantilever's tip force, a machine's noses, load.point_forces
-            k = point_section(self.s, point.at)
-            work += point.force[0] * (new["x"][k] - old["x"][k]) + point.force[1] * (new["y"][k] - old["y"][k])
+        for k, (fx, fy) in self.point_work:
+            work += fx * (new["x"][k] - old["x"][k]) + fy * (new["y"][k] - old["y"][k])
         work += loads.tip_moment * (new["theta"][-1] - old["theta"][-1])
         if self.q is not None:
             work += np.trapezoid(self.q[0] * (new["x"] - old["x"]) + self.q[1] * (new["y"] - old["y"]), self.s)
@@ -481,7 +484,7 @@ class _Run:
         return full / self.unit_shear * float(np.hypot(*self.problem.total_load))
 
     def result(self, run_time: float) -> Result:
-        fields = {k: np.array(v) for k, v in self.history.items()}
+        fields = {k: np.stack(v) for k, v in self.history.items()}
         flags, extras = self.form.review(fields, self._force)
         rotation = np.max(np.abs(fields["theta"] - self.theta0))
         if self.small and rotation > 0.1:
