@@ -43,6 +43,7 @@ PROFILE_POINTS = 201
 ENERGY_POINTS = 160  # heights at which σ is summed for the stored energy
 SHAPE_TOLERANCE = 1e-9  # rad, absolute part of the convergence test of the shape iteration within a step
 JUMP_STEP = 1e-6  # load-factor step below which a jump of y_s is accepted
+PREDICTOR_POINTS = 4  # accepted states of the branch the large-geometry predictor extrapolates θ from (cubic)
 FIXED_POINT_ITERATIONS = 8  # plain iterations of the shape before Newton takes over (soft or slipped stacks)
 REDUNDANT_TOLERANCE = 1e-11  # relative residual of the compatibility conditions of the clamped redundants
 SIDE = 1e-7  # relative offset (of L) at which the two values of Q at a doubled section are taken
@@ -165,7 +166,7 @@ class _Run:
         self.state = dict(theta=self.theta0.copy(), x=self.x0, y=self.y0, N=zero, Q=zero, M=zero, y_s=zero,
                           kappa=zero, q_eff=zero, R=np.zeros(len(self.basis)))
         self.branches = [_Branch(0.0, zero, zero, zero, zero, 1.0, zero, {})]
-        self.last_increment = zero
+        self.path: list[tuple[float, np.ndarray]] = [(0.0, self.theta0)]  # (distance along the branch, θ)
         self.step = options.initial_step
         self.trials = 0
         self.history: dict[str, list] = {k: [] for k in ("theta", "x", "y", "N", "Q", "M", "y_s", "state")}
@@ -236,7 +237,7 @@ class _Run:
 
     def _restart_steps(self) -> None:
         """Reset the step control and the active slip boundary at the start of a branch."""
-        self.last_increment = np.zeros_like(self.s)
+        self.path = [(0.0, self.state["theta"])]
         self.step = self.options.initial_step
         st = self.state
         st["y_s"] = self.form.branch_start(st["Q"], st, self.branches[-1])
@@ -266,7 +267,7 @@ class _Run:
                                   "the load may exceed what the beam can carry; lower the load or relax "
                                   "solver.slip_step / solver.max_rotation_step", partial=self.result(float("nan")))
             return
-        self.last_increment = (trial["theta"] - self.state["theta"]) / size
+        self.path = [*self.path[1 - PREDICTOR_POINTS:], (self.path[-1][0] + size, trial["theta"])]
         if self.basis:
             self.redundant_rate = (trial["R"] - self.state["R"]) / (alpha - self.alpha)
         work = self._work_increment(self.state, trial, self.alpha, alpha)
@@ -294,7 +295,7 @@ class _Run:
             kappa, y_s, q_eff, _ = self.form.response(Q, M, old, self.branches[-1], N)
             theta, x, y = self._small_shape(kappa)
         else:
-            theta = old["theta"] + self.last_increment * abs(alpha - self.alpha)  # predictor
+            theta = self._predictor(self.path[-1][0] + abs(alpha - self.alpha))
             newton, last, factors = False, np.inf, None
             for iteration in range(self.options.max_iterations):
                 trig = np.cos(theta), np.sin(theta)
@@ -326,6 +327,18 @@ class _Run:
         rotation = 0.0 if self.small else np.max(np.abs(theta - old["theta"])) / self.options.max_rotation_step
         new = dict(theta=theta, x=x, y=y, N=N, Q=Q, M=M, y_s=y_s, kappa=kappa, q_eff=q_eff, R=R)
         return new, rotation, self.form.step_error(old, new)
+
+    def _predictor(self, t: float) -> np.ndarray:
+        """θ at distance t along the branch extrapolated from its last accepted states (Lagrange polynomial
+        through up to PREDICTOR_POINTS of them: the start of a branch predicts no change)."""
+        theta = 0.0
+        for j, (tj, value) in enumerate(self.path):
+            weight = 1.0
+            for m, (tm, _) in enumerate(self.path):
+                if m != j:
+                    weight *= (t - tm) / (tj - tm)
+            theta = theta + weight * value
+        return theta
 
     def _shape_jacobian(self, theta: np.ndarray, alpha: float, compliance: np.ndarray,
                         slope: np.ndarray) -> np.ndarray:
