@@ -16,6 +16,7 @@ from layerjam.cljm import CljmOptions, solve
 from layerjam.cljm.section import SectionLaw
 
 TARGET_CURVE_S = 0.020
+TARGET_LARGE_CURVE_S = 0.005  # issue 11, Speed: the paper's large-geometry curve of the experiment case
 TARGET_POINTS_PER_S = 1e7
 
 
@@ -34,6 +35,12 @@ def main() -> None:
     curve = median_time(lambda: solve(problem, CljmOptions(sections=401)))
     print(f"experiment case, geometry large, 401 sections: {1e3 * curve:.1f} ms per curve "
           f"(target < {1e3 * TARGET_CURVE_S:.0f} ms, ratio {curve / TARGET_CURVE_S:.2f})")
+
+    paper = {g: median_time(lambda g=g: solve(problem, CljmOptions(formulation="paper", geometry=g)), repeat=20)
+             for g in ("large", "small")}
+    print(f"experiment case to 4 N, paper: geometry large {1e3 * paper['large']:.2f} ms per curve (target < "
+          f"{1e3 * TARGET_LARGE_CURVE_S:.0f} ms, ratio {paper['large'] / TARGET_LARGE_CURVE_S:.2f}), geometry small "
+          f"{1e3 * paper['small']:.2f} ms (large/small {paper['large'] / paper['small']:.2f})")
 
     law = SectionLaw(20, 5, 20, 0.55, 0.06)
     q = np.linspace(-4, 4, 401)[:, None]

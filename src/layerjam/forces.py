@@ -38,8 +38,17 @@ def centre_line(s: np.ndarray, theta: np.ndarray, ds: np.ndarray | None = None,
                 ) -> tuple[np.ndarray, np.ndarray]:
     """Positions (x, y) in mm of the centre line with tangent angle θ(s), clamp at the origin; `trig` =
     (cos θ, sin θ) if known."""
-    c, sn = trig if trig is not None else (np.cos(theta), np.sin(theta))
-    return cumulative(c, s, ds, half_ds), cumulative(sn, s, ds, half_ds)
+    if trig is None:
+        trig = np.cos(theta), np.sin(theta)
+    if half_ds is None:
+        half_ds = 0.5 * (np.diff(s) if ds is None else ds)
+    out = np.empty((2, len(s)))
+    out[:, 0] = 0.0
+    np.add(trig[0][1:], trig[0][:-1], out=out[0, 1:])
+    np.add(trig[1][1:], trig[1][:-1], out=out[1, 1:])
+    np.multiply(out[:, 1:], half_ds, out=out[:, 1:])
+    np.add.accumulate(out[:, 1:], axis=1, out=out[:, 1:])  # the two trapezoidal integrals at once
+    return out[0], out[1]
 
 
 def point_section(s: np.ndarray, at: float) -> int:
