@@ -497,7 +497,7 @@ class _Run:
         return full / self.unit_shear * float(np.hypot(*self.problem.total_load))
 
     def result(self, run_time: float) -> Result:
-        fields = {k: np.stack(v) for k, v in self.history.items()}
+        fields = {k: np.concatenate(v).reshape(len(v), -1) for k, v in self.history.items()}  # one copy each
         flags, extras = self.form.review(fields, self._force)
         rotation = np.max(np.abs(fields["theta"] - self.theta0))
         if self.small and rotation > 0.1:
