@@ -43,6 +43,7 @@ PROFILE_POINTS = 201
 ENERGY_POINTS = 160  # heights at which σ is summed for the stored energy
 SHAPE_TOLERANCE = 1e-9  # rad, absolute part of the convergence test of the shape iteration within a step
 JUMP_STEP = 1e-6  # load-factor step below which a jump of y_s is accepted
+PREDICTOR_POINTS = 4  # accepted states of the branch the large-geometry predictor extrapolates θ from (cubic)
 FIXED_POINT_ITERATIONS = 8  # plain iterations of the shape before Newton takes over (soft or slipped stacks)
 REDUNDANT_TOLERANCE = 1e-11  # relative residual of the compatibility conditions of the clamped redundants
 SIDE = 1e-7  # relative offset (of L) at which the two values of Q at a doubled section are taken
@@ -128,6 +129,9 @@ class _Run:
         self.form = formulations.make(problem, options)
         self.s = sections(problem, options.sections)
         self.ds = np.diff(self.s)
+        self.half_ds = 0.5 * self.ds  # the trapezoidal weights, kept: the shape iteration integrates often
+        # a cantilever's tip force, a machine's noses, load.point_forces: (section, force) for the work
+        self.point_work = [(point_section(self.s, p.at), p.force) for p in problem.point_loads]
         self.theta0 = beam.theta0(self.s)
         self.x0, self.y0 = centre_line(self.s, self.theta0)
         loads = problem.loads
@@ -162,7 +166,7 @@ class _Run:
         self.state = dict(theta=self.theta0.copy(), x=self.x0, y=self.y0, N=zero, Q=zero, M=zero, y_s=zero,
                           kappa=zero, q_eff=zero, R=np.zeros(len(self.basis)))
         self.branches = [_Branch(0.0, zero, zero, zero, zero, 1.0, zero, {})]
-        self.last_increment = zero
+        self.path: list[tuple[float, np.ndarray]] = [(0.0, self.theta0)]  # (distance along the branch, θ)
         self.step = options.initial_step
         self.trials = 0
         self.history: dict[str, list] = {k: [] for k in ("theta", "x", "y", "N", "Q", "M", "y_s", "state")}
@@ -233,7 +237,7 @@ class _Run:
 
     def _restart_steps(self) -> None:
         """Reset the step control and the active slip boundary at the start of a branch."""
-        self.last_increment = np.zeros_like(self.s)
+        self.path = [(0.0, self.state["theta"])]
         self.step = self.options.initial_step
         st = self.state
         st["y_s"] = self.form.branch_start(st["Q"], st, self.branches[-1])
@@ -263,7 +267,7 @@ class _Run:
                                   "the load may exceed what the beam can carry; lower the load or relax "
                                   "solver.slip_step / solver.max_rotation_step", partial=self.result(float("nan")))
             return
-        self.last_increment = (trial["theta"] - self.state["theta"]) / size
+        self.path = [*self.path[1 - PREDICTOR_POINTS:], (self.path[-1][0] + size, trial["theta"])]
         if self.basis:
             self.redundant_rate = (trial["R"] - self.state["R"]) / (alpha - self.alpha)
         work = self._work_increment(self.state, trial, self.alpha, alpha)
@@ -291,16 +295,17 @@ class _Run:
             kappa, y_s, q_eff, _ = self.form.response(Q, M, old, self.branches[-1], N)
             theta, x, y = self._small_shape(kappa)
         else:
-            theta = old["theta"] + self.last_increment * abs(alpha - self.alpha)  # predictor
+            theta = self._predictor(self.path[-1][0] + abs(alpha - self.alpha))
             newton, last, factors = False, np.inf, None
             for iteration in range(self.options.max_iterations):
-                x, y = centre_line(self.s, theta, self.ds)
+                trig = np.cos(theta), np.sin(theta)
+                x, y = centre_line(self.s, theta, half_ds=self.half_ds, trig=trig)
                 N, Q, M = internal_forces(self.s, theta, x, y, self.problem.loads, alpha, self.q,
-                                          self.problem.loads.points)  # Eq. 1–2
+                                          self.problem.loads.points, trig)  # Eq. 1–2
                 updated, kappa, y_s, q_eff, compliance = self._response(Q, M, N, with_compliance=True)
                 residual = updated - theta
-                size = np.max(np.abs(residual))
-                if size <= SHAPE_TOLERANCE + 1e-6 * np.max(np.abs(updated - old["theta"])):
+                size = np.abs(residual).max()
+                if size <= SHAPE_TOLERANCE + 1e-6 * np.abs(updated - old["theta"]).max():
                     theta = updated
                     break
                 # plain iteration while it contracts; Newton once it diverges or lags
@@ -317,11 +322,23 @@ class _Run:
                 last = size
             else:
                 return None, np.inf, 0.0
-            x, y = centre_line(self.s, theta, self.ds)
+            x, y = centre_line(self.s, theta, half_ds=self.half_ds)
         # the rotation bound keeps the shape update accurate; with small geometry the shape does not enter
         rotation = 0.0 if self.small else np.max(np.abs(theta - old["theta"])) / self.options.max_rotation_step
         new = dict(theta=theta, x=x, y=y, N=N, Q=Q, M=M, y_s=y_s, kappa=kappa, q_eff=q_eff, R=R)
         return new, rotation, self.form.step_error(old, new)
+
+    def _predictor(self, t: float) -> np.ndarray:
+        """θ at distance t along the branch extrapolated from its last accepted states (Lagrange polynomial
+        through up to PREDICTOR_POINTS of them: the start of a branch predicts no change)."""
+        theta = 0.0
+        for j, (tj, value) in enumerate(self.path):
+            weight = 1.0
+            for m, (tm, _) in enumerate(self.path):
+                if m != j:
+                    weight *= (t - tm) / (tj - tm)
+            theta = theta + weight * value
+        return theta
 
     def _shape_jacobian(self, theta: np.ndarray, alpha: float, compliance: np.ndarray,
                         slope: np.ndarray) -> np.ndarray:
@@ -356,7 +373,7 @@ class _Run:
     def _response(self, Q: np.ndarray, M: np.ndarray, N: np.ndarray, with_compliance: bool = False):
         """(θ, κ, y_s, q) of the sections under Q, M and N on the current branch (and the compliance used)."""
         kappa, y_s, q_eff, compliance = self.form.response(Q, M, self.state, self.branches[-1], N)
-        out = self.theta0 + cumulative(kappa, self.s, self.ds), kappa, y_s, q_eff  # Eq. 19
+        out = self.theta0 + cumulative(kappa, self.s, half_ds=self.half_ds), kappa, y_s, q_eff  # Eq. 19
         return (*out, compliance) if with_compliance else out
 
     def _small_shape(self, kappa: np.ndarray):
@@ -403,9 +420,8 @@ class _Run:
         loads = self.problem.loads
         mean = 0.5 * (old_alpha + alpha)
         work = 0.0
-        for point in self.problem.point_loads:  # a cantilever's tip force, a machine's noses, load.point_forces
-            k = point_section(self.s, point.at)
-            work += point.force[0] * (new["x"][k] - old["x"][k]) + point.force[1] * (new["y"][k] - old["y"][k])
+        for k, (fx, fy) in self.point_work:
+            work += fx * (new["x"][k] - old["x"][k]) + fy * (new["y"][k] - old["y"][k])
         work += loads.tip_moment * (new["theta"][-1] - old["theta"][-1])
         if self.q is not None:
             work += np.trapezoid(self.q[0] * (new["x"] - old["x"]) + self.q[1] * (new["y"] - old["y"]), self.s)
@@ -481,7 +497,7 @@ class _Run:
         return full / self.unit_shear * float(np.hypot(*self.problem.total_load))
 
     def result(self, run_time: float) -> Result:
-        fields = {k: np.array(v) for k, v in self.history.items()}
+        fields = {k: np.concatenate(v).reshape(len(v), -1) for k, v in self.history.items()}  # one copy each
         flags, extras = self.form.review(fields, self._force)
         rotation = np.max(np.abs(fields["theta"] - self.theta0))
         if self.small and rotation > 0.1:
