@@ -9,6 +9,7 @@ from __future__ import annotations
 import csv
 import os
 import tempfile
+import textwrap
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -191,7 +192,7 @@ def _case_section(case: Case, solved, folder: Path, failures: list[str], skipped
     finals = [r.deflection_at(1.0) for v, r in solved if not v.extra]
     shown = reference.deflection_at(1.0) if reference is not None else min(finals)  # the stiffest model
     ax.set_xlim(0, max(shown, 1e-9) * 1.3)
-    ax.set_title(case.title, fontsize=8)
+    ax.set_title("\n".join(textwrap.wrap(case.title, 64)), fontsize=8)  # the figure is narrow
     ax.figure.savefig(folder / f"{case.tag}_curve.png", dpi=110)
     plt.close(ax.figure)
     with_profiles = [r for v, r in solved if r.profiles and not v.extra]
