@@ -80,3 +80,18 @@ def test_pressure_zero_is_the_stack_of_free_sheets(model, options):
     assert result.deflection[-1] == pytest.approx(free, rel=1e-3)
     paper = lj.solve(p, "cljm", CljmOptions(geometry="small", formulation="paper"))
     assert np.isfinite(paper.deflection[-1])  # solves (the paper's CLJM does not tend to free sheets: docs/cljm.md)
+
+
+def test_bending_tests_with_overhangs_trust_only_layers_past_first_slip_and_raise_no_false_caveat():
+    """Caruso's strip: the continuum models are marked untrusted past first slip (the stuck overhangs), `run`
+    says to use layers, and the straight overhangs are no self-intersection (collinear stretches)."""
+    from layerjam.cases import caruso_strip
+    from layerjam.compare import advice, trusted
+
+    problem = caruso_strip(9.0)
+    finite_n = lj.solve(problem, "cljm", CljmOptions(geometry="small"))
+    stack = lj.solve(problem, "layers")
+    assert trusted(finite_n, "full jamming") and not trusted(finite_n, "half slipping")
+    assert trusted(stack, "half slipping") and 'model = "layers"' in advice(finite_n)
+    paper = lj.solve(problem, "cljm", CljmOptions(geometry="small", formulation="paper"))
+    assert not any("itself" in f for f in paper.flags + finite_n.flags + stack.flags)

@@ -40,8 +40,17 @@ def label(name: str, options, problem) -> str:
 
 
 def trusted(result: Result, regime: str | None) -> bool:
-    """Whether docs/VALIDATION.md trusts the model of `result` in `regime`."""
-    return regime is not None and regime in TRUSTED.get(kind(result), set())
+    """Whether docs/VALIDATION.md trusts the model of `result` in `regime` (past first slip, no continuum model on a
+    beam with overhangs: none represents the stuck overhangs' restraint exactly)."""
+    if regime is None or regime not in TRUSTED.get(kind(result), set()):
+        return False
+    return regime == "full jamming" or not (kind(result).startswith("cljm:") and has_overhangs(result.problem))
+
+
+def has_overhangs(problem) -> bool:
+    """Whether the beam reaches beyond its two supports."""
+    ends = problem.support.ends(problem.beam)
+    return len(ends) == 2 and (ends[0] > 0 or ends[1] < problem.beam.length)
 
 
 def advice(result: Result) -> str | None:
@@ -49,6 +58,9 @@ def advice(result: Result) -> str | None:
     regime = result.regime
     if regime is None or trusted(result, regime):
         return None
+    if kind(result).startswith("cljm:") and has_overhangs(result.problem):
+        return (f"{result.model} does not represent the stuck overhangs' restraint in {regime} (docs/cljm.md, "
+                "docs/images/validation/caruso_three_point_curve.png): use model = \"layers\" for numbers there")
     return (f"{result.model} is known to be poor in {regime} (docs/VALIDATION.md, {FIGURE}): use "
             "formulation = \"finite_n\" (the default of model \"cljm\") or model = \"layers\" for numbers there")
 

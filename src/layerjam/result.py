@@ -345,8 +345,12 @@ def _self_intersects(x: np.ndarray, y: np.ndarray, points: int = 200) -> bool:
     if len(ax) < 3:
         return False
 
+    # orientation of three points, 0 within round-off: collinear stretches (a straight overhang) never "cross"
+    tolerance = 1e-9 * (np.ptp(px) + np.ptp(py)) ** 2
+
     def side(ox, oy, p1x, p1y, p2x, p2y):
-        return np.sign((p1x - ox) * (p2y - oy) - (p1y - oy) * (p2x - ox))
+        cross = (p1x - ox) * (p2y - oy) - (p1y - oy) * (p2x - ox)
+        return np.where(np.abs(cross) > tolerance, np.sign(cross), 0.0)
 
     d1 = side(ax[:, None], ay[:, None], bx[:, None], by[:, None], ax[None, :], ay[None, :])
     d2 = side(ax[:, None], ay[:, None], bx[:, None], by[:, None], bx[None, :], by[None, :])
