@@ -20,6 +20,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..problem import Problem
+from .mesh import band_map
 
 
 class Mesh:
@@ -91,14 +92,7 @@ class Mesh:
         tributary = np.full(nodes, self.le)
         tributary[[0, -1]] = self.le / 2
         weight = np.repeat(self.b * tributary, n - 1)
-        ci, cj = cols[:, :, None], cols[:, None, :]
-        pair = (ci >= 0) & (cj >= 0) & (ci <= cj)
-        ci, cj = np.broadcast_to(ci, pair.shape)[pair], np.broadcast_to(cj, pair.shape)[pair]
-        pv = (weight[:, None, None] * vals[:, :, None] * vals[:, None, :])[pair]
-        pr = np.broadcast_to(np.arange(rows)[:, None, None], pair.shape)[pair]
-        flat = (self.kd + ci - cj) * self.ndof + cj
-        band_map = sp.csr_matrix((pv, (flat, pr)), shape=((self.kd + 1) * self.ndof, rows))
-        return slip, weight, band_map
+        return slip, weight, band_map(cols, vals, weight, self.kd, self.ndof)
 
     def outboard_forces(self, problem: Problem) -> np.ndarray:
         """(elements, 2) dead resultant (N, global x, y) at load factor 1 of the loads outboard of each element:

@@ -44,6 +44,19 @@ def hermite(t: np.ndarray, le) -> np.ndarray:
                                         le * (t**3 - t**2)), axis=-2)
 
 
+def band_map(cols: np.ndarray, vals: np.ndarray, weight: np.ndarray, kd: int, ndof: int) -> sp.csr_matrix:
+    """The sparse map from a stiffness per interface point (N/mm³) to the flattened upper band (half-bandwidth
+    `kd`) of Σ c·k·Bᵀ·B, for slip rows with dofs `cols` (rows, k; −1 = held) and coefficients `vals`, weights c."""
+    rows = cols.shape[0]
+    ci, cj = cols[:, :, None], cols[:, None, :]
+    pair = (ci >= 0) & (cj >= 0) & (ci <= cj)
+    ci, cj = np.broadcast_to(ci, pair.shape)[pair], np.broadcast_to(cj, pair.shape)[pair]
+    pv = (weight[:, None, None] * vals[:, :, None] * vals[:, None, :])[pair]
+    pr = np.broadcast_to(np.arange(rows)[:, None, None], pair.shape)[pair]
+    flat = (kd + ci - cj) * ndof + cj
+    return sp.csr_matrix((pv, (flat, pr)), shape=((kd + 1) * ndof, rows))
+
+
 class Mesh:
     """Mesh of about `elements` elements on `problem.beam` with nodes at its breakpoints, and its dof numbering
     with the supports' dofs condensed out."""
@@ -170,14 +183,7 @@ class Mesh:
         keep = cols.ravel() >= 0
         slip = sp.csr_matrix((vals.ravel()[keep], (r[keep], cols.ravel()[keep])), shape=(rows, self.ndof))
         weight = np.repeat(self.b * self.tributary, n - 1)
-        ci, cj = cols[:, :, None], cols[:, None, :]
-        pair = (ci >= 0) & (cj >= 0) & (ci <= cj)
-        ci, cj = np.broadcast_to(ci, pair.shape)[pair], np.broadcast_to(cj, pair.shape)[pair]
-        pv = (weight[:, None, None] * vals[:, :, None] * vals[:, None, :])[pair]
-        pr = np.broadcast_to(np.arange(rows)[:, None, None], pair.shape)[pair]
-        flat = (self.kd + ci - cj) * self.ndof + cj
-        band_map = sp.csr_matrix((pv, (flat, pr)), shape=((self.kd + 1) * self.ndof, rows))
-        return slip, weight, band_map
+        return slip, weight, band_map(cols, vals, weight, self.kd, self.ndof)
 
     # ---- loads --------------------------------------------------------------------------------------
     def load_vector(self, problem: Problem) -> np.ndarray:
