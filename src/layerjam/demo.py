@@ -8,7 +8,6 @@ from pathlib import Path
 
 from . import models
 from .cases import caruso_strip, paper_experiment, paper_fea
-from .errors import InputError
 from .export import atomic_directory, slug, write_result
 from .result import finish
 
@@ -25,31 +24,24 @@ def _bending_variants():
     out += [("paper CLJM, small", cljm, cljm.options_type(geometry="small", formulation="paper")),
             ("finite-n, small", cljm, cljm.options_type(geometry="small", formulation="finite_n")),
             ("finite-n, overhangs restrain", cljm, cljm.options_type(geometry="small", overhangs="restrain"))]
-    try:
-        layers = models.get("layers")
-    except InputError:  # the layer-wise model is not installed
-        return out
-    out.append(("layers, small", layers, layers.options_type(geometry="small")))
-    return out
+    layers = models.get("layers")
+    return out + [("layers, small", layers, layers.options_type(geometry="small"))]
 
 
 def _variants():
-    """(label, model, options) of the demo: the CLJM as in the paper, and the layer-wise model if present."""
+    """(label, model, options) of the cantilever cases: the continuum models and the layer-wise model, in small and
+    large geometry."""
     cljm = models.get("cljm")
     out = [("paper CLJM, large", cljm, cljm.options_type(formulation="paper")),
            ("paper CLJM, small", cljm, cljm.options_type(geometry="small", formulation="paper")),
            ("continuum, small", cljm, cljm.options_type(geometry="small", formulation="continuum")),
            ("finite-n, small", cljm, cljm.options_type(geometry="small", formulation="finite_n")),
            ("finite-n, large", cljm, cljm.options_type(geometry="large", formulation="finite_n"))]
-    try:
-        layers = models.get("layers")
-    except InputError:  # the layer-wise model is not installed
-        return out
-    out += [("layers, small", layers, layers.options_type(geometry="small")),
-            ("layers, large", layers, layers.options_type(geometry="large")),
-            ("layers, large, curvature contact", layers,
-             layers.options_type(geometry="large", contact_pressure="curvature"))]
-    return out
+    layers = models.get("layers")
+    return out + [("layers, small", layers, layers.options_type(geometry="small")),
+                  ("layers, large", layers, layers.options_type(geometry="large")),
+                  ("layers, large, curvature contact", layers,
+                   layers.options_type(geometry="large", contact_pressure="curvature"))]
 
 
 def run_demo(out: Path, formats=("png",), dpi: int = 200) -> str:
