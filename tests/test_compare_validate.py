@@ -59,11 +59,22 @@ def test_reduced_validation_report(tmp_path):
     path = run_validation(tmp_path, quick=True, log=lambda message: None)
     text = path.read_text()
     for label in ("CLJM paper (Eq. 20)", "CLJM paper, blocks I", "CLJM consistent", "CLJM finite-n", "layer-wise",
-                  "CalculiX", "CLJM paper, large deformation"):
+                  "CalculiX", "CLJM paper, large", "layer-wise, large, curvature contact",
+                  "layer-wise, large, vacuum contact", "CLJM finite-n, large, curvature contact"):
         assert f"| {label} |" in text
     assert "full jamming" in text and "half slipping" in text and "full slipping" in text
-    for name in ("fea_n10_curve.png", "fea_n10_profiles_tau.png", "fea_n10_profiles_sigma.png"):
+    for name in ("fea_n10_curve.png", "fea_n10_profiles_tau.png", "fea_n10_profiles_sigma.png",
+                 "fea_n10_large_curve.png", "fea_n10_large_pressure.png"):
         assert (tmp_path / "images" / "validation" / name).stat().st_size > 1000
+    # large deflections: past slip the curved sheets press the interfaces (p_k/p well above 1 at 5.5 N) and the
+    # vacuum law alone is markedly softer than the curvature law
+    large = text[text.index("## Large deflections"):]
+    vacuum = next(line for line in large.splitlines() if line.startswith("| layer-wise, large, vacuum contact |"))
+    assert float(vacuum.split("|")[-3].split("(")[1].split("%")[0]) > 10
+    pressed = next(line for line in large.splitlines() if line.startswith("| layer-wise, large, curvature contact |")
+                   and "/" in line)
+    assert float(pressed.split("|")[-2].split("/")[0]) > 1.2
+    assert "| large deflections, past first slip |" in text
     # the numbers behind the verdict: FE and the finite-n variant agree with the stack, the paper's CLJM does not
     row = next(line for line in text.splitlines() if line.startswith("| CalculiX |"))
     differences = [float(cell.split("(")[1].split("%")[0]) for cell in row.split("|")[2:-2]]

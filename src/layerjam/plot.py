@@ -240,6 +240,37 @@ def plot_profiles(results: list[Result] | Result, quantity: str = "tau", load_fa
     return fig
 
 
+@_styled
+def plot_contact_pressure(results: list[Result] | Result, load_factors):
+    """p_k/p along s (mm) at each load factor (one panel each, at the nearest solved step): the largest (solid)
+    and the smallest (dashed) over the interfaces of every result that recorded p_k (`contact_pressure =
+    "curvature"`), the vacuum alone (1) dotted and separation (0) grey. Returns the figure."""
+    results = [r for r in _listed(results) if "pressure" in r.extras]
+    if not results:
+        raise ValueError("no result recorded the interface pressure; solve with contact_pressure = 'curvature'")
+    plt = _pyplot()
+    levels = list(load_factors)
+    fig, axes = plt.subplots(1, len(levels), figsize=(1.75 * len(levels) + 0.5, 2.3), sharey=True,
+                             squeeze=False, constrained_layout=True)
+    name, magnitude, unit = applied_load(results[0])
+    for ax, a in zip(axes[0], levels, strict=True):
+        for k, r in enumerate(results):
+            step = int(np.argmin(np.abs(r.load_factor - a)))
+            _, pk = r.interface_pressure(step)
+            ratio = pk / r.problem.pressure
+            ax.plot(r.s, ratio.max(axis=0), color=f"C{k}", label=f"{name_of(r)}, largest")
+            ax.plot(r.s, ratio.min(axis=0), color=f"C{k}", ls="--", label=f"{name_of(r)}, smallest")
+        ax.axhline(1.0, color="0.5", lw=0.6, ls=":")
+        ax.axhline(0.0, color="0.7", lw=0.6)
+        ax.set_title(f"{a * magnitude:.3g} {unit}" if unit != "-" else f"α = {a:.3g}")
+        ax.set_xlabel("s (mm)")
+        ax.grid(alpha=0.3)
+    axes[0][0].set_ylabel("$p_k/p$ over the interfaces")
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncols=2, frameon=False)
+    return fig
+
+
 def result_figures(result: Result, folder: Path, prefix: str = "", formats=("png",), dpi: int = 200,
                    reference=None) -> list[Path]:
     """Write curve, shapes, state map and profile figures of one result."""

@@ -236,6 +236,14 @@ class Result:
         """Field `name` along s at solved step `step`."""
         return self.fields[name][step]
 
+    def interface_pressure(self, step: int = -1) -> tuple[np.ndarray, np.ndarray]:
+        """(y of each interface (mm, bottom to top), p_k (MPa) of shape (interfaces, len(s))) at solved step `step`,
+        for a model run with `contact_pressure = "curvature"` (extras 'interface_y', 'pressure')."""
+        if "pressure" not in self.extras:
+            raise ValueError(f"model '{self.model}' recorded no interface pressure; solve with "
+                             "contact_pressure = 'curvature'")
+        return self.extras["interface_y"], self.extras["pressure"][step]
+
     # -- figures and files (matplotlib and the writers are imported only when used) ------------------------
     def plot_curve(self, ax=None):
         """Tip force against tip deflection; returns the Axes."""

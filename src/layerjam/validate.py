@@ -1,6 +1,6 @@
 """`layerjam validate`: regenerate docs/VALIDATION.md and its figures from scratch, every model side by side on
-the paper's cases (small geometry; the CLJM's large mode as a labelled extra), with tip-deflection differences
-per regime, run times, and plain sentences about where the paper's model agrees and where it does not. The peer
+the paper's cases in small geometry, with tip-deflection differences per regime, run times, and plain sentences
+about where the paper's model agrees and where it does not; then the large-deflection part (validate_large.py). The peer
 models of the literature (classic bounds, Caruso's sequential slip) are rows where they apply and a note where
 not; a three-point bending case (Caruso's paper strip) sits beside the paper's cantilevers."""
 
@@ -18,7 +18,7 @@ import numpy as np
 
 from . import models
 from .cases import caruso_strip, paper_experiment, paper_fea
-from .errors import LayerjamError, UnsupportedFeatureError
+from .errors import LayerjamError, SolverError, UnsupportedFeatureError
 from .export import atomic_directory
 from .result import Result
 from .statics import statics
@@ -49,18 +49,12 @@ def variants(quick: bool, tag: str = "", layers: int = 10) -> list[Variant]:
         Variant("CalculiX", "calculix", dict(mesh_size=fe_mesh, max_increment=0.02 if tag == "experiment" else 0.05)),
         Variant("classic bounds", "classic", {}),
         Variant("sequential (Caruso 2023)", "sequential", {}),
-        Variant("CLJM paper, large deformation", "cljm", dict(geometry="large", formulation="paper"), extra=True),
     ]
     if tag == CARUSO:  # the stuck overhangs: the continuum model's restraining reading
         out.insert(4, Variant("CLJM finite-n, overhangs restrain", "cljm",
                               dict(geometry="small", formulation="finite_n", overhangs="restrain")))
         if quick:  # 20 sheets on 180 mm: minutes of ccx, too long for the quick report
             out = [v for v in out if v.model != "calculix"]
-    else:  # large deflections of the cantilevers (issue 10): the models that have them, both contact laws
-        out += [Variant("CLJM finite-n, large", "cljm", dict(geometry="large", formulation="finite_n"), extra=True),
-                Variant("layer-wise, large", "layers", dict(geometry="large"), extra=True),
-                Variant("layer-wise, large, curvature contact", "layers",
-                        dict(geometry="large", contact_pressure="curvature"), extra=True)]
     return out
 
 
@@ -118,6 +112,14 @@ def shear_per_load(problem) -> float:
     return float(np.max(np.abs(statics(problem, s).Q)) / np.hypot(*problem.total_load))
 
 
+def deflection_or_none(result: Result, force: float) -> float | None:
+    """Deflection (mm) at `force` (N), or None where the result (a partial one) does not reach it."""
+    try:
+        return result.deflection_at(force=force)
+    except ValueError:
+        return None
+
+
 def regime(force: float, result: Result) -> str:
     """The paper's section-law regime at the largest shear force that the load `force` (N) causes."""
     shear = force * shear_per_load(result.problem)
@@ -128,38 +130,50 @@ def regime(force: float, result: Result) -> str:
 
 def run_validation(out: Path, quick: bool = False, log=print) -> Path:
     """Solve every case with every model, write `out/VALIDATION.md` and `out/images/validation/*.png`."""
+    from .validate_large import large_cases, large_section, large_variants
+
     out = Path(out)
-    sections = []
-    solved: dict[str, list[tuple[Variant, Result]]] = {}
-    failures: dict[str, list[str]] = {}
-    skipped: dict[str, list[str]] = {}
-    for case in cases(quick):
-        solved[case.tag] = []
-        for v in variants(quick, case.tag, case.problem.beam.layers):
-            model = models.get(v.model)
-            log(f"{case.tag}: {v.label} …")
-            started = time.perf_counter()
-            try:
-                result = model.solve(case.problem, model.options_type(**v.options))
-            except UnsupportedFeatureError as exc:  # the model does not cover this case: a note, not a row
-                skipped.setdefault(case.tag, []).append(f"{v.label}: {exc}")
-                log(f"{case.tag}: {v.label} skipped: {exc}")
-                continue
-            except LayerjamError as exc:  # the report says so instead of stopping
-                failures.setdefault(case.tag, []).append(f"{v.label}: {exc}")
-                log(f"{case.tag}: {v.label} failed: {exc}")
-                continue
-            result.model = v.label
-            result.info["wall_time_s"] = time.perf_counter() - started
-            solved[case.tag].append((v, result))
+    small = [(case, solve_variants(case.tag, case.problem, variants(quick, case.tag, case.problem.beam.layers), log))
+             for case in cases(quick)]
+    large = [(case, solve_variants(case.tag, case.problem, large_variants(quick, case.problem.beam.layers), log))
+             for case in large_cases(quick)]
     images = out / "images" / "validation"
     with atomic_directory(images) as work:
-        for case in cases(quick):
-            sections.append(_case_section(case, solved[case.tag], work, failures.get(case.tag, []),
-                                          skipped.get(case.tag, [])))
-    text = _report(sections, quick)
+        sections = [_case_section(case, *runs, work) for case, runs in small]
+        written = [large_section(case, *runs, work) for case, runs in large]
+    text = _report(sections, [text for text, _ in written], [facts for _, facts in written], quick)
     _write_atomic(out / "VALIDATION.md", text)
     return out / "VALIDATION.md"
+
+
+def solve_variants(tag: str, problem, variants: list[Variant], log) -> tuple[list, list[str], list[str]]:
+    """([(variant, result)], failures, skipped) of every variant on `problem`. A model that does not cover the
+    case is a note; a solver that stops part-way keeps its partial result as a row and says where it stopped."""
+    solved, failures, skipped = [], [], []
+    for v in variants:
+        model = models.get(v.model)
+        log(f"{tag}: {v.label} …")
+        started = time.perf_counter()
+        try:
+            result = model.solve(problem, model.options_type(**v.options))
+        except UnsupportedFeatureError as exc:  # the model does not cover this case: a note, not a row
+            skipped.append(f"{v.label}: {exc}")
+            log(f"{tag}: {v.label} skipped: {exc}")
+            continue
+        except SolverError as exc:  # the report says so, with what was solved
+            failures.append(f"{v.label}: {exc}")
+            log(f"{tag}: {v.label} stopped: {exc}")
+            result = exc.partial
+            if result is None or result.steps < 2:
+                continue
+        except LayerjamError as exc:
+            failures.append(f"{v.label}: {exc}")
+            log(f"{tag}: {v.label} failed: {exc}")
+            continue
+        result.model = v.label
+        result.info["wall_time_s"] = time.perf_counter() - started
+        solved.append((v, result))
+    return solved, failures, skipped
 
 
 def _shared_curves(case: Case) -> list[tuple[str, np.ndarray, np.ndarray]]:
@@ -177,7 +191,7 @@ def _shared_curves(case: Case) -> list[tuple[str, np.ndarray, np.ndarray]]:
     return curves
 
 
-def _case_section(case: Case, solved, folder: Path, failures: list[str], skipped: list[str]) -> str:
+def _case_section(case: Case, solved, failures: list[str], skipped: list[str], folder: Path) -> str:
     from .plot import _pyplot, plot_curve, plot_profiles
 
     plt = _pyplot()
@@ -189,14 +203,14 @@ def _case_section(case: Case, solved, folder: Path, failures: list[str], skipped
     reference = next((r for v, r in solved if v.label == REFERENCE), None)
     shared = _shared_curves(case)
     ax = plot_curve(results, reference=shared)
-    finals = [r.deflection_at(1.0) for v, r in solved if not v.extra]
+    peak = case.loads[-1]
+    finals = [d for v, r in solved if not v.extra and (d := deflection_or_none(r, peak)) is not None]
     shown = reference.deflection_at(1.0) if reference is not None else min(finals)  # the stiffest model
     ax.set_xlim(0, max(shown, 1e-9) * 1.3)
     ax.set_title("\n".join(textwrap.wrap(case.title, 64)), fontsize=8)  # the figure is narrow
     ax.figure.savefig(folder / f"{case.tag}_curve.png", dpi=110)
     plt.close(ax.figure)
     with_profiles = [r for v, r in solved if r.profiles and not v.extra]
-    peak = case.loads[-1]
     levels = [f / peak for f in case.profile_loads]
     if with_profiles:
         for quantity in ("tau", "sigma"):
@@ -215,12 +229,15 @@ def _case_section(case: Case, solved, folder: Path, failures: list[str], skipped
               f"marked).{mesh}", ""]
     head = "| model | " + " | ".join(f"{f:g} N ({regime(f, results[0])})" for f in case.loads) + " | run time |"
     lines += [head, "|" + "---|" * (len(case.loads) + 2)]
-    ref = {f: reference.deflection_at(f / peak) for f in case.loads} if reference is not None else {}
+    ref = {f: reference.deflection_at(force=f) for f in case.loads} if reference is not None else {}
     diffs: dict[str, dict[str, float]] = {}
     for v, r in solved:
         cells = []
         for f in case.loads:
-            d = r.deflection_at(f / peak)
+            d = deflection_or_none(r, f)
+            if d is None:  # a partial result: the solver stopped before this load
+                cells.append("—")
+                continue
             if v.label == REFERENCE or not ref:
                 cells.append(f"{d:.4f}")
                 continue
@@ -290,38 +307,55 @@ def _verdict(diffs: dict[str, dict[str, float]]) -> str:
     return " ".join(parts)
 
 
-def _report(sections: list[str], quick: bool) -> str:
+def _report(sections: list[str], large: list[str], facts: list[dict], quick: bool) -> str:
+    from .validate_large import REFERENCE as LARGE_REFERENCE
+    from .validate_large import trust_rows
+
     intro = f"""# Validation
 
 Generated by `layerjam validate{' --quick' if quick else ''}` (do not edit by hand). Every model solves the same
-problem; all comparisons use small deflections (`geometry = "small"`) except the row marked "large deformation".
-The reference is the project's layer-wise stick–slip model (n real layers, tested against closed forms, energy
-balance and an independent OpenSees stack); CalculiX is an independent finite-element check with frictional contact,
-and the curves in `shared/reference-data` come from codes nobody here wrote (OpenSees and CalculiX). Regimes are
-named by the paper's section law (Q_slip, Q_max); a real stack of n layers enters full slipping later.
+problem. The first part compares small deflections (`geometry = "small"`); the reference is the project's
+layer-wise stick–slip model (n real layers, tested against closed forms, energy balance and an independent OpenSees
+stack); CalculiX is an independent finite-element check with frictional contact, and the curves in
+`shared/reference-data` come from codes nobody here wrote (OpenSees and CalculiX). Regimes are named by the paper's
+section law (Q_slip, Q_max); a real stack of n layers enters full slipping later. The second part, "Large
+deflections", runs every model that has large geometry under both contact laws.
 
-**Which model to trust.** Full jamming: any of them. Half slipping: the finite-n variant (`formulation =
-"finite_n"`, the default) for any n ≥ 2, the continuum formulation (`"continuum"`) for many layers away from full
-slip; not the paper's CLJM, whose slip zone (Eq. 9) is too wide and whose stiffness (Eq. 20) too high. Full slipping:
-the finite-n variant or the layer-wise model; the paper's shear law leaves μp there. Stresses near the clamp and the
-free end: the FE model. Bending tests with overhangs (a strip longer than its span): the layer-wise model, which
-alone represents the stuck overhangs restraining the slip at the supports; the continuum model's `overhangs =
-"restrain"` and the sequential model bracket it from the stiff side (within about 15 % on Caruso's strip), its
-default free reading from the soft side. The CalculiX first-slip load of a cantilever is a mesh artefact of the
-clamp's stress concentration (its curve is not affected). Large deflections (rows marked large, not part of the
-small-geometry comparison): the layer-wise model in large geometry; past first slip the interfaces pressed by the
-curved sheets (`contact_pressure = "curvature"`, docs/large-deflections.md) stiffen the stack markedly, and no
-independent large-deflection reference exists yet (the NLGEOM FE model stops shortly after first slip,
-docs/fea.md).
+## Which model to trust
 
+| situation | use | why (measured below) |
+|---|---|---|
+| full jamming (below first slip), small deflections | any model | all agree within a fraction of a percent |
+| half slipping, small deflections | `cljm` finite-n (`formulation = "finite_n"`, the default) for any n ≥ 2, or \
+`layers`; `"continuum"` for many layers away from full slip | not the paper's CLJM: its slip zone (Eq. 9) is too \
+wide and its stiffness (Eq. 20) too high |
+| full slipping, small deflections | `cljm` finite-n or `layers` | the paper's shear law leaves μp there |
+| stresses near the clamp and the free end | `calculix` | the beam models have no clamp boundary layer; the \
+CalculiX first-slip load of a cantilever is a mesh artefact of the clamp (its curve is not affected) |
+| bending tests with overhangs, past first slip | `layers` | it alone represents the stuck overhangs restraining \
+the slip at the supports; `overhangs = "restrain"` and the sequential model bracket it from the stiff side \
+(within about 15 % on Caruso's strip), the continuum model's default free reading from the soft side |
+"""
+    intro += "\n".join(trust_rows(facts)) + "\n"
+    intro += """
 The peer models of the literature are rows too (docs/peers.md): the classic bounds (jammed up to the first slip of
 the section law, then the free sheets) on every support, and Caruso et al.'s sequential slip (2023) for three-point
 bending and the tip-loaded cantilever with even n; where a model does not apply, the case says so.
 """
     if quick:
-        intro += ("\n*Quick version: n = 10 and the three-point case only, coarse FE mesh (the CI runs this so that it "
-                  "cannot rot).*\n")
-    return intro + "\n" + "\n".join(sections)
+        intro += ("\n*Quick version: n = 10 and the three-point case only, coarse FE mesh, no FE in large "
+                  "deflections (the CI runs this so that it cannot rot).*\n")
+    part = f"""## Large deflections
+
+The cantilevers of the paper bent far (issue 10, docs/large-deflections.md): every model with `geometry = "large"`,
+under the vacuum law (friction limit μ·p) and the curvature law (`contact_pressure = "curvature"`: μ·p_k, with p_k the
+pressure that equilibrium of the curved sheets gives, p_k = p − κ·(S_k − f_k·N)/b). The reference here is the
+{LARGE_REFERENCE} model (co-rotational, every sheet its own axial displacement, tested against elasticas in its
+stuck and frictionless limits). CalculiX with NLGEOM is the only check with neither model's contact assumption; it
+runs as far as ccx converges (docs/fea.md says where and why it stops). The small-geometry layer-wise curve is
+shown for scale.
+"""
+    return intro + "\n" + "\n".join(sections) + "\n" + part + "\n" + "\n".join(large)
 
 
 def _write_atomic(path: Path, text: str) -> None:

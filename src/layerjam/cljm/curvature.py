@@ -107,6 +107,8 @@ class CurvatureDiscreteFormulation(DiscreteFormulation):
         if self.unconverged:
             flags.append(f"the curvature-pressure fixed point did not converge in {self.iterations} iterations "
                          f"at {len(self.unconverged)} steps, first at load factor {self.unconverged[0]:.4g}")
-        extras.update(pressure=pressure, pressure_levels=self.model.levels.copy(),
+        interface_y = -self.law.height / 2 + self.law.delta * np.arange(1, self.law.layers)  # bottom to top
+        level = np.argmin(np.abs(np.abs(interface_y)[:, None] - self.model.levels[None, :]), axis=1)
+        extras.update(pressure=pressure[:, level, :], interface_y=interface_y,  # the layers model's layout
                       pressure_iterations=self.worst_iterations)
         return flags, extras
