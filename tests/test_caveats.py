@@ -95,3 +95,17 @@ def test_bending_tests_with_overhangs_trust_only_layers_past_first_slip_and_rais
     assert trusted(stack, "half slipping") and 'model = "layers"' in advice(finite_n)
     paper = lj.solve(problem, "cljm", CljmOptions(geometry="small", formulation="paper"))
     assert not any("itself" in f for f in paper.flags + finite_n.flags + stack.flags)
+
+
+def test_the_continuum_model_is_not_trusted_past_slip_once_large_rotations_set_in():
+    """Past first slip in large geometry the continuum model leaves the layer-wise one as the beam rotates
+    (docs/VALIDATION.md, Large deflections): trusted just past slip, not at 5.5 N (tip rotation ≈ 0.6 rad)."""
+    from layerjam.compare import LARGE_ROTATION, advice, trusted
+
+    near = lj.solve(lj.paper_fea(10, 3.6), "cljm")
+    far = lj.solve(lj.paper_fea(10, 5.5), "cljm")
+    assert np.max(np.abs(near.fields["theta"])) < LARGE_ROTATION < np.max(np.abs(far.fields["theta"]))
+    assert trusted(near, near.regime) and advice(near) is None
+    assert not trusted(far, far.regime) and 'geometry = "large"' in advice(far)
+    small = lj.solve(lj.paper_fea(10, 5.5), "cljm", CljmOptions(geometry="small"))
+    assert trusted(small, small.regime)  # the straight-beam law is the small-geometry reference's equal

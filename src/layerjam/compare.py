@@ -39,12 +39,31 @@ def label(name: str, options, problem) -> str:
     return {"calculix": "CalculiX", "layers": "layer-wise (layers)"}.get(name, name)
 
 
-def trusted(result: Result, regime: str | None) -> bool:
+#: tip rotation (rad) past which, after first slip, the continuum model in large geometry leaves the layer-wise
+#: one (docs/VALIDATION.md, "Large deflections": +1.8 % at 0.1 rad, +27 % at 0.5 rad on the FEA case, n = 10)
+LARGE_ROTATION = 0.1
+
+
+def trusted(result: Result, regime: str | None, load_factor: float | None = None) -> bool:
     """Whether docs/VALIDATION.md trusts the model of `result` in `regime` (past first slip, no continuum model on a
-    beam with overhangs: none represents the stuck overhangs' restraint exactly)."""
+    beam with overhangs: none represents the stuck overhangs' restraint exactly; nor in large geometry beyond
+    `LARGE_ROTATION` at `load_factor`, or anywhere along the path when None)."""
     if regime is None or regime not in TRUSTED.get(kind(result), set()):
         return False
-    return regime == "full jamming" or not (kind(result).startswith("cljm:") and has_overhangs(result.problem))
+    return regime == "full jamming" or not (kind(result).startswith("cljm:") and
+                                            (has_overhangs(result.problem) or rotated_far(result, load_factor)))
+
+
+def rotated_far(result: Result, load_factor: float | None = None) -> bool:
+    """Whether a large-geometry result's rotation passes `LARGE_ROTATION` at the step nearest `load_factor` (or
+    anywhere along its path)."""
+    options = result.info.get("options") or {}
+    theta = result.fields.get("theta")
+    if options.get("geometry") != "large" or theta is None:
+        return False
+    if load_factor is not None:
+        theta = theta[int(np.argmin(np.abs(result.load_factor - load_factor)))]
+    return float(np.max(np.abs(theta))) > LARGE_ROTATION
 
 
 def has_overhangs(problem) -> bool:
@@ -61,6 +80,10 @@ def advice(result: Result) -> str | None:
     if kind(result).startswith("cljm:") and has_overhangs(result.problem):
         return (f"{result.model} does not represent the stuck overhangs' restraint in {regime} (docs/cljm.md, "
                 "docs/images/validation/caruso_three_point_curve.png): use model = \"layers\" for numbers there")
+    if regime in TRUSTED.get(kind(result), set()) and rotated_far(result):  # a formulation trusted on the straight beam
+        return (f"{result.model} in large geometry past first slip, with rotations above {LARGE_ROTATION:g} rad, is "
+                "softer than the layer-wise model (docs/VALIDATION.md, Large deflections): use model = \"layers\" "
+                "with geometry = \"large\" (and contact_pressure = \"curvature\") for numbers there")
     return (f"{result.model} is known to be poor in {regime} (docs/VALIDATION.md, {FIGURE}): use "
             "formulation = \"finite_n\" (the default of model \"cljm\") or model = \"layers\" for numbers there")
 
@@ -123,7 +146,7 @@ def deflection_table(results: list[Result], load_factors, reference: Result | No
             d = _deflection(r, a)
             row[r.model] = d
             row[f"{r.model} rel"] = (d - base) / base if base not in (0.0, None) and d is not None else None
-            row[f"{r.model} trusted"] = trusted(r, regime)
+            row[f"{r.model} trusted"] = trusted(r, regime, a)
         rows.append(row)
     return rows
 
