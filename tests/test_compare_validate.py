@@ -52,6 +52,10 @@ def test_demo_runs_the_paper_cases(tmp_path, capsys):
     assert "Q_slip = 2.2000 N" in printed and "layers" in printed
     for tag in ("fea_n10", "fea_n25", "experiment"):
         assert (tmp_path / "demo" / tag / "curve.png").stat().st_size > 1000
+        # past first slip at large rotations the continuum rows point to the layer-wise model
+        notes = (tmp_path / "demo" / tag / "finite-n-large_notes.txt").read_text()
+        assert 'model = "layers" with geometry = "large"' in notes
+    assert "finite-n, large, curvature contact" in printed
 
 
 def test_reduced_validation_report(tmp_path):

@@ -36,7 +36,9 @@ def _variants():
            ("paper CLJM, small", cljm, cljm.options_type(geometry="small", formulation="paper")),
            ("continuum, small", cljm, cljm.options_type(geometry="small", formulation="continuum")),
            ("finite-n, small", cljm, cljm.options_type(geometry="small", formulation="finite_n")),
-           ("finite-n, large", cljm, cljm.options_type(geometry="large", formulation="finite_n"))]
+           ("finite-n, large", cljm, cljm.options_type(geometry="large", formulation="finite_n")),
+           ("finite-n, large, curvature contact", cljm,
+            cljm.options_type(geometry="large", formulation="finite_n", contact_pressure="curvature"))]
     layers = models.get("layers")
     return out + [("layers, small", layers, layers.options_type(geometry="small")),
                   ("layers, large", layers, layers.options_type(geometry="large")),
@@ -63,7 +65,7 @@ def run_demo(out: Path, formats=("png",), dpi: int = 200) -> str:
     ]
     lines = []
     with atomic_directory(out) as work:
-        from .compare import keep_profiles, refined, with_levels
+        from .compare import advice, keep_profiles, refined, with_levels
         from .plot import comparison_figures, shape_levels
 
         for tag, title, problem, loads in cases:
@@ -86,10 +88,12 @@ def run_demo(out: Path, formats=("png",), dpi: int = 200) -> str:
             for r in results:  # the loads are requested levels of the problem: values at solved steps
                 cells = "".join(f"{r.deflection_at(force=F):>10.4f} mm" for F in loads)
                 lines.append(f"  {r.model:<34}{cells}{1e3 * r.info['wall_time_s']:>8.1f} ms")
-            for r in results:
-                (work / tag / f"{slug(r.model)}_notes.txt").write_text("\n".join(r.flags) + "\n", encoding="utf-8")
-            lines.append(f"  notes: {sum(len(r.flags) for r in results)} in {tag}/*_notes.txt; small deflections "
-                         "beyond L/2 are not physical: read the large-geometry rows")
+            notes = {r.model: r.flags + [hint for hint in (advice(r),) if hint] for r in results}
+            for label, text in notes.items():
+                (work / tag / f"{slug(label)}_notes.txt").write_text("\n".join(text) + "\n", encoding="utf-8")
+            lines.append(f"  notes: {sum(map(len, notes.values()))} in {tag}/*_notes.txt; small deflections beyond "
+                         "L/2 are not physical: read the large-geometry rows, and past first slip at large "
+                         "rotations the layer-wise ones (docs/VALIDATION.md)")
         lines.append("deflections at the load point (mm), each at a solved step")
         (work / "summary.md").write_text("# layerjam demo\n\n```\n" + "\n".join(lines) + "\n```\n", encoding="utf-8")
     lines.append(f"figures and tables (summary.md) in {out}/")
