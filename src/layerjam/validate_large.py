@@ -142,8 +142,8 @@ def trust_rows(facts: list[dict]) -> list[str]:
     cells = [f"{worst(label, 'before'):.1f} %" for label in (finite, vacuum, "CLJM paper, large")]
     gap = worst(finite, "after")
     fast = ("`cljm` finite-n with `contact_pressure = \"curvature\"` as its fast equal" if gap < 2 else
-            f"`cljm` finite-n with `contact_pressure = \"curvature\"` for trends only (softer by up to {gap:.0f} %: "
-            "the continuum section law is derived on the straight beam, docs/large-deflections.md)")
+            "`cljm` finite-n with `contact_pressure = \"curvature\"` for trends only (softer as the beam rotates, "
+            "cause not identified: docs/cljm.md, Limits)")
     fe = [f for f in facts if "CalculiX NLGEOM" in f]
     reach = "; ".join(f"{f['CalculiX NLGEOM']['reached']:.3g} N of {f['peak']:g} N" for f in fe) or "not run"
     return [
