@@ -27,10 +27,10 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import lu_factor, lu_solve
+from scipy.linalg import solve_banded
 
 from ..errors import SolverError, UnsupportedFeatureError
-from ..forces import centre_line, cumulative, internal_forces, point_outboard, point_section
+from ..forces import centre_line, cumulative, internal_forces, point_section
 from ..kinematics import compatibility, elastic_line, elastic_redundants
 from ..problem import Cantilever, Clamped, Loads, Problem
 from ..result import Profile, Result
@@ -169,6 +169,7 @@ class _Run:
         self.path: list[tuple[float, np.ndarray]] = [(0.0, self.theta0)]  # (distance along the branch, θ)
         self.step = options.initial_step
         self.trials = 0
+        self.newton = False  # whether the last shape iteration needed Newton (the next one starts with it)
         self.history: dict[str, list] = {k: [] for k in ("theta", "x", "y", "N", "Q", "M", "y_s", "state")}
         self.load_factor: list[float] = []
         self.work: list[float] = [0.0]
@@ -296,7 +297,7 @@ class _Run:
             theta, x, y = self._small_shape(kappa)
         else:
             theta = self._predictor(self.path[-1][0] + abs(alpha - self.alpha))
-            newton, last, factors = False, np.inf, None
+            newton, last = self.newton, np.inf  # Newton from the start when the last step needed it
             for iteration in range(self.options.max_iterations):
                 trig = np.cos(theta), np.sin(theta)
                 x, y = centre_line(self.s, theta, half_ds=self.half_ds, trig=trig)
@@ -312,16 +313,14 @@ class _Run:
                 newton = newton or size > last or iteration >= FIXED_POINT_ITERATIONS
                 if not newton:
                     theta = updated
-                else:  # Newton on θ − G(θ) = 0, G the shape that the forces on θ produce; the factorised
-                    # Jacobian is kept while the residual at least halves each iteration
-                    if factors is None or size > 0.5 * last:
-                        # ∂κ_i/∂θ_i through the slip state: ∂Q_i/∂θ_i = N_i for dead loads (Eq. 1–2)
-                        slope = self.form.curvature_slope(Q, M, q_eff, self.state, self.branches[-1]) * N
-                        factors = lu_factor(self._shape_jacobian(theta, alpha, compliance, slope))
-                    theta = theta + lu_solve(factors, residual)
+                else:  # Newton on θ − G(θ) = 0, G the shape that the forces on θ produce
+                    # ∂κ_i/∂θ_i through the slip state: ∂Q_i/∂θ_i = N_i for dead loads (Eq. 1–2)
+                    slope = self.form.curvature_slope(Q, M, q_eff, self.state, self.branches[-1]) * N
+                    theta = theta + self._newton_step(trig, alpha, N, Q, compliance, slope, residual)
                 last = size
             else:
                 return None, np.inf, 0.0
+            self.newton = newton
             x, y = centre_line(self.s, theta, half_ds=self.half_ds)
         # the rotation bound keeps the shape update accurate; with small geometry the shape does not enter
         rotation = 0.0 if self.small else np.max(np.abs(theta - old["theta"])) / self.options.max_rotation_step
@@ -340,35 +339,35 @@ class _Run:
             theta = theta + weight * value
         return theta
 
-    def _shape_jacobian(self, theta: np.ndarray, alpha: float, compliance: np.ndarray,
-                        slope: np.ndarray) -> np.ndarray:
-        """I − ∂G/∂θ for the dead loads at load factor α, where G(θ) = … + ∫ κ(M(θ), q(θ)) ds."""
-        if not hasattr(self, "_cum_matrix"):
-            self._cum_matrix = self._cumulative_rows(np.eye(len(self.s)))
-            self._outboard_matrix = self._cum_matrix[-1][None, :] - self._cum_matrix
-            if self.q is not None:
-                W, V = self._cum_matrix, self._outboard_matrix
-                self._q_terms = [V @ (q[:, None] * W) - (V @ q)[:, None] * W for q in self.q]
-        fx, fy = self.problem.loads.tip_force
-        s, c = np.sin(theta), np.cos(theta)
-        dM = -self._outboard_matrix * (alpha * (fy * s + fx * c))[None, :]  # ∂M_i/∂θ_k of the tip force
-        for point in self.problem.loads.points:  # and of each point force: (r_k − r_i) × F for the i before k
-            k = point_section(self.s, point.at)
-            arm = self._cum_matrix[k][None, :] - self._cum_matrix
-            px, py = point.force
-            dM -= np.where(point_outboard(self.s, k)[:, None], arm, 0.0) * (alpha * (py * s + px * c))[None, :]
+    def _newton_step(self, trig: tuple[np.ndarray, np.ndarray], alpha: float, N: np.ndarray, Q: np.ndarray,
+                     compliance: np.ndarray, slope: np.ndarray, residual: np.ndarray) -> np.ndarray:
+        """δθ solving (I − ∂G/∂θ)·δθ = residual for the dead loads at load factor α, where G(θ) = θ0 + ∫ κ(M(θ),
+        Q(θ)) ds (trapezoidal), κ linearised as compliance·δM + slope·δθ; `trig` = (cos θ, sin θ). A banded system
+        in δθ and δM, O(n) (the dense Jacobian's linear system): δθ_0 = r_0, δθ_{i+1} − δθ_i − (h_i/2)(δκ_i +
+        δκ_{i+1}) = r_{i+1} − r_i; δM_{n−1} = 0 (the tip moment is dead), δM_i − δM_{i+1} = −(h_i/2)(E_i·t_i δθ_i
+        + E_i·t_{i+1} δθ_{i+1}), since M_i − M_{i+1} = Δx_i·E_y,i − Δy_i·E_x,i exactly for the trapezoidal shape
+        and moments (Eq. 1–2), with E_i = F_out,i − (h_i/2)·α·q_i the outboard resultant of interval i."""
+        c, sn = trig
+        hd = self.half_ds
+        ex = N[:-1] * c[:-1] + Q[:-1] * sn[:-1]  # F_out from N = F_out·t and Q = −F_out·n
+        ey = N[:-1] * sn[:-1] - Q[:-1] * c[:-1]
         if self.q is not None:
-            qx_term, qy_term = self._q_terms
-            dM -= alpha * (qy_term * s[None, :] + qx_term * c[None, :])
-        dk = compliance[:, None] * dM
-        dk[np.diag_indices_from(dk)] += slope
-        return np.eye(len(self.s)) - self._cumulative_rows(dk)
-
-    def _cumulative_rows(self, X: np.ndarray) -> np.ndarray:
-        """Trapezoidal ∫_0^s along the first axis of a 2-D array."""
-        out = np.zeros_like(X)
-        np.cumsum(0.5 * (X[1:] + X[:-1]) * self.ds[:, None], axis=0, out=out[1:])
-        return out
+            ex, ey = ex - alpha * hd * self.q[0][:-1], ey - alpha * hd * self.q[1][:-1]
+        n = len(c)
+        ab = np.zeros((5, 2 * n))
+        ab[2, 0::2] = 1.0
+        ab[2, 2::2] -= hd * slope[1:]
+        ab[1, 3::2] = -hd * compliance[1:]
+        ab[4, 0:-2:2] = -1.0 - hd * slope[:-1]
+        ab[3, 1:-2:2] = -hd * compliance[:-1]
+        ab[3, 0:-2:2] = hd * (ex * c[:-1] + ey * sn[:-1])
+        ab[2, 1::2] = 1.0
+        ab[1, 2::2] = hd * (ex * c[1:] + ey * sn[1:])
+        ab[0, 3::2] = -1.0
+        rhs = np.zeros(2 * n)
+        rhs[0] = residual[0]
+        rhs[2::2] = np.diff(residual)
+        return solve_banded((2, 2), ab, rhs, overwrite_ab=True, overwrite_b=True, check_finite=False)[0::2]
 
     def _response(self, Q: np.ndarray, M: np.ndarray, N: np.ndarray, with_compliance: bool = False):
         """(θ, κ, y_s, q) of the sections under Q, M and N on the current branch (and the compliance used)."""
