@@ -47,3 +47,18 @@ def test_banded_newton_step_solves_the_linearised_shape_equations(formulation):
     # (I − ∂G/∂θ)·δθ = r
     assert np.max(np.abs(step - directional - residual)) <= 1e-6 * np.max(np.abs(residual))
     assert np.max(np.abs(step - residual)) > 1e-2 * np.max(np.abs(residual))  # the Jacobian is far from I here
+
+
+def test_paper_step_start_compliance_is_that_of_the_state_it_is_called_from():
+    """The paper formulation keeps the start-of-step compliance 1/(E·I_J(y_s)) (Eq. 20) between the shape
+    iterations of a step: a response from another state must use that state's y_s, not the kept one."""
+    run = _loaded_run("paper")
+    form, origin = run.form, run.branches[-1]
+    Q, M = np.full(run.s.size, 2.5), -np.linspace(200.0, 0.0, run.s.size)
+    law = form.law
+    for y_s in (np.zeros(run.s.size), np.linspace(0.0, law.y_s_max, run.s.size), np.full(run.s.size, 0.5)):
+        old = dict(run.state, y_s=y_s)
+        for _ in range(2):  # twice from the same state: the kept value
+            compliance = form.response(Q, M, old, origin)[3]
+            end = form.compliance(form.slip_boundary(form.measure(Q, origin)))
+            np.testing.assert_allclose(compliance, 0.5 * (form.compliance(y_s) + end), rtol=1e-15)

@@ -98,6 +98,7 @@ class PaperFormulation(Formulation):
         super().__init__(section, youngs_modulus)
         self.model, self.inertia = section, inertia
         self.trapezoid, self.slip_tolerance = trapezoid, slip_tolerance
+        self._start = self._last_end = (None, None)  # (y_s array, its compliance): see `_start_compliance`
 
     def compliance(self, y_s):
         """Tangent 1/(E·I_J) at slip boundary y_s (Eq. 20)."""
@@ -106,10 +107,22 @@ class PaperFormulation(Formulation):
     def response(self, Q, M, old, origin, N=None):
         q = self.measure(Q, origin)
         y_s = self.slip_boundary(q)  # Eq. 9
-        compliance = self.compliance(old["y_s"])
+        compliance = self._start_compliance(old["y_s"])
         if self.trapezoid:
-            compliance = 0.5 * (compliance + self.compliance(y_s))  # Eq. 20 at both ends of the step
+            end = self.compliance(y_s)
+            self._last_end = (y_s, end)  # the next step starts where an accepted one ends
+            compliance = 0.5 * (compliance + end)  # Eq. 20 at both ends of the step
         return old["kappa"] + (M - old["M"]) * compliance, y_s, q, compliance  # Eq. 19 in increments
+
+    def _start_compliance(self, y_s):
+        """`compliance(y_s)` at the start of a step, evaluated once per step (the shape iteration calls
+        `response` several times from the same state): kept with the array it belongs to."""
+        for key, value in (self._start, self._last_end):
+            if key is y_s:
+                self._start = (key, value)
+                return value
+        self._start = (y_s, self.compliance(y_s))
+        return self._start[1]
 
     def curvature_slope(self, Q, M, q, old, origin):
         """∂κ/∂Q through the end-of-step compliance of the trapezoid rule (finite difference in q)."""

@@ -7,6 +7,7 @@ Units: forces N, lengths mm, stresses MPa. y runs from −h/2 (bottom) to h/2 (t
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -62,13 +63,19 @@ class SectionLaw:
     def slip_boundary(self, shear: np.ndarray) -> np.ndarray:
         """y_s(Q) ≥ 0 in mm: 0 in full jamming, Eq. 9 in half slipping, h/2 − δ in full slipping."""
         q = np.abs(np.asarray(shear, dtype=float))
-        if self.mu_p == 0:
-            return np.full(q.shape, self.y_s_max)
-        a = 2 * self.mu_p * self.area
+        a, scale, top = self._eq9
+        if scale == 0:
+            return np.full(q.shape, top)
         excess = 3 * q - a
         # Eq. 9 with |Q|: ≤ 0 below Q_slip, and above h/2 − δ exactly from Q_max on (it is increasing)
-        y_s = (excess + np.sqrt(3 * np.maximum(excess, 0.0) * (q + a))) / (8 * self.mu_p * self.width)
-        return np.clip(y_s, 0.0, self.y_s_max)
+        y_s = (excess + np.sqrt(3 * np.maximum(excess, 0.0) * (q + a))) / scale
+        return np.minimum(np.maximum(y_s, 0.0), top)
+
+    @cached_property
+    def _eq9(self) -> tuple[float, float, float]:
+        """The constants of Eq. 9: a = 2μpA (N), 8μpb (N/mm) and h/2 − δ (mm); kept, `slip_boundary` is called
+        several times per load step."""
+        return 2 * self.mu_p * self.area, 8 * self.mu_p * self.width, self.y_s_max
 
     @property
     def area(self) -> float:
@@ -119,8 +126,8 @@ class SectionLaw:
         """
         y_s = np.asarray(y_s, dtype=float)
         b, h = self.width, self.height
-        if kind == "paper":
-            return np.where(y_s == 0, b * h**3 / 12, 2 * b / 3 * ((h / 2) ** 3 - y_s**3))  # Eq. 20
+        if kind == "paper":  # Eq. 20: b·h³/12 if y_s = 0, which the second line gives there too
+            return 2 * b / 3 * ((h / 2) ** 3 - y_s**3)
         if kind == "blocks":
             return b / 12 * (h + y_s) * (h - 2 * y_s) ** 2  # Eq. 12
         raise ValueError(f"inertia kind must be 'paper' or 'blocks', got {kind!r}")
