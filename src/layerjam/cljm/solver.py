@@ -42,6 +42,9 @@ from .options import CljmOptions
 PROFILE_POINTS = 201
 ENERGY_POINTS = 160  # heights at which σ is summed for the stored energy
 SHAPE_TOLERANCE = 1e-9  # rad, absolute part of the convergence test of the shape iteration within a step
+# and its relative part, of the step's largest change of θ: 1e-4 moves tip deflections by < 1e-6 of their value
+# (1e-6 before: one more iteration in most slipping steps, docs/cljm.md)
+SHAPE_RELATIVE = 1e-4
 JUMP_STEP = 1e-6  # load-factor step below which a jump of y_s is accepted
 PREDICTOR_POINTS = 4  # accepted states of the branch the large-geometry predictor extrapolates θ from (cubic)
 FIXED_POINT_ITERATIONS = 8  # plain iterations of the shape before Newton takes over (soft or slipped stacks)
@@ -306,7 +309,7 @@ class _Run:
                 updated, kappa, y_s, q_eff, compliance = self._response(Q, M, N, with_compliance=True)
                 residual = updated - theta
                 size = np.abs(residual).max()
-                if size <= SHAPE_TOLERANCE + 1e-6 * np.abs(updated - old["theta"]).max():
+                if size <= SHAPE_TOLERANCE + SHAPE_RELATIVE * np.abs(updated - old["theta"]).max():
                     theta = updated
                     break
                 # plain iteration while it contracts; Newton once it diverges or lags
