@@ -48,6 +48,7 @@ SHAPE_RELATIVE = 1e-4
 JUMP_STEP = 1e-6  # load-factor step below which a jump of y_s is accepted
 PREDICTOR_POINTS = 4  # accepted states of the branch the large-geometry predictor extrapolates θ from (cubic)
 FIXED_POINT_ITERATIONS = 8  # plain iterations of the shape before Newton takes over (soft or slipped stacks)
+LAG = 0.3  # Newton takes over as soon as a plain iteration shrinks the residual by less than this factor
 REDUNDANT_TOLERANCE = 1e-11  # relative residual of the compatibility conditions of the clamped redundants
 SIDE = 1e-7  # relative offset (of L) at which the two values of Q at a doubled section are taken
 
@@ -312,8 +313,8 @@ class _Run:
                 if size <= SHAPE_TOLERANCE + SHAPE_RELATIVE * np.abs(updated - old["theta"]).max():
                     theta = updated
                     break
-                # plain iteration while it contracts; Newton once it diverges or lags
-                newton = newton or size > last or iteration >= FIXED_POINT_ITERATIONS
+                # plain iteration while it contracts fast; Newton once it diverges or lags
+                newton = newton or size > LAG * last or iteration >= FIXED_POINT_ITERATIONS
                 if not newton:
                     theta = updated
                 else:  # Newton on θ − G(θ) = 0, G the shape that the forces on θ produce
