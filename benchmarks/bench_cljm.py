@@ -1,5 +1,6 @@
-"""Speed of the continuum model: one large-deformation curve of the experiment case, the section law's
-throughput, the cost of thin layers, the consistent formulations beside the paper's, and two-support beams.
+"""Speed of the continuum model: one large-deformation curve of the experiment case (and what it costs in steps
+and evaluations), the section law's throughput, the cost of thin layers, the consistent formulations beside the
+paper's, and two-support beams.
 
 Run: python benchmarks/bench_cljm.py   (prints medians and ratios measured side by side in one run)
 """
@@ -41,6 +42,13 @@ def main() -> None:
     print(f"experiment case to 4 N, paper: geometry large {1e3 * paper['large']:.2f} ms per curve (target < "
           f"{1e3 * TARGET_LARGE_CURVE_S:.0f} ms, ratio {paper['large'] / TARGET_LARGE_CURVE_S:.2f}), geometry small "
           f"{1e3 * paper['small']:.2f} ms (large/small {paper['large'] / paper['small']:.2f})")
+
+    # issue 11, Speed: what a curve costs, in steps, section-law evaluations and Newton steps of the shape
+    for label, options in (("finite_n", CljmOptions(sections=401)), ("paper", CljmOptions(formulation="paper"))):
+        info = solve(problem, options).info
+        print(f"experiment case to 4 N, {label:8s}, geometry large: {info['accepted_steps']} steps "
+              f"({info['trial_steps']} trials), {info['evaluations']} section-law evaluations, "
+              f"{info['newton_steps']} Newton steps per curve")
 
     law = SectionLaw(20, 5, 20, 0.55, 0.06)
     q = np.linspace(-4, 4, 401)[:, None]

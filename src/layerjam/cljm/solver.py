@@ -173,6 +173,7 @@ class _Run:
         self.path: list[tuple[float, np.ndarray]] = [(0.0, self.theta0)]  # (distance along the branch, θ)
         self.step = options.initial_step
         self.trials = 0
+        self.evaluations = self.newton_steps = 0  # section-law responses and Newton steps of the shape, counted
         self.newton = False  # whether the last shape iteration needed Newton (the next one starts with it)
         self.history: dict[str, list] = {k: [] for k in ("theta", "x", "y", "N", "Q", "M", "y_s", "state")}
         self.load_factor: list[float] = []
@@ -298,6 +299,7 @@ class _Run:
                     return None, np.inf, 0.0
                 Q, M = self._with_redundants(Q, M, R)
             kappa, y_s, q_eff, _ = self.form.response(Q, M, old, self.branches[-1], N)
+            self.evaluations += 1
             theta, x, y = self._small_shape(kappa)
         else:
             theta = self._predictor(self.path[-1][0] + abs(alpha - self.alpha))
@@ -321,6 +323,7 @@ class _Run:
                     # ∂κ_i/∂θ_i through the slip state: ∂Q_i/∂θ_i = N_i for dead loads (Eq. 1–2)
                     slope = self.form.curvature_slope(Q, M, q_eff, self.state, self.branches[-1]) * N
                     theta = theta + self._newton_step(trig, alpha, N, Q, compliance, slope, residual)
+                    self.newton_steps += 1
                 last = size
             else:
                 return None, np.inf, 0.0
@@ -376,6 +379,7 @@ class _Run:
     def _response(self, Q: np.ndarray, M: np.ndarray, N: np.ndarray, with_compliance: bool = False):
         """(θ, κ, y_s, q) of the sections under Q, M and N on the current branch (and the compliance used)."""
         kappa, y_s, q_eff, compliance = self.form.response(Q, M, self.state, self.branches[-1], N)
+        self.evaluations += 1
         out = self.theta0 + cumulative(kappa, self.s, half_ds=self.half_ds), kappa, y_s, q_eff  # Eq. 19
         return (*out, compliance) if with_compliance else out
 
@@ -408,6 +412,7 @@ class _Run:
         for _ in range(self.options.max_iterations):
             Q, M = self._with_redundants(Q0, M0, R)
             kappa, _, q, compliance = form.response(Q, M, old, origin, alpha * self.unit_forces[0])
+            self.evaluations += 1
             residual = compatibility(self.s, kappa - self.kappa_ref, support, beam)
             scale = compatibility(self.s, np.abs(kappa - self.kappa_ref) + np.abs(kappa), support, beam)
             if np.all(np.abs(residual) <= REDUNDANT_TOLERANCE * scale + 1e-300):
@@ -518,5 +523,6 @@ class _Run:
             dissipated=dissipated,
             extras=extras, flags=flags,
             info=dict(run_time_s=run_time, options=dataclasses.asdict(self.options),
-                      accepted_steps=len(self.load_factor) - 1, trial_steps=self.trials),
+                      accepted_steps=len(self.load_factor) - 1, trial_steps=self.trials,
+                      evaluations=self.evaluations, newton_steps=self.newton_steps),
         )
