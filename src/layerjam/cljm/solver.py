@@ -311,8 +311,8 @@ class _Run:
                                           self.problem.loads.points, trig)  # Eq. 1–2
                 updated, kappa, y_s, q_eff, compliance = self._response(Q, M, N, with_compliance=True)
                 residual = updated - theta
-                size = np.abs(residual).max()
-                if size <= SHAPE_TOLERANCE + SHAPE_RELATIVE * np.abs(updated - old["theta"]).max():
+                size, change = np.abs(residual).max(), np.abs(updated - old["theta"]).max()
+                if size <= SHAPE_TOLERANCE + SHAPE_RELATIVE * change:
                     theta = updated
                     break
                 # plain iteration while it contracts fast; Newton once it diverges or lags
@@ -330,7 +330,7 @@ class _Run:
             self.newton = newton
             x, y = centre_line(self.s, theta, half_ds=self.half_ds)
         # the rotation bound keeps the shape update accurate; with small geometry the shape does not enter
-        rotation = 0.0 if self.small else np.max(np.abs(theta - old["theta"])) / self.options.max_rotation_step
+        rotation = 0.0 if self.small else change / self.options.max_rotation_step  # max|Δθ| of the accepted θ
         new = dict(theta=theta, x=x, y=y, N=N, Q=Q, M=M, y_s=y_s, kappa=kappa, q_eff=q_eff, R=R)
         return new, rotation, self.form.step_error(old, new)
 
@@ -507,8 +507,8 @@ class _Run:
     def result(self, run_time: float) -> Result:
         fields = {k: np.concatenate(v).reshape(len(v), -1) for k, v in self.history.items()}  # one copy each
         flags, extras = self.form.review(fields, self._force)
-        rotation = np.max(np.abs(fields["theta"] - self.theta0))
-        if self.small and rotation > 0.1:
+        rotation = np.max(np.abs(fields["theta"] - self.theta0)) if self.small else 0.0
+        if rotation > 0.1:
             flags.append(f"geometry 'small' with rotations up to {rotation:.3g} rad: use geometry 'large'")
         extras.update(self.form.extras, full_slip=self._full_slip(), snapshots=self.snapshots,
                       external_work=np.array(self.work))
