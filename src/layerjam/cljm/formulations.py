@@ -163,6 +163,7 @@ class ConsistentFormulation(Formulation):
     def __init__(self, section: SectionLaw, youngs_modulus: float):
         super().__init__(section, youngs_modulus)
         self.model = self.law_type(section, youngs_modulus)
+        self._last = (None, None)  # (q, S(q)) of the last `response`
 
     @property
     def extras(self) -> dict:
@@ -174,12 +175,14 @@ class ConsistentFormulation(Formulation):
     def response(self, Q, M, old, origin, N=None):
         q = np.maximum(self.measure(Q, origin), old["q_eff"])  # slip is irreversible along a branch
         compliance = self.secant_compliance(q)
+        self._last = (q, compliance)  # `curvature_slope` is called with this q
         return origin.kappa + (M - origin.M) * compliance, self.slip_boundary(q), q, compliance
 
     def curvature_slope(self, Q, M, q, old, origin):
         """∂κ/∂Q where the section is on its virgin branch (q above the branch's largest so far), else 0."""
         h = 1e-7 * np.maximum(q, 1e-3)
-        dk_dq = (M - origin.M) * (self.secant_compliance(q + h) - self.secant_compliance(q)) / h
+        at_q = self._last[1] if q is self._last[0] else self.secant_compliance(q)
+        dk_dq = (M - origin.M) * (self.secant_compliance(q + h) - at_q) / h
         active = self.measure(Q, origin) >= old["q_eff"]
         return np.where(active, dk_dq * np.sign(Q - origin.Q) / origin.m, 0.0)
 

@@ -27,7 +27,7 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import solve_banded
+from scipy.linalg.lapack import dgbsv
 
 from ..errors import SolverError, UnsupportedFeatureError
 from ..forces import centre_line, cumulative, internal_forces, point_section
@@ -361,20 +361,24 @@ class _Run:
         if self.q is not None:
             ex, ey = ex - alpha * hd * self.q[0][:-1], ey - alpha * hd * self.q[1][:-1]
         n = len(c)
-        ab = np.zeros((5, 2 * n))
-        ab[2, 0::2] = 1.0
-        ab[2, 2::2] -= hd * slope[1:]
-        ab[1, 3::2] = -hd * compliance[1:]
-        ab[4, 0:-2:2] = -1.0 - hd * slope[:-1]
-        ab[3, 1:-2:2] = -hd * compliance[:-1]
-        ab[3, 0:-2:2] = hd * (ex * c[:-1] + ey * sn[:-1])
-        ab[2, 1::2] = 1.0
-        ab[1, 2::2] = hd * (ex * c[1:] + ey * sn[1:])
-        ab[0, 3::2] = -1.0
+        ab = np.zeros((7, 2 * n))  # LAPACK's band storage: 2 rows for the fill-in of the pivoting, then bands +2 … −2
+        band = ab[2:]
+        band[2, 0::2] = 1.0
+        band[2, 2::2] -= hd * slope[1:]
+        band[1, 3::2] = -hd * compliance[1:]
+        band[4, 0:-2:2] = -1.0 - hd * slope[:-1]
+        band[3, 1:-2:2] = -hd * compliance[:-1]
+        band[3, 0:-2:2] = hd * (ex * c[:-1] + ey * sn[:-1])
+        band[2, 1::2] = 1.0
+        band[1, 2::2] = hd * (ex * c[1:] + ey * sn[1:])
+        band[0, 3::2] = -1.0
         rhs = np.zeros(2 * n)
         rhs[0] = residual[0]
         rhs[2::2] = np.diff(residual)
-        return solve_banded((2, 2), ab, rhs, overwrite_ab=True, overwrite_b=True, check_finite=False)[0::2]
+        solution, info = dgbsv(2, 2, ab, rhs, overwrite_ab=1, overwrite_b=1)[2:]
+        if info:
+            raise np.linalg.LinAlgError(f"singular shape Jacobian (LAPACK gbsv info = {info})")
+        return solution[0::2]
 
     def _response(self, Q: np.ndarray, M: np.ndarray, N: np.ndarray, with_compliance: bool = False):
         """(θ, κ, y_s, q) of the sections under Q, M and N on the current branch (and the compliance used)."""
