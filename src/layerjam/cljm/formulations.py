@@ -98,6 +98,7 @@ class PaperFormulation(Formulation):
         super().__init__(section, youngs_modulus)
         self.model, self.inertia = section, inertia
         self.trapezoid, self.slip_tolerance = trapezoid, slip_tolerance
+        self._start = self._last_end = (None, None)  # (y_s array, its compliance): see `_start_compliance`
 
     def compliance(self, y_s):
         """Tangent 1/(E·I_J) at slip boundary y_s (Eq. 20)."""
@@ -106,10 +107,22 @@ class PaperFormulation(Formulation):
     def response(self, Q, M, old, origin, N=None):
         q = self.measure(Q, origin)
         y_s = self.slip_boundary(q)  # Eq. 9
-        compliance = self.compliance(old["y_s"])
+        compliance = self._start_compliance(old["y_s"])
         if self.trapezoid:
-            compliance = 0.5 * (compliance + self.compliance(y_s))  # Eq. 20 at both ends of the step
+            end = self.compliance(y_s)
+            self._last_end = (y_s, end)  # the next step starts where an accepted one ends
+            compliance = 0.5 * (compliance + end)  # Eq. 20 at both ends of the step
         return old["kappa"] + (M - old["M"]) * compliance, y_s, q, compliance  # Eq. 19 in increments
+
+    def _start_compliance(self, y_s):
+        """`compliance(y_s)` at the start of a step, evaluated once per step (the shape iteration calls
+        `response` several times from the same state): kept with the array it belongs to."""
+        for key, value in (self._start, self._last_end):
+            if key is y_s:
+                self._start = (key, value)
+                return value
+        self._start = (y_s, self.compliance(y_s))
+        return self._start[1]
 
     def curvature_slope(self, Q, M, q, old, origin):
         """∂κ/∂Q through the end-of-step compliance of the trapezoid rule (finite difference in q)."""
@@ -150,6 +163,7 @@ class ConsistentFormulation(Formulation):
     def __init__(self, section: SectionLaw, youngs_modulus: float):
         super().__init__(section, youngs_modulus)
         self.model = self.law_type(section, youngs_modulus)
+        self._last = (None, None)  # (q, S(q)) of the last `response`
 
     @property
     def extras(self) -> dict:
@@ -161,12 +175,14 @@ class ConsistentFormulation(Formulation):
     def response(self, Q, M, old, origin, N=None):
         q = np.maximum(self.measure(Q, origin), old["q_eff"])  # slip is irreversible along a branch
         compliance = self.secant_compliance(q)
+        self._last = (q, compliance)  # `curvature_slope` is called with this q
         return origin.kappa + (M - origin.M) * compliance, self.slip_boundary(q), q, compliance
 
     def curvature_slope(self, Q, M, q, old, origin):
         """∂κ/∂Q where the section is on its virgin branch (q above the branch's largest so far), else 0."""
         h = 1e-7 * np.maximum(q, 1e-3)
-        dk_dq = (M - origin.M) * (self.secant_compliance(q + h) - self.secant_compliance(q)) / h
+        at_q = self._last[1] if q is self._last[0] else self.secant_compliance(q)
+        dk_dq = (M - origin.M) * (self.secant_compliance(q + h) - at_q) / h
         active = self.measure(Q, origin) >= old["q_eff"]
         return np.where(active, dk_dq * np.sign(Q - origin.Q) / origin.m, 0.0)
 
