@@ -97,15 +97,19 @@ def test_bending_tests_with_overhangs_trust_only_layers_past_first_slip_and_rais
     assert not any("itself" in f for f in paper.flags + finite_n.flags + stack.flags)
 
 
-def test_the_continuum_model_is_not_trusted_past_slip_once_large_rotations_set_in():
-    """Past first slip in large geometry the continuum model leaves the layer-wise one as the beam rotates
-    (docs/VALIDATION.md, Large deflections): trusted just past slip, not at 5.5 N (tip rotation ≈ 0.6 rad)."""
-    from layerjam.compare import LARGE_ROTATION, advice, trusted
+def test_the_continuum_model_is_not_trusted_where_its_section_law_does_not_hold():
+    """Past first slip: in large geometry with the local shear measure once the beam rotates (the default outboard
+    measure is trusted), and under a distributed load (the shear is not uniform along the beam)."""
+    from layerjam.compare import LARGE_ROTATION, advice, trusted, uniform_shear
 
-    near = lj.solve(lj.paper_fea(10, 3.6), "cljm")
-    far = lj.solve(lj.paper_fea(10, 5.5), "cljm")
-    assert np.max(np.abs(near.fields["theta"])) < LARGE_ROTATION < np.max(np.abs(far.fields["theta"]))
-    assert trusted(near, near.regime) and advice(near) is None
-    assert not trusted(far, far.regime) and 'geometry = "large"' in advice(far)
-    small = lj.solve(lj.paper_fea(10, 5.5), "cljm", CljmOptions(geometry="small"))
-    assert trusted(small, small.regime)  # the straight-beam law is the small-geometry reference's equal
+    local = lj.solve(lj.paper_fea(10, 5.5), "cljm", CljmOptions(shear_measure="local"))
+    assert np.max(np.abs(local.fields["theta"])) > LARGE_ROTATION
+    assert not trusted(local, local.regime) and "shear_measure" in advice(local)
+    assert trusted(local, local.regime, load_factor=3.6 / 5.5)  # just past slip, still nearly straight
+    default = lj.solve(lj.paper_fea(10, 5.5), "cljm")
+    assert default.info["options"]["shear_measure"] == "outboard" and trusted(default, default.regime)
+    beam = lj.paper_fea(10).beam
+    uniform = lj.Problem(beam=beam, pressure=0.1, loads=lj.Loads(distributed=(0.0, -0.28)))
+    assert not uniform_shear(uniform) and uniform_shear(lj.paper_fea(10))
+    spread = lj.solve(uniform, "cljm", CljmOptions(geometry="small"))
+    assert spread.regime != "full jamming" and "distributed load" in advice(spread)

@@ -52,10 +52,13 @@ def test_demo_runs_the_paper_cases(tmp_path, capsys):
     assert "Q_slip = 2.2000 N" in printed and "layers" in printed
     for tag in ("fea_n10", "fea_n25", "experiment"):
         assert (tmp_path / "demo" / tag / "curve.png").stat().st_size > 1000
-        # past first slip at large rotations the continuum rows point to the layer-wise model
-        notes = (tmp_path / "demo" / tag / "finite-n-large_notes.txt").read_text()
-        assert 'model = "layers" with geometry = "large"' in notes
-    assert "finite-n, large, curvature contact" in printed
+    # in large geometry the finite-n variant (outboard shear measure) meets the layer-wise model past slip
+    block = printed[printed.index("FEA case, n = 10"):printed.index("FEA case, n = 25")]
+    at_peak = {line[2:36].strip(): float(line[36:].split()[4]) for line in block.splitlines()[2:]
+               if line.startswith("  ") and "mm" in line}  # d(5.5 N), the third deflection column
+    for continuum, stack in (("finite-n, large", "layers, large"),
+                             ("finite-n, large, curvature contact", "layers, large, curvature contact")):
+        assert at_peak[continuum] == pytest.approx(at_peak[stack], rel=0.01)
 
 
 def test_reduced_validation_report(tmp_path):

@@ -62,9 +62,8 @@ def test_compare_without_models_on_a_large_geometry_case(tmp_path, capsys):
     assert "finite-n (layers = 15)" in head and "paper CLJM" in head and "regime" in head
     assert "differences relative to layer-wise (layers)" in table  # the best validated model that solved it
     assert any("full slipping" in r for r in rows) and any("full jamming" in r for r in rows)
-    # trusted: all four in full jamming; the paper's CLJM not past first slip; the continuum not in full slipping,
-    # and no continuum formulation once the slipped stack has rotated far (+24 % against layers at 1.2 N)
-    expected = {"full jamming": 4, "half slipping": 3, "full slipping": 1}
+    # trusted: all four in full jamming; the paper's CLJM not past first slip; the continuum not in full slipping
+    expected = {"full jamming": 4, "half slipping": 3, "full slipping": 2}
     assert all(r.count("✓") == expected[next(k for k in expected if k in r)] for r in rows)
 
 

@@ -39,27 +39,54 @@ def label(name: str, options, problem) -> str:
     return {"calculix": "CalculiX", "layers": "layer-wise (layers)"}.get(name, name)
 
 
-#: tip rotation (rad) past which, after first slip, the continuum model in large geometry leaves the layer-wise
-#: one (docs/VALIDATION.md, "Large deflections": +1.8 % at 0.1 rad, +27 % at 0.5 rad on the FEA case, n = 10)
+#: tip rotation (rad) past which, after first slip, the continuum model in large geometry with the local shear
+#: measure leaves the layer-wise one (+1.8 % at 0.1 rad, +27 % at 0.5 rad on the FEA case, n = 10; docs/cljm.md)
 LARGE_ROTATION = 0.1
 
 
 def trusted(result: Result, regime: str | None, load_factor: float | None = None) -> bool:
-    """Whether docs/VALIDATION.md trusts the model of `result` in `regime` (past first slip, no continuum model on a
-    beam with overhangs: none represents the stuck overhangs' restraint exactly; nor in large geometry beyond
-    `LARGE_ROTATION` at `load_factor`, or anywhere along the path when None)."""
+    """Whether docs/VALIDATION.md trusts the model of `result` in `regime`. Past first slip no continuum
+    formulation is trusted on a beam with overhangs (none represents the stuck overhangs' restraint), under a shear
+    force that varies along the beam (`uniform_shear`), or in large geometry with the local shear measure beyond
+    `LARGE_ROTATION` at `load_factor` (anywhere along the path when None)."""
     if regime is None or regime not in TRUSTED.get(kind(result), set()):
         return False
-    return regime == "full jamming" or not (kind(result).startswith("cljm:") and
-                                            (has_overhangs(result.problem) or rotated_far(result, load_factor)))
+    return regime == "full jamming" or not (kind(result).startswith("cljm:") and continuum_caveat(result, load_factor))
+
+
+def continuum_caveat(result: Result, load_factor: float | None = None) -> str | None:
+    """Why the continuum model's section law does not hold past first slip for `result`, or None."""
+    problem = result.problem
+    if has_overhangs(problem):
+        return (f"{result.model} does not represent the stuck overhangs' restraint past first slip (docs/cljm.md, "
+                "docs/images/validation/caruso_three_point_curve.png): use model = \"layers\" for numbers there")
+    if not uniform_shear(problem):
+        return (f"{result.model}'s section law assumes a shear force that is uniform between the section and the "
+                "point of zero moment, which a distributed load or several point forces break (+300 % and more "
+                "past first slip under a uniform load, docs/cljm.md): use model = \"layers\" for numbers there")
+    if rotated_far(result, load_factor):
+        return (f"{result.model} in large geometry with shear_measure = \"local\" past first slip, with rotations "
+                f"above {LARGE_ROTATION:g} rad, is softer than the layer-wise model (docs/cljm.md): use the default "
+                "shear_measure, or model = \"layers\" with geometry = \"large\"")
+    return None
+
+
+def uniform_shear(problem) -> bool:
+    """Whether the shear force is uniform between every section and its nearest point of zero moment on a
+    straight beam: no distributed load, and a single point force (a cantilever's tip force, a three-point
+    test's nose, one load.point_forces entry) or a four-point test's two symmetric noses."""
+    if problem.loads.has_distributed:
+        return False
+    places = {p.at for p in problem.point_loads}
+    return len(places) <= 1 or problem.support.type == "four_point" and not problem.loads.points
 
 
 def rotated_far(result: Result, load_factor: float | None = None) -> bool:
-    """Whether a large-geometry result's rotation passes `LARGE_ROTATION` at the step nearest `load_factor` (or
-    anywhere along its path)."""
+    """Whether a large-geometry result with the local shear measure rotates beyond `LARGE_ROTATION` at the step
+    nearest `load_factor` (or anywhere along its path)."""
     options = result.info.get("options") or {}
     theta = result.fields.get("theta")
-    if options.get("geometry") != "large" or theta is None:
+    if options.get("geometry") != "large" or options.get("shear_measure") != "local" or theta is None:
         return False
     if load_factor is not None:
         theta = theta[int(np.argmin(np.abs(result.load_factor - load_factor)))]
@@ -77,13 +104,8 @@ def advice(result: Result) -> str | None:
     regime = result.regime
     if regime is None or trusted(result, regime):
         return None
-    if kind(result).startswith("cljm:") and has_overhangs(result.problem):
-        return (f"{result.model} does not represent the stuck overhangs' restraint in {regime} (docs/cljm.md, "
-                "docs/images/validation/caruso_three_point_curve.png): use model = \"layers\" for numbers there")
-    if regime in TRUSTED.get(kind(result), set()) and rotated_far(result):  # a formulation trusted on the straight beam
-        return (f"{result.model} in large geometry past first slip, with rotations above {LARGE_ROTATION:g} rad, is "
-                "softer than the layer-wise model (docs/VALIDATION.md, Large deflections): use model = \"layers\" "
-                "with geometry = \"large\" (and contact_pressure = \"curvature\") for numbers there")
+    if regime in TRUSTED.get(kind(result), set()):  # a formulation trusted where its section law holds
+        return continuum_caveat(result)
     return (f"{result.model} is known to be poor in {regime} (docs/VALIDATION.md, {FIGURE}): use "
             "formulation = \"finite_n\" (the default of model \"cljm\") or model = \"layers\" for numbers there")
 

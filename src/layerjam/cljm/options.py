@@ -61,6 +61,12 @@ class CljmOptions:
                                    "or 'curvature' (μ·max(p_k, 0), p_k from the curved sheets' equilibrium, "
                                    "layerjam.contact; finite_n formulation, monotonic load paths; docs/cljm.md)",
                                    choices=("vacuum", "curvature"))
+    shear_measure: str = option("auto", "the shear force the section law sees, cantilevers: 'local' (Q of the "
+                                "section) or 'outboard' (the mean of Q over the beam outboard of the section, "
+                                "(M(L) − M(s))/(L − s), the uniform shear the law is derived for); 'auto' (default): "
+                                "'outboard' for the finite-n and continuum formulations in large geometry under tip "
+                                "loads only (Q = F·cos θ varies along the bent beam), else 'local' (docs/cljm.md)",
+                                choices=("auto", "local", "outboard"))
 
     def __post_init__(self):
         check_options(self)

@@ -59,6 +59,8 @@ def solve(problem: Problem, options: CljmOptions | None = None, progress=None) -
     if options.geometry == "auto":
         geometry = "large" if isinstance(problem.support, Cantilever) else "small"
         options = dataclasses.replace(options, geometry=geometry)
+    if options.shear_measure == "auto":
+        options = dataclasses.replace(options, shear_measure=_shear_measure(problem, options))
     _check_supported(problem, options)
     started = time.perf_counter()
     run = _Run(problem, options, progress)
@@ -67,8 +69,23 @@ def solve(problem: Problem, options: CljmOptions | None = None, progress=None) -
     return run.result(time.perf_counter() - started)
 
 
+def _shear_measure(problem: Problem, options: CljmOptions) -> str:
+    """'outboard' for the finite-n and continuum formulations on a cantilever in large geometry under a tip force
+    and moment alone, else 'local'. The section laws are derived on a straight cantilever under a tip force, where
+    Q is uniform and equals its outboard mean; on the bent beam Q = F·cos θ varies, and the mean is what sets the
+    sheets' friction forces accumulated from the tip (the finite-n variant then meets the layer-wise model in large
+    geometry: docs/cljm.md)."""
+    loads = problem.loads
+    tip_only = not loads.has_distributed and not loads.points
+    large = options.geometry == "large" and isinstance(problem.support, Cantilever)
+    return "outboard" if large and tip_only and options.formulation != "paper" else "local"
+
+
 def _check_supported(problem: Problem, options: CljmOptions) -> None:
     support = problem.support
+    if options.shear_measure == "outboard" and not isinstance(support, Cantilever):
+        raise UnsupportedFeatureError("cljm", f"shear_measure = 'outboard' with support.type = '{support.type}'",
+                                      'set solver.shear_measure = "local" (the outboard mean is a cantilever\'s)')
     if support.load_transfer != "shared":
         raise UnsupportedFeatureError("cljm", "support.load_transfer = 'surface' (a continuum section has no "
                                       "single outer sheet)", "use load_transfer = 'shared' or model = 'layers'")
@@ -141,6 +158,7 @@ class _Run:
         loads = problem.loads
         self.q = loads.distributed_at(self.s) if loads.has_distributed else None
         self.small = options.geometry == "small"
+        self.outboard = options.shear_measure == "outboard"
         self.basis: tuple = ()  # the redundants' unit fields (Q_k, M_k) of an indeterminate support
         self.restrain_at = None  # load factor of first slip where stuck overhangs start to clamp the span
         self.kappa_ref = np.zeros_like(self.s)  # the curvature the redundants' compatibility is measured from
@@ -168,7 +186,7 @@ class _Run:
         zero = np.zeros_like(self.s)
         self.alpha, self.direction = 0.0, 0.0
         self.state = dict(theta=self.theta0.copy(), x=self.x0, y=self.y0, N=zero, Q=zero, M=zero, y_s=zero,
-                          kappa=zero, q_eff=zero, R=np.zeros(len(self.basis)))
+                          kappa=zero, q_eff=zero, R=np.zeros(len(self.basis)), Q_law=zero)
         self.branches = [_Branch(0.0, zero, zero, zero, zero, 1.0, zero, {})]
         self.path: list[tuple[float, np.ndarray]] = [(0.0, self.theta0)]  # (distance along the branch, θ)
         self.step = options.initial_step
@@ -230,7 +248,7 @@ class _Run:
         profiles = {}
         if self.problem.stations:
             profiles = {p.s: (p.y, p.tau, p.sigma) for p in self._station_profiles(len(self.load_factor) - 1)}
-        self.branches.append(_Branch(self.alpha, st["N"], st["Q"], st["M"], st["kappa"], 2.0,
+        self.branches.append(_Branch(self.alpha, st["N"], st["Q_law"], st["M"], st["kappa"], 2.0,
                                      np.zeros_like(self.s), profiles, self.sigma))
         st["q_eff"] = np.zeros_like(self.s)
         self._restart_steps()
@@ -246,7 +264,7 @@ class _Run:
         self.path = [(0.0, self.state["theta"])]
         self.step = self.options.initial_step
         st = self.state
-        st["y_s"] = self.form.branch_start(st["Q"], st, self.branches[-1])
+        st["y_s"] = self.form.branch_start(st["Q_law"], st, self.branches[-1])
 
     # -- one step ---------------------------------------------------------------------------------------
     def _one_step(self, target: float, direction: float) -> None:
@@ -298,7 +316,8 @@ class _Run:
                 if R is None:
                     return None, np.inf, 0.0
                 Q, M = self._with_redundants(Q, M, R)
-            kappa, y_s, q_eff, _ = self.form.response(Q, M, old, self.branches[-1], N)
+            shear = self._law_shear(Q, M)
+            kappa, y_s, q_eff, _ = self.form.response(shear, M, old, self.branches[-1], N)
             self.evaluations += 1
             theta, x, y = self._small_shape(kappa)
         else:
@@ -309,7 +328,8 @@ class _Run:
                 x, y = centre_line(self.s, theta, half_ds=self.half_ds, trig=trig)
                 N, Q, M = internal_forces(self.s, theta, x, y, self.problem.loads, alpha, self.q,
                                           self.problem.loads.points, trig)  # Eq. 1–2
-                updated, kappa, y_s, q_eff, compliance = self._response(Q, M, N, with_compliance=True)
+                shear = self._law_shear(Q, M)
+                updated, kappa, y_s, q_eff, compliance = self._response(shear, M, N, with_compliance=True)
                 residual = updated - theta
                 size, change = np.abs(residual).max(), np.abs(updated - old["theta"]).max()
                 if size <= SHAPE_TOLERANCE + SHAPE_RELATIVE * change:
@@ -321,7 +341,8 @@ class _Run:
                     theta = updated
                 else:  # Newton on θ − G(θ) = 0, G the shape that the forces on θ produce
                     # ∂κ_i/∂θ_i through the slip state: ∂Q_i/∂θ_i = N_i for dead loads (Eq. 1–2)
-                    slope = self.form.curvature_slope(Q, M, q_eff, self.state, self.branches[-1]) * N
+                    # (with the outboard measure this keeps the local term only: a quasi-Newton step)
+                    slope = self.form.curvature_slope(shear, M, q_eff, self.state, self.branches[-1]) * N
                     theta = theta + self._newton_step(trig, alpha, N, Q, compliance, slope, residual)
                     self.newton_steps += 1
                 last = size
@@ -331,7 +352,7 @@ class _Run:
             x, y = centre_line(self.s, theta, half_ds=self.half_ds)
         # the rotation bound keeps the shape update accurate; with small geometry the shape does not enter
         rotation = 0.0 if self.small else change / self.options.max_rotation_step  # max|Δθ| of the accepted θ
-        new = dict(theta=theta, x=x, y=y, N=N, Q=Q, M=M, y_s=y_s, kappa=kappa, q_eff=q_eff, R=R)
+        new = dict(theta=theta, x=x, y=y, N=N, Q=Q, M=M, y_s=y_s, kappa=kappa, q_eff=q_eff, R=R, Q_law=shear)
         return new, rotation, self.form.step_error(old, new)
 
     def _predictor(self, t: float) -> np.ndarray:
@@ -379,6 +400,15 @@ class _Run:
         if info:
             raise np.linalg.LinAlgError(f"singular shape Jacobian (LAPACK gbsv info = {info})")
         return solution[0::2]
+
+    def _law_shear(self, Q: np.ndarray, M: np.ndarray) -> np.ndarray:
+        """The shear force the section law sees (N): Q, or with `shear_measure = "outboard"` its mean over the
+        beam outboard of each section, (M(L) − M(s))/(L − s) since dM/ds = Q (the local Q at the tip)."""
+        if not self.outboard:
+            return Q
+        arm = self.s[-1] - self.s
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(arm > 0, (M[-1] - M) / arm, Q)
 
     def _response(self, Q: np.ndarray, M: np.ndarray, N: np.ndarray, with_compliance: bool = False):
         """(θ, κ, y_s, q) of the sections under Q, M and N on the current branch (and the compliance used)."""
