@@ -160,31 +160,6 @@ class DiscreteLaw:
             gain[k + 1, k + 1] = own * 2 / (d * (t[k] - d))
         return gain
 
-    def section_law(self, limits: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(onsets, ψ) of sections whose interface levels slip at `limits` (…, m; MPa): the onsets of μp plus
-        G·(L − μp) (exactly the vacuum onsets when L = μp), made non-decreasing (a level whose onset falls
-        below the one inside it slips with it), and ψ at each onset, 1/(N·mm)."""
-        E, sec = self.youngs_modulus, self.section
-        onsets = self.onsets + (np.asarray(limits) - sec.mu_p) @ self.gain.T
-        onsets = np.maximum.accumulate(np.maximum(onsets, 0.0), axis=-1)
-        first = onsets[..., :1] / (E * sec.width * sec.height**3 / 12)
-        psi = np.cumsum(np.concatenate([first, np.diff(onsets, axis=-1) / (E * self.tangent[:-1])], axis=-1),
-                        axis=-1)
-        return onsets, psi
-
-    def section_secant(self, q: np.ndarray, onsets: np.ndarray, psi: np.ndarray):
-        """(S(q), level) of sections with their own `onsets` and ψ (rows), as `secant_compliance` and `_level`."""
-        q = np.abs(np.asarray(q, dtype=float))
-        E = self.youngs_modulus
-        k = np.sum(onsets <= q[:, None], axis=-1) - 1
-        kk = np.maximum(k, 0)
-        rows = np.arange(q.size)
-        psi_q = psi[rows, kk] + (q - onsets[rows, kk]) / (E * self.tangent[kk])
-        with np.errstate(divide="ignore", invalid="ignore"):
-            secant = np.where(q > 0, psi_q / q, 1.0 / (E * self.tangent[kk]))
-        solid = 1.0 / (E * self.section.width * self.section.height**3 / 12)
-        return np.where(k < 0, solid, secant), k
-
     @property
     def q_slip(self) -> float:
         return float(self.onsets[0])

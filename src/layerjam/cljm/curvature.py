@@ -1,6 +1,10 @@
-"""The curvature contact law (`contact.ContactLaw`, kind 'curvature') in the CLJM: formulations whose friction
-limit follows the interface pressure p_k = p − κ(S_k − f_k·N)/b of the deformed section (docs/cljm.md).
-Units: N, mm, MPa."""
+"""The curvature contact law (`contact.ContactLaw`, kind 'curvature') in the CLJM: the finite-n and continuum
+formulations with a friction limit L(y) = μ·max(p(y), 0) that follows the interface pressure
+p = p_vac − κ(S(y) − f(y)·N)/b of the deformed section (docs/cljm.md, "The curvature contact law").
+
+Both are local section laws with the section's own limits (carried along s from the end of zero moment), solved
+per response by one fixed point on κ shared here (`CurvatureLaw`). Units: N, mm, MPa; compliance 1/(N·mm²).
+"""
 
 from __future__ import annotations
 
@@ -10,103 +14,245 @@ from ..result import FULL_JAMMING, FULL_SLIPPING, HALF_SLIPPING
 from .formulations import DiscreteFormulation
 from .section import SectionLaw
 
+#: continuum formulation: heights of the limit grid on 0 ≤ y ≤ h/2 − δ (the slip boundary's range); the
+#: deflection changes by < 1e-5 relative from 65 to 257 (docs/cljm.md)
+GRID = 65
+#: past differences kept by the Anderson update of the fixed point
+MEMORY = 2
+#: accepted states the start of the fixed point extrapolates from (3: quadratic)
+ORDER = 2
 
-class CurvatureDiscreteFormulation(DiscreteFormulation):
-    """The finite-n variant with the curvature contact law (`contact.ContactLaw`, kind 'curvature'): each
-    interface level j slips at its own limit L_j = μ·max(p_j, 0), p_j = p − κ·(S_j − f_j·N)/b with S_j the force
-    of the sheets above it from this formulation's σ (`_layers_sigma` at the sheet centroids, whose force it is
-    exactly: σ is linear within each sheet). A local section law: the onsets and ψ of `DiscreteLaw.section_law`
-    with the section's own limits, found per section by a staggered fixed point (limits from the last iterate's
-    κ and slip level) until no limit moves by more than `tolerance`·μp, at most `iterations` times.
+
+class Carried:
+    """The limit each section's sheet forces have accumulated: L̄ = ∫L·|dM| / ∫|dM| from the end of zero
+    moment (the free end, a support) to the section (sheets slipped all the way, dF/ds = b·L), the local L
+    where |M| = 0. Built once per moment field M (sections), called with limits (heights, sections) in MPa;
+    with a uniform L it is L."""
+
+    def __init__(self, M):
+        dm = np.abs(np.diff(M))
+        self.half_dm = 0.5 * dm
+        w_left = np.concatenate([[0.0], np.cumsum(dm)])
+        w_right = w_left[-1] - w_left
+        free = np.abs(M[[0, -1]]) <= 1e-12 * max(float(np.max(np.abs(M))), 1e-300)
+        use_right = free[1] & (~free[0] | (w_right < w_left)) if free.any() else w_right < w_left
+        weight = np.where(use_right, w_right, w_left)
+        self.right, self.local = use_right, weight <= 0
+        with np.errstate(divide="ignore"):
+            self.inverse = np.where(weight > 0, 1.0 / weight, 0.0)
+
+    def __call__(self, limits):
+        left = np.zeros(limits.shape)
+        np.cumsum((limits[:, 1:] + limits[:, :-1]) * self.half_dm, axis=1, out=left[:, 1:])
+        area = np.where(self.right, left[:, -1:] - left, left)
+        return np.where(self.local, limits, area * self.inverse)
+
+
+class CurvatureLaw:
+    """The fixed point of a formulation with the curvature contact law, mixed into a consistent formulation.
+
+    Per response: the limits L (heights, sections) from κ and the slip state (`_limits`), carried along s
+    (`Carried`), give each section's secant compliance and slip state (`_secant`) and so κ, until no limit moves
+    by more than `tolerance`·μp (at most `iterations` evaluations of the limits). Started from the limits of the
+    last response of the step or else extrapolated from the last two accepted states, and accelerated by an
+    Anderson update on κ of the sections that may slip; a section below the vacuum law's first onset q_slip is
+    fully jammed whatever its limit (p ≥ p_vac on a monotonic path: docs/cljm.md), so its κ is the solid one and
+    is not iterated. The pressure of the accepted states is evaluated once, in `review`.
     Monotonic load paths only (no Masing branches)."""
 
-    def __init__(self, section: SectionLaw, youngs_modulus: float, contact, tolerance: float = 1e-6,
-                 iterations: int = 50):
-        super().__init__(section, youngs_modulus)
+    heights: np.ndarray  # |y| (mm) at which the limits are evaluated
+
+    def _fixed_point(self, contact, tolerance: float, iterations: int):
         self.contact, self.tolerance, self.iterations = contact, tolerance, iterations
-        n, d, h = section.layers, section.delta, section.height
-        self.centres = -h / 2 + (np.arange(n) + 0.5) * d
-        self.upper = np.rint((self.model.levels + h / 2) / d).astype(int) - 1  # interface (0 at the bottom) of level j
-        self.last = None  # (pressure (sections, m), level, iterations) of the last response
-        self.pressures: list[np.ndarray] = []  # per accepted state, (levels, sections), MPa
+        self.solid = float(self.model.secant_compliance(np.zeros(1))[0])  # the vacuum law's, bit for bit
+        self.accepted = []  # (max|M|, limits (heights, sections) MPa) of the last two accepted states
+        self.latest = None  # the limits of the last response since the last accepted state, if any
+        self.last = None  # (slip, evaluations, converged) of the last response
+        self.records: list[tuple] = []  # (N, M, κ, slip state) of every accepted state
         self.loads: list[float] = []
         self.worst_iterations = 0
         self.unconverged: list[float] = []
+        self.evaluations = 0  # evaluations of the limits in all responses (benchmarks)
 
-    def pressure(self, N, M, kappa, q, level) -> np.ndarray:
-        """p_j (MPa) at every interface level of every section, shape (sections, m)."""
-        sigma = self._layers_sigma(self.centres[None, :], *(v[:, None] for v in (N, M, kappa, q, level)))
-        forces = sigma * self.law.width * self.law.delta  # each sheet's axial force, N
-        return self.contact.stack_pressure(kappa, forces.T)[self.upper].T
+    def _pressure(self, N, M, kappa, slip) -> np.ndarray:
+        """p (MPa) at `heights` of every section with the slip state `slip`, (heights, sections)."""
+        raise NotImplementedError
 
-    @staticmethod
-    def carried(limits, M):
-        """The limit each section's sheet forces have accumulated: L̄ = ∫L·|dM| / ∫|dM| from the end of zero
-        moment (the free end, a support) to the section (sheets slipped all the way, dF/ds = b·L), the local L
-        where |M| = 0; (sections, m) MPa. With a uniform L it is L."""
-        dm = np.abs(np.diff(M))[:, None]
-        segment = 0.5 * (limits[1:] + limits[:-1]) * dm
-        left = np.concatenate([np.zeros((1, limits.shape[1])), np.cumsum(segment, axis=0)])
-        w_left = np.concatenate([[0.0], np.cumsum(dm[:, 0])])[:, None]
-        right, w_right = left[-1] - left, w_left[-1] - w_left
-        free = np.abs(M[[0, -1]]) <= 1e-12 * max(float(np.max(np.abs(M))), 1e-300)
-        use_right = free[1] & (~free[0] | (w_right < w_left)) if free.any() else w_right < w_left
-        area, weight = np.where(use_right, right, left), np.where(use_right, w_right, w_left)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            mean = area / weight
-        return np.where(weight > 0, mean, limits)
+    def _secant(self, q, limits):
+        """(secant compliance, slip state) of sections with shear measure q and carried limits (heights, q.size)."""
+        raise NotImplementedError
+
+    def _code(self, slip) -> np.ndarray:
+        """The stage code (FULL_JAMMING, HALF_SLIPPING, FULL_SLIPPING) of a slip state."""
+        raise NotImplementedError
+
+    def _boundary(self, slip) -> np.ndarray:
+        """The slip boundary y_s (mm) of a slip state."""
+        raise NotImplementedError
+
+    def _jammed(self, size: int):
+        """The slip state of fully jammed sections."""
+        raise NotImplementedError
+
+    def _vacuum_slip(self, q):
+        """The slip state of the vacuum law at shear measure q."""
+        raise NotImplementedError
+
+    def _limits(self, N, M, kappa, slip) -> np.ndarray:
+        return self.contact.friction * np.maximum(self._pressure(N, M, kappa, slip), 0.0)  # never negative
 
     def response(self, Q, M, old, origin, N=None):
         q = np.maximum(self.measure(Q, origin), old["q_eff"])
         N = np.zeros_like(q) if N is None else N
-        kappa, level = old["kappa"], self.model._level(q)
-        limits = None
-        for iteration in range(1, self.iterations + 1):  # noqa: B007 (kept: the count) staggered: p_k from the last iterate
-            p = self.pressure(N, M, kappa, q, level)
-            new = self.contact.friction * np.maximum(p, 0.0)  # never a negative limit
-            onsets, psi = self.model.section_law(self.carried(new, M))
-            compliance, level = self.model.section_secant(q, onsets, psi)
+        compliance = np.full(q.shape, self.solid)
+        slip = self._jammed(q.size)
+        active = q >= self.model.q_slip  # below it no limit ≥ μp can make the section slip
+        evaluations, done, limits = 0, True, None
+        if active.any():
+            carried, done = Carried(M), False
             kappa = origin.kappa + (M - origin.M) * compliance
-            if limits is not None and np.max(np.abs(new - limits)) <= self.tolerance * self.law.mu_p:
-                converged = True
-                break
-            limits = new
-        else:
-            converged = False
-        self.last = (p, level, iteration, converged)
-        y_s = np.where(level >= 0, self.model.levels[np.maximum(level, 0)], 0.0)
-        return kappa, y_s, q, compliance
+            limits = self._start(M)
+            if limits is None:  # the first slip: the limits at the vacuum law's κ and slip state
+                kappa[active] += (M - origin.M)[active] * (self.secant_compliance(q[active]) - self.solid)
+                slip[active] = self._vacuum_slip(q[active])
+                limits, evaluations = self._limits(N, M, kappa, slip), 1
+            x, past = None, ([], [])
+            while True:
+                compliance[active], slip[active] = self._secant(q[active], carried(limits)[:, active])
+                if done or evaluations >= self.iterations:
+                    break
+                g = origin.kappa[active] + (M - origin.M)[active] * compliance[active]
+                x = g if x is None else self._anderson(x, g, *past)
+                kappa[active] = x
+                new = self._limits(N, M, kappa, slip)
+                evaluations += 1
+                done = np.max(np.abs(new - limits)) <= self.tolerance * self.law.mu_p
+                limits = new
+        self.evaluations += evaluations
+        self.latest = limits
+        self.last = (slip, evaluations, done)
+        kappa = origin.kappa + (M - origin.M) * compliance
+        return kappa, self._boundary(slip), q, compliance
+
+    def _start(self, M):
+        """The limits the fixed point starts from: the last response's since the last accepted state, else the
+        last two accepted states' extrapolated linearly in max|M| (at most one step ahead); None before any."""
+        if self.latest is not None or not self.accepted:
+            return self.latest
+        if len(self.accepted) == 1:
+            return self.accepted[0][1]
+        (m0, l0), (m1, l1) = self.accepted
+        ratio = (float(np.max(np.abs(M))) - m1) / (m1 - m0) if m1 > m0 else 0.0
+        return l1 + min(max(ratio, 0.0), 1.0) * (l1 - l0)
+
+    @staticmethod
+    def _anderson(x, g, past_x, past_g):
+        """The next iterate of x = G(x) from the last `MEMORY` + 1 iterates (Anderson mixing; G(x) first)."""
+        past_x.append(x)
+        past_g.append(g)
+        del past_x[:-MEMORY - 1], past_g[:-MEMORY - 1]
+        if len(past_x) == 1:
+            return g
+        f = np.array(past_g) - np.array(past_x)  # residuals, (k, active)
+        df = np.diff(f, axis=0)
+        gamma, *_ = np.linalg.lstsq(df.T, f[-1], rcond=None)
+        return g - gamma @ np.diff(np.array(past_g), axis=0)
 
     def section_state(self, state):
         if self.last is None:  # the unloaded start
             return self.state(state["q_eff"])
-        level = self.last[1]
-        code = np.where(level < 0, FULL_JAMMING, HALF_SLIPPING)
-        return np.where(level == len(self.model.onsets) - 1, FULL_SLIPPING, code).astype(np.int8)
+        return self._code(self.last[0])
 
     def record(self, state, alpha):
-        if self.last is None:  # the unloaded start: p_k = p
-            p = np.full((len(self.model.levels), state["M"].size), self.contact.pressure)
+        slip = self._jammed(state["M"].size) if self.last is None else self.last[0]  # None: the unloaded start
+        self.records.append((state["N"], state["M"], state["kappa"], slip))
+        if self.latest is None:  # no section could slip: no limits to start from
+            self.accepted = []
         else:
-            p, _, iterations, converged = self.last
-            p = p.T
-            self.worst_iterations = max(self.worst_iterations, iterations)
-            if not converged:
+            self.accepted = [*self.accepted[-1:], (float(np.max(np.abs(state["M"]))), self.latest)]
+        self.latest = None
+        if self.last is not None:
+            self.worst_iterations = max(self.worst_iterations, self.last[1])
+            if not self.last[2]:
                 self.unconverged.append(alpha)
-        self.pressures.append(p.copy())
         self.loads.append(alpha)
 
     def review(self, fields, at):
         flags, extras = super().review(fields, at)
-        pressure = np.array(self.pressures)  # (steps, levels, sections)
-        separated = np.argwhere(pressure <= 0)
+        N, M, kappa, slip = (np.concatenate(v) for v in zip(*self.records, strict=True))
+        steps = len(self.records)
+        pressure = self._pressure(N, M, kappa, slip).reshape(self.heights.size, steps, -1).transpose(1, 0, 2)
+        separated = np.argwhere(pressure <= 0)  # (steps, heights, sections)
         if separated.size:
             step, level, section = separated[0]
-            flags.append(f"the sheets would separate (p_k ≤ 0, friction limit 0 there) at interface level "
-                         f"|y| = {self.model.levels[level]:.4g} mm, section {section}, from {at(step)}")
+            flags.append(f"the sheets would separate (p_k ≤ 0, friction limit 0 there) at |y| = "
+                         f"{self.heights[level]:.4g} mm, section {section}, from {at(step)}")
         if self.unconverged:
             flags.append(f"the curvature-pressure fixed point did not converge in {self.iterations} iterations "
                          f"at {len(self.unconverged)} steps, first at load factor {self.unconverged[0]:.4g}")
-        extras.update(pressure=pressure, pressure_levels=self.model.levels.copy(),
+        extras.update(pressure=pressure, pressure_levels=self.heights.copy(),
                       pressure_iterations=self.worst_iterations)
         return flags, extras
+
+
+class CurvatureDiscreteFormulation(CurvatureLaw, DiscreteFormulation):
+    """The finite-n variant with the curvature contact law: each interface level j slips at its own limit
+    L_j = μ·max(p_j, 0), p_j = p − κ·(S_j − f_j·N)/b with S_j the force of the sheets above it from this
+    formulation's σ (`_layers_sigma` at the sheet centroids, whose force it is exactly: σ is linear within each
+    sheet; tabulated per slip level, since σ is linear in N, M and κ). The onsets are `DiscreteLaw.gain` applied
+    to the section's own carried limits, and ψ and S(q) follow from them as in the vacuum law."""
+
+    def __init__(self, section: SectionLaw, youngs_modulus: float, contact, tolerance: float = 1e-6,
+                 iterations: int = 50):
+        super().__init__(section, youngs_modulus)
+        self._fixed_point(contact, tolerance, iterations)
+        n, d, h = section.layers, section.delta, section.height
+        model, E = self.model, youngs_modulus
+        self.heights = model.levels
+        upper = np.rint((model.levels + h / 2) / d).astype(int) - 1  # interface (0 at the bottom) of level j
+        self.fraction = ((n - 1 - upper) / n)[:, None]  # f_j of that interface
+        # S_j = T_N·N + T_M·M + T_κ·κ at slip level k (column k + 1), from the sheets' forces at unit N, M, κ
+        centres = -h / 2 + (np.arange(n) + 0.5) * d
+        levels = np.arange(-1, len(model.levels))[:, None]
+        table = []
+        for unit in np.eye(3):
+            forces = self._layers_sigma(centres[None, :], *unit, 0.0, levels) * section.width * d
+            table.append(np.cumsum(forces[:, ::-1], axis=1)[:, ::-1][:, upper + 1].T)
+        self.table = np.concatenate(table)  # (3m, levels + 1): N per N, per N·mm and per 1/mm
+        # ψ(q) = Σ_{i ≤ k} onset_i·d_i + q·c_k past onset k, c = 1/(E·I_k) the tangent compliances
+        self.tangent_compliance = 1.0 / (E * model.tangent)
+        self.steps = np.concatenate([[self.solid], self.tangent_compliance[:-1]]) - self.tangent_compliance  # d
+        self.order = np.arange(len(model.levels))[:, None]
+
+    def _pressure(self, N, M, kappa, slip):
+        m = self.heights.size
+        rows = np.take(self.table, slip + 1, axis=1)  # (3m, sections)
+        above = rows[:m] * N + rows[m:2 * m] * M + rows[2 * m:] * kappa
+        return self.contact.pressure_at(kappa, above, N, self.fraction)
+
+    def _secant(self, q, limits):
+        """S(q) = ψ(q)/q and the slip level with the onsets of `DiscreteLaw.gain` at the carried limits (made
+        non-decreasing: a level whose onset falls below the one inside it slips with it)."""
+        model = self.model
+        onsets = model.onsets[:, None] + model.gain @ (limits - self.law.mu_p)
+        np.maximum.accumulate(np.maximum(onsets, 0.0, out=onsets), axis=0, out=onsets)
+        level = np.sum(onsets <= q, axis=0) - 1
+        kk = np.maximum(level, 0)
+        psi = np.sum(np.where(self.order <= kk, onsets * self.steps[:, None], 0.0), axis=0)
+        psi += q * self.tangent_compliance[kk]
+        with np.errstate(divide="ignore", invalid="ignore"):  # q = 0 past an onset only when μp = 0
+            secant = np.where(q > 0, psi / q, self.tangent_compliance[kk])
+        return np.where(level < 0, self.solid, secant), level
+
+    def _code(self, slip):
+        code = np.where(slip < 0, FULL_JAMMING, HALF_SLIPPING)
+        return np.where(slip == len(self.model.onsets) - 1, FULL_SLIPPING, code).astype(np.int8)
+
+    def _boundary(self, slip):
+        return np.where(slip >= 0, self.model.levels[np.maximum(slip, 0)], 0.0)
+
+    def _jammed(self, size):
+        return np.full(size, -1)
+
+    def _vacuum_slip(self, q):
+        return self.model._level(q)
