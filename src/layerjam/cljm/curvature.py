@@ -11,12 +11,12 @@ from __future__ import annotations
 import numpy as np
 
 from ..result import FULL_JAMMING, FULL_SLIPPING, HALF_SLIPPING
-from .formulations import DiscreteFormulation
+from .formulations import ConsistentFormulation, DiscreteFormulation
 from .section import SectionLaw
 
 #: continuum formulation: heights of the limit grid on 0 ≤ y ≤ h/2 − δ (the slip boundary's range); the
 #: deflection changes by < 1e-5 relative from 65 to 257 (docs/cljm.md)
-GRID = 65
+GRID = 33
 #: past differences kept by the Anderson update of the fixed point
 MEMORY = 2
 #: accepted states the start of the fixed point extrapolates from (3: quadratic)
@@ -61,6 +61,7 @@ class CurvatureLaw:
     Monotonic load paths only (no Masing branches)."""
 
     heights: np.ndarray  # |y| (mm) at which the limits are evaluated
+    mixed_slip = False  # whether the slip state is a continuous y_s that the Anderson update mixes with κ
 
     def _fixed_point(self, contact, tolerance: float, iterations: int):
         self.contact, self.tolerance, self.iterations = contact, tolerance, iterations
@@ -68,6 +69,7 @@ class CurvatureLaw:
         self.accepted = []  # (max|M|, limits (heights, sections) MPa) of the last two accepted states
         self.latest = None  # the limits of the last response since the last accepted state, if any
         self.last = None  # (slip, evaluations, converged) of the last response
+        self.slope_at = (None, None)  # (active sections, their carried limits) of the last response
         self.records: list[tuple] = []  # (N, M, κ, slip state) of every accepted state
         self.loads: list[float] = []
         self.worst_iterations = 0
@@ -116,23 +118,42 @@ class CurvatureLaw:
                 kappa[active] += (M - origin.M)[active] * (self.secant_compliance(q[active]) - self.solid)
                 slip[active] = self._vacuum_slip(q[active])
                 limits, evaluations = self._limits(N, M, kappa, slip), 1
-            x, past = None, ([], [])
+            x, past, n_active, scale = None, ([], []), int(np.count_nonzero(active)), 0.0
             while True:
                 compliance[active], slip[active] = self._secant(q[active], carried(limits)[:, active])
                 if done or evaluations >= self.iterations:
                     break
                 g = origin.kappa[active] + (M - origin.M)[active] * compliance[active]
+                if self.mixed_slip:  # y_s is continuous and feeds the pressure: mix it with κ (scaled to κ)
+                    scale = scale or float(np.max(np.abs(g))) / self.law.height + 1e-300
+                    g = np.concatenate([g, scale * np.maximum(slip[active], 0.0)])
                 x = g if x is None else self._anderson(x, g, *past)
-                kappa[active] = x
+                kappa[active] = x[:n_active]
+                if self.mixed_slip:
+                    slip[active] = x[n_active:] / scale
                 new = self._limits(N, M, kappa, slip)
                 evaluations += 1
                 done = np.max(np.abs(new - limits)) <= self.tolerance * self.law.mu_p
                 limits = new
         self.evaluations += evaluations
         self.latest = limits
+        self.slope_at = (active, carried(limits)[:, active] if limits is not None else None)
         self.last = (slip, evaluations, done)
         kappa = origin.kappa + (M - origin.M) * compliance
         return kappa, self._boundary(slip), q, compliance
+
+    def curvature_slope(self, Q, M, q, old, origin):
+        """∂κ/∂Q at fixed M of the last response's sections (limits held): its own secant law differentiated in
+        q where the section is on its virgin branch, else 0."""
+        active, limits = self.slope_at
+        out = np.zeros_like(q)
+        if limits is not None:
+            qa = q[active]
+            h = 1e-7 * np.maximum(qa, 1e-3)
+            ds = (self._secant(qa + h, limits)[0] - self._secant(qa, limits)[0]) / h
+            virgin = self.measure(Q, origin)[active] >= old["q_eff"][active]
+            out[active] = np.where(virgin, (M - origin.M)[active] * ds * np.sign(Q - origin.Q)[active] / origin.m, 0.0)
+        return out
 
     def _start(self, M):
         """The limits the fixed point starts from: the last response's since the last accepted state, else the
@@ -256,3 +277,85 @@ class CurvatureDiscreteFormulation(CurvatureLaw, DiscreteFormulation):
 
     def _vacuum_slip(self, q):
         return self.model._level(q)
+
+
+class CurvatureContinuumFormulation(CurvatureLaw, ConsistentFormulation):
+    """The continuum formulation with the curvature contact law, the n → ∞ limit of the finite-n one
+    (docs/cljm.md derives it). Each height y slips at L(y) = μ·max(p(y), 0) with the σ of Eq. 10 (blocks
+    σ = N/(bh) + K_J(|y| − y_s)·sign y, core N/(bh); K_J = −Eκ below the full-slip threshold, Eq. 12), whose
+    force above y gives p(y) = p − κ(S(y) − f(y)·N)/b = p + E·κ²·(t² − (|y| − y_s)₊²)/2, t = h/2 − y_s.
+    With the carried limit L̄(y) on a grid of `GRID` heights 0 ≤ y ≤ h/2 − δ the vertex-at-boundary blocks
+    become blocks whose shear parabola is tangent to L̄ at y_s, so the slip boundary reaches y_s at
+        q(y_s) = b·∫_{−y_s}^{y_s} L̄ dy + (4/3)·b·L̄(y_s)·t + (1/3)·b·L̄'(y_s)·t²
+    ((2/3)·μ·p·b·(h + y_s) when L̄ = μp), made non-decreasing; ψ(q) = ∫dq/(E·b·t³/6) (the blocks' own bending)
+    exactly for q piecewise linear between grid heights, and above the last height the n free layers."""
+
+    mixed_slip = True
+
+    def __init__(self, section: SectionLaw, youngs_modulus: float, contact, tolerance: float = 1e-6,
+                 iterations: int = 50, grid: int = GRID):
+        super().__init__(section, youngs_modulus)
+        self._fixed_point(contact, tolerance, iterations)
+        h, b = section.height, section.width
+        self.heights = np.linspace(0.0, section.y_s_max, grid)
+        self.dy = self.heights[1] - self.heights[0]
+        self.t = (h / 2 - self.heights)[:, None]  # block thickness at each grid height, mm
+        self.fraction = self.t / h  # f(y) = (h/2 − y)/h
+        # ψ between grid heights i − 1 and i per unit dq/dy: ∫ 6/(E·b·t³) dy = 3/(E·b)·(1/t_i² − 1/t_{i−1}²)
+        self.psi_rate = 3 / (youngs_modulus * b)
+        self.free = 1.0 / (youngs_modulus * section.layers * b * section.delta**3 / 12)
+
+    def _pressure(self, N, M, kappa, slip):
+        """p(y) with S(y) = f·N + K_J·b·(t² − (y − y_s)₊²)/2 of Eq. 10 with N_J/A_J → N/(bh) (uniform: it cancels
+        against f·N) and K_J = −12M/(b(h + y_s)(h − 2y_s)²) (Eq. 12; = −Eκ below the full-slip threshold)."""
+        h = self.law.height
+        y_s = np.maximum(slip, 0.0)
+        eta = np.maximum(self.heights[:, None] - y_s, 0.0)
+        half_k = -6 * M / ((h + y_s) * (h - 2 * y_s) ** 2)  # K_J·b/2, N/mm³
+        above = self.fraction * N + half_k * ((h / 2 - y_s) ** 2 - eta**2)  # Eq. 10 integrated above y
+        return self.contact.pressure_at(kappa, above, N, self.fraction)
+
+    def onsets(self, limits):
+        """(q(y), ψ(y)) at the grid heights for carried limits (heights, sections): the shear force at which the
+        slip boundary reaches each height (N, non-decreasing) and ψ there (1/(N·mm))."""
+        b, dy, t = self.law.width, self.dy, self.t
+        slope = np.empty_like(limits)  # L̄'(y): 0 at mid-height (L̄ is even), central inside, one-sided at the top
+        slope[0] = 0.0
+        slope[1:-1] = (limits[2:] - limits[:-2]) / (2 * dy)
+        slope[-1] = (3 * limits[-1] - 4 * limits[-2] + limits[-3]) / (2 * dy)
+        core = np.zeros_like(limits)  # b·∫_{−y}^{y} L̄ dy (trapezoid)
+        np.cumsum((limits[1:] + limits[:-1]) * dy, axis=0, out=core[1:])
+        onset = np.maximum.accumulate(b * (core + (4 / 3) * limits * t + (1 / 3) * slope * t**2), axis=0)
+        inv_t2 = 1 / t**2
+        psi = np.zeros_like(onset)  # ψ at each grid height's onset
+        np.cumsum(np.diff(onset, axis=0) / dy * self.psi_rate * np.diff(inv_t2, axis=0), axis=0, out=psi[1:])
+        psi += onset[0] * self.solid
+        return onset, psi
+
+    def _secant(self, q, limits):
+        onset, psi = self.onsets(limits)
+        inv_t2, dy, m = 1 / self.t**2, self.dy, self.heights.size
+        k = np.sum(onset <= q, axis=0) - 1
+        kk, up = np.clip(k, 0, m - 1), np.clip(k + 1, 0, m - 1)
+        cols = np.arange(q.size)
+        at, nxt = onset[kk, cols], onset[up, cols]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            y_s = np.where(k < m - 1, self.heights[kk] + (q - at) / (nxt - at) * dy, self.heights[-1])
+            rate = (nxt - at) / dy
+            inside = psi[kk, cols] + rate * self.psi_rate * (1 / (self.law.height / 2 - y_s) ** 2 - inv_t2[kk, 0])
+            full = psi[-1] + (q - onset[-1]) * self.free
+            secant = np.where(k < m - 1, inside, full) / q
+        return np.where(k < 0, self.solid, secant), np.where(k < 0, -1.0, y_s)
+
+    def _code(self, slip):
+        code = np.where(slip < 0, FULL_JAMMING, HALF_SLIPPING)
+        return np.where(slip >= self.heights[-1], FULL_SLIPPING, code).astype(np.int8)
+
+    def _boundary(self, slip):
+        return np.maximum(slip, 0.0)
+
+    def _jammed(self, size):
+        return np.full(size, -1.0)
+
+    def _vacuum_slip(self, q):
+        return self.model.slip_boundary(q)

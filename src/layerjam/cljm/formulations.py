@@ -236,15 +236,14 @@ def make(problem, options):
         return PaperFormulation(section, E, options.inertia or "paper", options.step_rule == "trapezoid", tolerance)
     contact = ContactLaw.of(problem, options.contact_pressure)
     if contact.curved:
-        if not options.discrete_layers:
-            raise UnsupportedFeatureError("cljm", "contact_pressure = 'curvature' with formulation 'continuum'",
-                                          'use formulation = "finite_n" (docs/cljm.md)')
         if not problem.is_monotonic:
             raise UnsupportedFeatureError("cljm", "contact_pressure = 'curvature' on a load path with a reversal",
                                           "give a monotonic load.path or use model = 'layers'")
-        from .curvature import CurvatureDiscreteFormulation  # here: curvature.py builds on this module
+        from . import curvature  # here: curvature.py builds on this module
 
-        return CurvatureDiscreteFormulation(section, E, contact)
+        if options.discrete_layers:
+            return curvature.CurvatureDiscreteFormulation(section, E, contact)
+        return curvature.CurvatureContinuumFormulation(section, E, contact)
     if options.discrete_layers:
         return DiscreteFormulation(section, E)
     return ConsistentFormulation(section, E)
