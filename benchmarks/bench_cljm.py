@@ -65,15 +65,6 @@ def main() -> None:
         ratio = value / times["paper", geometry]
         print(f"FEA case n = 25 to 4.5 N, {geometry:5s} {label:10s}: {1e3 * value:6.1f} ms "
               f"(ratio to paper {ratio:.2f})")
-    # issue 10: the curvature contact law against the vacuum law, finite-n, side by side (target ratio ≤ 3)
-    for name, case in (("FEA n = 10 to 5.5 N", paper_fea(10, 5.5)), ("experiment to 3 N", paper_experiment(3.0))):
-        for geometry in ("small", "large"):
-            laws = {}
-            for law in ("vacuum", "curvature"):
-                opts = CljmOptions(geometry=geometry, contact_pressure=law)
-                laws[law] = median_time(lambda o=opts, c=case: solve(c, o), repeat=5)
-            print(f"{name}, finite-n, {geometry:5s}: vacuum {1e3 * laws['vacuum']:6.1f} ms, curvature "
-                  f"{1e3 * laws['curvature']:6.1f} ms (ratio {laws['curvature'] / laws['vacuum']:.2f}, target ≤ 3)")
     cycle = paper_fea(25, 4.0, path=(0, 1, 0, -1, 0, 1))
     for label, options in (("paper", {}), ("consistent", {"formulation": "consistent"}),
                            ("finite-n", {"formulation": "consistent", "discrete_layers": True})):

@@ -1,0 +1,43 @@
+"""Speed of the curvature contact law in the continuum model (issue 10: no more than 3× the vacuum law's time):
+the finite-n and continuum formulations, FEA case n = 10 to 5.5 N and the experiment case to 3 N, both geometries.
+
+Run: python benchmarks/bench_contact.py   (vacuum and curvature timed alternately in one run, best of `REPEAT`)
+"""
+
+from __future__ import annotations
+
+import time
+
+from layerjam import paper_experiment, paper_fea
+from layerjam.cljm import CljmOptions, solve
+
+TARGET_RATIO = 3.0
+REPEAT = 7
+
+
+def best_of_pair(first, second, repeat: int = REPEAT) -> tuple[float, float]:
+    """Best times (s) of two callables run alternately, so that both see the same machine load."""
+    first(), second()  # warm-up
+    times = ([], [])
+    for _ in range(repeat):
+        for fn, out in zip((first, second), times, strict=True):
+            start = time.perf_counter()
+            fn()
+            out.append(time.perf_counter() - start)
+    return min(times[0]), min(times[1])
+
+
+def main() -> None:
+    for name, case in (("FEA n = 10 to 5.5 N", paper_fea(10, 5.5)), ("experiment to 3 N", paper_experiment(3.0))):
+        for formulation in ("finite_n", "continuum"):
+            for geometry in ("small", "large"):
+                opts = {law: CljmOptions(formulation=formulation, geometry=geometry, contact_pressure=law)
+                        for law in ("vacuum", "curvature")}
+                vacuum, curved = best_of_pair(lambda o=opts["vacuum"], c=case: solve(c, o),
+                                              lambda o=opts["curvature"], c=case: solve(c, o))
+                print(f"{name}, {formulation:9s}, {geometry:5s}: vacuum {1e3 * vacuum:6.1f} ms, curvature "
+                      f"{1e3 * curved:6.1f} ms (ratio {curved / vacuum:.2f}, target ≤ {TARGET_RATIO:g})", flush=True)
+
+
+if __name__ == "__main__":
+    main()
