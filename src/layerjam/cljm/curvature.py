@@ -69,7 +69,7 @@ class CurvatureLaw:
         self.accepted = []  # (max|M|, limits (heights, sections) MPa) of the last two accepted states
         self.latest = None  # the limits of the last response since the last accepted state, if any
         self.last = None  # (slip, evaluations, converged) of the last response
-        self.slope_at = (None, None)  # (active sections, their carried limits) of the last response
+        self.slope_at = (None, None)  # (tangent dψ/dq, secant compliance) of the last response, 1/(N·mm²)
         self.records: list[tuple] = []  # (N, M, κ, slip state) of every accepted state
         self.loads: list[float] = []
         self.worst_iterations = 0
@@ -90,6 +90,10 @@ class CurvatureLaw:
 
     def _boundary(self, slip) -> np.ndarray:
         """The slip boundary y_s (mm) of a slip state."""
+        raise NotImplementedError
+
+    def _tangent(self, slip) -> np.ndarray:
+        """dψ/dq (1/(N·mm²)) of a slip state: the stiffness that carries a further dQ·ds of moment."""
         raise NotImplementedError
 
     def _jammed(self, size: int):
@@ -137,23 +141,19 @@ class CurvatureLaw:
                 limits = new
         self.evaluations += evaluations
         self.latest = limits
-        self.slope_at = (active, carried(limits)[:, active] if limits is not None else None)
+        self.slope_at = (self._tangent(slip), compliance)
         self.last = (slip, evaluations, done)
         kappa = origin.kappa + (M - origin.M) * compliance
         return kappa, self._boundary(slip), q, compliance
 
     def curvature_slope(self, Q, M, q, old, origin):
-        """∂κ/∂Q at fixed M of the last response's sections (limits held): its own secant law differentiated in
-        q where the section is on its virgin branch, else 0."""
-        active, limits = self.slope_at
-        out = np.zeros_like(q)
-        if limits is not None:
-            qa = q[active]
-            h = 1e-7 * np.maximum(qa, 1e-3)
-            ds = (self._secant(qa + h, limits)[0] - self._secant(qa, limits)[0]) / h
-            virgin = self.measure(Q, origin)[active] >= old["q_eff"][active]
-            out[active] = np.where(virgin, (M - origin.M)[active] * ds * np.sign(Q - origin.Q)[active] / origin.m, 0.0)
-        return out
+        """∂κ/∂Q at fixed M of the last response (limits held): (M − M_o)·dS/dq with dS/dq = (dψ/dq − S)/q, dψ/dq
+        the tangent compliance of the slip state, where the section is on its virgin branch, else 0."""
+        tangent, secant = self.slope_at
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ds = np.where(q > 0, (tangent - secant) / q, 0.0)
+        virgin = self.measure(Q, origin) >= old["q_eff"]
+        return np.where(virgin, (M - origin.M) * ds * np.sign(Q - origin.Q) / origin.m, 0.0)
 
     def _start(self, M):
         """The limits the fixed point starts from: the last response's since the last accepted state, else the
@@ -272,6 +272,9 @@ class CurvatureDiscreteFormulation(CurvatureLaw, DiscreteFormulation):
     def _boundary(self, slip):
         return np.where(slip >= 0, self.model.levels[np.maximum(slip, 0)], 0.0)
 
+    def _tangent(self, slip):
+        return np.where(slip >= 0, self.tangent_compliance[np.maximum(slip, 0)], self.solid)
+
     def _jammed(self, size):
         return np.full(size, -1)
 
@@ -303,6 +306,8 @@ class CurvatureContinuumFormulation(CurvatureLaw, ConsistentFormulation):
         self.fraction = self.t / h  # f(y) = (h/2 − y)/h
         # ψ between grid heights i − 1 and i per unit dq/dy: ∫ 6/(E·b·t³) dy = 3/(E·b)·(1/t_i² − 1/t_{i−1}²)
         self.psi_rate = 3 / (youngs_modulus * b)
+        self.psi_step = self.psi_rate / self.dy * np.diff(1 / self.t**2, axis=0)
+        self.block, self.bend = 4 / 3 * b * self.t, b * self.t**2 / 3
         self.free = 1.0 / (youngs_modulus * section.layers * b * section.delta**3 / 12)
 
     def _pressure(self, N, M, kappa, slip):
@@ -318,18 +323,20 @@ class CurvatureContinuumFormulation(CurvatureLaw, ConsistentFormulation):
     def onsets(self, limits):
         """(q(y), ψ(y)) at the grid heights for carried limits (heights, sections): the shear force at which the
         slip boundary reaches each height (N, non-decreasing) and ψ there (1/(N·mm))."""
-        b, dy, t = self.law.width, self.dy, self.t
+        dy = self.dy
         slope = np.empty_like(limits)  # L̄'(y): 0 at mid-height (L̄ is even), central inside, one-sided at the top
         slope[0] = 0.0
-        slope[1:-1] = (limits[2:] - limits[:-2]) / (2 * dy)
+        np.subtract(limits[2:], limits[:-2], out=slope[1:-1])
+        slope[1:-1] *= 0.5 / dy
         slope[-1] = (3 * limits[-1] - 4 * limits[-2] + limits[-3]) / (2 * dy)
-        core = np.zeros_like(limits)  # b·∫_{−y}^{y} L̄ dy (trapezoid)
-        np.cumsum((limits[1:] + limits[:-1]) * dy, axis=0, out=core[1:])
-        onset = np.maximum.accumulate(b * (core + (4 / 3) * limits * t + (1 / 3) * slope * t**2), axis=0)
-        inv_t2 = 1 / t**2
-        psi = np.zeros_like(onset)  # ψ at each grid height's onset
-        np.cumsum(np.diff(onset, axis=0) / dy * self.psi_rate * np.diff(inv_t2, axis=0), axis=0, out=psi[1:])
-        psi += onset[0] * self.solid
+        onset = np.zeros_like(limits)  # b·∫_{−y}^{y} L̄ dy (trapezoid) ...
+        np.cumsum((limits[1:] + limits[:-1]) * (self.law.width * dy), axis=0, out=onset[1:])
+        onset += limits * self.block + slope * self.bend  # ... + (4/3)·b·L̄·t + (1/3)·b·L̄'·t²
+        np.maximum.accumulate(onset, axis=0, out=onset)
+        psi = np.empty_like(onset)  # ψ at each grid height's onset
+        psi[0] = onset[0] * self.solid
+        np.cumsum(np.diff(onset, axis=0) * self.psi_step, axis=0, out=psi[1:])
+        psi[1:] += psi[0]
         return onset, psi
 
     def _secant(self, q, limits):
@@ -353,6 +360,10 @@ class CurvatureContinuumFormulation(CurvatureLaw, ConsistentFormulation):
 
     def _boundary(self, slip):
         return np.maximum(slip, 0.0)
+
+    def _tangent(self, slip):
+        blocks = 2 * self.psi_rate / (self.law.height / 2 - np.maximum(slip, 0.0)) ** 3  # 1/(E·b·t³/6)
+        return np.where(slip < 0, self.solid, np.where(slip >= self.heights[-1], self.free, blocks))
 
     def _jammed(self, size):
         return np.full(size, -1.0)
