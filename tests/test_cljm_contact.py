@@ -119,7 +119,7 @@ def test_continuum_pressure_is_the_force_above_of_its_own_sigma():
 
 def test_continuum_is_the_limit_of_finite_n():
     """The FEA case (small geometry) at 4 and 5 N: the gap between the continuum and finite-n formulations under
-    the curvature law closes as n grows (measured 7.9/1.1/0.07 % at 4 N, 20/3.3/0.4 % at 5 N for n = 10/25/100)."""
+    the curvature law closes as n grows (measured 7.9/1.1/0.07 % at 4 N, 22/3.4/0.18 % at 5 N for n = 10/25/100)."""
     gaps = []
     for n in (10, 25, 100):
         problem = cases.paper_fea(n, 5.0)

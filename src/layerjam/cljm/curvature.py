@@ -17,8 +17,6 @@ from .section import SectionLaw
 #: continuum formulation: heights of the limit grid on 0 ≤ y ≤ h/2 − δ (the slip boundary's range); the
 #: deflection changes by < 1e-5 relative from 65 to 257 (docs/cljm.md)
 GRID = 33
-#: past differences kept by the Anderson update of the fixed point
-MEMORY = 2
 #: accepted states the start of the fixed point extrapolates from (3: quadratic)
 ORDER = 2
 
@@ -112,33 +110,37 @@ class CurvatureLaw:
         N = np.zeros_like(q) if N is None else N
         compliance = np.full(q.shape, self.solid)
         slip = self._jammed(q.size)
-        active = q >= self.model.q_slip  # below it no limit ≥ μp can make the section slip
+        active = np.flatnonzero(q >= self.model.q_slip)  # below q_slip no limit ≥ μp can make a section slip
         evaluations, done, limits = 0, True, None
-        if active.any():
+        if active.size:
+            if active.size == q.size:
+                active = slice(None)  # (a slice indexes faster)
             carried, done = Carried(M), False
-            kappa = origin.kappa + (M - origin.M) * compliance
+            dm = M - origin.M
+            kappa = origin.kappa + dm * compliance
+            q_a, dm_a, k0_a = q[active], dm[active], origin.kappa[active]
             limits = self._start(M)
             if limits is None:  # the first slip: the limits at the vacuum law's κ and slip state
-                kappa[active] += (M - origin.M)[active] * (self.secant_compliance(q[active]) - self.solid)
-                slip[active] = self._vacuum_slip(q[active])
+                kappa[active] += dm_a * (self.secant_compliance(q_a) - self.solid)
+                slip[active] = self._vacuum_slip(q_a)
                 limits, evaluations = self._limits(N, M, kappa, slip), 1
-            x, past, n_active, scale = None, ([], []), int(np.count_nonzero(active)), 0.0
+            x, past, scale = None, [], 0.0
             while True:
-                compliance[active], slip[active] = self._secant(q[active], carried(limits)[:, active])
+                c_a, s_a = self._secant(q_a, carried(limits)[:, active])
                 if done or evaluations >= self.iterations:
                     break
-                g = origin.kappa[active] + (M - origin.M)[active] * compliance[active]
+                g = k0_a + dm_a * c_a
                 if self.mixed_slip:  # y_s is continuous and feeds the pressure: mix it with κ (scaled to κ)
                     scale = scale or float(np.max(np.abs(g))) / self.law.height + 1e-300
-                    g = np.concatenate([g, scale * np.maximum(slip[active], 0.0)])
-                x = g if x is None else self._anderson(x, g, *past)
-                kappa[active] = x[:n_active]
-                if self.mixed_slip:
-                    slip[active] = x[n_active:] / scale
+                    g = np.concatenate([g, scale * np.maximum(s_a, 0.0)])
+                x = g if x is None else self._anderson(x, g, past)
+                kappa[active] = x[:c_a.size]
+                slip[active] = x[c_a.size:] / scale if self.mixed_slip else s_a
                 new = self._limits(N, M, kappa, slip)
                 evaluations += 1
                 done = np.max(np.abs(new - limits)) <= self.tolerance * self.law.mu_p
                 limits = new
+            compliance[active], slip[active] = c_a, s_a
         self.evaluations += evaluations
         self.latest = limits
         self.slope_at = (self._tangent(slip), compliance)
@@ -167,17 +169,26 @@ class CurvatureLaw:
         return l1 + min(max(ratio, 0.0), 1.0) * (l1 - l0)
 
     @staticmethod
-    def _anderson(x, g, past_x, past_g):
-        """The next iterate of x = G(x) from the last `MEMORY` + 1 iterates (Anderson mixing; G(x) first)."""
-        past_x.append(x)
-        past_g.append(g)
-        del past_x[:-MEMORY - 1], past_g[:-MEMORY - 1]
-        if len(past_x) == 1:
+    def _anderson(x, g, past):
+        """The next iterate of x = G(x) from this and the last two iterates (Anderson mixing, memory 2: the
+        combination of the last residuals f = G(x) − x of least norm, x' = g − Σγ_j·Δg_j; G(x) first).
+        `past` holds the (g, f) of earlier iterates."""
+        f = g - x
+        past.append((g, f))
+        del past[:-3]
+        if len(past) == 1:
             return g
-        f = np.array(past_g) - np.array(past_x)  # residuals, (k, active)
-        df = np.diff(f, axis=0)
-        gamma, *_ = np.linalg.lstsq(df.T, f[-1], rcond=None)
-        return g - gamma @ np.diff(np.array(past_g), axis=0)
+        dg = np.array([b[0] - a[0] for a, b in zip(past, past[1:], strict=False)])
+        df = np.array([b[1] - a[1] for a, b in zip(past, past[1:], strict=False)])
+        gram, rhs = df @ df.T, df @ f
+        if len(past) == 3:  # 2 × 2 normal equations by Cramer's rule
+            det = gram[0, 0] * gram[1, 1] - gram[0, 1] ** 2
+            if det > 1e-12 * gram[0, 0] * gram[1, 1]:
+                gamma = np.array([rhs[0] * gram[1, 1] - rhs[1] * gram[0, 1],
+                                  rhs[1] * gram[0, 0] - rhs[0] * gram[0, 1]]) / det
+                return g - gamma @ dg
+            dg, gram, rhs = dg[1:], gram[1:, 1:], rhs[1:]  # nearly dependent: the last difference alone
+        return g - rhs[0] / gram[0, 0] * dg[0] if gram[0, 0] > 0 else g
 
     def section_state(self, state):
         if self.last is None:  # the unloaded start
@@ -243,7 +254,6 @@ class CurvatureDiscreteFormulation(CurvatureLaw, DiscreteFormulation):
         # ψ(q) = Σ_{i ≤ k} onset_i·d_i + q·c_k past onset k, c = 1/(E·I_k) the tangent compliances
         self.tangent_compliance = 1.0 / (E * model.tangent)
         self.steps = np.concatenate([[self.solid], self.tangent_compliance[:-1]]) - self.tangent_compliance  # d
-        self.order = np.arange(len(model.levels))[:, None]
 
     def _pressure(self, N, M, kappa, slip):
         m = self.heights.size
@@ -259,7 +269,7 @@ class CurvatureDiscreteFormulation(CurvatureLaw, DiscreteFormulation):
         np.maximum.accumulate(np.maximum(onsets, 0.0, out=onsets), axis=0, out=onsets)
         level = np.sum(onsets <= q, axis=0) - 1
         kk = np.maximum(level, 0)
-        psi = np.sum(np.where(self.order <= kk, onsets * self.steps[:, None], 0.0), axis=0)
+        psi = np.take_along_axis(np.cumsum(onsets * self.steps[:, None], axis=0), kk[None, :], axis=0)[0]
         psi += q * self.tangent_compliance[kk]
         with np.errstate(divide="ignore", invalid="ignore"):  # q = 0 past an onset only when μp = 0
             secant = np.where(q > 0, psi / q, self.tangent_compliance[kk])
