@@ -214,9 +214,8 @@ class CurvatureLaw:
         N, M, kappa, slip = (np.concatenate(v) for v in zip(*self.records, strict=True))
         steps = len(self.records)
         pressure = self._pressure(N, M, kappa, slip).reshape(self.heights.size, steps, -1).transpose(1, 0, 2)
-        separated = np.argwhere(pressure <= 0)  # (steps, heights, sections)
-        if separated.size:
-            step, level, section = separated[0]
+        if np.any(pressure <= 0):  # (steps, heights, sections)
+            step, level, section = np.argwhere(pressure <= 0)[0]
             flags.append(f"the sheets would separate (p_k ≤ 0, friction limit 0 there) at |y| = "
                          f"{self.heights[level]:.4g} mm, section {section}, from {at(step)}")
         if self.unconverged:
@@ -243,21 +242,21 @@ class CurvatureDiscreteFormulation(CurvatureLaw, DiscreteFormulation):
         self.heights = model.levels
         upper = np.rint((model.levels + h / 2) / d).astype(int) - 1  # interface (0 at the bottom) of level j
         self.fraction = ((n - 1 - upper) / n)[:, None]  # f_j of that interface
-        # S_j = T_N·N + T_M·M + T_κ·κ at slip level k (column k + 1), from the sheets' forces at unit N, M, κ
+        # S_j = T_N·N + T_M·M + T_κ·κ at slip level k (row k + 1), from the sheets' forces at unit N, M, κ
         centres = -h / 2 + (np.arange(n) + 0.5) * d
         levels = np.arange(-1, len(model.levels))[:, None]
         table = []
         for unit in np.eye(3):
             forces = self._layers_sigma(centres[None, :], *unit, 0.0, levels) * section.width * d
             table.append(np.cumsum(forces[:, ::-1], axis=1)[:, ::-1][:, upper + 1].T)
-        self.table = np.concatenate(table)  # (3m, levels + 1): N per N, per N·mm and per 1/mm
+        self.table = np.ascontiguousarray(np.concatenate(table).T)  # (levels + 1, 3m): N per N, N·mm and 1/mm
         # ψ(q) = Σ_{i ≤ k} onset_i·d_i + q·c_k past onset k, c = 1/(E·I_k) the tangent compliances
         self.tangent_compliance = 1.0 / (E * model.tangent)
         self.steps = np.concatenate([[self.solid], self.tangent_compliance[:-1]]) - self.tangent_compliance  # d
 
     def _pressure(self, N, M, kappa, slip):
         m = self.heights.size
-        rows = np.take(self.table, slip + 1, axis=1)  # (3m, sections)
+        rows = self.table[slip + 1].T  # (3m, sections)
         above = rows[:m] * N + rows[m:2 * m] * M + rows[2 * m:] * kappa
         return self.contact.pressure_at(kappa, above, N, self.fraction)
 
@@ -269,10 +268,10 @@ class CurvatureDiscreteFormulation(CurvatureLaw, DiscreteFormulation):
         np.maximum.accumulate(np.maximum(onsets, 0.0, out=onsets), axis=0, out=onsets)
         level = np.sum(onsets <= q, axis=0) - 1
         kk = np.maximum(level, 0)
-        psi = np.take_along_axis(np.cumsum(onsets * self.steps[:, None], axis=0), kk[None, :], axis=0)[0]
-        psi += q * self.tangent_compliance[kk]
-        with np.errstate(divide="ignore", invalid="ignore"):  # q = 0 past an onset only when μp = 0
-            secant = np.where(q > 0, psi / q, self.tangent_compliance[kk])
+        tangent = self.tangent_compliance[kk]
+        psi = np.cumsum(onsets * self.steps[:, None], axis=0)[kk, np.arange(q.size)] + q * tangent
+        positive = q > 0  # q = 0 past an onset only when μp = 0: the tangent there
+        secant = np.where(positive, psi / np.where(positive, q, 1.0), tangent)
         return np.where(level < 0, self.solid, secant), level
 
     def _code(self, slip):
