@@ -157,6 +157,18 @@ def test_response_is_the_plain_fixed_point(formulation):
     assert np.allclose(y_s, form._boundary(slip), rtol=0, atol=1e-5 * problem.beam.height)
 
 
+def test_the_design_fast_path_is_not_taken():
+    """`design.metrics.fast_curve` evaluates the vacuum secant law for all steps at once: with the curvature law
+    it would give the vacuum curve (17.07 against 9.94 mm at 5 N, FEA case n = 10), so the sweep must solve."""
+    from layerjam.design.metrics import fast_applies
+
+    for formulation in FORMULATIONS:
+        options = CljmOptions(geometry="small", formulation=formulation)
+        assert fast_applies(cases.paper_fea(10, 5.0), "cljm", options)
+        curved = dataclasses.replace(options, contact_pressure="curvature")
+        assert not fast_applies(cases.paper_fea(10, 5.0), "cljm", curved)
+
+
 def test_options():
     with pytest.raises(InputError, match="solver.contact_pressure"):
         CljmOptions(formulation="paper", contact_pressure="curvature")

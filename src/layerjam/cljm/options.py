@@ -59,7 +59,8 @@ class CljmOptions:
                             "et al. (docs/cljm.md)", choices=("free", "restrain"))
     contact_pressure: str = option("vacuum", "interface pressure of the friction limit: 'vacuum' (μ·p, the paper's) "
                                    "or 'curvature' (μ·max(p_k, 0), p_k from the curved sheets' equilibrium, "
-                                   "layerjam.contact; finite_n and continuum formulations, monotonic load paths; docs/cljm.md)",
+                                   "layerjam.contact; finite_n and continuum formulations, monotonic load paths; "
+                                   "docs/cljm.md)",
                                    choices=("vacuum", "curvature"))
 
     def __post_init__(self):

@@ -96,10 +96,10 @@ def result_row(result, problem, at_deflection, density) -> dict:
 def fast_applies(problem, model_name: str, options) -> bool:
     """Whether `fast_curve` gives the same curve as the solver: the consistent formulations in small geometry
     (a secant law κ = M·S(|Q|), no step-size dependence) on a straight cantilever under a tip force alone along
-    a monotonic path, without energy."""
+    a monotonic path, without energy, under the vacuum contact law (the curvature law's limits follow κ)."""
     loads = problem.loads
     return (model_name == "cljm" and options.formulation in ("continuum", "finite_n")
-            and options.geometry == "small"
+            and options.geometry == "small" and options.contact_pressure == "vacuum"
             and problem.support.type == "cantilever" and not loads.points
             and problem.beam.is_straight and not loads.has_distributed and loads.tip_moment == 0
             and problem.is_monotonic and not options.energy)
