@@ -7,6 +7,7 @@ from scipy.integrate import solve_bvp
 
 import layerjam as lj
 from layerjam import cases
+from layerjam.cljm import CljmOptions
 from layerjam.contact import ContactLaw, force_above
 from layerjam.layers import LayersOptions
 
@@ -116,6 +117,28 @@ def test_two_sheets_match_the_ode_along_the_beam(kind, geometry):
     assert result.fields["theta"][-1][-1] == pytest.approx(z[0][-1], rel=1e-3)
     if kind == "curvature":  # the effect is there, and of the size the ODE gives
         assert z[4][0] > 1.05 * 0.5 * 0.1 * 20.0 * 40.0
+
+
+def test_two_sheets_finite_n_continuum_model_matches_the_ode():
+    """The finite-n continuum formulation with n = 2 (one interface, its block force the friction carried from the
+    tip, `cljm/curvature.py`) against the same ODE: small geometry within 1e-5 with both laws (measured 1.6e-6 and
+    1.8e-6: the section law is exact for two sheets); in large geometry the model is 0.7 % off with both laws (no
+    axial stretch in the CLJM), but the curvature law's effect, curvature/vacuum, matches within 1e-3 (3e-4)."""
+    force = (0.0, -8.0)
+    p = lj.Problem(beam=lj.Beam(40.0, 20.0, 5.0, 2, 300.0, 0.5), pressure=0.1, loads=lj.Loads(tip_force=force))
+    ratios = []
+    for geometry in ("small", "large"):
+        tips = {}
+        for kind in ("vacuum", "curvature"):
+            z = two_sheet_ode(force, ContactLaw.of(p, kind), 400, geometry)
+            result = lj.solve(p, "cljm", CljmOptions(geometry=geometry, contact_pressure=kind))
+            tips[kind] = result.tip_dy[-1], z[3][-1]
+            if geometry == "small":
+                assert result.tip_dy[-1] == pytest.approx(z[3][-1], rel=1e-5)
+                assert result.fields["theta"][-1][-1] == pytest.approx(z[0][-1], rel=1e-5)
+        ratios.append([tips["curvature"][k] / tips["vacuum"][k] for k in (0, 1)])
+    assert ratios[1][0] == pytest.approx(ratios[1][1], abs=1e-3)
+    assert ratios[0][1] < 0.98  # the law matters here
 
 
 def curvature_pressure(result, step):
