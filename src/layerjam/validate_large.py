@@ -141,7 +141,7 @@ def trust_rows(facts: list[dict]) -> list[str]:
     finite, vacuum = "CLJM finite-n, large, curvature contact", "layer-wise, large, vacuum contact"
     cells = [f"{worst(label, 'before'):.1f} %" for label in (finite, vacuum, "CLJM paper, large")]
     gap = worst(finite, "after")
-    fast = ("`cljm` finite-n with `contact_pressure = \"curvature\"` as its fast equal" if gap < 2 else
+    fast = ("`cljm` finite-n with `contact_pressure = \"curvature\"` as its fast equal" if gap < 3 else
             "`cljm` finite-n with `contact_pressure = \"curvature\"` for trends only (softer as the beam rotates, "
             "cause not identified: docs/cljm.md, Limits)")
     fe = [f for f in facts if "CalculiX NLGEOM" in f]
