@@ -92,8 +92,7 @@ def run_demo(out: Path, formats=("png",), dpi: int = 200) -> str:
             for label, text in notes.items():
                 (work / tag / f"{slug(label)}_notes.txt").write_text("\n".join(text) + "\n", encoding="utf-8")
             lines.append(f"  notes: {sum(map(len, notes.values()))} in {tag}/*_notes.txt; small deflections beyond "
-                         "L/2 are not physical: read the large-geometry rows, and past first slip at large "
-                         "rotations the layer-wise ones (docs/VALIDATION.md)")
+                         "L/2 are not physical: read the large-geometry rows (docs/VALIDATION.md)")
         lines.append("deflections at the load point (mm), each at a solved step")
         (work / "summary.md").write_text("# layerjam demo\n\n```\n" + "\n".join(lines) + "\n```\n", encoding="utf-8")
     lines.append(f"figures and tables (summary.md) in {out}/")
