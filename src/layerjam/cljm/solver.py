@@ -70,15 +70,15 @@ def solve(problem: Problem, options: CljmOptions | None = None, progress=None) -
 
 
 def _shear_measure(problem: Problem, options: CljmOptions) -> str:
-    """'outboard' for the finite-n and continuum formulations on a cantilever in large geometry under a tip force
-    and moment alone, else 'local'. The section laws are derived on a straight cantilever under a tip force, where
-    Q is uniform and equals its outboard mean; on the bent beam Q = F·cos θ varies, and the mean is what sets the
-    sheets' friction forces accumulated from the tip (the finite-n variant then meets the layer-wise model in large
-    geometry: docs/cljm.md)."""
+    """'outboard' for the finite-n and continuum formulations on a cantilever in large geometry under one point
+    force (the tip force, or one load.point_forces entry) and a tip moment, else 'local'. The section laws are
+    derived on a straight cantilever under a tip force, where Q is uniform and equals its mean out to the load; on
+    the bent beam Q = F·cos θ varies, and the mean is what sets the sheets' friction forces accumulated from the
+    load (the finite-n variant then meets the layer-wise model in large geometry: docs/cljm.md)."""
     loads = problem.loads
-    tip_only = not loads.has_distributed and not loads.points
+    single = not loads.has_distributed and len({p.at for p in problem.point_loads}) <= 1
     large = options.geometry == "large" and isinstance(problem.support, Cantilever)
-    return "outboard" if large and tip_only and options.formulation != "paper" else "local"
+    return "outboard" if large and single and options.formulation != "paper" else "local"
 
 
 def _check_supported(problem: Problem, options: CljmOptions) -> None:
@@ -159,6 +159,9 @@ class _Run:
         self.q = loads.distributed_at(self.s) if loads.has_distributed else None
         self.small = options.geometry == "small"
         self.outboard = options.shear_measure == "outboard"
+        # the outer end of the loads: the outboard mean of Q is taken out to it (beyond it Q = 0 without q)
+        ends = [p.at for p in problem.point_loads] + ([beam.length] if loads.tip_moment else [])
+        self.load_end = int(np.argmin(np.abs(self.s - max(ends, default=beam.length))))
         self.basis: tuple = ()  # the redundants' unit fields (Q_k, M_k) of an indeterminate support
         self.restrain_at = None  # load factor of first slip where stuck overhangs start to clamp the span
         self.kappa_ref = np.zeros_like(self.s)  # the curvature the redundants' compatibility is measured from
@@ -403,12 +406,14 @@ class _Run:
 
     def _law_shear(self, Q: np.ndarray, M: np.ndarray) -> np.ndarray:
         """The shear force the section law sees (N): Q, or with `shear_measure = "outboard"` its mean over the
-        beam outboard of each section, (M(L) − M(s))/(L − s) since dM/ds = Q (the local Q at the tip)."""
+        beam from each section out to the outermost load s_F, (M(s_F) − M(s))/(s_F − s) since dM/ds = Q (the
+        local Q at and beyond s_F)."""
         if not self.outboard:
             return Q
-        arm = self.s[-1] - self.s
+        end = self.load_end
+        arm = self.s[end] - self.s
         with np.errstate(divide="ignore", invalid="ignore"):
-            return np.where(arm > 0, (M[-1] - M) / arm, Q)
+            return np.where(arm > 0, (M[end] - M) / arm, Q)
 
     def _response(self, Q: np.ndarray, M: np.ndarray, N: np.ndarray, with_compliance: bool = False):
         """(θ, κ, y_s, q) of the sections under Q, M and N on the current branch (and the compliance used)."""
