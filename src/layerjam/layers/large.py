@@ -30,10 +30,9 @@ from .corotational import Mesh
 from .mesh import dot, norm
 from .options import LayersOptions
 from .output import SLIP_TOLERANCE
-from .solver import LINE_SEARCH_SLOPE, LOW_RANK, NAME, Solver, illinois, load_targets, stick_stiffness
+from .solver import AHEAD_ITERATIONS, LINE_SEARCH_SLOPE, LOW_RANK, NAME, NEW_COLUMNS, Solver, illinois, load_targets, slip_ahead, stick_stiffness
 
 CAP_TOLERANCE = 1e-6  # fixed point of the curvature friction limit, relative to μp
-AHEAD, AHEAD_ITERATIONS = 0.05, 4  # see LargeSolver.step
 SLOW = 0.1  # refactorise the tangent after an iteration that reduced the residual by less than this factor
 
 
@@ -64,7 +63,7 @@ class LargeSolver(Solver):
         self.u = np.zeros(mesh.ndof)
         self.gp = np.zeros(self.slip_op.shape[0])
         self.force_norm = norm(self.residual_loads(self.u, 1.0)) or 1.0
-        self.factor, self.factor_stick = None, None
+        self.factor = None
         self.factorisations = self.iterations = self.cuts = 0
         self.load_factor = 0.0
 
@@ -113,53 +112,22 @@ class LargeSolver(Solver):
         return self.bulk @ x + self.slip_op_t @ (self.weight * tau) - self.residual_loads(x, load_factor)
 
     def solve_tangent(self, x: np.ndarray, state: np.ndarray, rhs: np.ndarray, fresh: bool) -> np.ndarray:
-        """Solve K_t·dx = rhs (banded LU, LAPACK gbtrf/gbtrs).
-
-        The factors are kept while fewer than LOW_RANK points have changed between stick and slip since they were
-        made: each changed point adds ±c·k_t·bᵀb (b its row of B), solved exactly by the Woodbury identity with
-        cached K⁻¹·bᵀ, so that a slip front moving a node per iteration costs a few back substitutions, not a
-        factorisation. The geometric part of the tangent (the loads on θ) lags until the next factorisation,
-        or is refreshed when `fresh` (the last iteration converged slowly with an unchanged stick set)."""
-        from scipy.linalg import lapack
-
+        """Solve K_t·dx = rhs (`banded.Factor`): the factors are kept while at most LOW_RANK points differ from
+        the factorised stick set (Woodbury updates), so that a slip front moving a node per iteration costs a
+        few back substitutions, not a factorisation. The geometric part of the tangent (the loads on θ) lags
+        until the next factorisation, or is refreshed when `fresh` (the last iteration converged slowly with an
+        unchanged stick set)."""
         mesh = self.mesh
         stick = state == 0
-        changed = None if self.factor is None else np.flatnonzero(stick != self.factor_stick)
-        if fresh or changed is None or changed.size > LOW_RANK:
+        if fresh or self.factor is None or self.factor.stale(stick, LOW_RANK, NEW_COLUMNS):
             band = self.bulk_band + (self.band_map @ (self.kt * stick)).reshape(self.bulk_band.shape)
             _, stretch, axial, _ = self._element_terms(x, self.load_factor)
             k = 0.25 * mesh.le * (1 + stretch) * axial  # ∂²(−λF·Δr)/∂θ̄² · (½)²
             band[mesh.kd, mesh.theta_dof[1:-1]] += k[1:] + k[:-1]
             band[mesh.kd, mesh.theta_dof[-1]] += k[-1]
             band[mesh.kd - mesh.m, mesh.theta_dof[2:]] += k[1:]
-            self.factor = self.factorise(band)
-            self.factor_stick = stick
-            self.factorisations += 1
-            self.cache = {}  # point -> column of self.columns holding K⁻¹·bᵀ
-            self.columns = np.empty((mesh.ndof, LOW_RANK))
-            changed = changed[:0] if changed is not None else np.zeros(0, dtype=int)
-        lu, piv = self.factor
-
-        def back(b):
-            return lapack.dgbtrs(lu, mesh.kd, mesh.kd, b, piv)[0]
-
-        dx = back(rhs)
-        if changed.size == 0:
-            return dx
-        rows = self.slip_op[changed]  # (r, ndof)
-        new = [i for i, point in enumerate(changed) if point not in self.cache]
-        if new:
-            if len(self.cache) + len(new) > LOW_RANK:  # columns of points that changed back are dropped
-                kept = [p for p in changed if p in self.cache]
-                self.columns[:, :len(kept)] = self.columns[:, [self.cache[p] for p in kept]]
-                self.cache = {p: j for j, p in enumerate(kept)}
-            start = len(self.cache)
-            self.columns[:, start:start + len(new)] = back(rows[new].toarray().T)
-            self.cache.update({int(changed[i]): start + j for j, i in enumerate(new)})
-        z = self.columns[:, [self.cache[int(p)] for p in changed]]  # K⁻¹·Bᵀ (ndof, r)
-        d = self.weight[changed] * self.kt * np.where(stick[changed], 1.0, -1.0)
-        capacitance = np.diag(1.0 / d) + rows @ z
-        return dx - z @ np.linalg.solve(capacitance, rows @ dx)
+            self.factor = self.factorise(band, stick)
+        return self.factor.solve(stick, rhs, self.slip_op, self.kt * self.weight)
 
     def state(self, x: np.ndarray, load_factor: float):
         g, tau, gp, state = self.interface(x)
@@ -173,7 +141,7 @@ class LargeSolver(Solver):
         cap = self.cap
         current = self.state(self.u.copy() if start is None else start, load_factor)
         limit = self.options.tolerance * self.force_norm
-        last = None
+        last, ahead = None, None
         for iteration in range(self.options.max_iterations):
             moved = self.law.curved and self.update_limit(current[0])
             if moved:
@@ -184,11 +152,11 @@ class LargeSolver(Solver):
             fresh = last is not None and size > SLOW * last[0] and np.array_equal(current[4], last[1])
             last = (size, current[4])
             self.iterations += 1
-            assumed = current[4]
-            if iteration < AHEAD_ITERATIONS:  # stuck points within AHEAD of the limit are taken as slipping
-                assumed = np.where((assumed == 0) & (np.abs(current[1]) >= (1 - AHEAD) * self.cap), 1, assumed)
+            assumed = current[4] if ahead is None else np.where(ahead, 1, current[4]).astype(np.int8)
             dx = -self.solve_tangent(current[0], assumed, current[-1], fresh)
             current = self.line_search(current, dx, load_factor)
+            ahead = slip_ahead(assumed, current[4], self.kt * (current[3] - self.gp), current[1], self.cap,
+                               self.weight, self.mesh.n - 1) if iteration < AHEAD_ITERATIONS else None
         self.cap = cap
         return None
 

@@ -1,7 +1,7 @@
-"""The curvature contact law in the small-geometry layer-wise model (`contact_pressure = "curvature"`): each load
-step is solved with a fixed friction capacity and re-solved with the capacity of its own solution, p_k in place
-of p in `Solver.capacity`, until that capacity moves by less than CAP_TOLERANCE·μp (a staggered fixed point;
-docs/large-deflections.md). The first pass of a step starts from p_k extrapolated from the last two steps.
+"""The curvature contact law in the small-geometry layer-wise model (`contact_pressure = "curvature"`): the
+friction capacity of every interface point uses p_k in place of p in `Solver.capacity`, re-evaluated from every
+Newton iterate of a step (explicit in the return mapping, as in the large model) until it moves by less than
+CAP_TOLERANCE·μp (docs/large-deflections.md). A step starts from p_k extrapolated from the last two steps.
 p_k comes from `ContactLaw.stack_pressure` with κ = w'' and the sheets' axial forces E·b·δ·u_i' at the nodes;
 where p_k ≤ 0 the sheets would separate: p_k is taken as 0 there and the result is flagged."""
 
@@ -12,7 +12,6 @@ import numpy as np
 from ..contact import ContactLaw
 
 CAP_TOLERANCE = 1e-6  # relative to μp
-CAP_PASSES = 40
 
 
 class Contact:
@@ -23,6 +22,7 @@ class Contact:
     def __init__(self, problem, options):
         self.law = ContactLaw.of(problem, options.contact_pressure)
         self.pk = problem.pressure
+        self.raw = None  # p_k before the cut at 0 of the last update
         self.steps: list[tuple[float, np.ndarray]] = []
         self.separated = None
 
@@ -32,6 +32,27 @@ class Contact:
             (a, pa), (b, pb) = self.steps
             if (load_factor - b) * (b - a) > 0:
                 self.pk = np.maximum(pb + (load_factor - b) / (b - a) * (pb - pa), 0.0)
+
+    def update(self, run, u: np.ndarray, load_factor: float) -> bool:
+        """Set p_k and the run's capacity from displacement u; whether the capacity moved by more than
+        CAP_TOLERANCE·μp (False, and nothing changes, for the vacuum law)."""
+        if not self.law.curved:
+            return False
+        self.raw = small_pressure(run, u)
+        pk = np.maximum(self.raw, 0.0)
+        cap = run.mu * (pk + abs(load_factor) * run.contact[1 if load_factor >= 0 else -1] / run.weight)
+        if np.max(np.abs(cap - run.cap)) <= CAP_TOLERANCE * self.law.friction_limit():
+            return False  # keep the capacity u was solved with
+        self.pk, run.cap = pk, cap
+        return True
+
+    def accept(self, load_factor: float) -> None:
+        """Record the converged p_k of the step at `load_factor` (and the first separation)."""
+        if not self.law.curved:
+            return
+        self.steps = [*self.steps[-1:], (load_factor, self.pk)]
+        if self.separated is None and self.raw is not None and np.any(self.raw <= 0):
+            self.separated = (load_factor, int(np.flatnonzero(self.raw <= 0)[0]), int(np.sum(self.raw <= 0)))
 
 
 def small_pressure(run, u: np.ndarray) -> np.ndarray:
@@ -46,31 +67,6 @@ def small_pressure(run, u: np.ndarray) -> np.ndarray:
     nodal[:, 0], nodal[:, -1] = forces[:, 0], forces[:, -1]
     nodal[:, 1:-1] = 0.5 * (forces[:, 1:] + forces[:, :-1])
     return run.contact_state.law.stack_pressure(np.gradient(theta, mesh.s), nodal).T.ravel()
-
-
-def contact_step(run, load_factor: float, start):
-    """`run.step` at `load_factor` with the friction capacity of the contact law at its fixed point; the
-    converged state or None (p_k is then restored)."""
-    contact = run.contact_state
-    if not contact.law.curved:
-        return run.step(load_factor, start)
-    kept = contact.pk
-    contact.predict(load_factor)
-    for _ in range(CAP_PASSES):
-        state = run.step(load_factor, start)
-        if state is None:
-            break
-        used = run.cap
-        pk = small_pressure(run, state[0])
-        contact.pk = np.maximum(pk, 0.0)
-        if np.any(pk <= 0) and contact.separated is None:
-            contact.separated = (load_factor, int(np.flatnonzero(pk <= 0)[0]), int(np.sum(pk <= 0)))
-        if np.max(np.abs(run.capacity(load_factor) - used)) <= CAP_TOLERANCE * contact.law.friction_limit():
-            contact.steps = [*contact.steps[-1:], (load_factor, contact.pk)]
-            return state  # solved with the capacity `used`, which run.cap still holds
-        start = state[0]
-    contact.pk = kept
-    return None
 
 
 def separation_flags(run, result):

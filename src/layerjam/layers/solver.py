@@ -10,7 +10,7 @@ with the friction capacity τ_c of each point from `Solver.capacity`: μ·p, plu
 surface passes a normal force T into the interface (`load_transfer = "surface"`).
 
 The tangent is the layers' constant stiffness plus Σ c·k·Bᵀ·B over the sticking points, a symmetric positive
-definite banded matrix factorised (LAPACK gbtrf) only when the stick set changes. A step that does
+definite banded matrix factorised (`banded.Factor`) only when the stick set changes by more than `LOW_RANK` points. A step that does
 not converge within `max_iterations` is halved, up to `max_cuts` times in a row; it then grows back.
 """
 
@@ -20,15 +20,15 @@ import dataclasses
 import time
 
 import numpy as np
-from scipy.linalg import lapack
 
 from ..errors import SolverError, UnsupportedFeatureError
 from ..problem import Problem
 from ..schedule import TOLERANCE, legs
+from .banded import Factor
 from .mesh import Mesh, dot, norm
 from .options import AUTO_STICK_FACTOR, LayersOptions
 from .output import History
-from .pressure import Contact, contact_step, separation_flags
+from .pressure import Contact, separation_flags
 from .supports import pressing_forces, rigid_mode_constraint, transmitted
 
 NAME = "layers"
@@ -41,6 +41,12 @@ ROUNDOFF_MARGIN = 1e3  # an exactly solved linear system may sit this far above 
 FLOATING_TANGENT = 1e-10
 #: largest number of interface points whose state may differ from the factorised tangent before it is refactorised
 LOW_RANK = 24
+#: most new Woodbury columns (one back substitution each) solved for before a factorisation is cheaper
+NEW_COLUMNS = 6
+#: farthest a slip front is guessed ahead per Newton iteration, nodes (`slip_ahead`)
+AHEAD_NODES = 32
+#: Newton iterations of a step in which the tangent takes the guess of `slip_ahead`
+AHEAD_ITERATIONS = 20
 
 
 def check_supported(problem: Problem, options: LayersOptions) -> None:
@@ -95,9 +101,7 @@ class Solver:
         self.force_norm = norm(self.force) or 1.0
         self.u = np.zeros(mesh.ndof)
         self.gp = np.zeros(self.slip_op.shape[0])
-        self.factor = None
-        self.factor_stick = None
-        self.columns: dict[int, np.ndarray] = {}
+        self.factor: Factor | None = None
         self.factorisations = 0
         self.iterations = 0
         self.cuts = 0
@@ -153,54 +157,25 @@ class Solver:
         return self.bulk @ u + self.slip_op_t @ (self.weight * tau) - load_factor * self.force
 
     def solve_tangent(self, state: np.ndarray, rhs: np.ndarray) -> np.ndarray:
-        """Solve K_t·x = rhs with the consistent tangent of the signed interface `state` (banded LU, LAPACK
-        gbtrf/gbtrs). The factors of the last factorised stick set are reused: where at most `LOW_RANK` points
-        changed state, K_t = K_0 + U·C·Uᵀ (U the slip-operator rows of those points, C their change of c·k) is
-        solved exactly by the Woodbury identity, x = y − Z·(C⁻¹ + Uᵀ·Z)⁻¹·Uᵀ·y with y = K_0⁻¹·rhs, Z = K_0⁻¹·U
-        (columns of Z are kept until the next factorisation); otherwise K_t is factorised afresh."""
+        """Solve K_t·x = rhs with the consistent tangent of the signed interface `state` (`banded.Factor`): the
+        factors of the last factorised stick set are reused by the Woodbury identity where at most `LOW_RANK`
+        points changed state, otherwise K_t is factorised afresh."""
         stick = state == 0
-        changed = None if self.factor is None else np.flatnonzero(stick != self.factor_stick)
-        if changed is None or len(changed) > LOW_RANK:
+        if self.factor is None or self.factor.stale(stick, LOW_RANK, NEW_COLUMNS):
             tangent = self.kt * np.where(stick, 1.0, self.slip_tangent)
-            self.factor = self.factorise(self.bulk_band + (self.band_map @ tangent).reshape(self.bulk_band.shape))
-            self.factor_stick = stick
-            self.columns = {}
-            self.factorisations += 1
-            changed = changed[:0] if changed is not None else np.zeros(0, int)
-        x = self.base_solve(rhs)
-        if len(changed):
-            missing = [p for p in changed if p not in self.columns]
-            if missing:
-                solved = self.base_solve(self.slip_op[missing].T.toarray())
-                self.columns.update(zip(missing, solved.T, strict=True))
-            z = np.stack([self.columns[p] for p in changed], axis=1)
-            rows = self.slip_op[changed]
-            sign = np.where(stick[changed], 1.0, -1.0)
-            c = sign * self.kt * (1.0 - self.slip_tangent) * self.weight[changed]
-            capacitance = np.diag(1.0 / c) + (rows @ z)
-            x = x - z @ np.linalg.solve(capacitance, rows @ x)
-        return x
+            self.factor = self.factorise(self.bulk_band + (self.band_map @ tangent).reshape(self.bulk_band.shape),
+                                         stick)
+        return self.factor.solve(stick, rhs, self.slip_op, self.kt * (1.0 - self.slip_tangent) * self.weight)
 
-    def base_solve(self, rhs: np.ndarray) -> np.ndarray:
-        """K_0⁻¹·rhs with the stored factors (one or several right-hand sides)."""
-        lu, piv = self.factor
-        x, info = lapack.dgbtrs(lu, self.mesh.kd, self.mesh.kd, rhs, piv)
-        return x
+    def factorise(self, band: np.ndarray, stick: np.ndarray) -> Factor:
+        """`banded.Factor` of the tangent with upper band `band` for the stick set `stick`."""
+        self.factorisations += 1
 
-    def factorise(self, band: np.ndarray):
-        """LU factors of the symmetric matrix given by its upper band. The symmetric banded Cholesky (pbtrf)
-        would halve the work, but OpenBLAS runs it up to a hundred times slower on a busy multi-core machine;
-        gbtrf does not suffer from that."""
-        kd, n = self.mesh.kd, band.shape[1]
-        full = np.zeros((3 * kd + 1, n))
-        full[kd:2 * kd + 1] = band  # A[i, j] at row 2kd + i − j for i ≤ j
-        for d in range(1, kd + 1):
-            full[2 * kd + d, :n - d] = band[kd - d, d:]  # A[j + d, j] = A[j, j + d]
-        lu, piv, info = lapack.dgbtrf(full, kd, kd, overwrite_ab=True)
-        if info != 0:
-            raise SolverError(NAME, self.load_factor, f"the tangent stiffness is singular (LAPACK gbtrf info "
-                              f"{info})", "check the beam data and the supports")
-        return lu, piv
+        def singular(info):
+            return SolverError(NAME, self.load_factor, f"the tangent stiffness is singular (LAPACK gbtrf info "
+                               f"{info})", "check the beam data and the supports")
+
+        return Factor(band, self.mesh.kd, stick, singular)
 
     def state(self, u: np.ndarray, load_factor: float):
         """(u, τ, g_p, g, signed interface state, residual) of displacement u at `load_factor`."""
@@ -216,22 +191,38 @@ class Solver:
         iteration from cycling between stick sets. The step has converged when the residual is below
         `tolerance` (relative to the load vector), or when a full Newton step left every interface point in
         the state its tangent assumed (the piecewise linear equations are then solved exactly) and the residual
-        is within ROUNDOFF_MARGIN of that tolerance."""
+        is within ROUNDOFF_MARGIN of that tolerance. With the curvature contact law the friction capacity is
+        re-evaluated from every iterate (`Contact.update`, explicit in the return mapping) and the step has
+        converged only once it has stopped moving."""
         self.load_factor = load_factor
+        contact = self.contact_state
+        kept = contact.pk
+        contact.predict(load_factor)
         self.cap = self.capacity(load_factor)
         current = self.state(self.u.copy() if start is None else start, load_factor)
         limit = self.options.tolerance * self.force_norm
-        for _ in range(self.options.max_iterations):
-            if norm(current[-1]) <= limit:
+        exact, ahead = False, None
+        for iteration in range(self.options.max_iterations):
+            if contact.update(self, current[0], load_factor):
+                current, exact = self.state(current[0], load_factor), False
+            elif exact or norm(current[-1]) <= limit:
+                contact.accept(load_factor)
                 return current
             self.iterations += 1
-            du = -self.solve_tangent(current[4], current[-1])
+            assumed = current[4] if ahead is None else np.where(ahead, 1, current[4]).astype(np.int8)
+            du = -self.solve_tangent(assumed, current[-1])
             following, full = self.line_search(current, du, load_factor)
-            if full and np.array_equal(following[4], current[4]) \
-                    and norm(following[-1]) <= ROUNDOFF_MARGIN * limit:
-                return following
+            exact = full and ahead is None and np.array_equal(following[4], current[4]) \
+                and norm(following[-1]) <= ROUNDOFF_MARGIN * limit
+            ahead = slip_ahead(assumed, following[4], self.kt * (following[3] - self.gp), following[1], self.cap,
+                               self.weight, self.mesh.n - 1) if iteration < AHEAD_ITERATIONS else None
+            ahead = ahead if ahead is not None and ahead.any() else None
             current = following
-        return current if norm(current[-1]) <= limit else None
+        if not contact.update(self, current[0], load_factor) and (exact or norm(current[-1]) <= limit):
+            contact.accept(load_factor)
+            return current
+        contact.pk = kept
+        return None
 
     def line_search(self, start, du: np.ndarray, load_factor: float):
         """(state at u + α·du with |R·du| ≤ LINE_SEARCH_SLOPE·|R₀·du|, whether α = 1).
@@ -255,6 +246,40 @@ class Solver:
         if fb <= LINE_SEARCH_SLOPE * abs(slope0):
             return self.state(u0 + du, load_factor), True
         return self.state(u0 + illinois(slope, slope0, fb) * du, load_factor), False
+
+
+def slip_ahead(assumed: np.ndarray, state: np.ndarray, trial: np.ndarray, tau: np.ndarray, cap: np.ndarray,
+               weight: np.ndarray, interfaces: int) -> np.ndarray:
+    """Stuck points to take as slipping in the next tangent (a boolean mask over the points, rows (node, interface)).
+
+    A point that the last tangent held stuck but that the return mapping found past its limit is a slip front
+    that the stiff stick law has pinned: the stuck solution concentrates on it the force that the slipping zone
+    would spread over the next points along s, so a plain active-set Newton moves a front by one node per
+    iteration. Its excess (|τ_trial| − τ_c)·c is handed on along its interface to the consecutive stuck points
+    beyond it (both sides shared if both are stuck), each taking its margin (τ_c − sign·τ)·c, at most
+    AHEAD_NODES; the points it fills are the guess. The guess only shapes the tangent: the return mapping and the
+    residual decide the state, so the converged answer does not depend on it."""
+    newly = np.flatnonzero((assumed == 0) & (state != 0))
+    ahead = np.zeros(state.size, dtype=bool)
+    if newly.size == 0:
+        return ahead
+    nodes = state.size // interfaces
+    node, k = np.divmod(newly, interfaces)
+    sign = np.sign(trial[newly])
+    excess = (np.abs(trial[newly]) - cap[newly]) * weight[newly]
+    steps = np.arange(1, AHEAD_NODES + 1)
+    sides = []
+    for d in (1, -1):
+        neighbour = node[:, None] + d * steps[None, :]
+        inside = (neighbour >= 0) & (neighbour < nodes)
+        points = np.clip(neighbour, 0, nodes - 1) * interfaces + k[:, None]
+        stuck = np.cumprod(inside & (state[points] == 0), axis=1).astype(bool)  # the run of stuck points
+        sides.append((points, stuck))
+    share = excess / np.maximum(sum(stuck[:, 0].astype(int) for _, stuck in sides), 1)
+    for points, stuck in sides:
+        margin = np.where(stuck, (cap[points] - sign[:, None] * tau[points]) * weight[points], np.inf)
+        ahead[points[stuck & (np.cumsum(margin, axis=1) <= share[:, None])]] = True
+    return ahead
 
 
 def illinois(slope, slope0: float, slope1: float) -> float:
@@ -299,7 +324,7 @@ def solve(problem: Problem, options: LayersOptions | None = None, progress=None)
         cuts = 0
         while current != target:
             trial = target if abs(target - current) <= abs(increment) * (1 + 1e-12) else current + increment
-            state = contact_step(run, trial, run.predict(previous, current, trial))
+            state = run.step(trial, run.predict(previous, current, trial))
             if state is None:
                 cuts += 1
                 run.cuts += 1

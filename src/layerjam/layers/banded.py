@@ -1,0 +1,78 @@
+"""Factors of the layer-wise models' banded tangent and its exact solves after a few stick/slip changes.
+
+The tangent is K = K_bulk + Σ_p c_p·k_p·b_pᵀ·b_p (+ the large model's geometric stiffness), b_p the slip-operator
+row of interface point p, k_p = k_t while it sticks. It is factorised for one stick set by the banded Cholesky
+(LAPACK pbtrf, lower storage) or, if it is not positive definite (a compressed large-geometry stack), by the
+banded LU (gbtrf). A tangent whose stick set differs at r points, K' = K + Bᵀ·D·B (B those rows, D their change
+of c·k), is solved exactly by the Woodbury identity, x = y − Z·(D⁻¹ + B·Z)⁻¹·B·y with y = K⁻¹·rhs and
+Z = K⁻¹·Bᵀ, whose columns are kept until the next factorisation.
+
+Why these LAPACK routines: the Cholesky with the upper band (pbtrf 'U', also behind scipy's cholesky_banded)
+runs 15 to 200 times slower under OpenBLAS's threads on a busy multi-core machine; the lower band and gbtrf do
+not (measured: n = 25, 400 elements, 10 400 dofs, half-bandwidth 26: lower pbtrf 2.7 ms, gbtrf 4.8 ms, upper
+pbtrf 42 ms and cholesky_banded 555 ms with threads; 2.6, 6.0, 2.6 and 3.0 ms with one thread).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.linalg import lapack
+
+#: most columns Z kept between factorisations, as a multiple of the points changed at once
+KEPT_COLUMNS = 4
+
+
+class Factor:
+    """The factors of the symmetric banded matrix given by its upper band `band` (half-bandwidth kd), for the
+    stick set `stick`; raises `singular(info)` (an exception) if it is singular."""
+
+    def __init__(self, band: np.ndarray, kd: int, stick: np.ndarray, singular):
+        self.kd, self.stick = kd, stick
+        self.columns: dict[int, np.ndarray] = {}  # point -> K⁻¹·b_pᵀ
+        n = band.shape[1]
+        lower = np.zeros((kd + 1, n), order="F")
+        for d in range(kd + 1):
+            lower[d, :n - d] = band[kd - d, d:]  # A[j + d, j] at row d
+        self.cholesky, info = lapack.dpbtrf(lower, lower=1, overwrite_ab=True)
+        self.lu = None
+        if info != 0:  # not positive definite: LU with partial pivoting
+            full = np.zeros((3 * kd + 1, n))
+            full[kd:2 * kd + 1] = band  # A[i, j] at row 2kd + i − j for i ≤ j
+            for d in range(1, kd + 1):
+                full[2 * kd + d, :n - d] = band[kd - d, d:]
+            lu, piv, info = lapack.dgbtrf(full, kd, kd, overwrite_ab=True)
+            if info != 0:
+                raise singular(info)
+            self.lu = lu, piv
+
+    def base(self, rhs: np.ndarray) -> np.ndarray:
+        """K⁻¹·rhs (one or several right-hand sides)."""
+        if self.lu is None:
+            return lapack.dpbtrs(self.cholesky, rhs, lower=1)[0]
+        lu, piv = self.lu
+        return lapack.dgbtrs(lu, self.kd, self.kd, rhs, piv)[0]
+
+    def solve(self, stick: np.ndarray, rhs: np.ndarray, slip_op, stiffness: np.ndarray) -> np.ndarray:
+        """Solve the tangent of the stick set `stick` for `rhs`, where the factorised stick set differs at the
+        points `changed`; `stiffness` is c·(k_stick − k_slip) per point (N/mm), `slip_op` the slip operator B."""
+        changed = np.flatnonzero(stick != self.stick)
+        x = self.base(rhs)
+        if changed.size == 0:
+            return x
+        missing = [p for p in changed if p not in self.columns]
+        if missing:
+            if len(self.columns) + len(missing) > KEPT_COLUMNS * max(changed.size, 8):
+                self.columns = {p: self.columns[p] for p in changed if p in self.columns}
+            solved = self.base(np.asfortranarray(slip_op[missing].T.toarray()))
+            self.columns.update(zip(missing, solved.T, strict=True))
+        z = np.stack([self.columns[p] for p in changed], axis=1)
+        rows = slip_op[changed]
+        d = np.where(stick[changed], 1.0, -1.0) * stiffness[changed]
+        capacitance = np.diag(1.0 / d) + rows @ z
+        return x - z @ np.linalg.solve(capacitance, rows @ x)
+
+    def stale(self, stick: np.ndarray, most: int, new: int) -> bool:
+        """Whether solving for `stick` would take more than `most` changed points or `new` columns Z not yet
+        solved for (then a fresh factorisation is cheaper)."""
+        changed = np.flatnonzero(stick != self.stick)
+        return changed.size > most or sum(p not in self.columns for p in changed) > new
