@@ -14,14 +14,13 @@ has moved by less than `CAP_TOLERANCE`·μp in the last iteration.
 
 from __future__ import annotations
 
-import dataclasses
 import time
 
 import numpy as np
 
 from ..cljm.section import SectionLaw
 from ..contact import ContactLaw
-from ..errors import SolverError, UnsupportedFeatureError
+from ..errors import UnsupportedFeatureError
 from ..forces import internal_forces
 from ..problem import Problem
 from ..result import FULL_JAMMING, FULL_SLIPPING, HALF_SLIPPING, Profile, Result
@@ -30,7 +29,18 @@ from .corotational import Mesh
 from .mesh import dot, norm
 from .options import LayersOptions
 from .output import SLIP_TOLERANCE
-from .solver import AHEAD_ITERATIONS, LINE_SEARCH_SLOPE, LOW_RANK, NAME, NEW_COLUMNS, Solver, illinois, load_targets, slip_ahead, stick_stiffness
+from .solver import (
+    AHEAD_ITERATIONS,
+    LINE_SEARCH_SLOPE,
+    LOW_RANK,
+    NAME,
+    NEW_COLUMNS,
+    Solver,
+    follow,
+    illinois,
+    slip_ahead,
+    stick_stiffness,
+)
 
 CAP_TOLERANCE = 1e-6  # fixed point of the curvature friction limit, relative to μp
 SLOW = 0.1  # refactorise the tangent after an iteration that reduced the residual by less than this factor
@@ -179,6 +189,13 @@ class LargeSolver(Solver):
         illinois(slope, slope0, fb)
         return trials[-1]
 
+    def dissipation(self, start_cap: np.ndarray, gp: np.ndarray) -> float:
+        """Friction work of a step, Σ c·τ_c·|Δg_p| with the mean of the step's first and last limit (N·mm)."""
+        return float(np.sum(self.weight * 0.5 * (start_cap + self.cap) * np.abs(gp - self.gp)))
+
+    def info(self, started: float) -> dict:
+        return {**super().info(started), "contact_pressure": self.options.contact_pressure}
+
     # ---- contact pressure -----------------------------------------------------------------------------
     def sections(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(κ at the nodes, sheet axial forces (n, nodes)): element values averaged to the nodes."""
@@ -213,44 +230,10 @@ def _to_nodes(values: np.ndarray) -> np.ndarray:
 def solve(problem: Problem, options: LayersOptions, progress=None) -> Result:
     """Solve `problem` with the layer-wise model in large geometry (contact law `options.contact_pressure`)."""
     check_supported(problem)
-    contact = options.contact_pressure
     started = time.perf_counter()
-    run = LargeSolver(problem, options, ContactLaw.of(problem, contact), progress)
+    run = LargeSolver(problem, options, ContactLaw.of(problem, options.contact_pressure), progress)
     history = LargeHistory(run)
-    current, previous = 0.0, None
-    for target in load_targets(problem, options.steps):
-        increment, cuts = target - current, 0
-        while current != target:
-            trial = target if abs(target - current) <= abs(increment) * (1 + 1e-12) else current + increment
-            start_cap = run.cap
-            state = run.step(trial, run.predict(previous, current, trial))
-            if state is None:
-                cuts += 1
-                run.cuts += 1
-                if cuts > options.max_cuts:
-                    partial = history.result({"run_time_s": time.perf_counter() - started,
-                                              "options": dataclasses.asdict(options), "contact_pressure": contact})
-                    raise SolverError(NAME, current, f"Newton did not converge in {options.max_iterations} "
-                                      f"iterations after {options.max_cuts} step halvings",
-                                      "raise solver.max_iterations or solver.max_cuts, or solver.steps",
-                                      partial=partial)
-                increment /= 2
-                continue
-            x, tau, gp = state[0], state[1], state[2]
-            dissipated = float(np.sum(run.weight * 0.5 * (start_cap + run.cap) * np.abs(gp - run.gp)))
-            previous = (current, run.u)
-            run.u, run.gp = x, gp
-            current = trial
-            history.record(current, x, tau, dissipated)
-            if cuts:
-                increment *= 2
-            if progress is not None:
-                progress(current, f"{history.steps} steps, {run.factorisations} factorisations")
-    info = {"run_time_s": time.perf_counter() - started, "options": dataclasses.asdict(options),
-            "contact_pressure": contact, "stick_stiffness": run.kt, "newton_iterations": run.iterations,
-            "factorisations": run.factorisations, "step_cuts": run.cuts,
-            "dofs": run.mesh.ndof, "half_bandwidth": run.mesh.kd}
-    return history.result(info)
+    return follow(run, history, history.result, started)
 
 
 class LargeHistory:

@@ -10,8 +10,9 @@ with the friction capacity τ_c of each point from `Solver.capacity`: μ·p, plu
 surface passes a normal force T into the interface (`load_transfer = "surface"`).
 
 The tangent is the layers' constant stiffness plus Σ c·k·Bᵀ·B over the sticking points, a symmetric positive
-definite banded matrix factorised (`banded.Factor`) only when the stick set changes by more than `LOW_RANK` points. A step that does
-not converge within `max_iterations` is halved, up to `max_cuts` times in a row; it then grows back.
+definite banded matrix factorised (`banded.Factor`) only when the stick set changes by more than `LOW_RANK`
+points. A step that does not converge within `max_iterations` is halved, up to `max_cuts` times in a row; it then
+grows back (`follow`, shared with the large model).
 """
 
 from __future__ import annotations
@@ -123,6 +124,17 @@ class Solver:
         μ·T (N) of the normal force T a surface passes through it, per its area b·l."""
         extra = self.contact[1 if load_factor >= 0 else -1]
         return self.mu * (self.contact_state.pk + abs(load_factor) * extra / self.weight)
+
+    def dissipation(self, start_cap: np.ndarray, gp: np.ndarray) -> float:
+        """Friction work of a step to the plastic slip gp, Σ τ_c·c·|Δg_p| with the step's final capacity (N·mm)."""
+        return float(np.sum(self.weight * self.cap * np.abs(gp - self.gp)))
+
+    def info(self, started: float) -> dict:
+        """The result's solver record: run time since `started` (s), options and counters."""
+        return {"run_time_s": time.perf_counter() - started, "options": dataclasses.asdict(self.options),
+                "stick_stiffness": self.kt, "newton_iterations": self.iterations,
+                "factorisations": self.factorisations, "step_cuts": self.cuts, "dofs": self.mesh.ndof,
+                "half_bandwidth": self.mesh.kd}
 
     def first_slip_factor(self) -> float:
         """|load factor| at which the first interface point slips on the first leg of the path: before any slip
@@ -317,37 +329,44 @@ def solve(problem: Problem, options: LayersOptions | None = None, progress=None)
     run = Solver(problem, options, progress)
     first_slip = run.first_slip_factor()
     history = History(run)
+    result = follow(run, history, lambda info: history.result(info, first_slip), started)
+    return separation_flags(run, result)
+
+
+def follow(run: Solver, history, result, started: float):
+    """Follow the load path of `run.problem` with `run` (small or large geometry), recording every converged
+    step in `history`; `result(info)` makes the `Result` (also the partial one of a `SolverError`).
+
+    The load lands on every target of `load_targets`; a step that does not converge is halved, at most
+    `max_cuts` times in a row, and grows back after the next converged one."""
+    options = run.options
     current = 0.0
     previous = None  # (load factor, u) of the step before the last one, for the predictor
-    for target in load_targets(problem, options.steps):
+    for target in load_targets(run.problem, options.steps):
         increment = target - current
         cuts = 0
         while current != target:
             trial = target if abs(target - current) <= abs(increment) * (1 + 1e-12) else current + increment
+            start_cap = run.cap
             state = run.step(trial, run.predict(previous, current, trial))
             if state is None:
                 cuts += 1
                 run.cuts += 1
                 if cuts > options.max_cuts:
-                    partial = history.result({"run_time_s": time.perf_counter() - started,
-                                              "options": dataclasses.asdict(options)}, first_slip)
                     raise SolverError(NAME, current, f"Newton did not converge in {options.max_iterations} "
                                       f"iterations after {options.max_cuts} step halvings",
                                       "raise solver.max_iterations or solver.max_cuts, or solver.steps",
-                                      partial=partial)
+                                      partial=result(run.info(started)))
                 increment /= 2
                 continue
-            u, tau, gp, _, _, _ = state
-            dissipated = float(np.sum(run.weight * run.cap * np.abs(gp - run.gp)))
+            u, tau, gp = state[0], state[1], state[2]
+            dissipated = run.dissipation(start_cap, gp)
             previous = (current, run.u)
             run.u, run.gp = u, gp
             current = trial
             history.record(current, u, tau, dissipated)
             if cuts:
                 increment *= 2
-            if progress is not None:
-                progress(current, f"{history.steps} steps, {run.factorisations} factorisations")
-    info = {"run_time_s": time.perf_counter() - started, "options": dataclasses.asdict(options),
-            "stick_stiffness": run.kt, "newton_iterations": run.iterations, "factorisations": run.factorisations,
-            "step_cuts": run.cuts, "dofs": run.mesh.ndof, "half_bandwidth": run.mesh.kd}
-    return separation_flags(run, history.result(info, first_slip))
+            if run.progress is not None:
+                run.progress(current, f"{history.steps} steps, {run.factorisations} factorisations")
+    return result(run.info(started))
