@@ -10,7 +10,9 @@ Z = K⁻¹·Bᵀ, whose columns are kept until the next factorisation.
 Why these LAPACK routines: the Cholesky with the upper band (pbtrf 'U', also behind scipy's cholesky_banded)
 runs 15 to 200 times slower under OpenBLAS's threads on a busy multi-core machine; the lower band and gbtrf do
 not (measured: n = 25, 400 elements, 10 400 dofs, half-bandwidth 26: lower pbtrf 2.7 ms, gbtrf 4.8 ms, upper
-pbtrf 42 ms and cholesky_banded 555 ms with threads; 2.6, 6.0, 2.6 and 3.0 ms with one thread).
+pbtrf 42 ms and cholesky_banded 555 ms with threads; 2.6, 6.0, 2.6 and 3.0 ms with one thread). The solves
+L·y = b (lower band) and Lᵀ·x = y (Lᵀ copied to the upper band) both sweep by columns (LAPACK tbtrs 'N'); the
+transposed sweep of pbtrs on the lower band takes 2.5 times as long.
 """
 
 from __future__ import annotations
@@ -35,7 +37,11 @@ class Factor:
             lower[d, :n - d] = band[kd - d, d:]  # A[j + d, j] at row d
         self.cholesky, info = lapack.dpbtrf(lower, lower=1, overwrite_ab=True)
         self.lu = None
-        if info != 0:  # not positive definite: LU with partial pivoting
+        if info == 0:  # Lᵀ in upper storage: both triangular solves then run column by column (2.5 times faster)
+            self.transposed = np.zeros((kd + 1, n), order="F")
+            for d in range(kd + 1):
+                self.transposed[kd - d, d:] = self.cholesky[d, :n - d]
+        else:  # not positive definite: LU with partial pivoting
             full = np.zeros((3 * kd + 1, n))
             full[kd:2 * kd + 1] = band  # A[i, j] at row 2kd + i − j for i ≤ j
             for d in range(1, kd + 1):
@@ -48,7 +54,7 @@ class Factor:
     def base(self, rhs: np.ndarray) -> np.ndarray:
         """K⁻¹·rhs (one or several right-hand sides)."""
         if self.lu is None:
-            return lapack.dpbtrs(self.cholesky, rhs, lower=1)[0]
+            return lapack.dtbtrs(self.transposed, lapack.dtbtrs(self.cholesky, rhs, uplo="L")[0], uplo="U")[0]
         lu, piv = self.lu
         return lapack.dgbtrs(lu, self.kd, self.kd, rhs, piv)[0]
 
