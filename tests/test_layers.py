@@ -178,3 +178,34 @@ def test_curved_beam_is_rejected():
 def test_solver_error_names_model_and_load_factor():
     with pytest.raises(lj.SolverError, match=r"model 'layers' stopped at load factor .*max_iterations"):
         solve(stack(tip_force=5.0), steps=1, max_iterations=1, max_cuts=0)
+
+
+def test_banded_factor_solves_stick_changes_exactly_and_indefinite_matrices():
+    """`banded.Factor`: the Woodbury solve of a tangent whose stick set differs at a few points, and the LU
+    fallback of a matrix that is not positive definite, against dense solves."""
+    from layerjam.layers.banded import Factor
+    from layerjam.layers.solver import Solver
+    run = Solver(stack(layers=4), LayersOptions(elements=12))
+    points = run.slip_op.shape[0]
+    stick = np.ones(points, dtype=bool)
+
+    def band_of(stiffness):
+        return run.bulk_band + (run.band_map @ stiffness).reshape(run.bulk_band.shape)
+
+    def dense(stiffness):
+        return (run.bulk + run.slip_op.T @ (run.slip_op.multiply((run.weight * stiffness)[:, None]))).toarray()
+
+    factor = Factor(band_of(run.kt * stick), run.mesh.kd, stick, ValueError)
+    assert factor.lu is None  # positive definite: Cholesky
+    changed = stick.copy()
+    changed[[3, 4, 17]] = False
+    rhs = np.random.default_rng(1).standard_normal(run.mesh.ndof)
+    x = factor.solve(changed, rhs, run.slip_op, run.kt * run.weight)
+    assert np.allclose(x, np.linalg.solve(dense(run.kt * changed), rhs), rtol=1e-9, atol=0)
+    shifted = band_of(run.kt * stick)
+    shifted[run.mesh.kd] -= 0.5 * np.median(shifted[run.mesh.kd])  # some negative eigenvalues
+    indefinite = Factor(shifted, run.mesh.kd, stick, ValueError)
+    assert indefinite.lu is not None
+    matrix = dense(run.kt * stick) - np.diag(np.full(run.mesh.ndof, 0.5 * np.median(band_of(run.kt * stick)[
+        run.mesh.kd])))
+    assert np.allclose(indefinite.base(rhs), np.linalg.solve(matrix, rhs), rtol=1e-8, atol=0)

@@ -111,3 +111,16 @@ def test_other_supports_and_point_forces_are_rejected(support, loads):
     p = lj.Problem(beam=cases.paper_fea().beam, pressure=0.1, support=support, loads=loads)
     with pytest.raises(lj.UnsupportedFeatureError, match="geometry = 'large'"):
         large(p)
+
+
+@pytest.mark.parametrize("contact", ["vacuum", "curvature"])
+def test_slip_fronts_guessed_ahead_save_iterations_not_accuracy(monkeypatch, contact):
+    """`solver.slip_ahead` shapes only the tangent: the curve is the plain active-set Newton's within the
+    tolerance, in fewer iterations (fronts run along s in large geometry)."""
+    from layerjam.layers import large as large_module
+    p = problem(layers=25)
+    guessed = large(p, elements=200, steps=10, contact_pressure=contact)
+    monkeypatch.setattr(large_module, "AHEAD_ITERATIONS", 0)
+    plain = large(p, elements=200, steps=10, contact_pressure=contact)
+    assert np.allclose(guessed.tip_dy, plain.tip_dy, rtol=0, atol=1e-6 * np.abs(plain.tip_dy).max())
+    assert guessed.info["newton_iterations"] < 0.9 * plain.info["newton_iterations"]
