@@ -8,6 +8,9 @@ from ..options import check_options, option
 
 #: default stick stiffness k_t = AUTO_STICK_FACTOR·E/δ (N/mm³) when `stick_stiffness` is 0
 AUTO_STICK_FACTOR = 100.0
+#: `elements = 0` (automatic) gives max(AUTO_ELEMENTS, AUTO_ELEMENTS_PER_LAYER·n): the clamp's and the load points'
+#: boundary layers need finer elements as n grows (docs/layers.md, "Mesh convergence")
+AUTO_ELEMENTS, AUTO_ELEMENTS_PER_LAYER = 200, 32
 
 
 @dataclass(frozen=True)
@@ -22,8 +25,8 @@ class LayersOptions:
     stick_stiffness: float = option(0.0, "k_t, interface shear stiffness per unit area while it sticks, N/mm³; "
                                     f"0 = automatic, {AUTO_STICK_FACTOR:g}·E/δ", low=0.0,
                                     dimension="stiffness_per_area")
-    elements: int = option(200, "number of beam elements along s (Hermite w, linear u_i)", integer=True,
-                           low=1, high=100000)
+    elements: int = option(200, "number of beam elements along s (Hermite w, linear u_i); 0 = automatic, "
+                           f"max({AUTO_ELEMENTS}, {AUTO_ELEMENTS_PER_LAYER}·n)", integer=True, low=0, high=100000)
     steps: int = option(50, "initial number of load steps per segment of load.path", integer=True, low=1)
     max_iterations: int = option(100, "largest number of Newton iterations in one load step before it is cut",
                                  integer=True, low=1)
@@ -34,6 +37,10 @@ class LayersOptions:
 
     def __post_init__(self):
         check_options(self)
+
+    def element_count(self, layers: int) -> int:
+        """Elements along s for a stack of `layers` sheets: `elements`, or the automatic count when it is 0."""
+        return self.elements or max(AUTO_ELEMENTS, AUTO_ELEMENTS_PER_LAYER * layers)
 
     @property
     def label(self) -> str:

@@ -86,7 +86,7 @@ class Solver:
 
     def __init__(self, problem: Problem, options: LayersOptions, progress=None):
         self.problem, self.options, self.progress = problem, options, progress
-        self.mesh = mesh = Mesh(problem, options.elements)
+        self.mesh = mesh = Mesh(problem, options.element_count(problem.beam.layers))
         self.kt = stick_stiffness(problem, options)
         self.mu, self.pressure = problem.beam.friction, problem.pressure
         self.mu_p = self.mu * self.pressure
@@ -133,7 +133,8 @@ class Solver:
         """The result's solver record: run time since `started` (s), options and counters."""
         return {"run_time_s": time.perf_counter() - started, "options": dataclasses.asdict(self.options),
                 "stick_stiffness": self.kt, "newton_iterations": self.iterations,
-                "factorisations": self.factorisations, "step_cuts": self.cuts, "dofs": self.mesh.ndof,
+                "factorisations": self.factorisations, "step_cuts": self.cuts, "elements": self.mesh.elements,
+                "dofs": self.mesh.ndof,
                 "half_bandwidth": self.mesh.kd}
 
     def first_slip_factor(self) -> float:
