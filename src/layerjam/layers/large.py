@@ -172,7 +172,8 @@ class LargeSolver(Solver):
 
     def line_search(self, start, dx: np.ndarray, load_factor: float):
         """State at x + α·dx where the slope R·dx has dropped to LINE_SEARCH_SLOPE of its start (Illinois
-        regula falsi; α = 1 if it has there)."""
+        regula falsi; α = 1 if it has there). Along the line R(α)·dx = x₀·K·dx + α·dx·K·dx + c·τ(α)·(B·dx) −
+        f(x₀ + α·dx)·dx, so a trial length costs a return mapping and the loads, no matrix product."""
         slope0 = dot(start[-1], dx)
         full = self.state(start[0] + dx, load_factor)
         if slope0 >= 0:
@@ -180,14 +181,18 @@ class LargeSolver(Solver):
         fb = dot(full[-1], dx)
         if fb <= LINE_SEARCH_SLOPE * abs(slope0):
             return full
-        trials = [full]
+        x0, tau0, g0 = start[0], start[1], start[3]
+        dg = self.slip_op @ dx
+        weighted = self.weight * dg
+        fixed = slope0 - dot(tau0, weighted) + dot(self.residual_loads(x0, load_factor), dx)  # x₀·K·dx
+        curvature = dot(dx, self.bulk @ dx)
 
         def slope(alpha: float) -> float:
-            trials.append(self.state(start[0] + alpha * dx, load_factor))
-            return dot(trials[-1][-1], dx)
+            trial = self.kt * (g0 + alpha * dg - self.gp)
+            return fixed + alpha * curvature + dot(np.clip(trial, -self.cap, self.cap), weighted) \
+                - dot(self.residual_loads(x0 + alpha * dx, load_factor), dx)
 
-        illinois(slope, slope0, fb)
-        return trials[-1]
+        return self.state(x0 + illinois(slope, slope0, fb) * dx, load_factor)
 
     def dissipation(self, start_cap: np.ndarray, gp: np.ndarray) -> float:
         """Friction work of a step, Σ c·τ_c·|Δg_p| with the mean of the step's first and last limit (N·mm)."""
