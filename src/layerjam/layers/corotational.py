@@ -20,7 +20,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..problem import Problem
-from .mesh import band_map
+from .mesh import interface_matrices
 
 
 class Mesh:
@@ -78,21 +78,13 @@ class Mesh:
     def interface_operator(self) -> tuple[sp.csr_matrix, np.ndarray, sp.csr_matrix]:
         """Slip operator B (g = B·x, rows ordered (node, interface)), weights c = b·l (b·l/2 at the ends, mm²) and
         the map P from a stick stiffness per point (N/mm³) to the upper band of Σ c·k·Bᵀ·B (flattened)."""
-        n, nodes = self.n, self.elements + 1
+        nodes = self.elements + 1
         j = np.arange(nodes)[:, None]
-        k = np.arange(n - 1)[None, :]
-        shape = (nodes, n - 1)
-        cols = [self.dof(j, 0), self.dof(j, k + 2), self.dof(j, k + 1)]
-        cols = np.stack([np.broadcast_to(c, shape).ravel() for c in cols], axis=1)  # (rows, 3)
-        vals = np.where(cols >= 0, np.array([self.delta, 1.0, -1.0])[None, :], 0.0)
-        rows = cols.shape[0]
-        r = np.repeat(np.arange(rows), 3)
-        keep = cols.ravel() >= 0
-        slip = sp.csr_matrix((vals.ravel()[keep], (r[keep], cols.ravel()[keep])), shape=(rows, self.ndof))
+        k = np.arange(self.n - 1)[None, :]
         tributary = np.full(nodes, self.le)
         tributary[[0, -1]] = self.le / 2
-        weight = np.repeat(self.b * tributary, n - 1)
-        return slip, weight, band_map(cols, vals, weight, self.kd, self.ndof)
+        return interface_matrices([self.dof(j, 0), self.dof(j, k + 2), self.dof(j, k + 1)], self.delta,
+                                  self.b * tributary, self.kd, self.ndof)
 
     def outboard_forces(self, problem: Problem) -> np.ndarray:
         """(elements, 2) dead resultant (N, global x, y) at load factor 1 of the loads outboard of each element:

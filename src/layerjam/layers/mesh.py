@@ -57,6 +57,21 @@ def band_map(cols: np.ndarray, vals: np.ndarray, weight: np.ndarray, kd: int, nd
     return sp.csr_matrix((pv, (flat, pr)), shape=((kd + 1) * ndof, rows))
 
 
+def interface_matrices(columns, delta: float, weight: np.ndarray, kd: int, ndof: int):
+    """(slip operator B, weights c per point, band map P) of interfaces whose slip at node j of interface k is
+    δ·θ + u_{k+1} − u_k, from the dofs `columns` = [θ (nodes, 1), u_{k+1} (nodes, n − 1), u_k (nodes, n − 1)]
+    (−1 = held; rows ordered (node, interface)) and the integration weight per node `weight` (mm²)."""
+    shape = np.broadcast_shapes(*(np.shape(c) for c in columns))
+    cols = np.stack([np.broadcast_to(c, shape).ravel() for c in columns], axis=1)  # (rows, 3)
+    vals = np.where(cols >= 0, np.array([delta, 1.0, -1.0])[None, :], 0.0)
+    rows = cols.shape[0]
+    r = np.repeat(np.arange(rows), 3)
+    keep = cols.ravel() >= 0
+    slip = sp.csr_matrix((vals.ravel()[keep], (r[keep], cols.ravel()[keep])), shape=(rows, ndof))
+    weights = np.repeat(weight, shape[1])
+    return slip, weights, band_map(cols, vals, weights, kd, ndof)
+
+
 class Mesh:
     """Mesh of about `elements` elements on `problem.beam` with nodes at its breakpoints, and its dof numbering
     with the supports' dofs condensed out."""
@@ -171,19 +186,10 @@ class Mesh:
         The interface points are the nodes (two-point Gauss–Lobatto rule per element): with the interior
         Gauss points a stiff stick law shows spurious traction oscillations near the clamp that reach μp
         before the beam-theory traction does (Schellekens & de Borst 1993)."""
-        n, nodes = self.n, self.elements + 1
-        j = np.arange(nodes)[:, None]
-        k = np.arange(n - 1)[None, :]
-        shape = (nodes, n - 1)
-        cols = [self.dof(j, self.slot_t), self.dof(j, self.slot_u[k + 1]), self.dof(j, self.slot_u[k])]
-        cols = np.stack([np.broadcast_to(c, shape).ravel() for c in cols], axis=1)  # (rows, 3)
-        vals = np.where(cols >= 0, np.array([self.delta, 1.0, -1.0])[None, :], 0.0)
-        rows = cols.shape[0]
-        r = np.repeat(np.arange(rows), 3)
-        keep = cols.ravel() >= 0
-        slip = sp.csr_matrix((vals.ravel()[keep], (r[keep], cols.ravel()[keep])), shape=(rows, self.ndof))
-        weight = np.repeat(self.b * self.tributary, n - 1)
-        return slip, weight, band_map(cols, vals, weight, self.kd, self.ndof)
+        j = np.arange(self.elements + 1)[:, None]
+        k = np.arange(self.n - 1)[None, :]
+        columns = [self.dof(j, self.slot_t), self.dof(j, self.slot_u[k + 1]), self.dof(j, self.slot_u[k])]
+        return interface_matrices(columns, self.delta, self.b * self.tributary, self.kd, self.ndof)
 
     # ---- loads --------------------------------------------------------------------------------------
     def load_vector(self, problem: Problem) -> np.ndarray:
