@@ -14,14 +14,13 @@ has moved by less than `CAP_TOLERANCE`·μp in the last iteration.
 
 from __future__ import annotations
 
-import dataclasses
 import time
 
 import numpy as np
 
 from ..cljm.section import SectionLaw
 from ..contact import ContactLaw
-from ..errors import SolverError, UnsupportedFeatureError
+from ..errors import UnsupportedFeatureError
 from ..forces import internal_forces
 from ..problem import Problem
 from ..result import FULL_JAMMING, FULL_SLIPPING, HALF_SLIPPING, Profile, Result
@@ -30,10 +29,20 @@ from .corotational import Mesh
 from .mesh import dot, norm
 from .options import LayersOptions
 from .output import SLIP_TOLERANCE
-from .solver import LINE_SEARCH_SLOPE, LOW_RANK, NAME, Solver, illinois, load_targets, stick_stiffness
+from .solver import (
+    AHEAD_ITERATIONS,
+    LINE_SEARCH_SLOPE,
+    LOW_RANK,
+    NAME,
+    NEW_COLUMNS,
+    Solver,
+    follow,
+    illinois,
+    slip_ahead,
+    stick_stiffness,
+)
 
 CAP_TOLERANCE = 1e-6  # fixed point of the curvature friction limit, relative to μp
-AHEAD, AHEAD_ITERATIONS = 0.05, 4  # see LargeSolver.step
 SLOW = 0.1  # refactorise the tangent after an iteration that reduced the residual by less than this factor
 
 
@@ -53,7 +62,7 @@ class LargeSolver(Solver):
 
     def __init__(self, problem: Problem, options: LayersOptions, law: ContactLaw, progress=None):
         self.problem, self.options, self.law, self.progress = problem, options, law, progress
-        self.mesh = mesh = Mesh(problem, options.elements)
+        self.mesh = mesh = Mesh(problem, options.element_count(problem.beam.layers))
         self.kt = stick_stiffness(problem, options)
         self.bulk_band, self.bulk = mesh.bulk_matrix()
         self.slip_op, self.weight, self.band_map = mesh.interface_operator()
@@ -64,7 +73,7 @@ class LargeSolver(Solver):
         self.u = np.zeros(mesh.ndof)
         self.gp = np.zeros(self.slip_op.shape[0])
         self.force_norm = norm(self.residual_loads(self.u, 1.0)) or 1.0
-        self.factor, self.factor_stick = None, None
+        self.factor = None
         self.factorisations = self.iterations = self.cuts = 0
         self.load_factor = 0.0
 
@@ -113,53 +122,22 @@ class LargeSolver(Solver):
         return self.bulk @ x + self.slip_op_t @ (self.weight * tau) - self.residual_loads(x, load_factor)
 
     def solve_tangent(self, x: np.ndarray, state: np.ndarray, rhs: np.ndarray, fresh: bool) -> np.ndarray:
-        """Solve K_t·dx = rhs (banded LU, LAPACK gbtrf/gbtrs).
-
-        The factors are kept while fewer than LOW_RANK points have changed between stick and slip since they were
-        made: each changed point adds ±c·k_t·bᵀb (b its row of B), solved exactly by the Woodbury identity with
-        cached K⁻¹·bᵀ, so that a slip front moving a node per iteration costs a few back substitutions, not a
-        factorisation. The geometric part of the tangent (the loads on θ) lags until the next factorisation,
-        or is refreshed when `fresh` (the last iteration converged slowly with an unchanged stick set)."""
-        from scipy.linalg import lapack
-
+        """Solve K_t·dx = rhs (`banded.Factor`): the factors are kept while at most LOW_RANK points differ from
+        the factorised stick set (Woodbury updates), so that a slip front moving a node per iteration costs a
+        few back substitutions, not a factorisation. The geometric part of the tangent (the loads on θ) lags
+        until the next factorisation, or is refreshed when `fresh` (the last iteration converged slowly with an
+        unchanged stick set)."""
         mesh = self.mesh
         stick = state == 0
-        changed = None if self.factor is None else np.flatnonzero(stick != self.factor_stick)
-        if fresh or changed is None or changed.size > LOW_RANK:
+        if fresh or self.factor is None or self.factor.stale(stick, LOW_RANK, NEW_COLUMNS):
             band = self.bulk_band + (self.band_map @ (self.kt * stick)).reshape(self.bulk_band.shape)
             _, stretch, axial, _ = self._element_terms(x, self.load_factor)
             k = 0.25 * mesh.le * (1 + stretch) * axial  # ∂²(−λF·Δr)/∂θ̄² · (½)²
             band[mesh.kd, mesh.theta_dof[1:-1]] += k[1:] + k[:-1]
             band[mesh.kd, mesh.theta_dof[-1]] += k[-1]
             band[mesh.kd - mesh.m, mesh.theta_dof[2:]] += k[1:]
-            self.factor = self.factorise(band)
-            self.factor_stick = stick
-            self.factorisations += 1
-            self.cache = {}  # point -> column of self.columns holding K⁻¹·bᵀ
-            self.columns = np.empty((mesh.ndof, LOW_RANK))
-            changed = changed[:0] if changed is not None else np.zeros(0, dtype=int)
-        lu, piv = self.factor
-
-        def back(b):
-            return lapack.dgbtrs(lu, mesh.kd, mesh.kd, b, piv)[0]
-
-        dx = back(rhs)
-        if changed.size == 0:
-            return dx
-        rows = self.slip_op[changed]  # (r, ndof)
-        new = [i for i, point in enumerate(changed) if point not in self.cache]
-        if new:
-            if len(self.cache) + len(new) > LOW_RANK:  # columns of points that changed back are dropped
-                kept = [p for p in changed if p in self.cache]
-                self.columns[:, :len(kept)] = self.columns[:, [self.cache[p] for p in kept]]
-                self.cache = {p: j for j, p in enumerate(kept)}
-            start = len(self.cache)
-            self.columns[:, start:start + len(new)] = back(rows[new].toarray().T)
-            self.cache.update({int(changed[i]): start + j for j, i in enumerate(new)})
-        z = self.columns[:, [self.cache[int(p)] for p in changed]]  # K⁻¹·Bᵀ (ndof, r)
-        d = self.weight[changed] * self.kt * np.where(stick[changed], 1.0, -1.0)
-        capacitance = np.diag(1.0 / d) + rows @ z
-        return dx - z @ np.linalg.solve(capacitance, rows @ dx)
+            self.factor = self.factorise(band, stick)
+        return self.factor.solve(stick, rhs, self.slip_op, self.kt * self.weight)
 
     def state(self, x: np.ndarray, load_factor: float):
         g, tau, gp, state = self.interface(x)
@@ -173,7 +151,7 @@ class LargeSolver(Solver):
         cap = self.cap
         current = self.state(self.u.copy() if start is None else start, load_factor)
         limit = self.options.tolerance * self.force_norm
-        last = None
+        last, ahead = None, None
         for iteration in range(self.options.max_iterations):
             moved = self.law.curved and self.update_limit(current[0])
             if moved:
@@ -184,17 +162,18 @@ class LargeSolver(Solver):
             fresh = last is not None and size > SLOW * last[0] and np.array_equal(current[4], last[1])
             last = (size, current[4])
             self.iterations += 1
-            assumed = current[4]
-            if iteration < AHEAD_ITERATIONS:  # stuck points within AHEAD of the limit are taken as slipping
-                assumed = np.where((assumed == 0) & (np.abs(current[1]) >= (1 - AHEAD) * self.cap), 1, assumed)
+            assumed = current[4] if ahead is None else np.where(ahead, 1, current[4]).astype(np.int8)
             dx = -self.solve_tangent(current[0], assumed, current[-1], fresh)
             current = self.line_search(current, dx, load_factor)
+            ahead = slip_ahead(assumed, current[4], self.kt * (current[3] - self.gp), current[1], self.cap,
+                               self.weight, self.mesh.n - 1) if iteration < AHEAD_ITERATIONS else None
         self.cap = cap
         return None
 
     def line_search(self, start, dx: np.ndarray, load_factor: float):
         """State at x + α·dx where the slope R·dx has dropped to LINE_SEARCH_SLOPE of its start (Illinois
-        regula falsi; α = 1 if it has there)."""
+        regula falsi; α = 1 if it has there). Along the line R(α)·dx = x₀·K·dx + α·dx·K·dx + c·τ(α)·(B·dx) −
+        f(x₀ + α·dx)·dx, so a trial length costs a return mapping and the loads, no matrix product."""
         slope0 = dot(start[-1], dx)
         full = self.state(start[0] + dx, load_factor)
         if slope0 >= 0:
@@ -202,14 +181,25 @@ class LargeSolver(Solver):
         fb = dot(full[-1], dx)
         if fb <= LINE_SEARCH_SLOPE * abs(slope0):
             return full
-        trials = [full]
+        x0, tau0, g0 = start[0], start[1], start[3]
+        dg = self.slip_op @ dx
+        weighted = self.weight * dg
+        fixed = slope0 - dot(tau0, weighted) + dot(self.residual_loads(x0, load_factor), dx)  # x₀·K·dx
+        curvature = dot(dx, self.bulk @ dx)
 
         def slope(alpha: float) -> float:
-            trials.append(self.state(start[0] + alpha * dx, load_factor))
-            return dot(trials[-1][-1], dx)
+            trial = self.kt * (g0 + alpha * dg - self.gp)
+            return fixed + alpha * curvature + dot(np.clip(trial, -self.cap, self.cap), weighted) \
+                - dot(self.residual_loads(x0 + alpha * dx, load_factor), dx)
 
-        illinois(slope, slope0, fb)
-        return trials[-1]
+        return self.state(x0 + illinois(slope, slope0, fb) * dx, load_factor)
+
+    def dissipation(self, start_cap: np.ndarray, gp: np.ndarray) -> float:
+        """Friction work of a step, Σ c·τ_c·|Δg_p| with the mean of the step's first and last limit (N·mm)."""
+        return float(np.sum(self.weight * 0.5 * (start_cap + self.cap) * np.abs(gp - self.gp)))
+
+    def info(self, started: float) -> dict:
+        return {**super().info(started), "contact_pressure": self.options.contact_pressure}
 
     # ---- contact pressure -----------------------------------------------------------------------------
     def sections(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -245,44 +235,10 @@ def _to_nodes(values: np.ndarray) -> np.ndarray:
 def solve(problem: Problem, options: LayersOptions, progress=None) -> Result:
     """Solve `problem` with the layer-wise model in large geometry (contact law `options.contact_pressure`)."""
     check_supported(problem)
-    contact = options.contact_pressure
     started = time.perf_counter()
-    run = LargeSolver(problem, options, ContactLaw.of(problem, contact), progress)
+    run = LargeSolver(problem, options, ContactLaw.of(problem, options.contact_pressure), progress)
     history = LargeHistory(run)
-    current, previous = 0.0, None
-    for target in load_targets(problem, options.steps):
-        increment, cuts = target - current, 0
-        while current != target:
-            trial = target if abs(target - current) <= abs(increment) * (1 + 1e-12) else current + increment
-            start_cap = run.cap
-            state = run.step(trial, run.predict(previous, current, trial))
-            if state is None:
-                cuts += 1
-                run.cuts += 1
-                if cuts > options.max_cuts:
-                    partial = history.result({"run_time_s": time.perf_counter() - started,
-                                              "options": dataclasses.asdict(options), "contact_pressure": contact})
-                    raise SolverError(NAME, current, f"Newton did not converge in {options.max_iterations} "
-                                      f"iterations after {options.max_cuts} step halvings",
-                                      "raise solver.max_iterations or solver.max_cuts, or solver.steps",
-                                      partial=partial)
-                increment /= 2
-                continue
-            x, tau, gp = state[0], state[1], state[2]
-            dissipated = float(np.sum(run.weight * 0.5 * (start_cap + run.cap) * np.abs(gp - run.gp)))
-            previous = (current, run.u)
-            run.u, run.gp = x, gp
-            current = trial
-            history.record(current, x, tau, dissipated)
-            if cuts:
-                increment *= 2
-            if progress is not None:
-                progress(current, f"{history.steps} steps, {run.factorisations} factorisations")
-    info = {"run_time_s": time.perf_counter() - started, "options": dataclasses.asdict(options),
-            "contact_pressure": contact, "stick_stiffness": run.kt, "newton_iterations": run.iterations,
-            "factorisations": run.factorisations, "step_cuts": run.cuts,
-            "dofs": run.mesh.ndof, "half_bandwidth": run.mesh.kd}
-    return history.result(info)
+    return follow(run, history, history.result, started)
 
 
 class LargeHistory:
