@@ -142,11 +142,12 @@ def test_consistent_large_geometry_solid_limit_is_the_elastica():
 @pytest.mark.parametrize("loads", [dict(tip_force=(0.0, -4.0)), dict(distributed=(0.0, -0.08))])
 def test_fully_slipped_stack_in_large_geometry(loads):
     """Past full slip the stack is n² times softer than the solid: Newton on the shape must take over and the
-    answer must not depend on the step size."""
+    answer must not depend on the step size. (The local shear measure: with the outboard mean of Q the sections of
+    the tip-loaded stack stay half slipping at 4 N, while the layer-wise model's clamp sections slip fully.)"""
     from layerjam import Loads, Problem, paper_experiment
 
     problem = Problem(beam=paper_experiment().beam, pressure=0.06, loads=Loads(**loads))
-    options = dict(formulation="consistent", discrete_layers=True)
+    options = dict(formulation="consistent", discrete_layers=True, shear_measure="local")
     coarse = solve(problem, CljmOptions(**options))
     fine = solve(problem, CljmOptions(max_rotation_step=0.01, max_step=0.01, **options))
     assert coarse.fields["state"][-1].max() == 2
