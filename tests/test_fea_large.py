@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 import layerjam as lj
+from elastica import continued
 from layerjam.fea import FeaOptions, deck, parse, runner, solve
-from test_cljm import elastica_tip
 
 pytestmark = [pytest.mark.ccx, pytest.mark.skipif(
     shutil.which("ccx") is None and shutil.which("ccx_2.20") is None,
@@ -20,6 +20,12 @@ pytestmark = [pytest.mark.ccx, pytest.mark.skipif(
 LARGE = Path(__file__).resolve().parent / "data" / "fea_large"
 E, L, B, DELTA = 300.0, 40.0, 20.0, 0.5
 EI_SHEET = E * B * DELTA**3 / 12
+
+
+def elastica_tip(force: float, length: float, rigidity: float) -> tuple[float, float]:
+    """Tip (x, y) of the inextensible clamped elastica under a dead downward tip force (N)."""
+    _, _, x, y, _ = continued(length, rigidity, 1e12, (0.0, -force))
+    return float(x[-1]), float(y[-1])
 
 
 def test_deck_is_nlgeom_at_real_scale_with_pressed_ends():

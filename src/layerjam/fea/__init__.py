@@ -59,6 +59,11 @@ def check_supported(problem: Problem, options: FeaOptions) -> None:
     if any(point.force[0] != 0 for point in problem.point_loads):
         raise UnsupportedFeatureError(NAME, "an x point or tip force (load.tip_force[0], load.point_forces)",
                                       "only transverse (y) point forces are modelled")
+    if options.control == "displacement":
+        steps = np.diff(problem.path)
+        if len(problem.point_loads) != 1 or problem.path[0] != 0 or not np.all(steps * steps[0] > 0):
+            raise UnsupportedFeatureError(NAME, "control = 'displacement' with several point loads or an unloading "
+                                          "path", "use control = 'force'")
 
 
 def solve(problem: Problem, options: FeaOptions | None = None, progress=None) -> Result:
@@ -71,11 +76,15 @@ def solve(problem: Problem, options: FeaOptions | None = None, progress=None) ->
                  progress=progress, keep=options.keep_files)
     parsed = parse_module.parse(output.dat, deck, problem.profile_load_factors)
     if parsed.load_factor.size == 0:
-        raise SolverError(NAME, 0.0, "ccx stopped before the first load step", "see the ccx log")
+        raise SolverError(NAME, 0.0, output.error or "ccx stopped before the first load step", "see the ccx log")
+    if deck.cell_force:  # the curve ends where the load cell's reaction reaches the end of the path
+        parsed = parse_module.cut(parsed, problem.path[-1])
     result = _result(problem, options, deck, parsed, output, start)
     if abs(parsed.load_factor[-1] - problem.path[-1]) > 1e-9:
-        raise SolverError(NAME, float(parsed.load_factor[-1]), "ccx stopped before the end of the load path",
-                          "see the ccx log", partial=result)
+        why = output.error or ("the prescribed deflection was reached first; raise solver.target_deflection"
+                               if deck.cell_force else "ccx stopped before the end of the load path")
+        raise SolverError(NAME, float(parsed.load_factor[-1]), why, "see docs/fea.md (where the runs stop)",
+                          partial=result)
     return result
 
 

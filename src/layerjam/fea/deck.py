@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import schedule
+from ..errors import InputError
 from ..problem import Problem
 from .options import FeaOptions
 
@@ -48,7 +49,9 @@ class Deck:
     bottom to top, their y-range (mm), x-range (mm)); `legs`: the load steps after the pressure step (whose
     total time runs 0 → 1); `length_scale`: real/model displacement; `stress_scale`: real/model stress;
     `slave_nodes`: contact slave node id -> (interface index from the bottom, column index along x);
-    `whole_columns[i]`: every node (all layers, both slab faces) at x[i]; `large`: NLGEOM steps.
+    `whole_columns[i]`: every node (all layers, both slab faces) at x[i]; `large`: NLGEOM steps;
+    `cell_force`: with displacement control, the y force (model N) of the point load at load factor 1 (the load
+    factor of an increment is the load cell's reaction divided by it); 0 under force control.
     """
 
     text: str
@@ -64,6 +67,7 @@ class Deck:
     slave_nodes: dict[int, tuple[int, int]] = field(default_factory=dict)
     whole_columns: list[list[int]] = field(default_factory=list)
     large: bool = False
+    cell_force: float = 0.0
 
     def load_factor(self, time: float) -> float | None:
         """Load factor at ccx total time `time`; None inside the pressure step (time < 1)."""
@@ -220,19 +224,33 @@ def write(problem: Problem, options: FeaOptions) -> Deck:
 
     # point forces (y only): shared by every node of their column, or on the top sheet's top face
     nodal: dict[int, float] = {}
+    loaded: list[int] = []
     for point in problem.point_loads:
         i = column(point.at)
-        ids = top_face(i) if problem.support.load_transfer == "surface" else whole(i)
-        for nid in ids:
-            nodal[nid] = nodal.get(nid, 0.0) + point.force[1] / len(ids)
+        loaded = top_face(i) if problem.support.load_transfer == "surface" else whole(i)
+        for nid in loaded:
+            nodal[nid] = nodal.get(nid, 0.0) + point.force[1] / len(loaded)
+    displacement = options.control == "displacement"
+    if displacement:  # a load cell: the column's mean u_y follows a driver through a stiff spring
+        cell_force = problem.point_loads[0].force[1]
+        drive = math.copysign(target_deflection(problem, options) / k, cell_force)
+        out[out.index("*MATERIAL,NAME=SHEET"):out.index("*MATERIAL,NAME=SHEET")] = _load_cell(
+            loaded, n * per_layer + 1, n * nx * ny + 1, 1e3 * e_model * t * beam.height**3 / beam.length**3)
     legs = legs_of(problem)
     for number, leg in enumerate(legs):
         span = leg.t1 - leg.t0
         inc = min(options.max_increment, span)
-        out += [step, "*STATIC", f"{inc:.12g},{span:.12g},{1e-6 * span:.6g},{inc:.12g}"]
+        first = inc
+        if displacement:  # first increment a tenth of the largest: an increment before the first slip
+            inc = min(displacement_increment(problem, options) * abs(leg.a1 - leg.a0), span)
+            first = inc / 10 if number == 0 else inc
+        out += [step, "*STATIC", f"{first:.12g},{span:.12g},{1e-6 * span:.6g},{inc:.12g}"]
         out += ["*BOUNDARY,FIXED", "HOLDY,2,2"] if number == 0 and held_y != seated else []
-        out += ["*CLOAD"]
-        out.extend(f"{nid},2,{fy * leg.a1:.12g}" for nid, fy in nodal.items())
+        if displacement:
+            out += ["*BOUNDARY", f"DRIVER,2,2,{drive * leg.a1:.12g}", "*NODE PRINT,NSET=DRIVER", "RF"]
+        else:
+            out += ["*CLOAD"]
+            out.extend(f"{nid},2,{fy * leg.a1:.12g}" for nid, fy in nodal.items())
         out += _outputs(element_sets) + ["*END STEP"]
 
     return Deck(text="\n".join(out) + "\n", x=xs, column_nodes=[[node(layer, i, j, 0) for layer in range(n)
@@ -241,7 +259,55 @@ def write(problem: Problem, options: FeaOptions) -> Deck:
                 stress_scale=1 / width_scale, friction=beam.friction, pressure_model=pressure_model,
                 slave_nodes={node(layer + 1, i, 0, z): (layer, i) for layer in range(n - 1) for i in range(nx + 1)
                              for z in (0, 1)},
-                whole_columns=[whole(i) for i in range(nx + 1)], large=large)
+                whole_columns=[whole(i) for i in range(nx + 1)], large=large,
+                cell_force=cell_force if displacement else 0.0)
+
+
+def free_deflection(problem: Problem) -> float | None:
+    """The n free sheets' small-deflection load-point deflection (mm) at the largest load of the path:
+    cantilever F·L³/(3EI), three-point bending F·S³/(48EI), I = n·b·δ³/12; None for other supports."""
+    beam, kind = problem.beam, problem.support.type
+    force = abs(problem.point_loads[0].force[1]) * max(abs(a) for a in problem.path)
+    rigidity = beam.youngs_modulus * beam.layers * beam.width * beam.layer_thickness**3 / 12
+    if kind == "cantilever":
+        return force * beam.length**3 / (3 * rigidity)
+    if kind == "three_point":
+        return force * problem.support.span_of(beam)**3 / (48 * rigidity)
+    return None
+
+
+def target_deflection(problem: Problem, options: FeaOptions) -> float:
+    """Load-point deflection (mm) prescribed at load factor 1 under displacement control: `target_deflection`,
+    else `free_deflection`, at most 0.9 L in large geometry."""
+    if options.target_deflection > 0:
+        return options.target_deflection
+    free = free_deflection(problem)
+    if free is None:
+        raise InputError("solver.target_deflection", f"give the load-point deflection (mm) to prescribe for "
+                         f"support.type = '{problem.support.type}' (automatic for the cantilever and three-point "
+                         "bending)")
+    return min(free, 0.9 * problem.beam.length) if options.geometry == "large" else free
+
+
+def displacement_increment(problem: Problem, options: FeaOptions) -> float:
+    """Largest increment of the prescribed deflection, as a fraction of `target_deflection`: `max_increment`
+    times the free sheets' deflection over n (between the stuck stack's F·L³/(3EI_solid) = free/n² and the
+    free sheets), so that the curve has about as many points past slip as under force control."""
+    free = free_deflection(problem) or target_deflection(problem, options)
+    return min(1.0, options.max_increment * free / problem.beam.layers / target_deflection(problem, options))
+
+
+def _load_cell(column: list[int], node_id: int, element_id: int, stiffness: float) -> list[str]:
+    """A reference node whose u_y is the mean u_y of `column` (one equation: equal forces on the column's
+    nodes, the mirror of a shared point force), joined in y to a driver node by a spring (SPRING2) of
+    `stiffness` (N/mm; its compliance does not enter: the deflection is read at the column, the load is the
+    driver's reaction, set DRIVER)."""
+    ref, driver = node_id, node_id + 1
+    terms = [f"{nid},2,1" for nid in column] + [f"{ref},2,{-len(column)}"]
+    return (["*NODE", f"{ref},0,0,0", f"{driver},0,0,0", "*NSET,NSET=DRIVER", str(driver), "*EQUATION",
+             str(len(terms))] + [",".join(terms[i:i + 4]) for i in range(0, len(terms), 4)]
+            + ["*ELEMENT,TYPE=SPRING2,ELSET=CELL", f"{element_id},{ref},{driver}", "*SPRING,ELSET=CELL", "2,2",
+               f"{stiffness:.6e}", "*BOUNDARY", f"{ref},1,1", f"{ref},3,3", f"{driver},1,1", f"{driver},3,3"])
 
 
 def _holds(problem: Problem, column, whole, bottom_face, sheet_node) -> tuple[list[int], list[int], list[list[int]]]:

@@ -39,6 +39,14 @@ class FeaOptions:
     geometry: str = option("small", "kinematics: 'small' (geometrically linear) or 'large' (NLGEOM, cantilever "
                            "only; the vacuum then also presses the free ends and stiffness_scale is not applied)",
                            choices=("small", "large"))
+    control: str = option("force", "how the load is applied: 'force' (the point force ramped) or 'displacement' (the "
+                          "load column's mean y displacement prescribed through a stiff load cell, the load is its "
+                          "reaction; gets past slip where force control stops; one point load, monotonic path)",
+                          choices=("force", "displacement"))
+    target_deflection: float = option(0.0, "displacement control: load-point deflection prescribed at the end of the "
+                                      "path, mm; 0: the n free sheets' small-deflection value at the full load (at "
+                                      "most 0.9 L in large geometry); the curve ends where the reaction reaches the "
+                                      "load", low=0, dimension="length")
     keep_files: bool = option(False, "keep the ccx working folder (its path goes to result.info['workdir'])",
                               kind=bool)
 

@@ -9,14 +9,14 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..result import FULL_JAMMING, FULL_SLIPPING, HALF_SLIPPING, Profile
 from .deck import Deck
 
-_HEADER = re.compile(r"^\s*(displacements|contact stress|stresses)\b.*\band time\s+(\S+)\s*$")
+_HEADER = re.compile(r"^\s*(displacements|forces|contact stress|stresses)\b.*\band time\s+(\S+)\s*$")
 _SET = re.compile(r"\bfor set (\S+)")
 #: a slave node slips when its traction ratio |τ|/(μ·p_c) reaches this value
 SLIP_RATIO = 0.99
@@ -27,7 +27,7 @@ _GAUSS = 1 / math.sqrt(3)
 
 @dataclass
 class Block:
-    """One table of the .dat file: kind ('U', 'CSTR' or 'S'), node/element set, total time, rows."""
+    """One table of the .dat file: kind ('U', 'RF', 'CSTR' or 'S'), node/element set, total time, rows."""
 
     kind: str
     name: str
@@ -43,6 +43,7 @@ class Increment:
     u: dict[str, np.ndarray]
     cstr: np.ndarray | None
     stress: np.ndarray | None
+    rf: dict[str, np.ndarray] = field(default_factory=dict)
 
 
 def read_dat(text: str) -> list[Block]:
@@ -61,7 +62,7 @@ def read_dat(text: str) -> list[Block]:
         match = _HEADER.match(line)
         if match:
             close()
-            kind = {"displacements": "U", "contact stress": "CSTR", "stresses": "S"}[match.group(1)]
+            kind = {"displacements": "U", "forces": "RF", "contact stress": "CSTR", "stresses": "S"}[match.group(1)]
             named = _SET.search(line)
             name, time, rows = named.group(1).upper() if named else "", float(match.group(2)), []
         elif kind is not None and line.strip():
@@ -83,6 +84,8 @@ def increments(blocks: list[Block]) -> list[Increment]:
         inc = out[-1]
         if block.kind == "U":
             inc.u[block.name] = block.rows
+        elif block.kind == "RF":
+            inc.rf[block.name] = block.rows
         elif block.kind == "CSTR":
             inc.cstr = block.rows
         else:
@@ -111,7 +114,8 @@ def parse(text: str, deck: Deck, profile_load_factors: tuple[float, ...] = ()) -
     """Turn the .dat text of a run of `deck` into load factors, tip displacements, fields and profiles.
 
     The first kept increment is the end of the pressure step (load factor 0); increments inside the
-    pressure step are dropped.
+    pressure step are dropped. Under displacement control the load factor is the load cell's reaction
+    (set DRIVER) divided by `deck.cell_force`.
     """
     incs = [inc for inc in increments(read_dat(text)) if deck.load_factor(inc.time) is not None]
     k = deck.length_scale
@@ -119,6 +123,8 @@ def parse(text: str, deck: Deck, profile_load_factors: tuple[float, ...] = ()) -
     ids_by_column = deck.column_nodes
     for step, inc in enumerate(incs):
         a = deck.load_factor(inc.time)
+        if deck.cell_force and step > 0:
+            a = float(inc.rf["DRIVER"][:, 2].sum()) / deck.cell_force
         lf.append(a)
         tip = _by_id(inc.u.get("TIP"), deck.tip_nodes)
         face = inc.u.get("ZFACE")
@@ -147,6 +153,28 @@ def parse(text: str, deck: Deck, profile_load_factors: tuple[float, ...] = ()) -
                   theta=theta, state=np.array(states, dtype=np.int8),
                   friction_ratio=np.array(ratio), slip_fraction=np.array(fractions), profiles=profiles,
                   first_slip=first)
+
+
+def cut(parsed: Parsed, end: float) -> Parsed:
+    """The displacement-controlled curve up to the first increment whose load factor reaches `end`, its last
+    state interpolated linearly to land on `end` (displacements and fields; slip states and the friction
+    ratio of the increment past it). Unchanged if `end` is not reached."""
+    lf = parsed.load_factor
+    past = np.flatnonzero(np.sign(end) * (lf - end) >= -1e-12)
+    if not past.size or past[0] == 0:
+        return parsed
+    j = int(past[0])
+    w = (end - lf[j - 1]) / (lf[j] - lf[j - 1])
+
+    def landed(values: np.ndarray) -> np.ndarray:
+        out = values[:j + 1].copy()
+        out[j] = values[j - 1] + w * (values[j] - values[j - 1])
+        return out
+
+    return Parsed(load_factor=landed(lf), tip_dx=landed(parsed.tip_dx), tip_dy=landed(parsed.tip_dy),
+                  x=landed(parsed.x), y=landed(parsed.y), theta=landed(parsed.theta), state=parsed.state[:j + 1],
+                  friction_ratio=parsed.friction_ratio[:j + 1], slip_fraction=parsed.slip_fraction[:j + 1],
+                  profiles=[pr for pr in parsed.profiles if pr.step < j], first_slip=parsed.first_slip)
 
 
 def first_slip(incs: list[Increment], load_factor: np.ndarray, slipped: list[bool], deck: Deck) -> float:

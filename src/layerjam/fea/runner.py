@@ -44,20 +44,23 @@ def find_ccx() -> str:
 
 @dataclass
 class Run:
-    """Output of one ccx run: the .dat text, the solver's console log, wall time (s), increments done."""
+    """Output of one ccx run: the .dat text, the solver's console log, wall time (s), increments done, and the
+    solver's error lines if it stopped early (the .dat then holds the increments up to there)."""
 
     dat: str
     log: str
     seconds: float
     increments: int
     workdir: Path | None
+    error: str = ""
 
 
 def run(deck_text: str, load_factor_at: Callable[[float], float | None], *, time_limit: float, threads: int = 1,
         progress: Callable[[float, str], None] | None = None, keep: bool = False) -> Run:
     """Run ccx on `deck_text`; `load_factor_at(total_time)` maps solver time to the load factor for messages.
 
-    Raises SolverError on a non-zero exit, an *ERROR in the log, or when `time_limit` (s) is exceeded.
+    A run that stops with an *ERROR after converged increments returns them with `error` set; raises
+    SolverError when nothing was written, on another non-zero exit, or when `time_limit` (s) is exceeded.
     """
     exe = find_ccx()
     folder = Path(tempfile.mkdtemp(prefix="layerjam-ccx-"))
@@ -89,12 +92,14 @@ def run(deck_text: str, load_factor_at: Callable[[float], float | None], *, time
         done, total = _status(folder / f"{JOB}.sta")
         a = (load_factor_at(total) if total is not None else None) or 0.0
         dat_path = folder / f"{JOB}.dat"
-        if proc.returncode != 0 or "*ERROR" in log or not dat_path.exists():
-            raise SolverError(MODEL, a, f"ccx failed (exit code {proc.returncode}): " + _tail(log),
+        failed = proc.returncode != 0 or "*ERROR" in log
+        error = f"ccx failed (exit code {proc.returncode}): " + _tail(log) if failed else ""
+        if not dat_path.exists() or (failed and "*ERROR" not in log):
+            raise SolverError(MODEL, a, error or "ccx wrote no results",
                               "see docs/fea.md; a smaller solver.max_increment or a softer penalty often helps")
         if progress is not None:
             progress(a, f"ccx finished: {done} increments in {seconds:.1f} s, load factor {a:.4g}")
-        return Run(dat_path.read_text(errors="replace"), log, seconds, done, folder if keep else None)
+        return Run(dat_path.read_text(errors="replace"), log, seconds, done, folder if keep else None, error)
     finally:
         if not keep:
             shutil.rmtree(folder, ignore_errors=True)
