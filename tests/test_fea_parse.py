@@ -143,3 +143,17 @@ def test_time_limit(tmp_path, monkeypatch):
     monkeypatch.setenv("LAYERJAM_CCX", str(fake))
     with pytest.raises(SolverError, match="time limit of 0.5 s"):
         solve(fixture_problem(), FeaOptions(mesh_size=8.0, time_limit=0.5))
+
+
+def test_stopped_run_carries_its_curve(tmp_path, monkeypatch):
+    """ccx stopping with an *ERROR after converged increments: a SolverError whose partial result is the curve up
+    to there (here the stored run cut after its third load increment, load factor 0.75)."""
+    text = (DATA / "two_layers.dat").read_text()
+    cut = text.index("and time  0.2000000E+01")
+    (tmp_path / "partial.dat").write_text(text[:text.rindex("\n", 0, cut)] + "\n")
+    fake = _script(tmp_path, f'cp {tmp_path / "partial.dat"} layerjam.dat\n'
+                             'echo " *ERROR: increment size smaller than minimum"\nexit 201\n')
+    monkeypatch.setenv("LAYERJAM_CCX", str(fake))
+    with pytest.raises(SolverError, match="increment size smaller than minimum") as caught:
+        solve(fixture_problem(), FIXTURE_OPTIONS)
+    np.testing.assert_allclose(caught.value.partial.load_factor, [0, 0.25, 0.5, 0.75])

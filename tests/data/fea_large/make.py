@@ -21,6 +21,10 @@ HERE = Path(__file__).resolve().parent
 CASES = {
     "paper_fea_n10": (lambda: lj.paper_fea(layers=10, tip_force=5.5), FeaOptions(mesh_size=2.0, geometry="large")),
     "paper_experiment": (lambda: lj.paper_experiment(tip_force=4.0), FeaOptions(mesh_size=2.0, geometry="large")),
+    "paper_fea_n10_displacement": (lambda: lj.paper_fea(layers=10, tip_force=5.5),
+                                   FeaOptions(mesh_size=2.0, geometry="large", control="displacement")),
+    "paper_experiment_displacement": (lambda: lj.paper_experiment(tip_force=4.0),
+                                      FeaOptions(mesh_size=2.0, geometry="large", control="displacement")),
 }
 
 
