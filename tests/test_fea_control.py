@@ -61,14 +61,17 @@ def test_cut_lands_on_the_end_of_the_path():
 @needs_ccx
 @pytest.mark.parametrize("geometry", ["small", "large"])
 def test_displacement_control_is_force_control_where_both_converge(geometry):
-    """n = 4 sheets, 2 mm mesh, to 4 N (first slip 2.8 N, then half slipping): before slip the same to 1e-6, the
-    same first slip; past it within 0.1 % (measured small 0.015 % at 3 N, 0.024 % at 4 N: the displacement-
-    controlled curve is interpolated between its increments at the requested loads)."""
-    problem = lj.paper_fea(layers=4, tip_force=4.0 if geometry == "small" else 3.5)
+    """n = 4 sheets, 2 mm mesh, to 4 N (small) and 3.3 N (large; force control stops at 3.41 N), first slip
+    2.8 N: before slip the same to 1e-6 (large 1e-4), the same first slip (large within 1e-3); past it within
+    0.1 % (measured 0.02 % small, 0.006 % large: the displacement-controlled curve is interpolated between its
+    increments at the requested loads)."""
+    problem = lj.paper_fea(layers=4, tip_force=4.0 if geometry == "small" else 3.3)
     force = solve(problem, FeaOptions(mesh_size=2.0, geometry=geometry))
     disp = solve(problem, FeaOptions(mesh_size=2.0, geometry=geometry, control="displacement"))
     assert disp.load[-1] == pytest.approx(force.load[-1], rel=1e-12)
-    assert np.interp(1.0, disp.load, disp.deflection) == pytest.approx(force.deflection_at(force=1.0), rel=1e-6)
-    assert disp.first_slip == pytest.approx(force.first_slip, rel=1e-6)
+    exact = 1e-6 if geometry == "small" else 1e-4  # large: the pre-slip curve is not quite straight (NLGEOM)
+    assert np.interp(1.0, disp.load, disp.deflection) == pytest.approx(force.deflection_at(force=1.0), rel=exact)
+    # first slip: extrapolated from the last stuck increment, which differs between the two runs (large: 2e-4)
+    assert disp.first_slip == pytest.approx(force.first_slip, rel=1e-6 if geometry == "small" else 1e-3)
     for f in (3.0, force.load[-1]):
         assert np.interp(f, disp.load, disp.deflection) == pytest.approx(force.deflection_at(force=f), rel=1e-3)

@@ -77,8 +77,9 @@ def test_rerun_of_the_stored_paper_case_curve():
 @pytest.mark.slow
 def test_displacement_control_runs_the_paper_case_past_where_force_control_stops():
     """The FEA case (n = 10, 2 mm mesh) under displacement control reaches 5.5 N (force control stops at 3.60 N);
-    up to there it is the force-controlled curve within 0.1 % (measured 0.07 %), and past it the stored
-    displacement-controlled curve (about 60 s)."""
+    up to there it is the force-controlled curve within 0.5 % (at 1–3.6 N within 0.05 %; the stored force curve,
+    0.275 N apart, is interpolated across the slip onset), and the stored displacement-controlled curve within
+    0.1 % (about 60 s)."""
     force = np.loadtxt(LARGE / "paper_fea_n10.csv", delimiter=",", skiprows=1)
     stored = np.loadtxt(LARGE / "paper_fea_n10_displacement.csv", delimiter=",", skiprows=1)
     result = solve(lj.paper_fea(layers=10, tip_force=5.5),
@@ -86,6 +87,6 @@ def test_displacement_control_runs_the_paper_case_past_where_force_control_stops
     assert result.load[-1] == pytest.approx(5.5)
     check = (result.load > 0.5) & (result.load < force[-1, 0])
     np.testing.assert_allclose(result.deflection[check], np.interp(result.load[check], force[:, 0], force[:, 1]),
-                               rtol=1e-3)
+                               rtol=5e-3)
     np.testing.assert_allclose(result.deflection[1:], np.interp(result.load[1:], stored[:, 0], stored[:, 1]),
                                rtol=1e-3)

@@ -4,7 +4,8 @@ contact, solved by CalculiX ccx (2.20), geometrically linear (`geometry = "large
 Each layer is its own mesh of bricks (a plane-stress slab, see `deck`); adjacent layers touch through
 node-to-surface contact with a linear penalty and Coulomb friction μ; the vacuum pressure p acts on the top and
 bottom faces, is applied first and held; supports hold node columns and point forces (y only) load node columns
-(`problem.support.load_transfer`, see `deck`), ramped along the load path. See docs/fea.md for what a user
+(`problem.support.load_transfer`, see `deck`), ramped along the load path, or (`control = "displacement"`) the
+load column's mean deflection is ramped through a load cell whose reaction is the load. See docs/fea.md for what a user
 must know (scaling, defaults, limits).
 
 Result: `tip_dx`, `tip_dy` (mm, mean of the nodes at s = L), `first_slip` (N, exact from the linear

@@ -291,10 +291,10 @@ def target_deflection(problem: Problem, options: FeaOptions) -> float:
 
 def displacement_increment(problem: Problem, options: FeaOptions) -> float:
     """Largest increment of the prescribed deflection, as a fraction of `target_deflection`: `max_increment`
-    times the free sheets' deflection over n (between the stuck stack's F·L³/(3EI_solid) = free/n² and the
-    free sheets), so that the curve has about as many points past slip as under force control."""
-    free = free_deflection(problem) or target_deflection(problem, options)
-    return min(1.0, options.max_increment * free / problem.beam.layers / target_deflection(problem, options))
+    times the stuck stack's deflection at the full load (the free sheets' over n²), i.e. the deflection steps
+    of force control while the stack is jammed, kept past slip."""
+    free = free_deflection(problem) or target_deflection(problem, options) * problem.beam.layers
+    return min(1.0, options.max_increment * free / problem.beam.layers**2 / target_deflection(problem, options))
 
 
 def _load_cell(column: list[int], node_id: int, element_id: int, stiffness: float) -> list[str]:
