@@ -61,13 +61,13 @@ def test_cut_lands_on_the_end_of_the_path():
 @needs_ccx
 @pytest.mark.parametrize("geometry", ["small", "large"])
 def test_displacement_control_is_force_control_where_both_converge(geometry):
-    """n = 4 sheets, 2 mm mesh, to 4 N (small) and 3.3 N (large; force control stops at 3.41 N), first slip
-    2.8 N: before slip the same to 1e-6 (large 1e-4), the same first slip (large within 1e-3); past it within
-    0.1 % (measured 0.02 % small, 0.006 % large: the displacement-controlled curve is interpolated between its
-    increments at the requested loads)."""
+    """n = 4 sheets, 2 mm mesh, `max_increment` 0.1, to 4 N (small) and 3.3 N (large; force control stops at
+    3.41 N), first slip 2.8 N: before slip the same to 1e-6 (large 1e-4), the same first slip (large within
+    1e-3); past it within 0.1 % (measured 0.02 % small, 0.006 % large: the displacement-controlled curve is
+    interpolated between its increments at the requested loads)."""
     problem = lj.paper_fea(layers=4, tip_force=4.0 if geometry == "small" else 3.3)
-    force = solve(problem, FeaOptions(mesh_size=2.0, geometry=geometry))
-    disp = solve(problem, FeaOptions(mesh_size=2.0, geometry=geometry, control="displacement"))
+    force = solve(problem, FeaOptions(mesh_size=2.0, geometry=geometry, max_increment=0.1))
+    disp = solve(problem, FeaOptions(mesh_size=2.0, geometry=geometry, max_increment=0.1, control="displacement"))
     assert disp.load[-1] == pytest.approx(force.load[-1], rel=1e-12)
     exact = 1e-6 if geometry == "small" else 1e-4  # large: the pre-slip curve is not quite straight (NLGEOM)
     assert np.interp(1.0, disp.load, disp.deflection) == pytest.approx(force.deflection_at(force=1.0), rel=exact)
