@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 import layerjam as lj
+from elastica import continued
 from layerjam.fea import FeaOptions, deck, parse, runner, solve
-from test_cljm import elastica_tip
 
 pytestmark = [pytest.mark.ccx, pytest.mark.skipif(
     shutil.which("ccx") is None and shutil.which("ccx_2.20") is None,
@@ -20,6 +20,12 @@ pytestmark = [pytest.mark.ccx, pytest.mark.skipif(
 LARGE = Path(__file__).resolve().parent / "data" / "fea_large"
 E, L, B, DELTA = 300.0, 40.0, 20.0, 0.5
 EI_SHEET = E * B * DELTA**3 / 12
+
+
+def elastica_tip(force: float, length: float, rigidity: float) -> tuple[float, float]:
+    """Tip (x, y) of the inextensible clamped elastica under a dead downward tip force (N)."""
+    _, _, x, y, _ = continued(length, rigidity, 1e12, (0.0, -force))
+    return float(x[-1]), float(y[-1])
 
 
 def test_deck_is_nlgeom_at_real_scale_with_pressed_ends():
@@ -66,3 +72,21 @@ def test_rerun_of_the_stored_paper_case_curve():
     stored = np.interp(result.load[1:], curve[:, 0], curve[:, 1])
     np.testing.assert_allclose(result.deflection[1:], stored, rtol=1e-3)
     assert result.deflection[-1] > 0.7
+
+
+@pytest.mark.slow
+def test_displacement_control_runs_the_paper_case_past_where_force_control_stops():
+    """The FEA case (n = 10, 2 mm mesh) under displacement control reaches 5.5 N (force control stops at 3.60 N);
+    up to there it is the force-controlled curve within 0.5 % (at 1–3.6 N within 0.05 %; the stored force curve,
+    0.275 N apart, is interpolated across the slip onset), and the stored displacement-controlled curve within
+    0.1 % (about 60 s)."""
+    force = np.loadtxt(LARGE / "paper_fea_n10.csv", delimiter=",", skiprows=1)
+    stored = np.loadtxt(LARGE / "paper_fea_n10_displacement.csv", delimiter=",", skiprows=1)
+    result = solve(lj.paper_fea(layers=10, tip_force=5.5),
+                   FeaOptions(mesh_size=2.0, geometry="large", control="displacement"))
+    assert result.load[-1] == pytest.approx(5.5)
+    check = (result.load > 0.5) & (result.load < force[-1, 0])
+    np.testing.assert_allclose(result.deflection[check], np.interp(result.load[check], force[:, 0], force[:, 1]),
+                               rtol=5e-3)
+    np.testing.assert_allclose(result.deflection[1:], np.interp(result.load[1:], stored[:, 0], stored[:, 1]),
+                               rtol=1e-3)
