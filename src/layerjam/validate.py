@@ -351,9 +351,9 @@ The cantilevers of the paper bent far (issue 10, docs/large-deflections.md): eve
 under the vacuum law (friction limit μ·p) and the curvature law (`contact_pressure = "curvature"`: μ·p_k, with p_k the
 pressure that equilibrium of the curved sheets gives, p_k = p − κ·(S_k − f_k·N)/b). The reference here is the
 {LARGE_REFERENCE} model (co-rotational, every sheet its own axial displacement, tested against elasticas in its
-stuck and frictionless limits). CalculiX with NLGEOM is the only check with neither model's contact assumption; it
-runs as far as ccx converges (docs/fea.md says where and why it stops). The small-geometry layer-wise curve is
-shown for scale.
+stuck and frictionless limits). CalculiX with NLGEOM (displacement control) has neither model's contact
+assumption, but under NLGEOM its pressed contact stiffens the stack in proportion to p (docs/fea.md): it checks
+full jamming, not the slipped stack. The small-geometry layer-wise curve is shown for scale.
 """
     return intro + "\n" + "\n".join(sections) + "\n" + part + "\n" + "\n".join(large)
 

@@ -15,6 +15,7 @@ from .result import Result
 from .validate import Variant, deflection_or_none
 
 REFERENCE = "layer-wise, large, curvature contact"
+FE = "CalculiX NLGEOM"
 
 
 @dataclass(frozen=True)
@@ -40,8 +41,9 @@ def large_cases(quick: bool) -> list[LargeCase]:
 
 
 def large_variants(quick: bool, layers: int):
-    """Every model with large geometry, under both contact laws; CalculiX NLGEOM (2 mm mesh) unless `quick`;
-    the small-geometry layer-wise model for scale."""
+    """Every model with large geometry, under both contact laws; CalculiX NLGEOM unless `quick` (2 mm mesh,
+    displacement control: it gets past slip, force control stops there; docs/fea.md); the small-geometry layer-wise
+    model for scale."""
     elements = max(200, 32 * layers)
     out = [Variant(REFERENCE, "layers", dict(geometry="large", contact_pressure="curvature", elements=elements)),
            Variant("layer-wise, large, vacuum contact", "layers", dict(geometry="large", elements=elements))]
@@ -52,7 +54,7 @@ def large_variants(quick: bool, layers: int):
                 for contact in ("curvature", "vacuum")]
     out.append(Variant("CLJM paper, large", "cljm", dict(geometry="large", formulation="paper")))
     if not quick:
-        out.append(Variant("CalculiX NLGEOM", "calculix", dict(geometry="large", mesh_size=2.0)))
+        out.append(Variant(FE, "calculix", dict(geometry="large", control="displacement", mesh_size=2.0)))
     out.append(Variant("layer-wise, small geometry", "layers", dict(geometry="small", elements=elements), extra=True))
     return out
 
@@ -144,8 +146,8 @@ def trust_rows(facts: list[dict]) -> list[str]:
     fast = ("`cljm` finite-n with `contact_pressure = \"curvature\"` as its fast equal" if gap < 3 else
             "`cljm` finite-n with `contact_pressure = \"curvature\"` for trends only (softer as the beam rotates, "
             "cause not identified: docs/cljm.md, Limits)")
-    fe = [f for f in facts if "CalculiX NLGEOM" in f]
-    reach = "; ".join(f"{f['CalculiX NLGEOM']['reached']:.3g} N of {f['peak']:g} N" for f in fe) or "not run"
+    fe = [f for f in facts if FE in f]
+    reach = "; ".join(f"{f[FE]['reached']:.3g} N of {f['peak']:g} N" for f in fe) or "not run"
     return [
         f"| large deflections, before first slip | `cljm` (finite-n, `geometry = \"large\"`, the default for a "
         f"cantilever) in milliseconds, or `layers` with `geometry = \"large\"` | finite-n within {cells[0]}, the "
@@ -153,8 +155,9 @@ def trust_rows(facts: list[dict]) -> list[str]:
         f"curvature law |",
         f"| large deflections, past first slip | `layers`, `geometry = \"large\"`, `contact_pressure = "
         f"\"curvature\"`; {fast} | finite-n with the curvature law within {gap:.1f} %; the vacuum law alone "
-        f"(every model's default) is softer by up to {worst(vacuum, 'after'):.0f} %; CalculiX NLGEOM, the only "
-        f"reference without either model's contact assumption, reached {reach} |",
+        f"(every model's default) is softer by up to {worst(vacuum, 'after'):.0f} %. CalculiX NLGEOM (reached "
+        f"{reach}) is a check before first slip only (within {worst(FE, 'before'):.1f} %): past it its pressed "
+        "contact is too stiff (a frictionless ten-sheet stack about 14 times too stiff at 0.1 MPa, docs/fea.md) |",
         "| p_k ≤ 0 flagged (the sheets would separate) | none of these models: they keep the sheets in contact | "
         "the flag names the interface, the place and the load |",
     ]
