@@ -63,10 +63,11 @@ class CljmOptions:
                                    "docs/cljm.md)",
                                    choices=("vacuum", "curvature"))
     shear_measure: str = option("auto", "the shear force the section law sees, cantilevers: 'local' (Q of the "
-                                "section) or 'outboard' (the mean of Q over the beam outboard of the section, "
-                                "(M(L) − M(s))/(L − s), the uniform shear the law is derived for); 'auto' (default): "
-                                "'outboard' for the finite-n and continuum formulations in large geometry under tip "
-                                "loads only (Q = F·cos θ varies along the bent beam), else 'local' (docs/cljm.md)",
+                                "section) or 'outboard' (the mean of Q from the section out to the outermost load s_F, "
+                                "(M(s_F) − M(s))/(s_F − s): the uniform shear the law is derived for); 'auto' "
+                                "(default): 'outboard' for the finite-n and continuum formulations in large geometry "
+                                "under one point force (Q = F·cos θ varies along the bent beam), else 'local' "
+                                "(docs/cljm.md)",
                                 choices=("auto", "local", "outboard"))
 
     def __post_init__(self):
