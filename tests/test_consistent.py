@@ -120,10 +120,15 @@ def test_options_of_one_formulation_are_rejected_with_the_other():
 
 
 def test_cost_no_more_than_the_paper_formulation():
+    """Steps past the first slip (before it the paper formulation jumps over the fully jammed steps)."""
     problem = paper_fea(25, 4.5)
-    paper = solve(problem, CljmOptions(geometry="small", formulation="paper")).info["trial_steps"]
+
+    def slipping_steps(result):
+        return int(np.sum(result.load_factor > result.first_slip / 4.5))
+
+    paper = slipping_steps(solve(problem, CljmOptions(geometry="small", formulation="paper")))
     for options in (CONSISTENT, DISCRETE):
-        assert solve(problem, CljmOptions(**options)).info["trial_steps"] <= paper
+        assert slipping_steps(solve(problem, CljmOptions(**options))) <= paper
 
 
 def test_consistent_large_geometry_solid_limit_is_the_elastica():

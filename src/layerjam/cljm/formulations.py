@@ -8,7 +8,9 @@ A formulation answers, for the sections of a beam on the current branch of the l
   (a dict of arrays: M, kappa, y_s, q_eff); `section_state(state)`, `record(state, α)` on accepted states;
 - `curvature_slope(Q, M, q, old, origin)`: ∂κ/∂Q at fixed M (for Newton on the shape or the redundants);
 - `branch_start(Q, old, origin)`: y_s at the start of a branch; `step_error(old, new)`: the step-size error
-  measure (> 1: the step is too big); `review(fields, at)`: the flags it raises on a result and its extras;
+  measure (> 1: the step is too big); `bounds(state)`: which sections sit at a bound of the slip state where the
+  response is linear (the step may then exceed max_step, docs/cljm.md); `review(fields, at)`: the flags it raises
+  on a result and its extras;
 - `first_onset` (N): the shear force at which its first interface slips; `extras`: its own thresholds;
 - the section picture: `slip_boundary`, `state`, `shear_stress`, `normal_stress`, `sigma_field`.
 A new contact law is a new formulation (or a parameter of one) that implements these. Units: N, mm, MPa;
@@ -67,6 +69,12 @@ class Formulation:
 
     def record(self, state: dict, alpha: float) -> None:
         """Called with every accepted state (load factor α); formulations with a history of their own keep it."""
+
+    def bounds(self, state: dict) -> np.ndarray | None:
+        """Per section of an accepted state: −1 fully jammed, +1 fully slipped, 0 in between, where the response
+        of a step that keeps every section at its bound is the same for any step size; None if the formulation
+        has no such bounds (its steps are then always bounded by max_step)."""
+        return None
 
     def review(self, fields: dict, at) -> tuple[list[str], dict]:
         """Flags on a solved history (`at(step)` names a step in messages) and the extras that go with them."""
@@ -138,6 +146,15 @@ class PaperFormulation(Formulation):
     def step_error(self, old, new) -> float:
         """max|Δy_s| over its bound: the tangent law's only step-size error through the slip state."""
         return float(np.max(np.abs(new["y_s"] - old["y_s"]))) / self.slip_tolerance
+
+    def bounds(self, state):
+        """−1 where y_s ≈ 0 (full jamming), +1 where y_s = h/2 − δ (full slipping): there 1/(E·I_J) is constant
+        (Eq. 20), so the tangent law's increments sum to the same κ for any step size. y_s below 1e-6·h counts
+        as jammed (I_J differs from b·h³/12 by 1e-18 there): a step that lands on the first onset ends with y_s
+        of the order of the rounding's square root."""
+        y_s = state["y_s"]
+        jammed, slipped = y_s <= 1e-6 * self.law.height, y_s >= self.law.y_s_max
+        return slipped.astype(np.int8) - jammed.astype(np.int8)
 
     def review(self, fields, at):
         flags = []

@@ -190,6 +190,7 @@ class _Run:
         self.branches = [_Branch(0.0, zero, zero, zero, zero, 1.0, zero, {})]
         self.path: list[tuple[float, np.ndarray]] = [(0.0, self.theta0)]  # (distance along the branch, θ)
         self.step = options.initial_step
+        self.reach, self.rate = self.step, 0.0  # how far a jump may go (rotation bound), rotation ratio per α
         self.trials = 0
         self.evaluations = self.newton_steps = 0  # section-law responses and Newton steps of the shape, counted
         self.newton = False  # whether the last shape iteration needed Newton (the next one starts with it)
@@ -262,7 +263,7 @@ class _Run:
     def _restart_steps(self) -> None:
         """Reset the step control and the active slip boundary at the start of a branch."""
         self.path = [(0.0, self.state["theta"])]
-        self.step = self.options.initial_step
+        self.step = self.reach = self.options.initial_step
         st = self.state
         st["y_s"] = self.form.branch_start(st["Q_law"], st, self.branches[-1])
 
@@ -274,12 +275,19 @@ class _Run:
             raise SolverError("cljm", self.alpha, f"more than solver.max_steps = {opts.max_steps} trial steps",
                               "raise solver.max_steps or solver.max_step", partial=self.result(float("nan")))
         remaining = abs(target - self.alpha)
-        size = min(self.step, remaining, opts.max_step)
+        bounds = self.form.bounds(self.state)
+        jump, after = self._free_jump(bounds, remaining)
+        size = jump or min(self.step, remaining, opts.max_step)
         alpha = target if size >= remaining * (1 - 1e-12) else self.alpha + direction * size
-        trial, ratio, slip = self._trial(alpha)
-        if slip > 1 >= ratio and size <= JUMP_STEP:
+        # a jump converges its shape to the absolute tolerance: its predictor reaches far, the plain steps' is close
+        trial, rotation, slip = self._trial(alpha, 0.0 if jump else SHAPE_RELATIVE)
+        if slip > 1 >= rotation and size <= JUMP_STEP:
             slip = 0.0  # y_s(Q) jumps (e.g. μp → 0): no smaller step resolves it, and one this small costs nothing
-        ratio = max(ratio, slip)
+        ratio = max(rotation, slip)
+        if jump and (ratio > 1 or not np.array_equal(self.form.bounds(trial), bounds)):
+            # too far for the rotation bound: a shorter jump; a section left its bound: the plain steps from here
+            self.reach = size * min(1 / opts.step_factor, max(0.9 / ratio, 0.1)) if ratio > 1 else 0.0
+            return
         if ratio > 1:
             # shrink by at least β_α, more (up to 10×) when the trial overshot the bounds by far
             self.step = size * min(1 / opts.step_factor, max(0.9 / ratio, 0.1))
@@ -296,8 +304,11 @@ class _Run:
             self.redundant_rate = (trial["R"] - self.state["R"]) / (alpha - self.alpha)
         work = self._work_increment(self.state, trial, self.alpha, alpha)
         self.state, self.alpha = trial, alpha
-        # grow by at most β_α, less when the accepted step came close to its bounds
-        self.step = min(size * min(opts.step_factor, 0.9 / max(ratio, 1e-12)), opts.max_step)
+        # grow by at most β_α, less when the accepted step came close to its bounds (a jump: the step the plain
+        # rule would take next); the rotation bound alone sets how far the next jump may reach
+        self.step = after if jump else min(size * min(opts.step_factor, 0.9 / max(ratio, 1e-12)), opts.max_step)
+        self.rate = rotation / size
+        self.reach = 0.9 / max(self.rate, 1e-300)
         self.work.append(self.work[-1] + work)
         self._record()
         if self.problem.stations and is_requested(self.problem, alpha):
@@ -305,9 +316,50 @@ class _Run:
         if self.progress is not None:
             self.progress(alpha, "cljm")
 
-    def _trial(self, alpha: float):
+    def _free_jump(self, bounds: np.ndarray | None, remaining: float) -> tuple[float, float]:
+        """(length, next step) of a jump over the steps that the plain rule would take while every section stays
+        at a bound of its slip state (`Formulation.bounds`: there the answer does not depend on the steps), or
+        (0, step) for a plain step. With jammed sections the jump ends on the last point of the plain rule's
+        steps (grown by β_α and the rotation rate up to max_step) before the predicted first onset, so that the
+        steps through the onset and the answers after it stay those of the plain rule; fully slipped sections
+        alone: straight to the target. Never further than the rotation bound reaches (`reach`)."""
+        opts, step = self.options, self.step
+        if bounds is None or not bounds.all():
+            return 0.0, step
+        onset = self._onset_ahead(bounds)
+        if not np.isfinite(onset):
+            jump = min(remaining, self.reach)
+            return (jump, step) if jump > min(step, opts.max_step) else (0.0, step)
+        at = 0.0
+        while True:  # the plain rule, step by step (Python floats: microseconds)
+            size = min(step, remaining - at, opts.max_step)
+            lands = size >= (remaining - at) * (1 - 1e-12)
+            end = remaining if lands else at + size
+            if end >= onset or end > self.reach:
+                break
+            at = end
+            step = min(size * min(opts.step_factor, 0.9 / max(self.rate * size, 1e-300)), opts.max_step)
+            if lands:
+                break
+        return (at, step) if at > min(self.step, opts.max_step) else (0.0, self.step)
+
+    def _onset_ahead(self, bounds: np.ndarray) -> float:
+        """Load-factor distance to the first onset of slip of the jammed sections (bounds −1), their shear
+        measure q taken proportional to the distance from the branch origin (at the origin: the initial shape's
+        unit shear); infinite without jammed sections or without shear on them."""
+        origin, jammed = self.branches[-1], bounds < 0
+        if not jammed.any():
+            return np.inf
+        run = abs(self.alpha - origin.alpha)
+        if run > 0:
+            q = float(np.max(self.state["q_eff"][jammed]))
+            return run * (self.form.first_onset / q - 1) if q > 0 else np.inf
+        return origin.m * self.form.first_onset / self.unit_shear if self.unit_shear else np.inf
+
+    def _trial(self, alpha: float, relative: float = SHAPE_RELATIVE):
         """The state at load factor α reached from the current one, and the ratios of its largest change of θ
-        and of y_s to their bounds (> 1: the step is too big; infinite when the shape iteration fails)."""
+        and of y_s to their bounds (> 1: the step is too big; infinite when the shape iteration fails); the shape
+        converges to `relative` of the step's largest change of θ."""
         old, R = self.state, self.state["R"]
         if self.small:
             N, Q, M = (alpha * f for f in self.unit_forces)
@@ -332,7 +384,7 @@ class _Run:
                 updated, kappa, y_s, q_eff, compliance = self._response(shear, M, N, with_compliance=True)
                 residual = updated - theta
                 size, change = np.abs(residual).max(), np.abs(updated - old["theta"]).max()
-                if size <= SHAPE_TOLERANCE + SHAPE_RELATIVE * change:
+                if size <= SHAPE_TOLERANCE + relative * change:
                     theta = updated
                     break
                 # plain iteration while it contracts fast; Newton once it diverges or lags
