@@ -52,6 +52,8 @@ class Formulation:
     @staticmethod
     def measure(Q, origin) -> np.ndarray:
         """The branch's shear measure q = |Q − Q_o|/m of every section (Masing), N."""
+        if origin.m == 1 and origin.alpha == 0:  # the virgin branch: Q_o = 0
+            return np.abs(Q)
         return np.abs(Q - origin.Q) / origin.m
 
     def slip_boundary(self, q):
@@ -109,8 +111,13 @@ class PaperFormulation(Formulation):
         self._start = self._last_end = (None, None)  # (y_s array, its compliance): see `_start_compliance`
 
     def compliance(self, y_s):
-        """Tangent 1/(E·I_J) at slip boundary y_s (Eq. 20)."""
-        return 1.0 / (self.E * self.law.inertia(y_s, self.inertia))
+        """Tangent 1/(E·I_J) at slip boundary y_s (Eq. 20), 1/(N·mm²)."""
+        if self.inertia != "paper":
+            return 1.0 / (self.E * self.law.inertia(y_s, self.inertia))
+        out = y_s * y_s  # Eq. 20 as 1/(E·(2b/3)·((h/2)³ − y_s³)), in place: called in every shape iteration
+        out *= y_s
+        np.subtract((self.law.height / 2) ** 3, out, out=out)
+        return np.divide(1.5 / (self.E * self.law.width), out, out=out)
 
     def response(self, Q, M, old, origin, N=None):
         q = self.measure(Q, origin)

@@ -66,10 +66,17 @@ class SectionLaw:
         a, scale, top = self._eq9
         if scale == 0:
             return np.full(q.shape, top)
-        excess = 3 * q - a
-        # Eq. 9 with |Q|: ≤ 0 below Q_slip, and above h/2 − δ exactly from Q_max on (it is increasing)
-        y_s = (excess + np.sqrt(3 * np.maximum(excess, 0.0) * (q + a))) / scale
-        return np.minimum(np.maximum(y_s, 0.0), top)
+        # Eq. 9 with |Q|: ≤ 0 below Q_slip, and above h/2 − δ exactly from Q_max on (it is increasing);
+        # 3·(3|Q| − a)·(|Q| + a) written as excess·(excess + 4a), in place (the solver calls it in every iteration)
+        excess = np.multiply(q, 3.0, out=np.empty(q.shape))  # an array also for a scalar Q
+        excess -= a
+        y_s = np.maximum(excess, 0.0, out=np.empty(q.shape))
+        y_s *= excess + 4 * a
+        np.sqrt(y_s, out=y_s)
+        y_s += excess
+        y_s /= scale
+        np.maximum(y_s, 0.0, out=y_s)
+        return np.minimum(y_s, top, out=y_s)[()]  # [()]: a scalar for a scalar Q, as numpy gives
 
     @cached_property
     def _eq9(self) -> tuple[float, float, float]:

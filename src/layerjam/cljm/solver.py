@@ -154,6 +154,7 @@ class _Run:
         # a cantilever's tip force, a machine's noses, load.point_forces: (section, force) for the work
         self.point_work = [(point_section(self.s, p.at), p.force) for p in problem.point_loads]
         self.theta0 = beam.theta0(self.s)
+        self.curved = bool(np.any(self.theta0))
         self.x0, self.y0 = centre_line(self.s, self.theta0)
         loads = problem.loads
         self.q = loads.distributed_at(self.s) if loads.has_distributed else None
@@ -191,6 +192,7 @@ class _Run:
         self.path: list[tuple[float, np.ndarray]] = [(0.0, self.theta0)]  # (distance along the branch, θ)
         self.step = options.initial_step
         self.reach, self.rate = self.step, 0.0  # how far a jump may go (rotation bound), rotation ratio per α
+        self._bounds_of = self._bounds = None  # the accepted state whose `Formulation.bounds` are known
         self.trials = 0
         self.evaluations = self.newton_steps = 0  # section-law responses and Newton steps of the shape, counted
         self.newton = False  # whether the last shape iteration needed Newton (the next one starts with it)
@@ -264,6 +266,7 @@ class _Run:
         """Reset the step control and the active slip boundary at the start of a branch."""
         self.path = [(0.0, self.state["theta"])]
         self.step = self.reach = self.options.initial_step
+        self._bounds_of = None  # y_s and q change here
         st = self.state
         st["y_s"] = self.form.branch_start(st["Q_law"], st, self.branches[-1])
 
@@ -275,16 +278,16 @@ class _Run:
             raise SolverError("cljm", self.alpha, f"more than solver.max_steps = {opts.max_steps} trial steps",
                               "raise solver.max_steps or solver.max_step", partial=self.result(float("nan")))
         remaining = abs(target - self.alpha)
-        bounds = self.form.bounds(self.state)
+        bounds = self._bounds if self._bounds_of is self.state else self.form.bounds(self.state)
         jump, after = self._free_jump(bounds, remaining)
         size = jump or min(self.step, remaining, opts.max_step)
         alpha = target if size >= remaining * (1 - 1e-12) else self.alpha + direction * size
-        # a jump converges its shape to the absolute tolerance: its predictor reaches far, the plain steps' is close
-        trial, rotation, slip = self._trial(alpha, 0.0 if jump else SHAPE_RELATIVE)
+        trial, rotation, slip = self._trial(alpha, jump=bool(jump))
         if slip > 1 >= rotation and size <= JUMP_STEP:
             slip = 0.0  # y_s(Q) jumps (e.g. μp → 0): no smaller step resolves it, and one this small costs nothing
         ratio = max(rotation, slip)
-        if jump and (ratio > 1 or not np.array_equal(self.form.bounds(trial), bounds)):
+        self._bounds_of, self._bounds = (trial, self.form.bounds(trial)) if jump and ratio <= 1 else (None, None)
+        if jump and (ratio > 1 or not np.array_equal(self._bounds, bounds)):
             # too far for the rotation bound: a shorter jump; a section left its bound: the plain steps from here
             self.reach = size * min(1 / opts.step_factor, max(0.9 / ratio, 0.1)) if ratio > 1 else 0.0
             return
@@ -356,10 +359,11 @@ class _Run:
             return run * (self.form.first_onset / q - 1) if q > 0 else np.inf
         return origin.m * self.form.first_onset / self.unit_shear if self.unit_shear else np.inf
 
-    def _trial(self, alpha: float, relative: float = SHAPE_RELATIVE):
+    def _trial(self, alpha: float, jump: bool = False):
         """The state at load factor α reached from the current one, and the ratios of its largest change of θ
-        and of y_s to their bounds (> 1: the step is too big; infinite when the shape iteration fails); the shape
-        converges to `relative` of the step's largest change of θ."""
+        and of y_s to their bounds (> 1: the step is too big; infinite when the shape iteration fails). A jump
+        (`_free_jump`) converges its shape by Newton to the absolute tolerance: its predictor reaches far, the
+        plain steps' is close (and the answers of both then agree to rounding)."""
         old, R = self.state, self.state["R"]
         if self.small:
             N, Q, M = (alpha * f for f in self.unit_forces)
@@ -373,8 +377,9 @@ class _Run:
             self.evaluations += 1
             theta, x, y = self._small_shape(kappa)
         else:
-            theta = self._predictor(self.path[-1][0] + abs(alpha - self.alpha))
+            theta = self._predictor(self.path[-1][0] + abs(alpha - self.alpha), 2 if jump else PREDICTOR_POINTS)
             newton, last = self.newton, np.inf  # Newton from the start when the last step needed it
+            relative = 0.0 if jump else SHAPE_RELATIVE
             for iteration in range(self.options.max_iterations):
                 trig = np.cos(theta), np.sin(theta)
                 x, y = centre_line(self.s, theta, half_ds=self.half_ds, trig=trig)
@@ -407,16 +412,21 @@ class _Run:
         new = dict(theta=theta, x=x, y=y, N=N, Q=Q, M=M, y_s=y_s, kappa=kappa, q_eff=q_eff, R=R, Q_law=shear)
         return new, rotation, self.form.step_error(old, new)
 
-    def _predictor(self, t: float) -> np.ndarray:
+    def _predictor(self, t: float, points: int = PREDICTOR_POINTS) -> np.ndarray:
         """θ at distance t along the branch extrapolated from its last accepted states (Lagrange polynomial
         through up to PREDICTOR_POINTS of them: the start of a branch predicts no change)."""
-        theta = 0.0
-        for j, (tj, value) in enumerate(self.path):
+        path = self.path[-points:]
+        times = [tj for tj, _ in path]
+        theta = None
+        for j, (tj, value) in enumerate(path):
             weight = 1.0
-            for m, (tm, _) in enumerate(self.path):
+            for m, tm in enumerate(times):
                 if m != j:
                     weight *= (t - tm) / (tj - tm)
-            theta = theta + weight * value
+            if theta is None:
+                theta = weight * value
+            else:
+                theta += weight * value
         return theta
 
     def _newton_step(self, trig: tuple[np.ndarray, np.ndarray], alpha: float, N: np.ndarray, Q: np.ndarray,
@@ -466,7 +476,10 @@ class _Run:
         """(θ, κ, y_s, q) of the sections under Q, M and N on the current branch (and the compliance used)."""
         kappa, y_s, q_eff, compliance = self.form.response(Q, M, self.state, self.branches[-1], N)
         self.evaluations += 1
-        out = self.theta0 + cumulative(kappa, self.s, half_ds=self.half_ds), kappa, y_s, q_eff  # Eq. 19
+        theta = cumulative(kappa, self.s, half_ds=self.half_ds)  # Eq. 19
+        if self.curved:
+            theta += self.theta0
+        out = theta, kappa, y_s, q_eff
         return (*out, compliance) if with_compliance else out
 
     def _small_shape(self, kappa: np.ndarray):
