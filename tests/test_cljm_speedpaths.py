@@ -62,3 +62,46 @@ def test_paper_step_start_compliance_is_that_of_the_state_it_is_called_from():
             compliance = form.response(Q, M, old, origin)[3]
             end = form.compliance(form.slip_boundary(form.measure(Q, origin)))
             np.testing.assert_allclose(compliance, 0.5 * (form.compliance(y_s) + end), rtol=1e-15)
+
+
+def _plain_and_jumping(problem, geometry: str):
+    """The paper formulation's curve with its jumps (`_Run._free_jump`) and with the plain steps alone (the
+    formulation's `bounds` hidden)."""
+    from layerjam.cljm import solve
+    from layerjam.schedule import legs
+
+    options = CljmOptions(formulation="paper", geometry=geometry)
+    plain = _Run(problem, options, None)
+    plain.form.bounds = lambda state: None
+    for _, end in legs(problem):
+        plain.advance_to(end)
+    return plain.result(0.0), solve(problem, options)
+
+
+@pytest.mark.parametrize("geometry", ["small", "large"])
+def test_paper_jumps_keep_the_plain_steps_answers_and_their_steps_through_slip(geometry):
+    """In full jamming and full slipping 1/(E·I_J) is constant (Eq. 20): jumping over the plain steps there
+    leaves the deflections at every requested load, and the steps from the first onset to full slip (where the
+    answer depends on them) are the plain rule's, because a jump ends on its last step before the onset."""
+    from layerjam import paper_experiment
+
+    problem = paper_experiment(4.0, profile_load_factors=(0.3, 0.625, 0.75), path=(0.0, 1.0, -1.0))
+    plain, jumping = _plain_and_jumping(problem, geometry)
+    assert jumping.info["trial_steps"] < 0.6 * plain.info["trial_steps"]
+    for a in (0.3, 0.625, 0.75, 1.0, -1.0):
+        rel = 1e-6 if geometry == "large" else 1e-12
+        assert jumping.tip_dy[jumping.step_at(a)] == pytest.approx(plain.tip_dy[plain.step_at(a)], rel=rel)
+    first = jumping.first_slip / 4.0
+    half = (plain.fields["state"] == 1).any(axis=1)  # half slipping anywhere, first branch
+    end = np.flatnonzero(plain.load_factor >= 1.0)[0]
+    through = plain.load_factor[:end][half[:end]]
+    assert through.size > 10 and through[0] > first
+    nearest = jumping.load_factor[np.abs(jumping.load_factor[:, None] - through).argmin(axis=0)]
+    np.testing.assert_allclose(nearest, through, rtol=0, atol=1e-12)  # every plain step through slip is taken
+
+
+def test_paper_bounds_are_full_jamming_and_full_slipping():
+    run = _loaded_run("paper")
+    law = run.form.law
+    y_s = np.array([0.0, 1e-9, 0.3, law.y_s_max - 1e-9, law.y_s_max])
+    np.testing.assert_array_equal(run.form.bounds(dict(y_s=y_s)), [-1, -1, 0, 0, 1])

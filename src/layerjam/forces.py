@@ -74,7 +74,11 @@ def internal_forces(s: np.ndarray, theta: np.ndarray, x: np.ndarray, y: np.ndarr
     """
     fx, fy = alpha * loads.tip_force[0], alpha * loads.tip_force[1]
     gx, gy = fx, fy  # the outboard resultant: a scalar while only the tip force acts
-    moment = (x[-1] - x) * fy - (y[-1] - y) * fx + alpha * loads.tip_moment
+    moment = (x[-1] - x) * fy  # terms of zero loads skipped: the solvers call this in every shape iteration
+    if fx:
+        moment -= (y[-1] - y) * fx
+    if loads.tip_moment:
+        moment += alpha * loads.tip_moment
     for point in points:
         k = point_section(s, point.at)
         beyond = point_outboard(s, k)
@@ -89,6 +93,8 @@ def internal_forces(s: np.ndarray, theta: np.ndarray, x: np.ndarray, y: np.ndarr
         # moment about s of the outboard distributed load: ∫ (r(ξ) − r(s)) × q(ξ) dξ
         moment = moment + outboard(x * qy - y * qx, s) - (x * outboard(qy, s) - y * outboard(qx, s))
     c, sn = trig if trig is not None else (np.cos(theta), np.sin(theta))
+    if np.isscalar(gx) and gx == 0:  # a vertical tip force alone
+        return gy * sn, -gy * c, moment  # Eq. 2: N = F_out·t, Q = −F_out·n
     normal = gx * c + gy * sn  # Eq. 2: N = F_out·t
     shear = gx * sn - gy * c  # Eq. 2: Q = −F_out·n
     return normal, shear, moment

@@ -152,7 +152,7 @@ class PaperFormulation(Formulation):
 
     def step_error(self, old, new) -> float:
         """max|Δy_s| over its bound: the tangent law's only step-size error through the slip state."""
-        return float(np.max(np.abs(new["y_s"] - old["y_s"]))) / self.slip_tolerance
+        return float(np.abs(new["y_s"] - old["y_s"]).max()) / self.slip_tolerance
 
     def bounds(self, state):
         """−1 where y_s ≈ 0 (full jamming), +1 where y_s = h/2 − δ (full slipping): there 1/(E·I_J) is constant

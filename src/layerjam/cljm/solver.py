@@ -50,6 +50,7 @@ PREDICTOR_POINTS = 4  # accepted states of the branch the large-geometry predict
 FIXED_POINT_ITERATIONS = 8  # plain iterations of the shape before Newton takes over (soft or slipped stacks)
 LAG = 0.3  # Newton takes over as soon as a plain iteration shrinks the residual by less than this factor
 REDUNDANT_TOLERANCE = 1e-11  # relative residual of the compatibility conditions of the clamped redundants
+RECORDED = ("theta", "x", "y", "N", "Q", "M", "y_s")  # the state's fields kept for every accepted step
 SIDE = 1e-7  # relative offset (of L) at which the two values of Q at a doubled section are taken
 
 
@@ -196,7 +197,7 @@ class _Run:
         self.trials = 0
         self.evaluations = self.newton_steps = 0  # section-law responses and Newton steps of the shape, counted
         self.newton = False  # whether the last shape iteration needed Newton (the next one starts with it)
-        self.history: dict[str, list] = {k: [] for k in ("theta", "x", "y", "N", "Q", "M", "y_s", "state")}
+        self.history: dict[str, list] = {k: [] for k in (*RECORDED, "state")}
         self.load_factor: list[float] = []
         self.work: list[float] = [0.0]
         self.energy = not problem.is_monotonic if options.energy is None else options.energy
@@ -537,9 +538,10 @@ class _Run:
     # -- recording --------------------------------------------------------------------------------------
     def _record(self) -> None:
         st = self.state
-        for key in self.history.keys() - {"state"}:
-            self.history[key].append(st[key])
-        self.history["state"].append(self.form.section_state(st))
+        history = self.history
+        for key in RECORDED:
+            history[key].append(st[key])
+        history["state"].append(self.form.section_state(st))
         self.load_factor.append(self.alpha)
         self.form.record(st, self.alpha)
         if self.energy:
