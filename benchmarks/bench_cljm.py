@@ -21,6 +21,17 @@ TARGET_LARGE_CURVE_S = 0.005  # issue 11, Speed: the paper's large-geometry curv
 TARGET_POINTS_PER_S = 1e7
 
 
+def cpu_time(fn, repeat: int = 20) -> float:
+    """The least CPU time of `repeat` calls, s: on a shared machine less noisy than the wall clock."""
+    fn()  # warm-up
+    times = []
+    for _ in range(repeat):
+        start = time.process_time()
+        fn()
+        times.append(time.process_time() - start)
+    return min(times)
+
+
 def median_time(fn, repeat: int = 15) -> float:
     fn()  # warm-up
     times = []
@@ -39,9 +50,11 @@ def main() -> None:
 
     paper = {g: median_time(lambda g=g: solve(problem, CljmOptions(formulation="paper", geometry=g)), repeat=20)
              for g in ("large", "small")}
+    cpu = cpu_time(lambda: solve(problem, CljmOptions(formulation="paper", geometry="large")))
     print(f"experiment case to 4 N, paper: geometry large {1e3 * paper['large']:.2f} ms per curve (target < "
-          f"{1e3 * TARGET_LARGE_CURVE_S:.0f} ms, ratio {paper['large'] / TARGET_LARGE_CURVE_S:.2f}), geometry small "
-          f"{1e3 * paper['small']:.2f} ms (large/small {paper['large'] / paper['small']:.2f})")
+          f"{1e3 * TARGET_LARGE_CURVE_S:.0f} ms, ratio {paper['large'] / TARGET_LARGE_CURVE_S:.2f}; "
+          f"CPU {1e3 * cpu:.2f} ms), geometry small {1e3 * paper['small']:.2f} ms "
+          f"(large/small {paper['large'] / paper['small']:.2f})")
 
     # issue 11, Speed: what a curve costs, in steps, section-law evaluations and Newton steps of the shape
     for label, options in (("finite_n", CljmOptions(sections=401)), ("paper", CljmOptions(formulation="paper"))):
