@@ -105,3 +105,55 @@ def test_paper_bounds_are_full_jamming_and_full_slipping():
     law = run.form.law
     y_s = np.array([0.0, 1e-9, 0.3, law.y_s_max - 1e-9, law.y_s_max])
     np.testing.assert_array_equal(run.form.bounds(dict(y_s=y_s)), [-1, -1, 0, 0, 1])
+
+
+@pytest.mark.parametrize("path", [(0.0, 1.0), (0.0, 1.0, -1.0, 1.0)])
+def test_compiled_kernel_gives_the_numpy_paths_answers(path):
+    """The optional numba kernel of the paper formulation's shape evaluation (cljm/fast.py) takes the numpy
+    path's steps and gives its shapes bit for bit; without numba the solver runs the numpy path."""
+    from layerjam import paper_experiment
+    from layerjam.cljm import fast
+    from layerjam.schedule import legs
+
+    problem = paper_experiment(4.0, path=path)
+    runs = []
+    for compiled in (True, False):
+        run = _Run(problem, CljmOptions(formulation="paper", geometry="large"), None)
+        assert (run.kernel is not None) == (fast.KERNEL is not None)
+        if not compiled:
+            run.kernel = None
+        for _, end in legs(problem):
+            run.advance_to(end)
+        runs.append(run.result(0.0))
+    kernel, plain = runs
+    if fast.KERNEL is None:
+        pytest.skip("numba is not installed (the extra 'fast')")
+    assert kernel.info["evaluations"] == plain.info["evaluations"]
+    np.testing.assert_array_equal(kernel.load_factor, plain.load_factor)
+    for key in ("theta", "x", "y", "N", "Q", "M", "y_s"):
+        np.testing.assert_array_equal(kernel.fields[key], plain.fields[key])
+
+
+def test_compiled_kernel_is_one_numpy_evaluation():
+    """`fast.paper_tip_shape` run as plain Python (numpy) equals the solver's numpy evaluation at a slipping
+    state with a horizontal tip force component and a tip moment (the terms the vertical force alone skips)."""
+    from layerjam import Loads, paper_experiment
+    from layerjam.cljm import fast
+
+    problem = paper_experiment(4.0)
+    problem = type(problem)(beam=problem.beam, pressure=problem.pressure,
+                            loads=Loads(tip_force=(0.8, -4.0), tip_moment=20.0))
+    run = _Run(problem, CljmOptions(formulation="paper", geometry="large"), None)
+    run.kernel = None
+    run.advance_to(0.6)  # half slipping
+    alpha, theta = 0.61, run.state["theta"] * 1.01
+    run.kernel = fast.paper_tip_shape  # the kernel's source, uncompiled
+    got = run._kernel_shape(theta, alpha)
+    trig = np.cos(theta), np.sin(theta)
+    x, y = centre_line(run.s, theta, half_ds=run.half_ds, trig=trig)
+    loads = problem.loads
+    N, Q, M = internal_forces(run.s, theta, x, y, loads, alpha, run.q, loads.points, trig)
+    updated, kappa, y_s, q_eff, compliance = run._response(Q, M, N, with_compliance=True)
+    for a, b in zip(got[:10], (updated, x, y, N, Q, M, y_s, q_eff, kappa, compliance), strict=True):
+        np.testing.assert_allclose(a, b, rtol=1e-14, atol=1e-300)
+    assert (run.state["y_s"] > 0).any() and (y_s > 0).any()

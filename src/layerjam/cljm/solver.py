@@ -36,7 +36,7 @@ from ..problem import Cantilever, Clamped, Loads, Problem
 from ..result import Profile, Result
 from ..schedule import is_requested, legs
 from ..statics import Statics, statics
-from . import formulations
+from . import fast, formulations
 from .options import CljmOptions
 
 PROFILE_POINTS = 201
@@ -161,6 +161,7 @@ class _Run:
         self.q = loads.distributed_at(self.s) if loads.has_distributed else None
         self.small = options.geometry == "small"
         self.outboard = options.shear_measure == "outboard"
+        self.kernel = self._kernel(problem, options)
         self.basis: tuple = ()  # the redundants' unit fields (Q_k, M_k) of an indeterminate support
         self.restrain_at = None  # load factor of first slip where stuck overhangs start to clamp the span
         self.kappa_ref = np.zeros_like(self.s)  # the curvature the redundants' compatibility is measured from
@@ -207,6 +208,15 @@ class _Run:
         self.profiles: list[Profile] = []
         self.snapshots: dict[int, dict] = {}
         self._record()
+
+    def _kernel(self, problem: Problem, options: CljmOptions):
+        """`fast.KERNEL` where it applies (numba installed; the paper formulation with the trapezoid rule and
+        Eq. 20's I_J, large geometry, a straight cantilever under tip loads, μp > 0), else None."""
+        form, loads = self.form, problem.loads
+        applies = (isinstance(form, formulations.PaperFormulation) and form.trapezoid and form.inertia == "paper"
+                   and not self.small and not self.curved and not loads.has_distributed and not loads.points
+                   and not self.outboard and form.law.mu_p > 0)
+        return fast.KERNEL if applies else None
 
     # -- the load path ----------------------------------------------------------------------------------
     def advance_to(self, end: float) -> None:
@@ -382,14 +392,19 @@ class _Run:
             newton, last = self.newton, np.inf  # Newton from the start when the last step needed it
             relative = 0.0 if jump else SHAPE_RELATIVE
             for iteration in range(self.options.max_iterations):
-                trig = np.cos(theta), np.sin(theta)
-                x, y = centre_line(self.s, theta, half_ds=self.half_ds, trig=trig)
-                N, Q, M = internal_forces(self.s, theta, x, y, self.problem.loads, alpha, self.q,
-                                          self.problem.loads.points, trig)  # Eq. 1–2
-                shear = self._law_shear(Q, M)
-                updated, kappa, y_s, q_eff, compliance = self._response(shear, M, N, with_compliance=True)
+                if self.kernel is not None:  # the compiled evaluation (cljm/fast.py): the same operations
+                    updated, x, y, N, Q, M, y_s, q_eff, kappa, compliance, size, change, trig = \
+                        self._kernel_shape(theta, alpha)
+                    shear = Q
+                else:
+                    trig = np.cos(theta), np.sin(theta)
+                    x, y = centre_line(self.s, theta, half_ds=self.half_ds, trig=trig)
+                    N, Q, M = internal_forces(self.s, theta, x, y, self.problem.loads, alpha, self.q,
+                                              self.problem.loads.points, trig)  # Eq. 1–2
+                    shear = self._law_shear(Q, M)
+                    updated, kappa, y_s, q_eff, compliance = self._response(shear, M, N, with_compliance=True)
+                    size, change = np.abs(updated - theta).max(), np.abs(updated - old["theta"]).max()
                 residual = updated - theta
-                size, change = np.abs(residual).max(), np.abs(updated - old["theta"]).max()
                 if size <= SHAPE_TOLERANCE + relative * change:
                     theta = updated
                     break
@@ -412,6 +427,21 @@ class _Run:
         rotation = 0.0 if self.small else change / self.options.max_rotation_step  # max|Δθ| of the accepted θ
         new = dict(theta=theta, x=x, y=y, N=N, Q=Q, M=M, y_s=y_s, kappa=kappa, q_eff=q_eff, R=R, Q_law=shear)
         return new, rotation, self.form.step_error(old, new)
+
+    def _kernel_shape(self, theta: np.ndarray, alpha: float):
+        """One shape evaluation by `fast.KERNEL` (the paper formulation under tip loads, straight beam): what the
+        numpy path of `_trial` computes, and max|θ_new − θ|, max|θ_new − θ_old|, (cos θ, sin θ)."""
+        old, origin, form, loads = self.state, self.branches[-1], self.form, self.problem.loads
+        law = form.law
+        a, scale, top = law._eq9
+        start = form._start_compliance(old["y_s"])
+        (updated, x, y, N, Q, M, y_s, q, kappa, compliance, end, c, sn, size, change) = self.kernel(
+            theta, self.half_ds, alpha * loads.tip_force[0], alpha * loads.tip_force[1], alpha * loads.tip_moment,
+            old["kappa"], old["M"], start, origin.Q, origin.m, old["theta"], a, scale, top, (law.height / 2) ** 3,
+            1.5 / (form.E * law.width))
+        form._last_end = (y_s, end)  # the next step starts where an accepted one ends (`_start_compliance`)
+        self.evaluations += 1
+        return updated, x, y, N, Q, M, y_s, q, kappa, compliance, size, change, (c, sn)
 
     def _predictor(self, t: float, points: int = PREDICTOR_POINTS) -> np.ndarray:
         """θ at distance t along the branch extrapolated from its last accepted states (Lagrange polynomial

@@ -1,0 +1,57 @@
+"""An optional compiled kernel (numba, the extra `fast`) of one shape evaluation of the paper formulation in
+large geometry under tip loads: θ → centre line, N, Q, M (Eq. 1–2), y_s (Eq. 9), the trapezoid's compliance
+(Eq. 20 at both ends of the step) and θ0 + ∫κ (Eq. 19) in one pass over the sections instead of some 45 numpy
+calls. The same operations in the same order as the numpy path of `solver._Run._trial` (a test compares the
+two); without numba `KERNEL` is None and the solver runs the numpy path.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+try:
+    from numba import njit
+except ImportError:  # the optional extra is not installed
+    njit = None
+
+
+def paper_tip_shape(theta, half_ds, fx, fy, moment, kappa_old, M_old, start, Q_o, m, theta_old, a, scale, top,
+                    h3, k):
+    """One evaluation at shape θ (rad) under the tip force (fx, fy) (N) and tip moment (N·mm), already scaled by
+    the load factor: (θ0 + ∫κ, x, y, N, Q, M, y_s, q, κ, compliance, end compliance, cos θ, sin θ,
+    max|θ_new − θ|, max|θ_new − θ_old|). `start` is the start-of-step compliance, `a, scale, top` Eq. 9's
+    constants, `h3` = (h/2)³ and `k` = 3/(2·E·b) (Eq. 20)."""
+    n = theta.size
+    c, sn = np.cos(theta), np.sin(theta)
+    x, y = np.empty(n), np.empty(n)
+    x[0] = y[0] = 0.0
+    for i in range(n - 1):
+        x[i + 1] = x[i] + (c[i + 1] + c[i]) * half_ds[i]
+        y[i + 1] = y[i] + (sn[i + 1] + sn[i]) * half_ds[i]
+    N, Q, M = np.empty(n), np.empty(n), np.empty(n)
+    y_s, q, kappa = np.empty(n), np.empty(n), np.empty(n)
+    compliance, end = np.empty(n), np.empty(n)
+    four_a = 4 * a
+    for i in range(n):
+        M[i] = (x[n - 1] - x[i]) * fy - (y[n - 1] - y[i]) * fx + moment  # Eq. 1–2
+        N[i] = fx * c[i] + fy * sn[i]
+        Q[i] = fx * sn[i] - fy * c[i]
+        q[i] = abs(Q[i] - Q_o[i]) / m
+        excess = 3.0 * q[i] - a  # Eq. 9
+        root = np.sqrt(max(excess, 0.0) * (excess + four_a))
+        y_s[i] = min(max((root + excess) / scale, 0.0), top)
+        end[i] = k / (h3 - y_s[i] * y_s[i] * y_s[i])  # Eq. 20
+        compliance[i] = 0.5 * (start[i] + end[i])
+        kappa[i] = kappa_old[i] + (M[i] - M_old[i]) * compliance[i]  # Eq. 19 in increments
+    updated = np.empty(n)
+    updated[0] = 0.0
+    for i in range(n - 1):
+        updated[i + 1] = updated[i] + (kappa[i + 1] + kappa[i]) * half_ds[i]
+    size = change = 0.0
+    for i in range(n):
+        size = max(size, abs(updated[i] - theta[i]))
+        change = max(change, abs(updated[i] - theta_old[i]))
+    return updated, x, y, N, Q, M, y_s, q, kappa, compliance, end, c, sn, size, change
+
+
+KERNEL = None if njit is None else njit(cache=True)(paper_tip_shape)
