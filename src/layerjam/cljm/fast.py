@@ -15,12 +15,8 @@ except ImportError:  # the optional extra is not installed
     njit = None
 
 
-def paper_tip_shape(theta, half_ds, fx, fy, moment, kappa_old, M_old, start, Q_o, m, theta_old, a, scale, top,
-                    h3, k):
-    """One evaluation at shape θ (rad) under the tip force (fx, fy) (N) and tip moment (N·mm), already scaled by
-    the load factor: (θ0 + ∫κ, x, y, N, Q, M, y_s, q, κ, compliance, end compliance, cos θ, sin θ,
-    max|θ_new − θ|, max|θ_new − θ_old|). `start` is the start-of-step compliance, `a, scale, top` Eq. 9's
-    constants, `h3` = (h/2)³ and `k` = 3/(2·E·b) (Eq. 20)."""
+def centre_line(theta, half_ds):
+    """(x, y, cos θ, sin θ) of the centre line with tangent angle θ, clamp at the origin (`forces.centre_line`)."""
     n = theta.size
     c, sn = np.cos(theta), np.sin(theta)
     x, y = np.empty(n), np.empty(n)
@@ -28,6 +24,17 @@ def paper_tip_shape(theta, half_ds, fx, fy, moment, kappa_old, M_old, start, Q_o
     for i in range(n - 1):
         x[i + 1] = x[i] + (c[i + 1] + c[i]) * half_ds[i]
         y[i + 1] = y[i] + (sn[i + 1] + sn[i]) * half_ds[i]
+    return x, y, c, sn
+
+
+def paper_tip_shape(theta, half_ds, fx, fy, moment, kappa_old, M_old, start, Q_o, m, theta_old, a, scale, top,
+                    h3, k):
+    """One evaluation at shape θ (rad) under the tip force (fx, fy) (N) and tip moment (N·mm), already scaled by
+    the load factor: (θ0 + ∫κ, x, y, N, Q, M, y_s, q, κ, compliance, end compliance, cos θ, sin θ,
+    max|θ_new − θ|, max|θ_new − θ_old|). `start` is the start-of-step compliance, `a, scale, top` Eq. 9's
+    constants, `h3` = (h/2)³ and `k` = 3/(2·E·b) (Eq. 20)."""
+    n = theta.size
+    x, y, c, sn = centre_line(theta, half_ds)
     N, Q, M = np.empty(n), np.empty(n), np.empty(n)
     y_s, q, kappa = np.empty(n), np.empty(n), np.empty(n)
     compliance, end = np.empty(n), np.empty(n)
@@ -54,4 +61,8 @@ def paper_tip_shape(theta, half_ds, fx, fy, moment, kappa_old, M_old, start, Q_o
     return updated, x, y, N, Q, M, y_s, q, kappa, compliance, end, c, sn, size, change
 
 
-KERNEL = None if njit is None else njit(cache=True)(paper_tip_shape)
+if njit is None:
+    KERNEL = CENTRE_LINE = None
+else:
+    centre_line = njit(cache=True)(centre_line)
+    KERNEL, CENTRE_LINE = njit(cache=True)(paper_tip_shape), centre_line

@@ -422,7 +422,10 @@ class _Run:
             else:
                 return None, np.inf, 0.0
             self.newton = newton
-            x, y = centre_line(self.s, theta, half_ds=self.half_ds)
+            if self.kernel is not None:
+                x, y = fast.CENTRE_LINE(theta, self.half_ds)[:2]
+            else:
+                x, y = centre_line(self.s, theta, half_ds=self.half_ds)
         # the rotation bound keeps the shape update accurate; with small geometry the shape does not enter
         rotation = 0.0 if self.small else change / self.options.max_rotation_step  # max|Δθ| of the accepted θ
         new = dict(theta=theta, x=x, y=y, N=N, Q=Q, M=M, y_s=y_s, kappa=kappa, q_eff=q_eff, R=R, Q_law=shear)
