@@ -119,14 +119,14 @@ def test_compiled_kernel_gives_the_numpy_paths_answers(path):
     runs = []
     for compiled in (True, False):
         run = _Run(problem, CljmOptions(formulation="paper", geometry="large"), None)
-        assert (run.kernel is not None) == (fast.KERNEL is not None)
+        assert (run.kernel is not None) == (fast.kernels() is not None)
         if not compiled:
             run.kernel = None
         for _, end in legs(problem):
             run.advance_to(end)
         runs.append(run.result(0.0))
     kernel, plain = runs
-    if fast.KERNEL is None:
+    if fast.kernels() is None:
         pytest.skip("numba is not installed (the extra 'fast')")
     assert kernel.info["evaluations"] == plain.info["evaluations"]
     np.testing.assert_array_equal(kernel.load_factor, plain.load_factor)
@@ -147,7 +147,7 @@ def test_compiled_kernel_is_one_numpy_evaluation():
     run.kernel = None
     run.advance_to(0.6)  # half slipping
     alpha, theta = 0.61, run.state["theta"] * 1.01
-    run.kernel = fast.paper_tip_shape  # the kernel's source, uncompiled
+    run.kernel = (fast.paper_tip_shape, None)  # the kernel's source, uncompiled
     got = run._kernel_shape(theta, alpha)
     trig = np.cos(theta), np.sin(theta)
     x, y = centre_line(run.s, theta, half_ds=run.half_ds, trig=trig)

@@ -2,17 +2,15 @@
 large geometry under tip loads: θ → centre line, N, Q, M (Eq. 1–2), y_s (Eq. 9), the trapezoid's compliance
 (Eq. 20 at both ends of the step) and θ0 + ∫κ (Eq. 19) in one pass over the sections instead of some 45 numpy
 calls. The same operations in the same order as the numpy path of `solver._Run._trial` (a test compares the
-two); without numba `KERNEL` is None and the solver runs the numpy path.
+two); without numba `kernels()` is None and the solver runs the numpy path. numba is imported, and the kernels
+loaded from its cache (or compiled, about 2 s once), by the first solve that uses them (some 0.3 s).
 """
 
 from __future__ import annotations
 
-import numpy as np
+from functools import cache
 
-try:
-    from numba import njit
-except ImportError:  # the optional extra is not installed
-    njit = None
+import numpy as np
 
 
 def centre_line(theta, half_ds):
@@ -61,8 +59,13 @@ def paper_tip_shape(theta, half_ds, fx, fy, moment, kappa_old, M_old, start, Q_o
     return updated, x, y, N, Q, M, y_s, q, kappa, compliance, end, c, sn, size, change
 
 
-if njit is None:
-    KERNEL = CENTRE_LINE = None
-else:
+@cache
+def kernels():
+    """(compiled `paper_tip_shape`, compiled `centre_line`), or None without numba (the optional extra 'fast')."""
+    global centre_line  # the compiled shape evaluation calls the compiled centre line
+    try:
+        from numba import njit
+    except ImportError:
+        return None
     centre_line = njit(cache=True)(centre_line)
-    KERNEL, CENTRE_LINE = njit(cache=True)(paper_tip_shape), centre_line
+    return njit(cache=True)(paper_tip_shape), centre_line

@@ -210,13 +210,13 @@ class _Run:
         self._record()
 
     def _kernel(self, problem: Problem, options: CljmOptions):
-        """`fast.KERNEL` where it applies (numba installed; the paper formulation with the trapezoid rule and
+        """`fast.kernels()` where they apply (numba installed; the paper formulation with the trapezoid rule and
         Eq. 20's I_J, large geometry, a straight cantilever under tip loads, μp > 0), else None."""
         form, loads = self.form, problem.loads
         applies = (isinstance(form, formulations.PaperFormulation) and form.trapezoid and form.inertia == "paper"
                    and not self.small and not self.curved and not loads.has_distributed and not loads.points
                    and not self.outboard and form.law.mu_p > 0)
-        return fast.KERNEL if applies else None
+        return fast.kernels() if applies else None
 
     # -- the load path ----------------------------------------------------------------------------------
     def advance_to(self, end: float) -> None:
@@ -423,7 +423,7 @@ class _Run:
                 return None, np.inf, 0.0
             self.newton = newton
             if self.kernel is not None:
-                x, y = fast.CENTRE_LINE(theta, self.half_ds)[:2]
+                x, y = self.kernel[1](theta, self.half_ds)[:2]
             else:
                 x, y = centre_line(self.s, theta, half_ds=self.half_ds)
         # the rotation bound keeps the shape update accurate; with small geometry the shape does not enter
@@ -432,13 +432,14 @@ class _Run:
         return new, rotation, self.form.step_error(old, new)
 
     def _kernel_shape(self, theta: np.ndarray, alpha: float):
-        """One shape evaluation by `fast.KERNEL` (the paper formulation under tip loads, straight beam): what the
-        numpy path of `_trial` computes, and max|θ_new − θ|, max|θ_new − θ_old|, (cos θ, sin θ)."""
+        """One shape evaluation by the compiled `fast.paper_tip_shape` (the paper formulation under tip loads,
+        straight beam): what the numpy path of `_trial` computes, and max|θ_new − θ|, max|θ_new − θ_old|,
+        (cos θ, sin θ)."""
         old, origin, form, loads = self.state, self.branches[-1], self.form, self.problem.loads
         law = form.law
         a, scale, top = law._eq9
         start = form._start_compliance(old["y_s"])
-        (updated, x, y, N, Q, M, y_s, q, kappa, compliance, end, c, sn, size, change) = self.kernel(
+        (updated, x, y, N, Q, M, y_s, q, kappa, compliance, end, c, sn, size, change) = self.kernel[0](
             theta, self.half_ds, alpha * loads.tip_force[0], alpha * loads.tip_force[1], alpha * loads.tip_moment,
             old["kappa"], old["M"], start, origin.Q, origin.m, old["theta"], a, scale, top, (law.height / 2) ** 3,
             1.5 / (form.E * law.width))
