@@ -36,7 +36,7 @@ from ..problem import Cantilever, Clamped, Loads, Problem
 from ..result import Profile, Result
 from ..schedule import is_requested, legs
 from ..statics import Statics, statics
-from . import formulations
+from . import fast, formulations
 from .options import CljmOptions
 
 PROFILE_POINTS = 201
@@ -50,6 +50,7 @@ PREDICTOR_POINTS = 4  # accepted states of the branch the large-geometry predict
 FIXED_POINT_ITERATIONS = 8  # plain iterations of the shape before Newton takes over (soft or slipped stacks)
 LAG = 0.3  # Newton takes over as soon as a plain iteration shrinks the residual by less than this factor
 REDUNDANT_TOLERANCE = 1e-11  # relative residual of the compatibility conditions of the clamped redundants
+RECORDED = ("theta", "x", "y", "N", "Q", "M", "y_s")  # the state's fields kept for every accepted step
 SIDE = 1e-7  # relative offset (of L) at which the two values of Q at a doubled section are taken
 
 
@@ -154,6 +155,7 @@ class _Run:
         # a cantilever's tip force, a machine's noses, load.point_forces: (section, force) for the work
         self.point_work = [(point_section(self.s, p.at), p.force) for p in problem.point_loads]
         self.theta0 = beam.theta0(self.s)
+        self.curved = bool(np.any(self.theta0))
         self.x0, self.y0 = centre_line(self.s, self.theta0)
         loads = problem.loads
         self.q = loads.distributed_at(self.s) if loads.has_distributed else None
@@ -162,6 +164,7 @@ class _Run:
         # the outer end of the loads: the outboard mean of Q is taken out to it (beyond it Q = 0 without q)
         ends = [p.at for p in problem.point_loads] + ([beam.length] if loads.tip_moment else [])
         self.load_end = int(np.argmin(np.abs(self.s - max(ends, default=beam.length))))
+        self.kernel = self._kernel(problem, options)
         self.basis: tuple = ()  # the redundants' unit fields (Q_k, M_k) of an indeterminate support
         self.restrain_at = None  # load factor of first slip where stuck overhangs start to clamp the span
         self.kappa_ref = np.zeros_like(self.s)  # the curvature the redundants' compatibility is measured from
@@ -193,10 +196,12 @@ class _Run:
         self.branches = [_Branch(0.0, zero, zero, zero, zero, 1.0, zero, {})]
         self.path: list[tuple[float, np.ndarray]] = [(0.0, self.theta0)]  # (distance along the branch, θ)
         self.step = options.initial_step
+        self.reach, self.rate = self.step, 0.0  # how far a jump may go (rotation bound), rotation ratio per α
+        self._bounds_of = self._bounds = None  # the accepted state whose `Formulation.bounds` are known
         self.trials = 0
         self.evaluations = self.newton_steps = 0  # section-law responses and Newton steps of the shape, counted
         self.newton = False  # whether the last shape iteration needed Newton (the next one starts with it)
-        self.history: dict[str, list] = {k: [] for k in ("theta", "x", "y", "N", "Q", "M", "y_s", "state")}
+        self.history: dict[str, list] = {k: [] for k in (*RECORDED, "state")}
         self.load_factor: list[float] = []
         self.work: list[float] = [0.0]
         self.energy = not problem.is_monotonic if options.energy is None else options.energy
@@ -206,6 +211,15 @@ class _Run:
         self.profiles: list[Profile] = []
         self.snapshots: dict[int, dict] = {}
         self._record()
+
+    def _kernel(self, problem: Problem, options: CljmOptions):
+        """`fast.kernels()` where they apply (numba installed; the paper formulation with the trapezoid rule and
+        Eq. 20's I_J, large geometry, a straight cantilever under tip loads, μp > 0), else None."""
+        form, loads = self.form, problem.loads
+        applies = (isinstance(form, formulations.PaperFormulation) and form.trapezoid and form.inertia == "paper"
+                   and not self.small and not self.curved and not loads.has_distributed and not loads.points
+                   and not self.outboard and form.law.mu_p > 0)
+        return fast.kernels() if applies else None
 
     # -- the load path ----------------------------------------------------------------------------------
     def advance_to(self, end: float) -> None:
@@ -265,7 +279,8 @@ class _Run:
     def _restart_steps(self) -> None:
         """Reset the step control and the active slip boundary at the start of a branch."""
         self.path = [(0.0, self.state["theta"])]
-        self.step = self.options.initial_step
+        self.step = self.reach = self.options.initial_step
+        self._bounds_of = None  # y_s and q change here
         st = self.state
         st["y_s"] = self.form.branch_start(st["Q_law"], st, self.branches[-1])
 
@@ -277,12 +292,19 @@ class _Run:
             raise SolverError("cljm", self.alpha, f"more than solver.max_steps = {opts.max_steps} trial steps",
                               "raise solver.max_steps or solver.max_step", partial=self.result(float("nan")))
         remaining = abs(target - self.alpha)
-        size = min(self.step, remaining, opts.max_step)
+        bounds = self._bounds if self._bounds_of is self.state else self.form.bounds(self.state)
+        jump, after = self._free_jump(bounds, remaining)
+        size = jump or min(self.step, remaining, opts.max_step)
         alpha = target if size >= remaining * (1 - 1e-12) else self.alpha + direction * size
-        trial, ratio, slip = self._trial(alpha)
-        if slip > 1 >= ratio and size <= JUMP_STEP:
+        trial, rotation, slip = self._trial(alpha, jump=bool(jump))
+        if slip > 1 >= rotation and size <= JUMP_STEP:
             slip = 0.0  # y_s(Q) jumps (e.g. μp → 0): no smaller step resolves it, and one this small costs nothing
-        ratio = max(ratio, slip)
+        ratio = max(rotation, slip)
+        self._bounds_of, self._bounds = (trial, self.form.bounds(trial)) if jump and ratio <= 1 else (None, None)
+        if jump and (ratio > 1 or not np.array_equal(self._bounds, bounds)):
+            # too far for the rotation bound: a shorter jump; a section left its bound: the plain steps from here
+            self.reach = size * min(1 / opts.step_factor, max(0.9 / ratio, 0.1)) if ratio > 1 else 0.0
+            return
         if ratio > 1:
             # shrink by at least β_α, more (up to 10×) when the trial overshot the bounds by far
             self.step = size * min(1 / opts.step_factor, max(0.9 / ratio, 0.1))
@@ -299,8 +321,11 @@ class _Run:
             self.redundant_rate = (trial["R"] - self.state["R"]) / (alpha - self.alpha)
         work = self._work_increment(self.state, trial, self.alpha, alpha)
         self.state, self.alpha = trial, alpha
-        # grow by at most β_α, less when the accepted step came close to its bounds
-        self.step = min(size * min(opts.step_factor, 0.9 / max(ratio, 1e-12)), opts.max_step)
+        # grow by at most β_α, less when the accepted step came close to its bounds (a jump: the step the plain
+        # rule would take next); the rotation bound alone sets how far the next jump may reach
+        self.step = after if jump else min(size * min(opts.step_factor, 0.9 / max(ratio, 1e-12)), opts.max_step)
+        self.rate = rotation / size
+        self.reach = 0.9 / max(self.rate, 1e-300)
         self.work.append(self.work[-1] + work)
         self._record()
         if self.problem.stations and is_requested(self.problem, alpha):
@@ -308,9 +333,51 @@ class _Run:
         if self.progress is not None:
             self.progress(alpha, "cljm")
 
-    def _trial(self, alpha: float):
+    def _free_jump(self, bounds: np.ndarray | None, remaining: float) -> tuple[float, float]:
+        """(length, next step) of a jump over the steps that the plain rule would take while every section stays
+        at a bound of its slip state (`Formulation.bounds`: there the answer does not depend on the steps), or
+        (0, step) for a plain step. With jammed sections the jump ends on the last point of the plain rule's
+        steps (grown by β_α and the rotation rate up to max_step) before the predicted first onset, so that the
+        steps through the onset and the answers after it stay those of the plain rule; fully slipped sections
+        alone: straight to the target. Never further than the rotation bound reaches (`reach`)."""
+        opts, step = self.options, self.step
+        if bounds is None or not bounds.all():
+            return 0.0, step
+        onset = self._onset_ahead(bounds)
+        if not np.isfinite(onset):
+            jump = min(remaining, self.reach)
+            return (jump, step) if jump > min(step, opts.max_step) else (0.0, step)
+        at = 0.0
+        while True:  # the plain rule, step by step (Python floats: microseconds)
+            size = min(step, remaining - at, opts.max_step)
+            lands = size >= (remaining - at) * (1 - 1e-12)
+            end = remaining if lands else at + size
+            if end >= onset or end > self.reach:
+                break
+            at = end
+            step = min(size * min(opts.step_factor, 0.9 / max(self.rate * size, 1e-300)), opts.max_step)
+            if lands:
+                break
+        return (at, step) if at > min(self.step, opts.max_step) else (0.0, self.step)
+
+    def _onset_ahead(self, bounds: np.ndarray) -> float:
+        """Load-factor distance to the first onset of slip of the jammed sections (bounds −1), their shear
+        measure q taken proportional to the distance from the branch origin (at the origin: the initial shape's
+        unit shear); infinite without jammed sections or without shear on them."""
+        origin, jammed = self.branches[-1], bounds < 0
+        if not jammed.any():
+            return np.inf
+        run = abs(self.alpha - origin.alpha)
+        if run > 0:
+            q = float(np.max(self.state["q_eff"][jammed]))
+            return run * (self.form.first_onset / q - 1) if q > 0 else np.inf
+        return origin.m * self.form.first_onset / self.unit_shear if self.unit_shear else np.inf
+
+    def _trial(self, alpha: float, jump: bool = False):
         """The state at load factor α reached from the current one, and the ratios of its largest change of θ
-        and of y_s to their bounds (> 1: the step is too big; infinite when the shape iteration fails)."""
+        and of y_s to their bounds (> 1: the step is too big; infinite when the shape iteration fails). A jump
+        (`_free_jump`) converges its shape by Newton to the absolute tolerance: its predictor reaches far, the
+        plain steps' is close (and the answers of both then agree to rounding)."""
         old, R = self.state, self.state["R"]
         if self.small:
             N, Q, M = (alpha * f for f in self.unit_forces)
@@ -324,18 +391,24 @@ class _Run:
             self.evaluations += 1
             theta, x, y = self._small_shape(kappa)
         else:
-            theta = self._predictor(self.path[-1][0] + abs(alpha - self.alpha))
+            theta = self._predictor(self.path[-1][0] + abs(alpha - self.alpha), 2 if jump else PREDICTOR_POINTS)
             newton, last = self.newton, np.inf  # Newton from the start when the last step needed it
+            relative = 0.0 if jump else SHAPE_RELATIVE
             for iteration in range(self.options.max_iterations):
-                trig = np.cos(theta), np.sin(theta)
-                x, y = centre_line(self.s, theta, half_ds=self.half_ds, trig=trig)
-                N, Q, M = internal_forces(self.s, theta, x, y, self.problem.loads, alpha, self.q,
-                                          self.problem.loads.points, trig)  # Eq. 1–2
-                shear = self._law_shear(Q, M)
-                updated, kappa, y_s, q_eff, compliance = self._response(shear, M, N, with_compliance=True)
+                if self.kernel is not None:  # the compiled evaluation (cljm/fast.py): the same operations
+                    updated, x, y, N, Q, M, y_s, q_eff, kappa, compliance, size, change, trig = \
+                        self._kernel_shape(theta, alpha)
+                    shear = Q
+                else:
+                    trig = np.cos(theta), np.sin(theta)
+                    x, y = centre_line(self.s, theta, half_ds=self.half_ds, trig=trig)
+                    N, Q, M = internal_forces(self.s, theta, x, y, self.problem.loads, alpha, self.q,
+                                              self.problem.loads.points, trig)  # Eq. 1–2
+                    shear = self._law_shear(Q, M)
+                    updated, kappa, y_s, q_eff, compliance = self._response(shear, M, N, with_compliance=True)
+                    size, change = np.abs(updated - theta).max(), np.abs(updated - old["theta"]).max()
                 residual = updated - theta
-                size, change = np.abs(residual).max(), np.abs(updated - old["theta"]).max()
-                if size <= SHAPE_TOLERANCE + SHAPE_RELATIVE * change:
+                if size <= SHAPE_TOLERANCE + relative * change:
                     theta = updated
                     break
                 # plain iteration while it contracts fast; Newton once it diverges or lags
@@ -352,22 +425,46 @@ class _Run:
             else:
                 return None, np.inf, 0.0
             self.newton = newton
-            x, y = centre_line(self.s, theta, half_ds=self.half_ds)
+            if self.kernel is not None:
+                x, y = self.kernel[1](theta, self.half_ds)[:2]
+            else:
+                x, y = centre_line(self.s, theta, half_ds=self.half_ds)
         # the rotation bound keeps the shape update accurate; with small geometry the shape does not enter
         rotation = 0.0 if self.small else change / self.options.max_rotation_step  # max|Δθ| of the accepted θ
         new = dict(theta=theta, x=x, y=y, N=N, Q=Q, M=M, y_s=y_s, kappa=kappa, q_eff=q_eff, R=R, Q_law=shear)
         return new, rotation, self.form.step_error(old, new)
 
-    def _predictor(self, t: float) -> np.ndarray:
+    def _kernel_shape(self, theta: np.ndarray, alpha: float):
+        """One shape evaluation by the compiled `fast.paper_tip_shape` (the paper formulation under tip loads,
+        straight beam): what the numpy path of `_trial` computes, and max|θ_new − θ|, max|θ_new − θ_old|,
+        (cos θ, sin θ)."""
+        old, origin, form, loads = self.state, self.branches[-1], self.form, self.problem.loads
+        law = form.law
+        a, scale, top = law._eq9
+        start = form._start_compliance(old["y_s"])
+        (updated, x, y, N, Q, M, y_s, q, kappa, compliance, end, c, sn, size, change) = self.kernel[0](
+            theta, self.half_ds, alpha * loads.tip_force[0], alpha * loads.tip_force[1], alpha * loads.tip_moment,
+            old["kappa"], old["M"], start, origin.Q, origin.m, old["theta"], a, scale, top, (law.height / 2) ** 3,
+            1.5 / (form.E * law.width))
+        form._last_end = (y_s, end)  # the next step starts where an accepted one ends (`_start_compliance`)
+        self.evaluations += 1
+        return updated, x, y, N, Q, M, y_s, q, kappa, compliance, size, change, (c, sn)
+
+    def _predictor(self, t: float, points: int = PREDICTOR_POINTS) -> np.ndarray:
         """θ at distance t along the branch extrapolated from its last accepted states (Lagrange polynomial
         through up to PREDICTOR_POINTS of them: the start of a branch predicts no change)."""
-        theta = 0.0
-        for j, (tj, value) in enumerate(self.path):
+        path = self.path[-points:]
+        times = [tj for tj, _ in path]
+        theta = None
+        for j, (tj, value) in enumerate(path):
             weight = 1.0
-            for m, (tm, _) in enumerate(self.path):
+            for m, tm in enumerate(times):
                 if m != j:
                     weight *= (t - tm) / (tj - tm)
-            theta = theta + weight * value
+            if theta is None:
+                theta = weight * value
+            else:
+                theta += weight * value
         return theta
 
     def _newton_step(self, trig: tuple[np.ndarray, np.ndarray], alpha: float, N: np.ndarray, Q: np.ndarray,
@@ -419,7 +516,10 @@ class _Run:
         """(θ, κ, y_s, q) of the sections under Q, M and N on the current branch (and the compliance used)."""
         kappa, y_s, q_eff, compliance = self.form.response(Q, M, self.state, self.branches[-1], N)
         self.evaluations += 1
-        out = self.theta0 + cumulative(kappa, self.s, half_ds=self.half_ds), kappa, y_s, q_eff  # Eq. 19
+        theta = cumulative(kappa, self.s, half_ds=self.half_ds)  # Eq. 19
+        if self.curved:
+            theta += self.theta0
+        out = theta, kappa, y_s, q_eff
         return (*out, compliance) if with_compliance else out
 
     def _small_shape(self, kappa: np.ndarray):
@@ -477,9 +577,10 @@ class _Run:
     # -- recording --------------------------------------------------------------------------------------
     def _record(self) -> None:
         st = self.state
-        for key in self.history.keys() - {"state"}:
-            self.history[key].append(st[key])
-        self.history["state"].append(self.form.section_state(st))
+        history = self.history
+        for key in RECORDED:
+            history[key].append(st[key])
+        history["state"].append(self.form.section_state(st))
         self.load_factor.append(self.alpha)
         self.form.record(st, self.alpha)
         if self.energy:
