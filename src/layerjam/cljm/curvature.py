@@ -19,6 +19,9 @@ from .section import SectionLaw
 GRID = 33
 #: accepted states the start of the fixed point extrapolates from (3: quadratic)
 ORDER = 2
+#: difference pairs of the Anderson update, kept across responses (2: 265 evaluations of the limits in the FEA
+#: continuum large-geometry run, 4: 210, 6: 211, 8: 208; finite-n 243/225/239/247)
+MEMORY = 4
 
 
 class Carried:
@@ -35,15 +38,24 @@ class Carried:
         free = np.abs(M[[0, -1]]) <= 1e-12 * max(float(np.max(np.abs(M))), 1e-300)
         use_right = free[1] & (~free[0] | (w_right < w_left)) if free.any() else w_right < w_left
         weight = np.where(use_right, w_right, w_left)
-        self.right, self.local = use_right, weight <= 0
+        self.right, self.local = use_right, np.flatnonzero(weight <= 0)
+        self.all_right = bool(use_right.all())
         with np.errstate(divide="ignore"):
             self.inverse = np.where(weight > 0, 1.0 / weight, 0.0)
 
     def __call__(self, limits):
-        left = np.zeros(limits.shape)
-        np.cumsum((limits[:, 1:] + limits[:, :-1]) * self.half_dm, axis=1, out=left[:, 1:])
-        area = np.where(self.right, left[:, -1:] - left, left)
-        return np.where(self.local, limits, area * self.inverse)
+        area = np.empty(limits.shape)
+        area[:, 0] = 0.0
+        np.add(limits[:, 1:], limits[:, :-1], out=area[:, 1:])
+        area[:, 1:] *= self.half_dm
+        np.cumsum(area[:, 1:], axis=1, out=area[:, 1:])
+        if self.all_right:  # (the usual case: a cantilever, from its free end)
+            np.subtract(area[:, -1:], area, out=area)
+        else:
+            area = np.where(self.right, area[:, -1:] - area, area)
+        area *= self.inverse
+        area[:, self.local] = limits[:, self.local]
+        return area
 
 
 class CurvatureLaw:
@@ -73,6 +85,9 @@ class CurvatureLaw:
         self.worst_iterations = 0
         self.unconverged: list[float] = []
         self.evaluations = 0  # evaluations of the limits in all responses (benchmarks)
+        self.pairs: list = []  # (Δg, Δf) of the last iterates of the fixed point, kept across responses
+        self.latest_x = None  # the iterate (κ, scaled y_s) `latest` was evaluated at
+        self.scale = 0.0  # of y_s against κ in the iterate (continuum): fixed at the first slip
 
     def _pressure(self, N, M, kappa, slip) -> np.ndarray:
         """p (MPa) at `heights` of every section with the slip state `slip`, (heights, sections)."""
@@ -119,27 +134,39 @@ class CurvatureLaw:
             dm = M - origin.M
             kappa = origin.kappa + dm * compliance
             q_a, dm_a, k0_a = q[active], dm[active], origin.kappa[active]
-            limits = self._start(M)
+            limits, x = self._start(M)  # and the iterate (κ, scaled y_s) they come from
             if limits is None:  # the first slip: the limits at the vacuum law's κ and slip state
                 kappa[active] += dm_a * (self.secant_compliance(q_a) - self.solid)
                 slip[active] = self._vacuum_slip(q_a)
                 limits, evaluations = self._limits(N, M, kappa, slip), 1
-            x, past, scale = None, [], 0.0
+            if x is not None and x.size != (2 if self.mixed_slip else 1) * q_a.size:
+                x = None  # another set of sections may slip
+            pairs = self.pairs if x is not None and self.pairs and self.pairs[0][0].size == x.size else []
+            previous = None
             while True:
                 c_a, s_a = self._secant(q_a, carried(limits)[:, active])
                 if done or evaluations >= self.iterations:
                     break
                 g = k0_a + dm_a * c_a
                 if self.mixed_slip:  # y_s is continuous and feeds the pressure: mix it with κ (scaled to κ)
-                    scale = scale or float(np.max(np.abs(g))) / self.law.height + 1e-300
-                    g = np.concatenate([g, scale * np.maximum(s_a, 0.0)])
-                x = g if x is None else self._anderson(x, g, past)
+                    self.scale = self.scale or float(np.max(np.abs(g))) / self.law.height + 1e-300
+                    g = np.concatenate([g, self.scale * np.maximum(s_a, 0.0)])
+                if x is None:
+                    x = g
+                else:
+                    f = g - x
+                    if previous is not None:
+                        pairs.append((g - previous[0], f - previous[1]))
+                        del pairs[:-MEMORY]
+                    previous = (g, f)
+                    x = self._anderson(g, f, pairs)
                 kappa[active] = x[:c_a.size]
-                slip[active] = x[c_a.size:] / scale if self.mixed_slip else s_a
+                slip[active] = x[c_a.size:] / self.scale if self.mixed_slip else s_a
                 new = self._limits(N, M, kappa, slip)
                 evaluations += 1
                 done = np.max(np.abs(new - limits)) <= self.tolerance * self.law.mu_p
                 limits = new
+            self.pairs, self.latest_x = pairs, x
             compliance[active], slip[active] = c_a, s_a
         self.evaluations += evaluations
         self.latest = limits
@@ -158,37 +185,30 @@ class CurvatureLaw:
         return np.where(virgin, (M - origin.M) * ds * np.sign(Q - origin.Q) / origin.m, 0.0)
 
     def _start(self, M):
-        """The limits the fixed point starts from: the last response's since the last accepted state, else the
-        last two accepted states' extrapolated linearly in max|M| (at most one step ahead); None before any."""
-        if self.latest is not None or not self.accepted:
-            return self.latest
+        """(limits, iterate) the fixed point starts from: the last response's since the last accepted state, else
+        the last two accepted states' extrapolated linearly in max|M| (at most one step ahead); None before any."""
+        if self.latest is not None:
+            return self.latest, self.latest_x
+        if not self.accepted:
+            return None, None
         if len(self.accepted) == 1:
-            return self.accepted[0][1]
-        (m0, l0), (m1, l1) = self.accepted
-        ratio = (float(np.max(np.abs(M))) - m1) / (m1 - m0) if m1 > m0 else 0.0
-        return l1 + min(max(ratio, 0.0), 1.0) * (l1 - l0)
+            return self.accepted[0][1:]
+        (m0, l0, x0), (m1, l1, x1) = self.accepted
+        ratio = min(max((float(np.max(np.abs(M))) - m1) / (m1 - m0) if m1 > m0 else 0.0, 0.0), 1.0)
+        x = x1 + ratio * (x1 - x0) if x0 is not None and x1 is not None and x0.size == x1.size else None
+        return l1 + ratio * (l1 - l0), x
 
     @staticmethod
-    def _anderson(x, g, past):
-        """The next iterate of x = G(x) from this and the last two iterates (Anderson mixing, memory 2: the
-        combination of the last residuals f = G(x) − x of least norm, x' = g − Σγ_j·Δg_j; G(x) first).
-        `past` holds the (g, f) of earlier iterates."""
-        f = g - x
-        past.append((g, f))
-        del past[:-3]
-        if len(past) == 1:
+    def _anderson(g, f, pairs):
+        """The next iterate of x = G(x) from g = G(x) and f = g − x (Anderson mixing: the combination of the
+        residuals of least norm, x' = g − Σγ_j·Δg_j) with the differences `pairs` (Δg, Δf) of earlier iterates,
+        of this response and the last ones (their secants of G carry over: the map changes little)."""
+        if not pairs:
             return g
-        dg = np.array([b[0] - a[0] for a, b in zip(past, past[1:], strict=False)])
-        df = np.array([b[1] - a[1] for a, b in zip(past, past[1:], strict=False)])
-        gram, rhs = df @ df.T, df @ f
-        if len(past) == 3:  # 2 × 2 normal equations by Cramer's rule
-            det = gram[0, 0] * gram[1, 1] - gram[0, 1] ** 2
-            if det > 1e-12 * gram[0, 0] * gram[1, 1]:
-                gamma = np.array([rhs[0] * gram[1, 1] - rhs[1] * gram[0, 1],
-                                  rhs[1] * gram[0, 0] - rhs[0] * gram[0, 1]]) / det
-                return g - gamma @ dg
-            dg, gram, rhs = dg[1:], gram[1:, 1:], rhs[1:]  # nearly dependent: the last difference alone
-        return g - rhs[0] / gram[0, 0] * dg[0] if gram[0, 0] > 0 else g
+        dg = np.array([p[0] for p in pairs])
+        df = np.array([p[1] for p in pairs])
+        gamma = np.linalg.lstsq(df.T, f, rcond=1e-8)[0]
+        return g - gamma @ dg
 
     def section_state(self, state):
         if self.last is None:  # the unloaded start
@@ -201,7 +221,7 @@ class CurvatureLaw:
         if self.latest is None:  # no section could slip: no limits to start from
             self.accepted = []
         else:
-            self.accepted = [*self.accepted[-1:], (float(np.max(np.abs(state["M"]))), self.latest)]
+            self.accepted = [*self.accepted[-1:], (float(np.max(np.abs(state["M"]))), self.latest, self.latest_x)]
         self.latest = None
         if self.last is not None:
             self.worst_iterations = max(self.worst_iterations, self.last[1])
@@ -327,8 +347,22 @@ class CurvatureContinuumFormulation(CurvatureLaw, ConsistentFormulation):
         # ψ between grid heights i − 1 and i per unit dq/dy: ∫ 6/(E·b·t³) dy = 3/(E·b)·(1/t_i² − 1/t_{i−1}²)
         self.psi_rate = 3 / (youngs_modulus * b)
         self.psi_step = self.psi_rate / self.dy * np.diff(1 / self.t**2, axis=0)
-        self.block, self.bend = 4 / 3 * b * self.t, b * self.t**2 / 3
+        self.block = 4 / 3 * b * self.t
+        self.bend_central = b * self.t**2 / 3 * (0.5 / self.dy)  # (1/3)·b·t² over the differences' 2Δy
         self.free = 1.0 / (youngs_modulus * section.layers * b * section.delta**3 / 12)
+
+    def _limits(self, N, M, kappa, slip):
+        """μ·max(p(y), 0) with p(y) of `_pressure`, its f·N terms cancelled: p − κ·K_J·b·(t² − (y − y_s)₊²)/(2b)."""
+        h = self.law.height
+        y_s = np.maximum(slip, 0.0)
+        half_k = -6 * M / ((h + y_s) * (h - 2 * y_s) ** 2)  # K_J·b/2, N/mm³ (Eq. 12)
+        out = self.heights[:, None] - y_s
+        np.maximum(out, 0.0, out=out)
+        out *= out
+        np.subtract((h / 2 - y_s) ** 2, out, out=out)
+        out *= (-self.contact.friction / self.law.width) * kappa * half_k
+        out += self.contact.friction * self.contact.pressure
+        return np.maximum(out, 0.0, out=out)
 
     def _pressure(self, N, M, kappa, slip):
         """p(y) with S(y) = f·N + K_J·b·(t² − (y − y_s)₊²)/2 of Eq. 10 with N_J/A_J → N/(bh) (uniform: it cancels
@@ -343,19 +377,22 @@ class CurvatureContinuumFormulation(CurvatureLaw, ConsistentFormulation):
     def onsets(self, limits):
         """(q(y), ψ(y)) at the grid heights for carried limits (heights, sections): the shear force at which the
         slip boundary reaches each height (N, non-decreasing) and ψ there (1/(N·mm))."""
-        dy = self.dy
-        slope = np.empty_like(limits)  # L̄'(y): 0 at mid-height (L̄ is even), central inside, one-sided at the top
-        slope[0] = 0.0
-        np.subtract(limits[2:], limits[:-2], out=slope[1:-1])
-        slope[1:-1] *= 0.5 / dy
-        slope[-1] = (3 * limits[-1] - 4 * limits[-2] + limits[-3]) / (2 * dy)
-        onset = np.zeros_like(limits)  # b·∫_{−y}^{y} L̄ dy (trapezoid) ...
-        np.cumsum((limits[1:] + limits[:-1]) * (self.law.width * dy), axis=0, out=onset[1:])
-        onset += limits * self.block + slope * self.bend  # ... + (4/3)·b·L̄·t + (1/3)·b·L̄'·t²
-        np.maximum.accumulate(onset, axis=0, out=onset)
+        onset = np.empty_like(limits)  # b·∫_{−y}^{y} L̄ dy (trapezoid) ...
+        onset[0] = 0.0
+        np.add(limits[1:], limits[:-1], out=onset[1:])
+        onset[1:] *= self.law.width * self.dy
+        np.cumsum(onset[1:], axis=0, out=onset[1:])
+        onset += limits * self.block  # ... + (4/3)·b·L̄·t + (1/3)·b·L̄'·t², L̄'(y): 0 at mid-height (L̄ is even),
+        onset[1:-1] += (limits[2:] - limits[:-2]) * self.bend_central[1:-1]  # central inside, one-sided at the top
+        onset[-1] += (3 * limits[-1] - 4 * limits[-2] + limits[-3]) * self.bend_central[-1, 0]
+        step = np.diff(onset, axis=0)
+        if step.min() < 0:  # made non-decreasing
+            np.maximum.accumulate(onset, axis=0, out=onset)
+            step = np.diff(onset, axis=0)
         psi = np.empty_like(onset)  # ψ at each grid height's onset
         psi[0] = onset[0] * self.solid
-        np.cumsum(np.diff(onset, axis=0) * self.psi_step, axis=0, out=psi[1:])
+        step *= self.psi_step
+        np.cumsum(step, axis=0, out=psi[1:])
         psi[1:] += psi[0]
         return onset, psi
 
