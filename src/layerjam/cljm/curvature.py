@@ -207,7 +207,12 @@ class CurvatureLaw:
             return g
         dg = np.array([p[0] for p in pairs])
         df = np.array([p[1] for p in pairs])
-        gamma = np.linalg.lstsq(df.T, f, rcond=1e-8)[0]
+        gram = df @ df.T  # the normal equations, regularised against nearly dependent differences
+        gram[np.diag_indices_from(gram)] *= 1 + 1e-10
+        try:
+            gamma = np.linalg.solve(gram, df @ f)
+        except np.linalg.LinAlgError:  # a zero difference
+            return g
         return g - gamma @ dg
 
     def section_state(self, state):
@@ -350,6 +355,10 @@ class CurvatureContinuumFormulation(CurvatureLaw, ConsistentFormulation):
         self.block = 4 / 3 * b * self.t
         self.bend_central = b * self.t**2 / 3 * (0.5 / self.dy)  # (1/3)·b·t² over the differences' 2Δy
         self.free = 1.0 / (youngs_modulus * section.layers * b * section.delta**3 / 12)
+        unit = np.eye(grid)
+        self.psi_map = self._psi_rows(unit)
+        onset_map = self._onset_rows(unit)
+        self.onset_psi = np.concatenate([onset_map, self.psi_map @ onset_map])  # (2·grid, grid)
 
     def _limits(self, N, M, kappa, slip):
         """μ·max(p(y), 0) with p(y) of `_pressure`, its f·N terms cancelled: p − κ·K_J·b·(t² − (y − y_s)₊²)/(2b)."""
@@ -376,7 +385,18 @@ class CurvatureContinuumFormulation(CurvatureLaw, ConsistentFormulation):
 
     def onsets(self, limits):
         """(q(y), ψ(y)) at the grid heights for carried limits (heights, sections): the shear force at which the
-        slip boundary reaches each height (N, non-decreasing) and ψ there (1/(N·mm))."""
+        slip boundary reaches each height (N, non-decreasing) and ψ there (1/(N·mm)). Both are linear in the limits
+        while the onsets rise: one product with the matrix of `_onset_rows` and `_psi_rows`."""
+        m = self.heights.size
+        both = self.onset_psi @ limits
+        onset, psi = both[:m], both[m:]
+        if np.any(onset[1:] < onset[:-1]):  # made non-decreasing
+            onset = np.maximum.accumulate(onset, axis=0)
+            psi = self.psi_map @ onset
+        return onset, psi
+
+    def _onset_rows(self, limits):
+        """The onsets before they are made non-decreasing, linear in the limits (heights, ...)."""
         onset = np.empty_like(limits)  # b·∫_{−y}^{y} L̄ dy (trapezoid) ...
         onset[0] = 0.0
         np.add(limits[1:], limits[:-1], out=onset[1:])
@@ -385,16 +405,15 @@ class CurvatureContinuumFormulation(CurvatureLaw, ConsistentFormulation):
         onset += limits * self.block  # ... + (4/3)·b·L̄·t + (1/3)·b·L̄'·t², L̄'(y): 0 at mid-height (L̄ is even),
         onset[1:-1] += (limits[2:] - limits[:-2]) * self.bend_central[1:-1]  # central inside, one-sided at the top
         onset[-1] += (3 * limits[-1] - 4 * limits[-2] + limits[-3]) * self.bend_central[-1, 0]
-        step = np.diff(onset, axis=0)
-        if step.min() < 0:  # made non-decreasing
-            np.maximum.accumulate(onset, axis=0, out=onset)
-            step = np.diff(onset, axis=0)
-        psi = np.empty_like(onset)  # ψ at each grid height's onset
+        return onset
+
+    def _psi_rows(self, onset):
+        """ψ at the grid heights for non-decreasing onsets (heights, ...), linear in them."""
+        psi = np.empty_like(onset)
         psi[0] = onset[0] * self.solid
-        step *= self.psi_step
-        np.cumsum(step, axis=0, out=psi[1:])
+        np.cumsum(np.diff(onset, axis=0) * self.psi_step, axis=0, out=psi[1:])
         psi[1:] += psi[0]
-        return onset, psi
+        return psi
 
     def _secant(self, q, limits):
         onset, psi = self.onsets(limits)
