@@ -117,6 +117,39 @@ def test_continuum_pressure_is_the_force_above_of_its_own_sigma():
     assert np.all(expected[:, 0] > form.contact.pressure)  # bending presses every height
 
 
+@pytest.mark.parametrize("formulation", FORMULATIONS)
+def test_limits_are_the_pressure_of_the_contact_law(formulation):
+    """The fixed point's limits (the f·N terms cancelled analytically, or folded into the finite-n table) are
+    μ·max(p, 0) of `_pressure` (through `ContactLaw.pressure_at`), with an axial force, jammed, half-slipping and
+    fully slipped sections."""
+    form = formulations.make(cases.paper_fea(10), CljmOptions(formulation=formulation, contact_pressure="curvature"))
+    M = np.array([-30.0, -60.0, -90.0, -120.0, -150.0])
+    N = np.array([5.0, -3.0, 0.0, 12.0, 1.0])
+    if formulation == "continuum":
+        slip = np.array([-1.0, 0.2, 0.9, 1.4, form.heights[-1]])
+    else:
+        slip = np.array([-1, 0, 1, 3, form.heights.size - 1])
+    kappa = M * form.secant_compliance(np.array([2.0, 4.4, 4.8, 5.2, 9.0]))
+    expected = form.contact.friction * np.maximum(form._pressure(N, M, kappa, slip), 0.0)
+    assert np.allclose(form._limits(N, M, kappa, slip), expected, rtol=1e-13, atol=0)
+
+
+def test_continuum_onsets_are_made_non_decreasing():
+    """The onsets and ψ of the grid's matrix product equal the formulas (`_onset_rows`) made non-decreasing and
+    ψ integrated over the non-decreasing onsets, here with a limit that drops steeply with height (the tangent term
+    L̄'·t² makes the raw onsets fall) and with a uniform one (no pass)."""
+    form = continuum(cases.paper_fea(10))
+    y = form.heights[:, None] / form.law.height
+    for limits in (form.law.mu_p * (1.0 + 20 * np.exp(-((y - 0.2) / 0.03) ** 2)) * np.ones((1, 3)),
+                   np.full((form.heights.size, 3), form.law.mu_p)):
+        raw = form._onset_rows(limits)
+        onset, psi = form.onsets(limits)
+        expected = np.maximum.accumulate(raw, axis=0)
+        assert np.allclose(onset, expected, rtol=1e-12, atol=0)
+        assert np.allclose(psi, form._psi_rows(expected), rtol=1e-12, atol=0)
+    assert np.any(np.diff(form._onset_rows(form.law.mu_p * (1.0 + 20 * np.exp(-((y - 0.2) / 0.03) ** 2))), axis=0) < 0)
+
+
 def test_continuum_is_the_limit_of_finite_n():
     """The FEA case (small geometry) at 4 and 5 N: the gap between the continuum and finite-n formulations under
     the curvature law closes as n grows (measured 7.9/1.1/0.07 % at 4 N, 22/3.4/0.18 % at 5 N for n = 10/25/100)."""
