@@ -1,7 +1,8 @@
 """Speed of the curvature contact law in the continuum model (issue 10: no more than 3× the vacuum law's time):
 the finite-n and continuum formulations, FEA case n = 10 to 5.5 N and the experiment case to 3 N, both geometries.
 
-Run: python benchmarks/bench_contact.py   (vacuum and curvature timed alternately in one run, best of `REPEAT`)
+Run: python benchmarks/bench_contact.py   (vacuum and curvature timed alternately in one run, best of `REPEAT`;
+also the curvature law's evaluations of the limits, `extras["pressure_evaluations"]`, and the section responses)
 """
 
 from __future__ import annotations
@@ -35,8 +36,11 @@ def main() -> None:
                         for law in ("vacuum", "curvature")}
                 vacuum, curved = best_of_pair(lambda o=opts["vacuum"], c=case: solve(c, o),
                                               lambda o=opts["curvature"], c=case: solve(c, o))
+                result = solve(case, opts["curvature"])
                 print(f"{name}, {formulation:9s}, {geometry:5s}: vacuum {1e3 * vacuum:6.1f} ms, curvature "
-                      f"{1e3 * curved:6.1f} ms (ratio {curved / vacuum:.2f}, target ≤ {TARGET_RATIO:g})", flush=True)
+                      f"{1e3 * curved:6.1f} ms (ratio {curved / vacuum:.2f}, target ≤ {TARGET_RATIO:g}); "
+                      f"{result.extras['pressure_evaluations']} evaluations of the limits in "
+                      f"{result.info['evaluations']} responses", flush=True)
 
 
 if __name__ == "__main__":

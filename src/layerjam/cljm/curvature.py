@@ -248,7 +248,7 @@ class CurvatureLaw:
                          f"at {len(self.unconverged)} steps, first at load factor {self.unconverged[0]:.4g}")
         interface_y = -self.law.height / 2 + self.law.delta * np.arange(1, self.law.layers)  # bottom to top
         extras.update(pressure=self._at_interfaces(pressure, np.abs(interface_y)), interface_y=interface_y,
-                      pressure_iterations=self.worst_iterations)
+                      pressure_iterations=self.worst_iterations, pressure_evaluations=self.evaluations)
         return flags, extras
 
     def _at_interfaces(self, pressure, heights):
