@@ -286,8 +286,9 @@ class CurvatureDiscreteFormulation(CurvatureLaw, DiscreteFormulation):
             forces = self._layers_sigma(centres[None, :], *unit, 0.0, levels) * section.width * d
             table.append(np.cumsum(forces[:, ::-1], axis=1)[:, ::-1][:, upper + 1].T)
         self.table = np.ascontiguousarray(np.concatenate(table).T)  # (levels + 1, 3m): N per N, N·mm and 1/mm
-        self.table_less_fn = self.table.copy()  # S_j − f_j·N per N in its first m columns
-        self.table_less_fn[:, :len(model.levels)] -= self.fraction[:, 0]
+        less_fn = self.table.copy()  # S_j − f_j·N per N in its first m columns
+        less_fn[:, :len(model.levels)] -= self.fraction[:, 0]
+        self.table_less_fn = np.ascontiguousarray(less_fn.T)  # (3m, levels + 1)
         # ψ(q) = Σ_{i ≤ k} onset_i·d_i + q·c_k past onset k, c = 1/(E·I_k) the tangent compliances
         self.tangent_compliance = 1.0 / (E * model.tangent)
         self.steps = np.concatenate([[self.solid], self.tangent_compliance[:-1]]) - self.tangent_compliance  # d
@@ -295,7 +296,7 @@ class CurvatureDiscreteFormulation(CurvatureLaw, DiscreteFormulation):
     def _limits(self, N, M, kappa, slip):
         """μ·max(p_j, 0) with p_j of `_pressure`, the f_j·N term folded into the table: p − κ·(S_j − f_j·N)/b."""
         m = self.heights.size
-        rows = self.table_less_fn[slip + 1].T  # (3m, sections)
+        rows = np.take(self.table_less_fn, slip + 1, axis=1)  # (3m, sections)
         c = (-self.contact.friction / self.law.width) * kappa
         out = rows[:m] * (c * N)
         out += rows[m:2 * m] * (c * M)
