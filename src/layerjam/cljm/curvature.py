@@ -17,8 +17,6 @@ from .section import SectionLaw
 #: continuum formulation: heights of the limit grid on 0 ≤ y ≤ h/2 − δ (the slip boundary's range); the
 #: deflection changes by < 1e-5 relative from 65 to 257 (docs/cljm.md)
 GRID = 33
-#: accepted states the start of the fixed point extrapolates from (3: quadratic)
-ORDER = 2
 #: difference pairs of the Anderson update, kept across responses (2: 265 evaluations of the limits in the FEA
 #: continuum large-geometry run, 4: 210, 6: 211, 8: 208; finite-n 243/225/239/247)
 MEMORY = 4
@@ -64,8 +62,9 @@ class CurvatureLaw:
     Per response: the limits L (heights, sections) from κ and the slip state (`_limits`), carried along s
     (`Carried`), give each section's secant compliance and slip state (`_secant`) and so κ, until no limit moves
     by more than `tolerance`·μp (at most `iterations` evaluations of the limits). Started from the limits of the
-    last response of the step or else extrapolated from the last two accepted states, and accelerated by an
-    Anderson update on κ of the sections that may slip; a section below the vacuum law's first onset q_slip is
+    last response of the step or else extrapolated from the last two accepted states (with the iterate they come
+    from), and accelerated by an Anderson update on κ of the sections that may slip, whose difference pairs are
+    kept from one response to the next; a section below the vacuum law's first onset q_slip is
     fully jammed whatever its limit (p ≥ p_vac on a monotonic path: docs/cljm.md), so its κ is the solid one and
     is not iterated. The pressure of the accepted states is evaluated once, in `review`.
     Monotonic load paths only (no Masing branches)."""
