@@ -5,6 +5,7 @@ import json
 import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import layerjam as lj
@@ -137,3 +138,12 @@ def test_gitignore_matches_the_folders_the_readme_writes():
     assert {"results", "cmp"} <= folders
     for folder in folders:
         assert f"/{folder}/" in ignored, folder
+
+
+def test_deflection_at_solves_again_once_or_not_at_all():
+    result = lj.solve(lj.paper_fea(10, 4.0), "cljm", CljmOptions(geometry="small"))
+    assert not np.any(np.abs(result.load - 3.21) < 1e-9)
+    with pytest.raises(ValueError, match="no solved step lands"):
+        result.deflection_at(force=3.21, resolve=False)
+    again = result.resolved_at(3.21 / 4.0)
+    assert result.deflection_at(force=3.21) == again.deflection_at(force=3.21, resolve=False)

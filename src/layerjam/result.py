@@ -141,11 +141,13 @@ class Result:
                 d -= da + (db - da) * weight[None, :]
         return dx, dy
 
-    def deflection_at(self, load_factor: float | None = None, branch: int = 0, *, force: float | None = None) -> float:
+    def deflection_at(self, load_factor: float | None = None, branch: int = 0, *, force: float | None = None,
+                      resolve: bool = True) -> float:
         """Deflection (mm, `deflection`) at `load_factor`, or at the load `force` (N, in the units of `load`), on
         the first monotonic branch of the path that reaches it (or branch number `branch`): the value at a solved
         step; where no step lands there, the problem is solved again with that load factor requested (every
-        model lands on requested load factors, `schedule.legs`). Never interpolated."""
+        model lands on requested load factors, `schedule.legs`; ValueError with `resolve = False`, or where the
+        new solution does not land there either, e.g. CalculiX under displacement control). Never interpolated."""
         if (load_factor is None) == (force is None):
             raise ValueError("give either a load factor or force= (N)")
         if force is not None:
@@ -165,7 +167,9 @@ class Result:
         landed = np.flatnonzero(np.abs(self.load_factor[i:j + 1] - load_factor) <= tolerance)
         if landed.size:
             return float(self.deflection[i + landed[0]])
-        return self.resolved_at(load_factor).deflection_at(load_factor, branch)
+        if not resolve:
+            raise ValueError(f"{self.model}: no solved step lands on load factor {load_factor:g}")
+        return self.resolved_at(load_factor).deflection_at(load_factor, branch, resolve=False)
 
     def resolved_at(self, load_factor: float) -> Result:
         """The same problem solved again by the same model and options, landing on `load_factor` as well."""

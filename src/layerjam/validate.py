@@ -113,7 +113,15 @@ def shear_per_load(problem) -> float:
 
 
 def deflection_or_none(result: Result, force: float) -> float | None:
-    """Deflection (mm) at `force` (N), or None where the result (a partial one) does not reach it."""
+    """Deflection (mm) at `force` (N), or None where the result (a partial one) does not reach it. A run under
+    displacement control (CalculiX `control = "displacement"`) cannot land on a load: its curve is interpolated
+    between its increments on the first branch."""
+    if (result.info.get("options") or {}).get("control") == "displacement":
+        i, j = result.branches()[0]
+        falls = np.flatnonzero(np.diff(result.load[i:j + 1]) <= 0)  # the reaction's first drop ends the curve
+        j = i + int(falls[0]) if falls.size else j
+        load, deflection = result.load[i:j + 1], result.deflection[i:j + 1]
+        return float(np.interp(force, load, deflection)) if load[0] <= force <= load[-1] else None
     try:
         return result.deflection_at(force=force)
     except ValueError:

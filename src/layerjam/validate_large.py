@@ -84,7 +84,7 @@ def large_section(case: LargeCase, solved, failures: list[str], skipped: list[st
 
     ref = {f: reference.deflection_at(force=f) for f in case.loads}
     lines += [f"Tip deflection (mm) and its difference to the {REFERENCE} model (— where a run stopped before "
-              "that load).", "",
+              f"that load; {FE} under displacement control, interpolated between its increments).", "",
               "| model | " + " | ".join(f"{f:g} N" for f in case.loads) + " | run time |",
               "|" + "---|" * (len(case.loads) + 2)]
     diffs: dict[str, dict[float, float]] = {}
