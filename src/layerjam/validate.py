@@ -101,7 +101,7 @@ def caruso_case() -> Case:
     end of sequential slip (9.28 N)."""
     loads = (3.0, 6.0, 7.0, 8.0, 8.5, 9.0)
     problem = caruso_strip(loads[-1], stations=(50.0, 70.0),
-                           profile_load_factors=tuple(f / loads[-1] for f in (3.0, 7.0, 9.0)))
+                           profile_load_factors=tuple(f / loads[-1] for f in loads))  # every column lands: no re-solve
     return Case(CARUSO, "Caruso's strip in three-point bending, n = 20 (L = 180, span 100, b = 60, h = 2 mm, "
                 "E = 1.7 GPa, μ = 0.55, p = 68 kPa)", problem, loads, (3.0, 7.0, 9.0))
 
