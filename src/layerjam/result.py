@@ -179,10 +179,17 @@ class Result:
         if solver is None:
             raise ValueError(f"{self.model}: no solved step at load factor {load_factor:g}, and the result does not "
                              "say how it was solved (solve with layerjam.solve to re-solve on demand)")
+        from .errors import SolverError
+
         name, options = solver
         levels = tuple(self.problem.profile_load_factors) + (load_factor,)
-        again = finish(models.get(name).solve(dataclasses.replace(self.problem, profile_load_factors=levels),
-                                              options), name, options)
+        try:
+            solved = models.get(name).solve(dataclasses.replace(self.problem, profile_load_factors=levels), options)
+        except SolverError as exc:  # a partial result solved again stops where it stopped: its steps up to there
+            if exc.partial is None:
+                raise
+            solved = exc.partial
+        again = finish(solved, name, options)
         again.model = self.model
         return again
 
