@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..result import FULL_JAMMING, FULL_SLIPPING, HALF_SLIPPING
+from . import fast_contact
 from .formulations import ConsistentFormulation, DiscreteFormulation
 from .section import SectionLaw
 
@@ -71,25 +72,30 @@ class CurvatureLaw:
 
     heights: np.ndarray  # |y| (mm) at which the limits are evaluated
     mixed_slip = False  # whether the slip state is a continuous y_s that the Anderson update mixes with κ
+    kernel = None  # the formulation's `fast_contact` fixed point (compiled, numba), or None: the numpy path
+    params: tuple  # the formulation's constants for the kernel
 
     def _fixed_point(self, contact, tolerance: float, iterations: int):
         self.contact, self.tolerance, self.iterations = contact, tolerance, iterations
+        self.kernel = fast_contact.kernel()
         self.solid = float(self.model.secant_compliance(np.zeros(1))[0])  # the vacuum law's, bit for bit
         self.accepted = []  # (max|M|, limits (heights, sections) MPa) of the last two accepted states
         self.latest = None  # the limits of the last response since the last accepted state, if any
         self.last = None  # (slip, evaluations, converged) of the last response
-        self.slope_at = (None, None)  # (tangent dψ/dq, secant compliance) of the last response, 1/(N·mm²)
+        self.slope_at = (None, None)  # (slip state, secant compliance 1/(N·mm²)) of the last response
         self.records: list[tuple] = []  # (N, M, κ, slip state) of every accepted state
         self.loads: list[float] = []
         self.worst_iterations = 0
         self.unconverged: list[float] = []
         self.evaluations = 0  # evaluations of the limits in all responses (benchmarks)
-        self.pairs: list = []  # (Δg, Δf) of the last iterates of the fixed point, kept across responses
+        self.pairs = (np.empty((MEMORY, 0)), np.empty((MEMORY, 0)), 0)  # (Δg, Δf) rows of the last iterates of the
+        # fixed point, kept across responses, and how many rows are set
         self.latest_x = None  # the iterate (κ, scaled y_s) `latest` was evaluated at
         self.scale = 0.0  # of y_s against κ in the iterate (continuum): fixed at the first slip
 
-    def _pressure(self, N, M, kappa, slip) -> np.ndarray:
-        """p (MPa) at `heights` of every section with the slip state `slip`, (heights, sections)."""
+    def _pressure(self, N, M, kappa, slip, heights=None) -> np.ndarray:
+        """p (MPa) at |y| = `heights` (mm; default `self.heights`, finite-n: levels only) of every section with the
+        slip state `slip`, (heights, sections)."""
         raise NotImplementedError
 
     def _secant(self, q, limits):
@@ -127,57 +133,84 @@ class CurvatureLaw:
         active = np.flatnonzero(q >= self.model.q_slip)  # below q_slip no limit ≥ μp can make a section slip
         evaluations, done, limits = 0, True, None
         if active.size:
-            if active.size == q.size:
-                active = slice(None)  # (a slice indexes faster)
-            carried, done = Carried(M), False
             dm = M - origin.M
             kappa = origin.kappa + dm * compliance
-            q_a, dm_a, k0_a = q[active], dm[active], origin.kappa[active]
             limits, x = self._start(M)  # and the iterate (κ, scaled y_s) they come from
             if limits is None:  # the first slip: the limits at the vacuum law's κ and slip state
-                kappa[active] += dm_a * (self.secant_compliance(q_a) - self.solid)
-                slip[active] = self._vacuum_slip(q_a)
+                kappa[active] += dm[active] * (self.secant_compliance(q[active]) - self.solid)
+                slip[active] = self._vacuum_slip(q[active])
                 limits, evaluations = self._limits(N, M, kappa, slip), 1
-            if x is not None and x.size != (2 if self.mixed_slip else 1) * q_a.size:
+                if self.kernel is not None:
+                    limits = np.ascontiguousarray(limits.T)  # the kernel's layout: (sections, heights)
+            size = (2 if self.mixed_slip else 1) * active.size
+            if x is not None and x.size != size:
                 x = None  # another set of sections may slip
-            pairs = self.pairs if x is not None and self.pairs and self.pairs[0][0].size == x.size else []
-            previous = None
-            while True:
-                c_a, s_a = self._secant(q_a, carried(limits)[:, active])
-                if done or evaluations >= self.iterations:
-                    break
-                g = k0_a + dm_a * c_a
-                if self.mixed_slip:  # y_s is continuous and feeds the pressure: mix it with κ (scaled to κ)
-                    self.scale = self.scale or float(np.max(np.abs(g))) / self.law.height + 1e-300
-                    g = np.concatenate([g, self.scale * np.maximum(s_a, 0.0)])
-                if x is None:
-                    x = g
-                else:
-                    f = g - x
-                    if previous is not None:
-                        pairs.append((g - previous[0], f - previous[1]))
-                        del pairs[:-MEMORY]
-                    previous = (g, f)
-                    x = self._anderson(g, f, pairs)
-                kappa[active] = x[:c_a.size]
-                slip[active] = x[c_a.size:] / self.scale if self.mixed_slip else s_a
-                new = self._limits(N, M, kappa, slip)
-                evaluations += 1
-                done = np.max(np.abs(new - limits)) <= self.tolerance * self.law.mu_p
-                limits = new
-            self.pairs, self.latest_x = pairs, x
+            if x is None or self.pairs[0].shape[1] != size:
+                self.pairs = (np.empty((MEMORY, size)), np.empty((MEMORY, size)), 0)  # (Δg, Δf, how many)
+            c_a, s_a, limits, x, evaluations, done = self._iterate(q, M, N, dm, origin.kappa, active, kappa, slip,
+                                                                   limits, x, evaluations)
+            self.latest_x = x
             compliance[active], slip[active] = c_a, s_a
         self.evaluations += evaluations
         self.latest = limits
-        self.slope_at = (self._tangent(slip), compliance)
+        self.slope_at = (slip, compliance)
         self.last = (slip, evaluations, done)
         kappa = origin.kappa + (M - origin.M) * compliance
         return kappa, self._boundary(slip), q, compliance
 
+    def _iterate(self, q, M, N, dm, kappa0, active, kappa, slip, limits, x, evaluations):
+        """The fixed point of one response on the sections `active` from `limits` and the iterate `x` (None: none):
+        until no limit moves by more than `tolerance`·μp, the state returned is that of the limits before the last
+        evaluation. (compliance, slip state of the active sections, limits, x, evaluations, converged); the
+        compiled `fast_contact.fixed_point` when numba is installed, else numpy."""
+        dg, df, count = self.pairs
+        threshold = self.tolerance * self.law.mu_p
+        if self.kernel is not None:
+            arrays = (q[active], dm[active], kappa0[active], active, N, M, kappa, slip.astype(float), limits,
+                      np.empty(0) if x is None else x, dg, df)
+            scalars = (count, self.scale, evaluations, self.iterations, threshold, self.law.height)
+            c_a, s_a, limits, x, count, self.scale, evaluations, done = self.kernel(self.mixed_slip, self.params,
+                                                                                    arrays, scalars)
+            self.pairs = (dg, df, count)
+            return c_a, s_a.astype(slip.dtype), limits, x, evaluations, done
+        if active.size == q.size:
+            active = slice(None)  # (a slice indexes faster)
+        q_a, dm_a, k0_a = q[active], dm[active], kappa0[active]
+        carried, previous, done = Carried(M), None, False
+        while True:
+            c_a, s_a = self._secant(q_a, carried(limits)[:, active])
+            if evaluations >= self.iterations:
+                break
+            g = k0_a + dm_a * c_a
+            if self.mixed_slip:  # y_s is continuous and feeds the pressure: mix it with κ (scaled to κ)
+                self.scale = self.scale or float(np.max(np.abs(g))) / self.law.height + 1e-300
+                g = np.concatenate([g, self.scale * np.maximum(s_a, 0.0)])
+            if x is None:
+                x = g
+            else:
+                f = g - x
+                if previous is not None:
+                    if count == MEMORY:  # the oldest pair goes
+                        dg[:-1], df[:-1], count = dg[1:].copy(), df[1:].copy(), count - 1
+                    dg[count], df[count], count = g - previous[0], f - previous[1], count + 1
+                previous = (g, f)
+                x = self._anderson(g, f, dg[:count], df[:count])
+            kappa[active] = x[:c_a.size]
+            slip[active] = x[c_a.size:] / self.scale if self.mixed_slip else s_a
+            new = self._limits(N, M, kappa, slip)
+            evaluations += 1
+            done = np.max(np.abs(new - limits)) <= threshold
+            limits = new
+            if done:
+                break
+        self.pairs = (dg, df, count)
+        return c_a, s_a, limits, x, evaluations, done
+
     def curvature_slope(self, Q, M, q, old, origin):
         """∂κ/∂Q at fixed M of the last response (limits held): (M − M_o)·dS/dq with dS/dq = (dψ/dq − S)/q, dψ/dq
         the tangent compliance of the slip state, where the section is on its virgin branch, else 0."""
-        tangent, secant = self.slope_at
+        slip, secant = self.slope_at
+        tangent = self._tangent(slip)
         with np.errstate(divide="ignore", invalid="ignore"):
             ds = np.where(q > 0, (tangent - secant) / q, 0.0)
         virgin = self.measure(Q, origin) >= old["q_eff"]
@@ -198,16 +231,14 @@ class CurvatureLaw:
         return l1 + ratio * (l1 - l0), x
 
     @staticmethod
-    def _anderson(g, f, pairs):
+    def _anderson(g, f, dg, df):
         """The next iterate of x = G(x) from g = G(x) and f = g − x (Anderson mixing: the combination of the
-        residuals of least norm, x' = g − Σγ_j·Δg_j) with the differences `pairs` (Δg, Δf) of earlier iterates,
-        of this response and the last ones (their secants of G carry over: the map changes little)."""
-        if not pairs:
+        residuals of least norm, x' = g − Σγ_j·Δg_j) with the differences (Δg, Δf) (rows of `dg`, `df`) of earlier
+        iterates, of this response and the last ones (their secants of G carry over: the map changes little)."""
+        if not dg.shape[0]:
             return g
-        dg = np.array([p[0] for p in pairs])
-        df = np.array([p[1] for p in pairs])
         gram = df @ df.T  # the normal equations, regularised against nearly dependent differences
-        gram.flat[::len(pairs) + 1] *= 1 + 1e-10
+        gram.flat[::dg.shape[0] + 1] *= 1 + 1e-10
         try:
             gamma = np.linalg.solve(gram, df @ f)
         except np.linalg.LinAlgError:  # a zero difference
@@ -237,28 +268,24 @@ class CurvatureLaw:
         flags, extras = super().review(fields, at)
         N, M, kappa, slip = (np.concatenate(v) for v in zip(*self.records, strict=True))
         steps = len(self.records)
-        pressure = self._pressure(N, M, kappa, slip).reshape(self.heights.size, steps, -1).transpose(1, 0, 2)
+        interface_y = -self.law.height / 2 + self.law.delta * np.arange(1, self.law.layers)  # bottom to top
+        # the stack's interfaces (the two halves' |y| once each) and the ends of the grid, where p is lowest: p is
+        # monotonic in |y| (continuum: p + c·(t² − (|y| − y_s)₊²)); the finite-n levels are the interfaces
+        wanted = np.concatenate([np.abs(interface_y), self.heights[[0, -1]]])
+        _, first, index = np.unique(np.round(wanted, 9), return_index=True, return_inverse=True)
+        heights = wanted[first]
+        pressure = self._pressure(N, M, kappa, slip, heights).reshape(heights.size, steps, -1).transpose(1, 0, 2)
         if np.any(pressure <= 0):  # (steps, heights, sections)
             step, level, section = np.argwhere(pressure <= 0)[0]
             flags.append(f"the sheets would separate (p_k ≤ 0, friction limit 0 there) at |y| = "
-                         f"{self.heights[level]:.4g} mm, section {section}, from {at(step)}")
+                         f"{heights[level]:.4g} mm, section {section}, from {at(step)}")
         if self.unconverged:
             flags.append(f"the curvature-pressure fixed point did not converge in {self.iterations} iterations "
                          f"at {len(self.unconverged)} steps, first at load factor {self.unconverged[0]:.4g}")
-        interface_y = -self.law.height / 2 + self.law.delta * np.arange(1, self.law.layers)  # bottom to top
-        extras.update(pressure=self._at_interfaces(pressure, np.abs(interface_y)), interface_y=interface_y,
-                      pressure_iterations=self.worst_iterations, pressure_evaluations=self.evaluations)
+        at_interfaces = pressure[:, index[:interface_y.size], :]  # the layers model's layout
+        extras.update(pressure=at_interfaces, interface_y=interface_y, pressure_iterations=self.worst_iterations,
+                      pressure_evaluations=self.evaluations)
         return flags, extras
-
-    def _at_interfaces(self, pressure, heights):
-        """p (steps, interfaces, sections) at the stack's interfaces |y| = `heights` from p on `self.heights`
-        (steps, levels, sections), linear between them (exact for the finite-n levels): the layers model's layout."""
-        grid = self.heights
-        if grid.size == 1:
-            return np.repeat(pressure, heights.size, axis=1)
-        j = np.clip(np.searchsorted(grid, heights), 1, grid.size - 1)
-        w = np.clip((heights - grid[j - 1]) / (grid[j] - grid[j - 1]), 0.0, 1.0)[None, :, None]
-        return pressure[:, j - 1, :] * (1 - w) + pressure[:, j, :] * w
 
 
 class CurvatureDiscreteFormulation(CurvatureLaw, DiscreteFormulation):
@@ -284,13 +311,13 @@ class CurvatureDiscreteFormulation(CurvatureLaw, DiscreteFormulation):
         for unit in np.eye(3):
             forces = self._layers_sigma(centres[None, :], *unit, 0.0, levels) * section.width * d
             table.append(np.cumsum(forces[:, ::-1], axis=1)[:, ::-1][:, upper + 1].T)
-        self.table = np.ascontiguousarray(np.concatenate(table).T)  # (levels + 1, 3m): N per N, N·mm and 1/mm
-        less_fn = self.table.copy()  # S_j − f_j·N per N in its first m columns
-        less_fn[:, :len(model.levels)] -= self.fraction[:, 0]
-        self.table_less_fn = np.ascontiguousarray(less_fn.T)  # (3m, levels + 1)
+        self.table = np.concatenate(table)  # (3m, levels + 1): N per N, N·mm and 1/mm
+        self.table_less_fn = self.table.copy()  # S_j − f_j·N per N in its first m rows
+        self.table_less_fn[:len(model.levels)] -= self.fraction
         # ψ(q) = Σ_{i ≤ k} onset_i·d_i + q·c_k past onset k, c = 1/(E·I_k) the tangent compliances
         self.tangent_compliance = 1.0 / (E * model.tangent)
         self.steps = np.concatenate([[self.solid], self.tangent_compliance[:-1]]) - self.tangent_compliance  # d
+        self.params = fast_contact.discrete_params(self)
 
     def _limits(self, N, M, kappa, slip):
         """μ·max(p_j, 0) with p_j of `_pressure`, the f_j·N term folded into the table: p − κ·(S_j − f_j·N)/b."""
@@ -303,11 +330,12 @@ class CurvatureDiscreteFormulation(CurvatureLaw, DiscreteFormulation):
         out += self.contact.friction * self.contact.pressure
         return np.maximum(out, 0.0, out=out)
 
-    def _pressure(self, N, M, kappa, slip):
+    def _pressure(self, N, M, kappa, slip, heights=None):
         m = self.heights.size
-        rows = self.table[slip + 1].T  # (3m, sections)
-        above = rows[:m] * N + rows[m:2 * m] * M + rows[2 * m:] * kappa
-        return self.contact.pressure_at(kappa, above, N, self.fraction)
+        j = np.arange(m) if heights is None else np.argmin(np.abs(self.heights[:, None] - heights), axis=0)
+        rows = np.take(self.table, slip + 1, axis=1)  # (3m, sections)
+        above = rows[j] * N + rows[m + j] * M + rows[2 * m + j] * kappa
+        return self.contact.pressure_at(kappa, above, N, self.fraction[j])
 
     def _secant(self, q, limits):
         """S(q) = ψ(q)/q and the slip level with the onsets of `DiscreteLaw.gain` at the carried limits (made
@@ -372,6 +400,7 @@ class CurvatureContinuumFormulation(CurvatureLaw, ConsistentFormulation):
         self.psi_map = self._psi_rows(unit)
         onset_map = self._onset_rows(unit)
         self.onset_psi = np.concatenate([onset_map, self.psi_map @ onset_map])  # (2·grid, grid)
+        self.params = fast_contact.continuum_params(self)
 
     def _limits(self, N, M, kappa, slip):
         """μ·max(p(y), 0) with p(y) of `_pressure`, its f·N terms cancelled: p − κ·K_J·b·(t² − (y − y_s)₊²)/(2b)."""
@@ -386,15 +415,17 @@ class CurvatureContinuumFormulation(CurvatureLaw, ConsistentFormulation):
         out += self.contact.friction * self.contact.pressure
         return np.maximum(out, 0.0, out=out)
 
-    def _pressure(self, N, M, kappa, slip):
+    def _pressure(self, N, M, kappa, slip, heights=None):
         """p(y) with S(y) = f·N + K_J·b·(t² − (y − y_s)₊²)/2 of Eq. 10 with N_J/A_J → N/(bh) (uniform: it cancels
         against f·N) and K_J = −12M/(b(h + y_s)(h − 2y_s)²) (Eq. 12; = −Eκ below the full-slip threshold)."""
         h = self.law.height
+        y = (self.heights if heights is None else np.asarray(heights))[:, None]
+        fraction = (h / 2 - y) / h  # f(y)
         y_s = np.maximum(slip, 0.0)
-        eta = np.maximum(self.heights[:, None] - y_s, 0.0)
+        eta = np.maximum(y - y_s, 0.0)
         half_k = -6 * M / ((h + y_s) * (h - 2 * y_s) ** 2)  # K_J·b/2, N/mm³
-        above = self.fraction * N + half_k * ((h / 2 - y_s) ** 2 - eta**2)  # Eq. 10 integrated above y
-        return self.contact.pressure_at(kappa, above, N, self.fraction)
+        above = fraction * N + half_k * ((h / 2 - y_s) ** 2 - eta**2)  # Eq. 10 integrated above y
+        return self.contact.pressure_at(kappa, above, N, fraction)
 
     def onsets(self, limits):
         """(q(y), ψ(y)) at the grid heights for carried limits (heights, sections): the shear force at which the
