@@ -165,12 +165,17 @@ def test_continuum_is_the_limit_of_finite_n():
 
 
 @pytest.mark.parametrize("formulation", FORMULATIONS)
-def test_response_is_the_plain_fixed_point(formulation):
-    """The accelerated, warm-started response with the jammed sections left out equals the plain staggered fixed
-    point (limits from κ and the slip state, carried, section law) iterated here to 1e-12·μp. A distributed load:
-    |Q| falls to 0 at the tip, so the sections near it are left out (jammed)."""
+@pytest.mark.parametrize("compiled", [False, True])
+def test_response_is_the_plain_fixed_point(formulation, compiled):
+    """The accelerated, warm-started response with the jammed sections left out (numpy, or compiled with the extra
+    `fast`) equals the plain staggered fixed point (limits from κ and the slip state, carried, section law) iterated
+    here to 1e-12·μp. A distributed load: |Q| falls to 0 at the tip, so the sections near it are left out (jammed)."""
     problem = dataclasses.replace(cases.paper_fea(10), loads=lj.Loads(distributed=(0.0, -0.125)))  # Q = 5 N at s = 0
     run = _Run(problem, CljmOptions(formulation=formulation, geometry="small", contact_pressure="curvature"), None)
+    if compiled and run.form.kernel is None:
+        pytest.skip("numba is not installed (the extra 'fast')")
+    if not compiled:
+        run.form.kernel = None
     run.advance_to(0.9)
     form, old, origin = run.form, run.state, run.branches[-1]
     N, Q, M = (1.02 * f for f in (old["N"], old["Q"], old["M"]))  # the next load
