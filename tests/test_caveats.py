@@ -61,6 +61,20 @@ def moment_problem(turns: float):
     return lj.Problem(beam=b, pressure=0.1, loads=lj.Loads(tip_moment=moment))
 
 
+def test_self_intersection_of_polylines():
+    """Crossings are found whatever the turning; a curve that turns through less than π never crosses (the quick
+    answer), one that turns further is tested pair by pair: a spiral does not cross, a loop does."""
+    from layerjam.result import _self_intersects
+
+    t = np.linspace(0.0, 1.0, 401)
+    for turning, crosses in ((0.9 * math.pi, False), (1.5 * math.pi, False), (2.3 * math.pi, True)):
+        circle = (np.sin(turning * t), 1 - np.cos(turning * t))  # a circular arc turning through `turning`
+        assert _self_intersects(*circle) is crosses
+    spiral = np.exp(0.3 * 4 * math.pi * t)  # radius growing while it turns twice
+    assert not _self_intersects(spiral * np.cos(4 * math.pi * t), spiral * np.sin(4 * math.pi * t))
+    assert not _self_intersects(t, np.zeros_like(t)) and not _self_intersects(np.r_[t, t[-1]], np.r_[t, 0 * t[-1]])
+
+
 def test_shape_through_itself_or_behind_the_clamp_is_noted():
     for turns, words in ((1.15, "passes through itself"), (0.6, "passes behind the clamp")):
         result = lj.solve(moment_problem(turns), "cljm", CljmOptions(formulation="paper"))

@@ -357,11 +357,17 @@ def peak_stress(result: Result) -> float:
 
 
 def _self_intersects(x: np.ndarray, y: np.ndarray, points: int = 200) -> bool:
-    """Whether the polyline (x, y), resampled to about `points` vertices, crosses itself (non-adjacent segments)."""
+    """Whether the polyline (x, y), resampled to about `points` vertices, crosses itself (non-adjacent segments).
+    A polyline whose segments turn through less than π in all cannot: its projection on the direction of the
+    middle tangent grows along it. Only the others are tested pair by pair."""
     step = max(1, len(x) // points)
     px, py = x[::step], y[::step]
     ax, ay, bx, by = px[:-1], py[:-1], px[1:], py[1:]
     if len(ax) < 3:
+        return False
+    dx, dy = bx - ax, by - ay
+    moving = (dx != 0) | (dy != 0)  # (doubled sections give zero-length segments)
+    if np.ptp(np.unwrap(np.arctan2(dy[moving], dx[moving]))) < np.pi - 1e-9:
         return False
 
     # orientation of three points, 0 within round-off: collinear stretches (a straight overhang) never "cross"
