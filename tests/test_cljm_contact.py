@@ -214,3 +214,31 @@ def test_options():
         with pytest.raises(UnsupportedFeatureError):
             lj.solve(cases.paper_fea(10, 4.0, path=(0, 1, 0)), "cljm",
                      CljmOptions(formulation=formulation, contact_pressure="curvature"))
+
+
+@pytest.mark.parametrize("compiled", [False, True])
+def test_clamped_redundants_converge_at_the_response_accuracy(compiled):
+    """A clamped–clamped beam past first slip: the redundants' Newton stalls where the iterated response does
+    (about 1e-7 of the compatibility scale with the 1e-6·μp fixed point) and accepts there instead of cutting the
+    step (with a 1e-11 target: 3 failed steps with numpy, 195 with the compiled loop); the deflections are those of
+    a response iterated to 1e-10·μp within 1e-4 (measured 5.8e-5, and 4e-8 at 1e-8·μp)."""
+    from layerjam.problem import PointLoad
+
+    problem = dataclasses.replace(cases.paper_fea(10), support=lj.Clamped(),
+                                  loads=lj.Loads(points=(PointLoad(at=20.0, force=(0.0, -12.0)),)))
+    results = []
+    for tolerance in (1e-6, 1e-10):
+        run = _Run(problem, CljmOptions(geometry="small", contact_pressure="curvature"), None)
+        if compiled and run.form.kernel is None:
+            pytest.skip("numba is not installed (the extra 'fast')")
+        if not compiled:
+            run.form.kernel = None
+        run.form.tolerance = tolerance
+        run.advance_to(1.0)
+        results.append(run.result(0.0))
+    default, tight = results
+    assert default.info["trial_steps"] == default.info["accepted_steps"]  # no step was cut
+    assert default.extras["pressure_evaluations"] > 100 and default.fields["state"].max() > 0  # slipping
+    assert np.array_equal(default.load_factor, tight.load_factor)
+    y, y_ref = default.fields["y"], tight.fields["y"]
+    assert np.max(np.abs(y - y_ref)) < 1e-4 * np.max(np.abs(y_ref))

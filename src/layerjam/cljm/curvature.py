@@ -93,6 +93,12 @@ class CurvatureLaw:
         self.latest_x = None  # the iterate (κ, scaled y_s) `latest` was evaluated at
         self.scale = 0.0  # of y_s against κ in the iterate (continuum): fixed at the first slip
 
+    @property
+    def accuracy(self) -> float:
+        """The fixed point's relative tolerance on the limits: the response is the same function of the forces
+        only to about this (the start differs from one call to the next)."""
+        return self.tolerance
+
     def _pressure(self, N, M, kappa, slip, heights=None) -> np.ndarray:
         """p (MPa) at |y| = `heights` (mm; default `self.heights`, finite-n: levels only) of every section with the
         slip state `slip`, (heights, sections)."""
@@ -160,9 +166,10 @@ class CurvatureLaw:
 
     def _iterate(self, q, M, N, dm, kappa0, active, kappa, slip, limits, x, evaluations):
         """The fixed point of one response on the sections `active` from `limits` and the iterate `x` (None: none):
-        until no limit moves by more than `tolerance`·μp, the state returned is that of the limits before the last
-        evaluation. (compliance, slip state of the active sections, limits, x, evaluations, converged); the
-        compiled `fast_contact.fixed_point` when numba is installed, else numpy."""
+        until no limit moves by more than `tolerance`·μp, then the section law at the last limits (the response is
+        then the same function of the forces whatever the start, to the tolerance: the redundants' Newton needs it).
+        (compliance, slip state of the active sections, limits, x, evaluations, converged); the compiled
+        `fast_contact.fixed_point` when numba is installed, else numpy."""
         dg, df, count = self.pairs
         threshold = self.tolerance * self.law.mu_p
         if self.kernel is not None:
@@ -179,7 +186,7 @@ class CurvatureLaw:
         carried, previous, done = Carried(M), None, False
         while True:
             c_a, s_a = self._secant(q_a, carried(limits)[:, active])
-            if evaluations >= self.iterations:
+            if done or evaluations >= self.iterations:
                 break
             g = k0_a + dm_a * c_a
             if self.mixed_slip:  # y_s is continuous and feeds the pressure: mix it with κ (scaled to κ)
@@ -201,8 +208,6 @@ class CurvatureLaw:
             evaluations += 1
             done = np.max(np.abs(new - limits)) <= threshold
             limits = new
-            if done:
-                break
         self.pairs = (dg, df, count)
         return c_a, s_a, limits, x, evaluations, done
 

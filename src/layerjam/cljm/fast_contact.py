@@ -259,7 +259,7 @@ def fixed_point(continuum, params, arrays, scalars):
         carried = carry(limits, weights, active)
         compliance, state = continuum_secant(params, q, carried) if continuum else \
             discrete_secant(params, q, carried)
-        if evaluations >= iterations:
+        if done or evaluations >= iterations:
             break
         g = np.empty(2 * size if continuum else size)
         g[:size] = kappa0 + dm * compliance
@@ -291,8 +291,6 @@ def fixed_point(continuum, params, arrays, scalars):
             for j in range(new.shape[1]):
                 done &= abs(new[i, j] - limits[i, j]) <= threshold
         limits = new
-        if done:
-            break
     return compliance, state, limits, x, count, scale, evaluations, done
 
 

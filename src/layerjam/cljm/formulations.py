@@ -12,6 +12,8 @@ A formulation answers, for the sections of a beam on the current branch of the l
   response is linear (the step may then exceed max_step, docs/cljm.md); `review(fields, at)`: the flags it raises
   on a result and its extras;
 - `first_onset` (N): the shear force at which its first interface slips; `extras`: its own thresholds;
+  `accuracy`: the relative accuracy of its response (0 for the closed-form laws), which bounds how far the
+  solver's Newton on a clamped beam's redundants can converge;
 - the section picture: `slip_boundary`, `state`, `shear_stress`, `normal_stress`, `sigma_field`.
 A new contact law is a new formulation (or a parameter of one) that implements these. Units: N, mm, MPa;
 compliance 1/(N·mm²).
@@ -34,6 +36,7 @@ class Formulation:
     `model` (slip boundary, state, τ) and σ by Eq. 10; subclasses give the response and the step control."""
 
     model = None  # the section response: slip_boundary(q), state(q), shear_stress(q, y)
+    accuracy = 0.0  # relative accuracy of `response` (a law solved by iteration), 0: exact to rounding
 
     def __init__(self, section: SectionLaw, youngs_modulus: float):
         self.law, self.E = section, youngs_modulus

@@ -49,7 +49,8 @@ JUMP_STEP = 1e-6  # load-factor step below which a jump of y_s is accepted
 PREDICTOR_POINTS = 4  # accepted states of the branch the large-geometry predictor extrapolates θ from (cubic)
 FIXED_POINT_ITERATIONS = 8  # plain iterations of the shape before Newton takes over (soft or slipped stacks)
 LAG = 0.3  # Newton takes over as soon as a plain iteration shrinks the residual by less than this factor
-REDUNDANT_TOLERANCE = 1e-11  # relative residual of the compatibility conditions of the clamped redundants
+REDUNDANT_TOLERANCE = 1e-11  # relative residual of the compatibility conditions of the clamped redundants (or, once
+# Newton stalls, the formulation's `accuracy`: the curvature law's iterated response stalls it at about 1e-7)
 RECORDED = ("theta", "x", "y", "N", "Q", "M", "y_s")  # the state's fields kept for every accepted step
 SIDE = 1e-7  # relative offset (of L) at which the two values of Q at a doubled section are taken
 
@@ -548,14 +549,17 @@ class _Run:
         support = self.problem.support if isinstance(self.problem.support, Clamped) else \
             Clamped(span=self.problem.support.span_of(beam))
         R = old["R"] + (alpha - self.alpha) * self.redundant_rate
+        previous = np.inf
         for _ in range(self.options.max_iterations):
             Q, M = self._with_redundants(Q0, M0, R)
             kappa, _, q, compliance = form.response(Q, M, old, origin, alpha * self.unit_forces[0])
             self.evaluations += 1
             residual = compatibility(self.s, kappa - self.kappa_ref, support, beam)
             scale = compatibility(self.s, np.abs(kappa - self.kappa_ref) + np.abs(kappa), support, beam)
-            if np.all(np.abs(residual) <= REDUNDANT_TOLERANCE * scale + 1e-300):
-                return R
+            size = float(np.max(np.abs(residual) / (scale + 1e-300)))
+            if size <= REDUNDANT_TOLERANCE or form.accuracy >= size > 0.5 * previous:  # converged, or stalled
+                return R  # at what the formulation's response can give
+            previous = size
             slope = form.curvature_slope(Q, M, q, old, origin)
             jacobian = np.stack([compatibility(self.s, compliance * mk + slope * qk, support, beam)
                                  for qk, mk in self.basis], axis=-1)
