@@ -209,10 +209,3 @@ def test_banded_factor_solves_stick_changes_exactly_and_indefinite_matrices():
     matrix = dense(run.kt * stick) - np.diag(np.full(run.mesh.ndof, 0.5 * np.median(band_of(run.kt * stick)[
         run.mesh.kd])))
     assert np.allclose(indefinite.base(rhs), np.linalg.solve(matrix, rhs), rtol=1e-8, atol=0)
-
-
-def test_automatic_element_count_grows_with_the_sheets():
-    """`elements = 0`: max(200, 32·n) elements (the clamp's boundary layer narrows with n)."""
-    for layers, expected in ((4, 200), (10, 320)):
-        result = solve(stack(layers=layers, tip_force=1.0), elements=0, steps=1)
-        assert result.s.size - 1 == expected == result.info["elements"]

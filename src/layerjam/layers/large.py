@@ -62,7 +62,7 @@ class LargeSolver(Solver):
 
     def __init__(self, problem: Problem, options: LayersOptions, law: ContactLaw, progress=None):
         self.problem, self.options, self.law, self.progress = problem, options, law, progress
-        self.mesh = mesh = Mesh(problem, options.element_count(problem.beam.layers))
+        self.mesh = mesh = Mesh(problem, options.element_count(problem))
         self.kt = stick_stiffness(problem, options)
         self.bulk_band, self.bulk = mesh.bulk_matrix()
         self.slip_op, self.weight, self.band_map = mesh.interface_operator()

@@ -23,7 +23,7 @@ import scipy.sparse as sp
 
 from ..errors import InputError
 from ..problem import Problem
-from .supports import breakpoints, held
+from .supports import MERGE, breakpoints, held
 
 
 def dot(a: np.ndarray, b: np.ndarray) -> float:
@@ -241,13 +241,38 @@ class Mesh:
         return qx_e, qy_h
 
 
+def shear_span(problem: Problem) -> float:
+    """Shortest distance (mm) between two consecutive supports or point forces, or the beam length if there is
+    one of them only (a cantilever's clamp): the lever arm a of `mesh_error`."""
+    points = sorted({*problem.support.ends(problem.beam), *(p.at for p in problem.point_loads)})
+    gaps = np.diff(points)
+    gaps = gaps[gaps > MERGE * problem.beam.length]
+    return float(gaps.min()) if gaps.size else problem.beam.length
+
+
+def mesh_error(layers: int, element: float, arm: float) -> float:
+    """Relative deflection error of the stuck stack on elements of `element` mm over a shear span `arm` (mm):
+    (n·l_e/(2a))². Each element's chord mode w_b − w_a − l_e·(θ_a + θ_b)/2 is resisted by the sheets' own
+    bending n·EI_l only (linear u_i cannot follow the stack's quadratic axial displacement), a shear compliance
+    Q·a·l_e²/(12·n·EI_l) against the stuck deflection Q·a³/(3·n²·EI_l) (docs/layers.md, "Mesh convergence")."""
+    return (layers * element / (2 * arm)) ** 2
+
+
+def automatic_elements(problem: Problem, error: float, least: int) -> int:
+    """The element count (at least `least`) whose `mesh_error` in full jamming is at most `error`."""
+    element = 2 * shear_span(problem) * error**0.5 / problem.beam.layers
+    return max(least, int(np.ceil(problem.beam.length / element)))
+
+
 def nodes(length: float, breaks: tuple[float, ...], elements: int) -> tuple[np.ndarray, np.ndarray]:
-    """Node positions (mm) and element lengths (mm): between two breakpoints, equal elements of about
-    length/`elements` (at least one)."""
-    size = length / elements
-    parts, lengths = [], []
-    for a, b in zip(breaks[:-1], breaks[1:], strict=True):
-        count = max(1, round((b - a) / size))
-        parts.append(np.linspace(a, b, count + 1)[:-1])
-        lengths.append(np.full(count, (b - a) / count))
-    return np.append(np.concatenate(parts), length), np.concatenate(lengths)
+    """Node positions (mm) and element lengths (mm): `elements` elements in all (at least one per piece), each
+    piece between two breakpoints divided equally into its share of about length/`elements` (largest
+    remainders)."""
+    pieces = np.diff(breaks)
+    share = pieces * elements / length
+    count = np.maximum(np.floor(share), 1).astype(int)
+    short = elements - count.sum()
+    if short > 0:
+        count[np.argsort(count - share, kind="stable")[:short]] += 1
+    parts = [np.linspace(a, b, c + 1)[:-1] for a, b, c in zip(breaks[:-1], breaks[1:], count, strict=True)]
+    return np.append(np.concatenate(parts), length), np.repeat(pieces / count, count)

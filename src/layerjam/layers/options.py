@@ -5,12 +5,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..options import check_options, option
+from ..problem import Problem
+from .mesh import automatic_elements
 
 #: default stick stiffness k_t = AUTO_STICK_FACTOR·E/δ (N/mm³) when `stick_stiffness` is 0
 AUTO_STICK_FACTOR = 100.0
-#: `elements = 0` (automatic) gives max(AUTO_ELEMENTS, AUTO_ELEMENTS_PER_LAYER·n): the clamp's and the load points'
-#: boundary layers need finer elements as n grows (docs/layers.md, "Mesh convergence")
-AUTO_ELEMENTS, AUTO_ELEMENTS_PER_LAYER = 200, 32
+#: `elements = 0` (automatic): the fewest elements, at least AUTO_ELEMENTS, whose mesh error in full jamming
+#: (n·l_e/(2a))² is at most AUTO_MESH_ERROR (`mesh.automatic_elements`; docs/layers.md, "Mesh convergence")
+AUTO_ELEMENTS, AUTO_MESH_ERROR = 200, 2e-3
 
 
 @dataclass(frozen=True)
@@ -25,8 +27,10 @@ class LayersOptions:
     stick_stiffness: float = option(0.0, "k_t, interface shear stiffness per unit area while it sticks, N/mm³; "
                                     f"0 = automatic, {AUTO_STICK_FACTOR:g}·E/δ", low=0.0,
                                     dimension="stiffness_per_area")
-    elements: int = option(200, "number of beam elements along s (Hermite w, linear u_i); 0 = automatic, "
-                           f"max({AUTO_ELEMENTS}, {AUTO_ELEMENTS_PER_LAYER}·n)", integer=True, low=0, high=100000)
+    elements: int = option(0, "number of beam elements along s; 0 = automatic: in small geometry the fewest "
+                           f"(at least {AUTO_ELEMENTS}) whose full-jamming mesh error (n·l_e/(2a))² is at most "
+                           f"{AUTO_MESH_ERROR:g}, a the shortest shear span; {AUTO_ELEMENTS} in large geometry",
+                           integer=True, low=0, high=100000)
     steps: int = option(50, "initial number of load steps per segment of load.path", integer=True, low=1)
     max_iterations: int = option(100, "largest number of Newton iterations in one load step before it is cut",
                                  integer=True, low=1)
@@ -38,9 +42,12 @@ class LayersOptions:
     def __post_init__(self):
         check_options(self)
 
-    def element_count(self, layers: int) -> int:
-        """Elements along s for a stack of `layers` sheets: `elements`, or the automatic count when it is 0."""
-        return self.elements or max(AUTO_ELEMENTS, AUTO_ELEMENTS_PER_LAYER * layers)
+    def element_count(self, problem: Problem) -> int:
+        """Elements along s: `elements`, or the automatic count of `problem` when it is 0 (the co-rotational mesh
+        has no chord mode: its error is 6e-6 with 200 elements whatever n, docs/layers.md)."""
+        if self.elements or self.geometry == "large":
+            return self.elements or AUTO_ELEMENTS
+        return automatic_elements(problem, AUTO_MESH_ERROR, AUTO_ELEMENTS)
 
     @property
     def label(self) -> str:

@@ -86,7 +86,7 @@ class Solver:
 
     def __init__(self, problem: Problem, options: LayersOptions, progress=None):
         self.problem, self.options, self.progress = problem, options, progress
-        self.mesh = mesh = Mesh(problem, options.element_count(problem.beam.layers))
+        self.mesh = mesh = Mesh(problem, options.element_count(problem))
         self.kt = stick_stiffness(problem, options)
         self.mu, self.pressure = problem.beam.friction, problem.pressure
         self.mu_p = self.mu * self.pressure
