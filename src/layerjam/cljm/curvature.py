@@ -427,9 +427,12 @@ class CurvatureContinuumFormulation(CurvatureLaw, ConsistentFormulation):
         y = (self.heights if heights is None else np.asarray(heights))[:, None]
         fraction = (h / 2 - y) / h  # f(y)
         y_s = np.maximum(slip, 0.0)
-        eta = np.maximum(y - y_s, 0.0)
         half_k = -6 * M / ((h + y_s) * (h - 2 * y_s) ** 2)  # K_J·b/2, N/mm³
-        above = fraction * N + half_k * ((h / 2 - y_s) ** 2 - eta**2)  # Eq. 10 integrated above y
+        above = np.maximum(y - y_s, 0.0)  # η₊, then S(y) of Eq. 10 integrated above y, in place (all steps at once)
+        above *= above
+        np.subtract((h / 2 - y_s) ** 2, above, out=above)
+        above *= half_k
+        above += fraction * N
         return self.contact.pressure_at(kappa, above, N, fraction)
 
     def onsets(self, limits):
