@@ -73,8 +73,9 @@ def solve(problem: Problem, options: FeaOptions | None = None, progress=None) ->
     check_supported(problem, options)
     start = time.perf_counter()
     deck = deck_module.write(problem, options)
+    watch = parse_module.LoadWatch(deck.cell_force, problem.path[-1]) if deck.cell_force else None
     output = run(deck.text, deck.load_factor, time_limit=options.time_limit, threads=options.threads,
-                 progress=progress, keep=options.keep_files)
+                 progress=progress, keep=options.keep_files, watch=watch)  # stopped once the load is reached
     parsed = parse_module.parse(output.dat, deck, problem.profile_load_factors)
     if parsed.load_factor.size == 0:
         raise SolverError(NAME, 0.0, output.error or "ccx stopped before the first load step", "see the ccx log")

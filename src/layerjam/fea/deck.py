@@ -242,7 +242,7 @@ def write(problem: Problem, options: FeaOptions) -> Deck:
         inc = min(options.max_increment, span)
         first = inc
         if displacement:  # first increment a tenth of the largest: an increment before the first slip
-            inc = min(displacement_increment(problem, options) * abs(leg.a1 - leg.a0), span)
+            inc = min(displacement_increment(problem, options), span)  # solver time = fraction of the target
             first = inc / 10 if number == 0 else inc
         out += [step, "*STATIC", f"{first:.12g},{span:.12g},{1e-6 * span:.6g},{inc:.12g}"]
         out += ["*BOUNDARY,FIXED", "HOLDY,2,2"] if number == 0 and held_y != seated else []

@@ -177,6 +177,38 @@ def cut(parsed: Parsed, end: float) -> Parsed:
                   profiles=[pr for pr in parsed.profiles if pr.step < j], first_slip=parsed.first_slip)
 
 
+class LoadWatch:
+    """`runner.run`'s watch under displacement control: the .dat offset where the increment after the first one
+    whose load factor (the DRIVER reaction over `cell_force`) reaches `end` begins, i.e. ccx is stopped once the
+    curve has reached the end of the path and that increment is written whole (the reaction is printed first in
+    each increment). Lines come in order, in chunks of whole lines."""
+
+    def __init__(self, cell_force: float, end: float):
+        self.cell_force, self.end = cell_force, end
+        self.offset, self.block, self.time, self.reached = 0, "", 0.0, None
+
+    def __call__(self, lines: str) -> int | None:
+        at = self.offset
+        self.offset += len(lines)
+        for line in lines.splitlines(keepends=True):
+            match = _HEADER.match(line)
+            if match:
+                time = float(match.group(2))
+                if self.reached is not None and time > self.reached * (1 + 1e-12):
+                    return at
+                named = _SET.search(line)
+                self.block = "RF" if match.group(1) == "forces" and named and named.group(1).upper() == "DRIVER" \
+                    else ""
+                self.time = time
+            elif self.block == "RF" and line.split():
+                a = float(line.split()[2]) / self.cell_force
+                if self.reached is None and np.sign(self.end) * (a - self.end) >= -1e-12 and self.time > 1:
+                    self.reached = self.time
+                self.block = ""
+            at += len(line)
+        return None
+
+
 def first_slip(incs: list[Increment], load_factor: np.ndarray, slipped: list[bool], deck: Deck) -> float:
     """Load factor at which the first slave node slips (0 for μ = 0; NaN if no increment before slip).
 

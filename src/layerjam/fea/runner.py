@@ -45,7 +45,8 @@ def find_ccx() -> str:
 @dataclass
 class Run:
     """Output of one ccx run: the .dat text, the solver's console log, wall time (s), increments done, and the
-    solver's error lines if it stopped early (the .dat then holds the increments up to there)."""
+    solver's error lines if it stopped early (the .dat then holds the increments up to there); `stopped`: ended by
+    `watch`, not by ccx."""
 
     dat: str
     log: str
@@ -53,11 +54,15 @@ class Run:
     increments: int
     workdir: Path | None
     error: str = ""
+    stopped: bool = False
 
 
 def run(deck_text: str, load_factor_at: Callable[[float], float | None], *, time_limit: float, threads: int = 1,
-        progress: Callable[[float, str], None] | None = None, keep: bool = False) -> Run:
+        progress: Callable[[float, str], None] | None = None, keep: bool = False,
+        watch: Callable[[str], int | None] | None = None) -> Run:
     """Run ccx on `deck_text`; `load_factor_at(total_time)` maps solver time to the load factor for messages.
+    `watch(lines)` gets the complete lines ccx has appended to its .dat since the last call; when it returns a
+    character offset into the .dat text, ccx is stopped there and the .dat is cut at that offset.
 
     A run that stops with an *ERROR after converged increments returns them with `error` set; raises
     SolverError when nothing was written, on another non-zero exit, or when `time_limit` (s) is exceeded.
@@ -73,9 +78,15 @@ def run(deck_text: str, load_factor_at: Callable[[float], float | None], *, time
         with open(folder / "console.log", "w") as console:
             proc = subprocess.Popen([exe, "-i", JOB], cwd=folder, stdout=console, stderr=subprocess.STDOUT,
                                     stdin=subprocess.DEVNULL, env=env, start_new_session=True)
-            seen = 0
+            seen, read, cut_at = 0, 0, None
             while proc.poll() is None:
                 time.sleep(0.2)
+                if watch is not None:
+                    read, cut_at = _follow(folder / f"{JOB}.dat", read, watch)
+                    if cut_at is not None:
+                        os.killpg(proc.pid, signal.SIGKILL)
+                        proc.wait()
+                        break
                 done, total = _status(folder / f"{JOB}.sta")
                 a = load_factor_at(total) if total is not None else None
                 if progress is not None and done != seen:
@@ -92,6 +103,9 @@ def run(deck_text: str, load_factor_at: Callable[[float], float | None], *, time
         done, total = _status(folder / f"{JOB}.sta")
         a = (load_factor_at(total) if total is not None else None) or 0.0
         dat_path = folder / f"{JOB}.dat"
+        if cut_at is not None:
+            dat = dat_path.read_text(errors="replace")[:cut_at]
+            return Run(dat, log, seconds, done, folder if keep else None, stopped=True)
         failed = proc.returncode != 0 or "*ERROR" in log
         error = f"ccx failed (exit code {proc.returncode}): " + _tail(log) if failed else ""
         if not dat_path.exists() or (failed and "*ERROR" not in log):
@@ -103,6 +117,19 @@ def run(deck_text: str, load_factor_at: Callable[[float], float | None], *, time
     finally:
         if not keep:
             shutil.rmtree(folder, ignore_errors=True)
+
+
+def _follow(dat: Path, read: int, watch: Callable[[str], int | None]) -> tuple[int, int | None]:
+    """Hand the complete lines appended to `dat` after character `read` to `watch`: (characters read, its
+    answer)."""
+    try:
+        with dat.open("rb") as handle:
+            handle.seek(read)
+            chunk = handle.read().decode("ascii", errors="replace")  # ASCII: characters are bytes
+    except OSError:
+        return read, None
+    end = chunk.rfind("\n") + 1
+    return (read + end, watch(chunk[:end])) if end else (read, None)
 
 
 def _status(sta: Path) -> tuple[int, float | None]:
