@@ -57,6 +57,32 @@ def test_cut_lands_on_the_end_of_the_path():
     assert parse.cut(p, 2.0) is p
 
 
+def test_deflection_steps_do_not_shrink_with_the_legs_of_the_path():
+    """A path cut at requested levels (0.3, 0.7) gets the same largest deflection step in every leg: a fraction of
+    the target, which is the solver time (it was multiplied by each leg's load-factor span)."""
+    problem = lj.paper_fea(layers=4, tip_force=4.0, profile_load_factors=(0.3, 0.7))
+    options = FeaOptions(mesh_size=10.0, control="displacement")
+    largest = deck.displacement_increment(problem, options)
+    statics = [block.split("\n")[1].split(",") for block in deck.write(problem, options).text.split("*STATIC")[2:]]
+    assert len(statics) == 3
+    assert [float(s[3]) for s in statics] == pytest.approx([largest] * 3, rel=1e-9)
+    assert float(statics[0][0]) == pytest.approx(largest / 10, rel=1e-9)
+
+
+def test_load_watch_stops_after_the_increment_that_reaches_the_load_is_written():
+    def increment(time, reaction):
+        return (f" forces (fx,fy,fz) for set DRIVER and time  {time:.7E}\n\n      9  0.0 {reaction:.6E} 0.0\n\n"
+                f" displacements (vx,vy,vz) for set TIP and time  {time:.7E}\n\n      1  0.0 -1.0 0.0\n\n")
+    text = "".join(increment(t, r) for t, r in ((1.1, -1.0), (1.2, -1.9), (1.3, -2.1), (1.4, -2.5)))
+    lines = text.splitlines(keepends=True)
+    watch = parse.LoadWatch(-2.0, 1.0)
+    answers = [watch(line) for line in lines]  # one line at a time: any chunking of whole lines
+    at = next(a for a in answers if a is not None)
+    assert text[at:].startswith(" forces (fx,fy,fz) for set DRIVER and time  1.4")
+    assert parse.LoadWatch(-2.0, 1.0)(text) == at
+    assert parse.LoadWatch(-3.0, 1.0)(text) is None  # never reached: ccx runs on
+
+
 @pytest.mark.ccx
 @needs_ccx
 @pytest.mark.parametrize("geometry", ["small", "large"])
@@ -69,6 +95,7 @@ def test_displacement_control_is_force_control_where_both_converge(geometry):
     force = solve(problem, FeaOptions(mesh_size=2.0, geometry=geometry, max_increment=0.1))
     disp = solve(problem, FeaOptions(mesh_size=2.0, geometry=geometry, max_increment=0.1, control="displacement"))
     assert disp.load[-1] == pytest.approx(force.load[-1], rel=1e-12)
+    assert disp.info["increments"] <= len(disp.load) + 5  # ccx stopped at the load (+ the vacuum step's)
     exact = 1e-6 if geometry == "small" else 1e-4  # large: the pre-slip curve is not quite straight (NLGEOM)
     assert np.interp(1.0, disp.load, disp.deflection) == pytest.approx(force.deflection_at(force=1.0), rel=exact)
     # first slip: extrapolated from the last stuck increment, which differs between the two runs (large: 2e-4)
