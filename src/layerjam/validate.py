@@ -37,7 +37,8 @@ class Variant:
 
 def variants(quick: bool, tag: str = "", layers: int = 10) -> list[Variant]:
     """The models compared. FE mesh: 0.5 mm on the FEA case (1 mm when quick; with 1 mm, n = 25 stopped at 4.3 N on
-    a too small increment), 1 mm with smaller increments on the 100 mm experiment beam (2 mm stopped at 2.6 N).
+    a too small increment under force control), 1 mm on the 100 mm experiment beam (2 mm stopped at 2.6 N); FE load
+    control per case: FE_CONTROL.
     The layer-wise mesh grows with n so that its clamp boundary layer stays resolved."""
     fe_mesh = fe_mesh_size(quick, tag)
     out = [
@@ -46,7 +47,7 @@ def variants(quick: bool, tag: str = "", layers: int = 10) -> list[Variant]:
         Variant("CLJM consistent", "cljm", dict(geometry="small", formulation="continuum")),
         Variant("CLJM finite-n", "cljm", dict(geometry="small", formulation="finite_n")),
         Variant(REFERENCE, "layers", dict(geometry="small", elements=max(200, 32 * layers))),
-        Variant("CalculiX", "calculix", dict(mesh_size=fe_mesh, max_increment=0.02 if tag == "experiment" else 0.05)),
+        Variant("CalculiX", "calculix", dict(mesh_size=fe_mesh, **FE_CONTROL.get("" if quick else tag, FORCE))),
         Variant("classic bounds", "classic", {}),
         Variant("sequential (Caruso 2023)", "sequential", {}),
     ]
@@ -66,6 +67,16 @@ def fe_mesh_size(quick: bool, tag: str) -> float:
 
 
 CARUSO = "caruso_three_point"
+#: CalculiX load control per case (docs/fea.md, "Where the runs stop"): force control where it reaches the full
+#: load (the FEA case n = 10; displacement control gives the same curve to 1e-4 mm) or where displacement control
+#: stops at the same load (Caruso's strip, 7.2 N); else displacement control with a stick slope of 1·E/δ (with
+#: 10·E/δ ccx stalls at Q_slip) and deflection steps of up to max_increment × the stuck stack's deflection at the
+#: full load, prescribed up to `target_deflection` (mm): the full loads of the cantilevers need 149 mm (n = 25) and
+#: 733 mm (experiment, 7.3 L) of small-deflection theory, hundreds of increments more
+FORCE = dict(max_increment=0.05)
+DISPLACEMENT = dict(control="displacement", stick_slope=1.0, max_increment=0.5)
+FE_CONTROL = {"experiment": dict(DISPLACEMENT, target_deflection=60.0),
+              "fea_n25": dict(DISPLACEMENT, target_deflection=25.0)}
 
 
 @dataclass(frozen=True)
@@ -227,7 +238,7 @@ def _case_section(case: Case, solved, failures: list[str], skipped: list[str], f
             plt.close(fig)
 
     fe = next((v for v, _ in solved if v.model == "calculix"), None)
-    mesh = f" CalculiX with {fe.options['mesh_size']:g} mm elements." if fe else ""
+    mesh = f" CalculiX with {fe.options['mesh_size']:g} mm elements{_control_note(fe.options)}." if fe else ""
     ratio = shear_per_load(case.problem)
     what = "Tip deflection" if ratio == 1 else "Load-point deflection"
     against = f"its difference to the {REFERENCE} model" if reference is not None else \
@@ -280,6 +291,16 @@ def _case_section(case: Case, solved, failures: list[str], skipped: list[str], f
     if fe is not None and fe.flags:
         lines += ["CalculiX flags: " + "; ".join(fe.flags), ""]
     return "\n".join(lines)
+
+
+def _control_note(options: dict) -> str:
+    """How the CalculiX row was loaded, for the case's header sentence."""
+    if options.get("control") != "displacement":
+        return ", force control"
+    cap = options.get("target_deflection") or 0
+    return (f", displacement control (the load point's deflection prescribed, the load its reaction; stick slope "
+            f"{options.get('stick_slope', 10):g}·E/δ; the curve interpolated between increments at the loads shown"
+            + (f"; prescribed up to {cap:g} mm, so the row ends there and not at a stop of ccx" if cap else "") + ")")
 
 
 def _verdict(diffs: dict[str, dict[str, float]]) -> str:
