@@ -25,7 +25,8 @@ def test_report_runs_calculix_under_displacement_control_where_force_control_sto
     assert options[validate.CARUSO].get("control", "force") == "force"  # stops at 7.2 N under both controls
     for tag in ("fea_n25", "experiment"):
         assert options[tag]["control"] == "displacement" and options[tag]["stick_slope"] == 1.0
-        assert "prescribed up to" in validate._control_note(options[tag])
+    assert "prescribed up to 60 mm" in validate._control_note(options["experiment"])
+    assert "prescribed up to" not in validate._control_note(options["fea_n25"])  # runs to the full load
 
 
 @pytest.mark.ccx

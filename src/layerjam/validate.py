@@ -71,12 +71,11 @@ CARUSO = "caruso_three_point"
 #: load (the FEA case n = 10; displacement control gives the same curve to 1e-4 mm) or where displacement control
 #: stops at the same load (Caruso's strip, 7.2 N); else displacement control with a stick slope of 1·E/δ (with
 #: 10·E/δ ccx stalls at Q_slip) and deflection steps of up to max_increment × the stuck stack's deflection at the
-#: full load, prescribed up to `target_deflection` (mm): the full loads of the cantilevers need 149 mm (n = 25) and
-#: 733 mm (experiment, 7.3 L) of small-deflection theory, hundreds of increments more
+#: full load (n = 25: to 5.5 N, 147 mm, 231 increments, 11.5 min on a shared core); the experiment prescribed up
+#: to 60 mm only (about 3 N): its 4 N needs 733 mm (7.3 L) of small-deflection theory, hundreds of increments more
 FORCE = dict(max_increment=0.05)
 DISPLACEMENT = dict(control="displacement", stick_slope=1.0, max_increment=0.5)
-FE_CONTROL = {"experiment": dict(DISPLACEMENT, target_deflection=60.0),
-              "fea_n25": dict(DISPLACEMENT, target_deflection=25.0)}
+FE_CONTROL = {"experiment": dict(DISPLACEMENT, target_deflection=60.0), "fea_n25": DISPLACEMENT}
 
 
 @dataclass(frozen=True)
