@@ -95,7 +95,9 @@ def test_displacement_control_is_force_control_where_both_converge(geometry):
     force = solve(problem, FeaOptions(mesh_size=2.0, geometry=geometry, max_increment=0.1))
     disp = solve(problem, FeaOptions(mesh_size=2.0, geometry=geometry, max_increment=0.1, control="displacement"))
     assert disp.load[-1] == pytest.approx(force.load[-1], rel=1e-12)
-    assert disp.info["increments"] <= len(disp.load) + 5  # ccx stopped at the load (+ the vacuum step's)
+    # ccx stopped at the load (.sta rows count cutback attempts and the vacuum step; the watch polls every 0.2 s);
+    # run on to the free sheets' deflection it would take over 160 increments (steps of 0.1/n² of it)
+    assert disp.info["increments"] <= len(disp.load) + 15
     exact = 1e-6 if geometry == "small" else 1e-4  # large: the pre-slip curve is not quite straight (NLGEOM)
     assert np.interp(1.0, disp.load, disp.deflection) == pytest.approx(force.deflection_at(force=1.0), rel=exact)
     # first slip: extrapolated from the last stuck increment, which differs between the two runs (large: 2e-4)
