@@ -1,0 +1,194 @@
+"""Guards found by the mutation audit: each test goes red when a line of the physics it names is broken on purpose
+(docs/design.md, "Mutation audit"). Closed forms, limits and equilibrium identities only; every test runs in
+well under a second unless it says otherwise. Units: N, mm, MPa."""
+
+import numpy as np
+import pytest
+
+import layerjam as lj
+from conftest import exact_integral
+from layerjam.cljm import CljmOptions
+from layerjam.cljm.consistent import ConsistentLaw, DiscreteLaw
+from layerjam.cljm.formulations import make
+from layerjam.cljm.normal import axial_residual, jamming_axial_force, normal_stress, sliding_stress
+from layerjam.cljm.section import SectionLaw
+from layerjam.forces import centre_line, internal_forces
+from layerjam.kinematics import elastic_line
+from layerjam.result import FULL_JAMMING, FULL_SLIPPING, HALF_SLIPPING
+from layerjam.statics import statics
+
+E = 300.0
+B, H, MU, P = 20.0, 5.0, 0.5, 0.1  # the paper's FEA section
+
+
+def section(layers: int = 10) -> SectionLaw:
+    return SectionLaw(B, H, layers, MU, P)
+
+
+# ---- section laws: the state code agrees with the slip boundary (Eq. 5, 6, 9) --------------------------------
+@pytest.mark.parametrize("make_law", [lambda s: s, lambda s: ConsistentLaw(s, E), lambda s: DiscreteLaw(s, E)])
+@pytest.mark.parametrize("layers", [3, 10, 25])
+def test_state_code_is_the_slip_boundary(make_law, layers):
+    """Full jamming ⇔ |Q| ≤ first onset, full slipping ⇔ y_s = h/2 − δ, half slipping in between (Eq. 5, 6, 9)."""
+    sec = section(layers)
+    law = make_law(sec)
+    q = np.linspace(0.0, 8.0, 8001)
+    y_s, state = law.slip_boundary(q), law.state(q)
+    gap = np.minimum(y_s, sec.y_s_max - y_s)
+    clear = gap > 1e-9 * H  # leave out the |Q| within round-off of a threshold
+    np.testing.assert_array_equal(state[clear], HALF_SLIPPING)
+    np.testing.assert_array_equal(state[q < law.q_slip * (1 - 1e-9)], FULL_JAMMING)
+    assert np.all(state[q > law.q_slip * (1 + 1e-9)] != FULL_JAMMING)
+    full = np.isclose(y_s, sec.y_s_max, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(state[full], FULL_SLIPPING)
+    assert full.any() and (clear.any() or layers == 3)  # n = 3: the one level of interfaces is the outer one
+    # the paper's section reaches h/2 − δ exactly at Q_max (Eq. 6 meets Eq. 9)
+    if law is sec:
+        assert law.state(sec.q_max * (1 + 1e-6)) == FULL_SLIPPING
+        assert law.state(sec.q_max * (1 - 1e-6)) == HALF_SLIPPING
+
+
+# ---- consistent and finite-n laws -----------------------------------------------------------------------------
+@pytest.mark.parametrize("make_law", [ConsistentLaw, DiscreteLaw])
+@pytest.mark.parametrize("layers", [4, 10, 25])
+def test_fully_slipped_stack_keeps_the_stiffness_of_n_free_layers(make_law, layers):
+    """Above the full-slip threshold ψ = q·S(q) grows by 1/(E·n·b·δ³/12) per newton, continuously."""
+    law = make_law(section(layers), E)
+    free = layers * B * (H / layers) ** 3 / 12
+    q = law.q_full * np.array([1.0, 1.2, 1.7, 3.0])
+    psi = q * law.secant_compliance(q)
+    np.testing.assert_allclose(np.diff(psi) / np.diff(q), 1 / (E * free), rtol=1e-9)
+    below = law.q_full * (1 - 1e-9)
+    assert below * float(law.secant_compliance(below)) == pytest.approx(psi[0], rel=1e-6)
+
+
+@pytest.mark.parametrize("layers", [3, 5, 11, 25])
+def test_finite_n_first_onset_for_odd_n(layers):
+    """For odd n the first interfaces sit at ±δ/2: τ of Eq. 3 reaches μp there at Q_slip/(1 − 1/n²) (PEERS.md)."""
+    sec = section(layers)
+    law = DiscreteLaw(sec, E)
+    assert law.q_slip == pytest.approx(sec.q_slip / (1 - 1 / layers**2), rel=1e-12)
+    assert float(sec.shear_stress(law.q_slip * (1 - 1e-9), sec.delta / 2)) == pytest.approx(sec.mu_p, rel=1e-8)
+
+
+@pytest.mark.parametrize("layers", [2, 3, 4, 10, 25])
+def test_finite_n_gain_reproduces_the_onsets_at_the_uniform_limit(layers):
+    """onsets = G·L (docs/cljm.md): with every interface at the vacuum limit μp, G·(μp, …, μp) is the onsets."""
+    law = DiscreteLaw(section(layers), E)
+    np.testing.assert_allclose(law.gain @ np.full(len(law.onsets), MU * P), law.onsets, rtol=1e-12)
+    # and it is linear in the limits: doubling μ doubles every onset
+    double = DiscreteLaw(SectionLaw(B, H, layers, 2 * MU, P), E)
+    np.testing.assert_allclose(law.gain @ np.full(len(law.onsets), 2 * MU * P), double.onsets, rtol=1e-12)
+
+
+# ---- normal stress (Eq. 10–18) --------------------------------------------------------------------------------
+def _eq18_run(growing: bool = True):
+    """A cantilever whose every section half-slips (a run from the clamp, Eq. 18) under a constant axial force."""
+    s = np.linspace(0.0, 40.0, 81)
+    N = np.full(s.size, 2.0)
+    y_s = np.linspace(0.5, 1.5, s.size)
+    return s, N, y_s if growing else y_s[::-1].copy()
+
+
+@pytest.mark.parametrize("growing", [True, False])
+def test_eq18_run_carries_the_whole_axial_force(growing):
+    """Where the whole beam half-slips the run starts at the clamp with Eq. 18: N_J = N·(1 − 2y_s/h), the sliding
+    region at N/(b·h); with N constant along s, N_J + ∫σ_S·b dy = N on every section (no residual)."""
+    s, N, y_s = _eq18_run(growing)
+    n_j = jamming_axial_force(N, y_s, H)
+    assert n_j[0] == pytest.approx(N[0] * (1 - 2 * y_s[0] / H), rel=1e-12)  # Eq. 18
+    level, sigma_s = sliding_stress(N, n_j, y_s, B, H)
+    np.testing.assert_allclose(sigma_s[0][level < y_s[0]], N[0] / (B * H), rtol=1e-12)
+    residual = axial_residual(N, n_j, y_s, level, sigma_s, B, H)
+    assert np.max(np.abs(residual)) <= 1e-9 * N[0]
+    # and the section's σ(y) integrates to N and to −M (Eq. 10, 12) at a station
+    i, M = 40, -30.0
+    y = np.linspace(-H / 2, H / 2, 4001)
+    sigma = normal_stress(y, n_j[i], M, y_s[i], B, H, level, sigma_s[i])
+    breaks = (-y_s[i], y_s[i])
+    axial = exact_integral(lambda v: np.interp(v, y, sigma) * B, -H / 2, H / 2, np.concatenate((y, breaks)))
+    moment = exact_integral(lambda v: np.interp(v, y, sigma) * v * B, -H / 2, H / 2, np.concatenate((y, breaks)))
+    assert axial == pytest.approx(N[0], rel=2e-3)  # the frozen stress is tracked on LEVELS heights
+    assert moment == pytest.approx(-M, rel=1e-6)
+
+
+@pytest.mark.parametrize("formulation", ["paper", "continuum"])
+def test_energy_sigma_field_balances_the_section_forces(formulation):
+    """The σ field of the energy balance (Eq. 10 with Eq. 12's K_J and N_J of Eq. 16–18): ∫σ·b dy = N and
+    ∫σ·y·b dy = −M on every section, jammed or half slipping."""
+    problem = lj.paper_fea(10, 4.0)
+    form = make(problem, CljmOptions(formulation=formulation, geometry="small"))
+    s = np.linspace(0.0, 40.0, 41)
+    q = np.linspace(2.0, 4.3, s.size)  # jammed near s = 0, half slipping beyond: a run from a jamming neighbour
+    N = np.full(s.size, 1.5)
+    M = -4.0 * (40.0 - s) - 3.0
+    y_s = form.slip_boundary(q)
+    y = np.unique(np.concatenate((np.linspace(-H / 2, H / 2, 2001), y_s, -y_s)))
+    sigma = form.sigma_field(y, N, M, np.zeros_like(s), q)
+    assert (y_s == 0).any() and (y_s > 0.5).any()
+    for k in range(s.size):
+        pts = np.concatenate((y, [y_s[k], -y_s[k]]))
+        axial = exact_integral(lambda v, r=sigma[k]: np.interp(v, y, r) * B, -H / 2, H / 2, pts)
+        moment = exact_integral(lambda v, r=sigma[k]: np.interp(v, y, r) * v * B, -H / 2, H / 2, pts)
+        assert moment == pytest.approx(-M[k], rel=1e-6)
+        assert axial == pytest.approx(N[k], rel=1e-6)
+
+
+# ---- statics and the elastic line -----------------------------------------------------------------------------
+STRIP = lj.Beam(length=180.0, width=60.0, height=2.0, layers=20, youngs_modulus=1700.0, friction=0.55)
+
+
+def test_uniform_load_with_overhangs_reactions_and_mid_span_moment():
+    """A uniform load q on a beam with overhangs c = (L − S)/2 on simple supports: each reaction is −q·L/2, the
+    overhangs hog by q·c²/2 at the supports, mid-span M = q·L·(L/8 − S/4) (dM/ds = Q, M > 0 sagging)."""
+    q, span = -0.01, 100.0
+    problem = lj.Problem(beam=STRIP, pressure=0.068, loads=lj.Loads(distributed=(0.0, q)),
+                         support=lj.SimplySupported(span=span))
+    s = np.linspace(0.0, 180.0, 3601)
+    st = statics(problem, s)
+    for _, rx, ry in st.reactions:
+        assert ry == pytest.approx(-q * 180.0 / 2, rel=1e-9) and rx == 0
+    c = (180.0 - span) / 2
+    assert float(np.interp(90.0, s, st.M)) == pytest.approx(q * 180.0 * (180.0 / 8 - span / 4), rel=1e-6)
+    assert float(np.interp(c, s, st.M)) == pytest.approx(q * c**2 / 2, rel=1e-6)
+
+
+def test_simply_supported_rotation_is_the_slope_of_the_deflection():
+    """θ of the elastic line is w′ with the rigid-body rotation removed: a central load F on simple supports gives
+    θ(a) = F·S²/(16EI) at the left support and θ = 0 at mid-span."""
+    force, span = -2.0, 100.0
+    ei = STRIP.youngs_modulus * STRIP.solid_inertia
+    problem = lj.Problem(beam=STRIP, pressure=0.068, loads=lj.Loads(force=force),
+                         support=lj.ThreePointBending(span=span))
+    s = np.linspace(0.0, 180.0, 3601)
+    theta, w = elastic_line(s, statics(problem, s).M / ei, problem.support, STRIP)
+    assert float(np.interp(40.0, s, theta)) == pytest.approx(force * span**2 / (16 * ei), rel=1e-5)
+    assert float(np.interp(90.0, s, theta)) == pytest.approx(0.0, abs=1e-9 * abs(force * span**2 / ei))
+    np.testing.assert_allclose(np.gradient(w, s)[5:-5], theta[5:-5], atol=1e-6 * abs(force * span**2 / ei))
+
+
+@pytest.mark.parametrize("which", ["tip", "point", "distributed"])
+def test_internal_forces_on_a_curved_shape_obey_eq1(which):
+    """Eq. 1–2 on a bent centre line (an arc, θ = κ0·s) under oblique dead loads: dM/ds = Q,
+    dN/ds = −Q·θ′ − q·t and dQ/ds = N·θ′ + q·n, with N = F_out·t, Q = −F_out·n (central differences, O(ds²))."""
+    s = np.linspace(0.0, 40.0, 8001)
+    kappa0 = 0.03
+    theta = kappa0 * s
+    x, y = centre_line(s, theta)
+    tip = (0.7, -1.3) if which == "tip" else (0.0, 0.0)
+    q = (0.02, -0.05) if which == "distributed" else (0.0, 0.0)
+    points = (lj.PointLoad(25.0, (0.9, -0.4)),) if which == "point" else ()
+    loads = lj.Loads(tip_force=tip, distributed=q, points=points)
+    qs = loads.distributed_at(s) if which == "distributed" else None
+    N, Q, M = internal_forces(s, theta, x, y, loads, 1.0, qs, points)
+    assert np.ptp(M) > 1.0
+    ds = s[1] - s[0]
+    inner = np.abs(s[1:-1] - 25.0) > 2 * ds  # away from the point force
+    d = {k: (v[2:] - v[:-2]) / (2 * ds) for k, v in (("N", N), ("Q", Q), ("M", M))}
+    t = np.stack([np.cos(theta), np.sin(theta)])[:, 1:-1]
+    n = np.stack([-np.sin(theta), np.cos(theta)])[:, 1:-1]
+    qt, qn = q[0] * t[0] + q[1] * t[1], q[0] * n[0] + q[1] * n[1]
+    scale = np.max(np.abs(Q)) + np.max(np.abs(N)) + 1e-3
+    np.testing.assert_allclose(d["M"][inner], Q[1:-1][inner], atol=1e-6 * scale)
+    np.testing.assert_allclose(d["N"][inner], (-Q[1:-1] * kappa0 - qt)[inner], atol=1e-6 * scale)
+    np.testing.assert_allclose(d["Q"][inner], (N[1:-1] * kappa0 + qn)[inner], atol=1e-6 * scale)
