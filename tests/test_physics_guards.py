@@ -12,8 +12,11 @@ from layerjam.cljm.consistent import ConsistentLaw, DiscreteLaw
 from layerjam.cljm.formulations import make
 from layerjam.cljm.normal import axial_residual, jamming_axial_force, normal_stress, sliding_stress
 from layerjam.cljm.section import SectionLaw
+from layerjam.contact import ContactLaw
 from layerjam.forces import centre_line, internal_forces
 from layerjam.kinematics import elastic_line
+from layerjam.layers import LayersOptions
+from layerjam.layers.large import LargeSolver
 from layerjam.result import FULL_JAMMING, FULL_SLIPPING, HALF_SLIPPING
 from layerjam.statics import statics
 
@@ -192,3 +195,62 @@ def test_internal_forces_on_a_curved_shape_obey_eq1(which):
     np.testing.assert_allclose(d["M"][inner], Q[1:-1][inner], atol=1e-6 * scale)
     np.testing.assert_allclose(d["N"][inner], (-Q[1:-1] * kappa0 - qt)[inner], atol=1e-6 * scale)
     np.testing.assert_allclose(d["Q"][inner], (N[1:-1] * kappa0 + qn)[inner], atol=1e-6 * scale)
+
+
+# ---- layer-wise model ----------------------------------------------------------------------------------------
+def _soft_stack(layers: int = 4, force: float = 2.0):
+    beam = lj.Beam(layers=layers, friction=MU, length=40.0, width=B, height=H, youngs_modulus=E)
+    return lj.Problem(beam=beam, pressure=P, loads=lj.Loads(tip_force=(0.0, -force)))
+
+
+@pytest.mark.parametrize("geometry", ["small", "large"])
+def test_stuck_stack_stores_all_the_work_clapeyron(geometry):
+    """While nothing slips the stack is elastic: the stored energy (sheets + stick springs τ²/(2k_t)) equals the
+    work of the loads, ½·F·w in small geometry (Clapeyron). A soft k_t = E/(20δ) makes the springs' share large."""
+    problem = _soft_stack()
+    kt = 0.05 * E / (H / 4)
+    result = lj.solve(problem, "layers", LayersOptions(geometry=geometry, stick_stiffness=kt, elements=80, steps=4))
+    assert result.fields["state"].max() == 0
+    work, stored = result.extras["external_work"], result.extras["elastic_energy"]
+    np.testing.assert_allclose(stored[1:], work[1:], rtol=1e-4)
+    if geometry == "small":
+        clapeyron = 0.5 * result.tip_force * result.tip_deflection
+        np.testing.assert_allclose(work, clapeyron, rtol=1e-9, atol=1e-15)
+    # the springs hold a real share: the sheets alone store less than the work
+    rigid = lj.solve(problem, "layers", LayersOptions(geometry=geometry, stick_stiffness=1e3 * kt, elements=80,
+                                                      steps=4))
+    assert work[-1] > 1.02 * rigid.extras["external_work"][-1]
+
+
+def test_sheet_stresses_carry_the_section_forces():
+    """σ at the bottom and top face of every sheet (linear across it) integrates to N and to −M of the section
+    (∫σ·b dy = N, ∫σ·y·b dy = −M), before and after slip, with an axial tip force too."""
+    problem = lj.Problem(beam=_soft_stack(layers=5).beam, pressure=P, loads=lj.Loads(tip_force=(1.5, -4.5)))
+    result = lj.solve(problem, "layers", LayersOptions(elements=100, steps=10))
+    assert result.fields["state"][-1].max() > 0
+    sigma = result.extras["layer_sigma"]  # (steps, n, bottom/top, nodes)
+    y_i = result.extras["layer_y"][None, :, None]
+    d = H / 5
+    bottom, top = sigma[:, :, 0], sigma[:, :, 1]
+    axial = (B * d * 0.5 * (bottom + top)).sum(axis=1)
+    moment = (B * d * (y_i * 0.5 * (bottom + top) + d * (top - bottom) / 12)).sum(axis=1)
+    scale = np.max(np.abs(result.fields["M"]))
+    np.testing.assert_allclose(axial, result.fields["N"], atol=1e-6 * scale / H)
+    np.testing.assert_allclose(moment, -result.fields["M"], atol=1e-6 * scale)
+
+
+def test_large_geometry_loads_are_the_gradient_of_their_potential():
+    """Dead loads are conservative: the generalised forces of the large model (tip force, distributed load, tip
+    moment, on θ and on every sheet) are ∂/∂x of the load's work Σ F_e·Δr_e + f_M·x, at a stretched, bent state."""
+    problem = lj.Problem(beam=_soft_stack(layers=3).beam, pressure=P,
+                         loads=lj.Loads(tip_force=(0.8, -1.0), distributed=(0.02, -0.03), tip_moment=-5.0))
+    run = LargeSolver(problem, LayersOptions(geometry="large", elements=12), ContactLaw.of(problem))
+    rng = np.random.default_rng(7)
+    x = rng.normal(size=run.mesh.ndof)
+    x[run.mesh.theta_dof[1:]] = np.cumsum(rng.uniform(-0.3, 0.1, run.mesh.elements))  # rotations up to ~1 rad
+    x[run.mesh.u_dof[:, 1:].ravel()] *= 0.3  # sheet strains of order 0.1: the chords stretch visibly
+    forces = run.residual_loads(x, 1.0)
+    h = 1e-6
+    numeric = np.array([(run.load_potential(x + h * e) - run.load_potential(x - h * e)) / (2 * h)
+                        for e in np.eye(run.mesh.ndof)])
+    np.testing.assert_allclose(forces, numeric, rtol=1e-6, atol=1e-7 * np.max(np.abs(forces)))
