@@ -254,3 +254,41 @@ def test_large_geometry_loads_are_the_gradient_of_their_potential():
     numeric = np.array([(run.load_potential(x + h * e) - run.load_potential(x - h * e)) / (2 * h)
                         for e in np.eye(run.mesh.ndof)])
     np.testing.assert_allclose(forces, numeric, rtol=1e-6, atol=1e-7 * np.max(np.abs(forces)))
+
+
+def test_sheet_axial_forces_at_the_free_end_are_the_applied_share():
+    """At a free tip each sheet carries its share fx/n of the axial tip force, whatever the interfaces did: the
+    recovery's lumped interface force belongs to the element before the last node, not to the tip."""
+    problem = lj.Problem(beam=_soft_stack(layers=5).beam, pressure=P, loads=lj.Loads(tip_force=(1.5, -4.5)))
+    result = lj.solve(problem, "layers", LayersOptions(elements=100, steps=10))
+    assert result.fields["state"][-1].max() > 0
+    expected = np.broadcast_to(result.load_factor[:, None] * 1.5 / 5, (result.steps, 5))
+    np.testing.assert_allclose(result.extras["layer_N"][:, :, -1], expected, atol=1e-9)
+
+
+def test_recorded_slip_of_a_stuck_interface_is_its_spring_stretch():
+    """While an interface sticks, g = u_{k+1} − u_k + δ·w′ is the stick spring's stretch: k_t·g = τ_xy = −τ."""
+    kt = 0.5 * E / (H / 4)
+    result = lj.solve(_soft_stack(), "layers", LayersOptions(stick_stiffness=kt, elements=80, steps=4))
+    assert result.fields["state"].max() == 0
+    tau, slip = result.extras["tau"], result.extras["slip"]
+    assert np.max(np.abs(tau)) > 0.3 * MU * P
+    np.testing.assert_allclose(kt * slip, -tau, atol=1e-9 * MU * P)
+
+
+def test_large_geometry_profiles_carry_the_moment_of_free_sheets():
+    """A frictionless stack in large geometry bends each sheet on its own: the recorded σ profile (linear across
+    each sheet, σ_i = E·(ε_i − (y − y_i)·κ)) integrates to −M at every station."""
+    beam = lj.Beam(layers=3, friction=0.0, length=40.0, width=B, height=H, youngs_modulus=E)
+    problem = lj.Problem(beam=beam, pressure=P, loads=lj.Loads(tip_force=(0.0, -2.0)), stations=(5.0, 20.0),
+                         profile_load_factors=(1.0,))
+    result = lj.solve(problem, "layers", LayersOptions(geometry="large", elements=200, steps=5))
+    step = result.step_at(1.0)
+    for station in (5.0, 20.0):
+        profile = result.profile(station, 1.0)
+        y, sigma = profile.y.reshape(-1, 2), profile.sigma.reshape(-1, 2)  # bottom/top face of each sheet
+        moment = np.sum(B * (y[:, 1] - y[:, 0]) * (0.5 * (sigma[:, 0] + sigma[:, 1]) * y.mean(axis=1)
+                                                    + (sigma[:, 1] - sigma[:, 0]) * (y[:, 1] - y[:, 0]) / 12))
+        m = float(np.interp(station, result.s, result.fields["M"][step]))
+        assert moment == pytest.approx(-m, rel=1e-5)
+    assert abs(result.fields["theta"][step][-1]) > 0.2  # a finite rotation
