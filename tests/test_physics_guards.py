@@ -292,3 +292,32 @@ def test_large_geometry_profiles_carry_the_moment_of_free_sheets():
         m = float(np.interp(station, result.s, result.fields["M"][step]))
         assert moment == pytest.approx(-m, rel=1e-5)
     assert abs(result.fields["theta"][step][-1]) > 0.2  # a finite rotation
+
+
+# ---- what a machine reads: the deflection along the load ------------------------------------------------------
+def _jammed_cantilever(loads: lj.Loads) -> lj.Result:
+    beam = lj.Beam(length=40.0, width=B, height=H, layers=10, youngs_modulus=E, friction=MU)
+    return lj.solve(lj.Problem(beam=beam, pressure=P, loads=loads), "classic")
+
+
+def test_deflection_of_an_oblique_tip_force_is_along_the_force():
+    """A jammed cantilever under F = |F|·(cos φ, sin φ) at the tip moves by (F_x·L/(E·A), F_y·L³/(3E·I)); what a
+    machine reads is that displacement projected on the force: |F|·(cos²φ·L/(E·A) + sin²φ·L³/(3E·I))."""
+    fx, fy = 2.0, -0.05
+    result = _jammed_cantilever(lj.Loads(tip_force=(fx, fy)))
+    area, inertia = B * H, B * H**3 / 12
+    expected = (fx**2 * 40.0 / (E * area) + fy**2 * 40.0**3 / (3 * E * inertia)) / np.hypot(fx, fy)
+    assert result.fields["state"][-1].max() == 0
+    assert result.deflection[-1] == pytest.approx(expected, rel=1e-4)
+    assert fx**2 * 40.0 / (E * area) > 0.3 * expected  # the axial part matters here
+
+
+def test_deflection_under_a_distributed_load_is_its_work_conjugate_mean():
+    """A distributed load q = (qx, qy) alone: the deflection is ∫q·d ds/|∫q ds|; on a jammed cantilever the means
+    are qx·L²/(3E·A) along s and qy·L⁴/(20E·I) across, so it is (qx²·L²/(3EA) + qy²·L⁴/(20EI))/|q|."""
+    qx, qy = 0.05, -0.001
+    result = _jammed_cantilever(lj.Loads(distributed=(qx, qy)))
+    area, inertia = B * H, B * H**3 / 12
+    along, across = qx**2 * 40.0**2 / (3 * E * area), qy**2 * 40.0**4 / (20 * E * inertia)
+    assert result.deflection[-1] == pytest.approx((along + across) / np.hypot(qx, qy), rel=1e-4)
+    assert along > 0.3 * across
