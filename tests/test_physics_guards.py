@@ -321,3 +321,31 @@ def test_deflection_under_a_distributed_load_is_its_work_conjugate_mean():
     along, across = qx**2 * 40.0**2 / (3 * E * area), qy**2 * 40.0**4 / (20 * E * inertia)
     assert result.deflection[-1] == pytest.approx((along + across) / np.hypot(qx, qy), rel=1e-4)
     assert along > 0.3 * across
+
+
+@pytest.mark.parametrize("friction", [0.0, MU])
+def test_large_geometry_tip_moment_bends_any_stack_into_the_solid_arc(friction):
+    """Pure bending has no shear: a tip moment M, applied as the solid section's linear end stress, bends a stack
+    of any friction like the solid beam, into a circular arc κ = M/(E·b·h³/12) with nothing slipping; the tip at
+    (sin(κL)/κ, (1 − cos κL)/κ)."""
+    beam = lj.Beam(layers=4, friction=friction, length=40.0, width=B, height=H, youngs_modulus=E)
+    moment = 400.0  # κL ≈ 0.26 rad
+    problem = lj.Problem(beam=beam, pressure=P, loads=lj.Loads(tip_moment=moment))
+    result = lj.solve(problem, "layers", LayersOptions(geometry="large", elements=100, steps=4))
+    kappa = moment / (E * B * H**3 / 12)
+    step = -1
+    assert result.fields["theta"][step][-1] == pytest.approx(kappa * 40.0, rel=1e-6)
+    assert result.fields["x"][step][-1] == pytest.approx(np.sin(kappa * 40.0) / kappa, rel=1e-5)
+    assert result.fields["y"][step][-1] == pytest.approx((1 - np.cos(kappa * 40.0)) / kappa, rel=1e-4)
+
+
+@pytest.mark.parametrize("geometry", ["small", "large"])
+def test_uniform_load_on_a_frictionless_stack_is_n_free_cantilevers(geometry):
+    """A frictionless stack under a small uniform load q bends as n free sheets: w_tip = q·L⁴/(8E·n·b·δ³/12), in
+    both geometries (the large one at a tip rotation of 3e-4 rad)."""
+    beam = lj.Beam(layers=4, friction=0.0, length=40.0, width=B, height=H, youngs_modulus=E)
+    q = -1e-4
+    problem = lj.Problem(beam=beam, pressure=P, loads=lj.Loads(distributed=(0.0, q)))
+    result = lj.solve(problem, "layers", LayersOptions(geometry=geometry, elements=200, steps=2))
+    free = 4 * B * (H / 4) ** 3 / 12
+    assert result.tip_dy[-1] == pytest.approx(q * 40.0**4 / (8 * E * free), rel=1e-6)
