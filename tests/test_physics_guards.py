@@ -2,6 +2,8 @@
 (docs/design.md, "Mutation audit"). Closed forms, limits and equilibrium identities only; every test runs in
 well under a second unless it says otherwise. Units: N, mm, MPa."""
 
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 
@@ -349,3 +351,104 @@ def test_uniform_load_on_a_frictionless_stack_is_n_free_cantilevers(geometry):
     result = lj.solve(problem, "layers", LayersOptions(geometry=geometry, elements=200, steps=2))
     free = 4 * B * (H / 4) ** 3 / 12
     assert result.tip_dy[-1] == pytest.approx(q * 40.0**4 / (8 * E * free), rel=1e-6)
+
+
+# ---- two sheets: closed forms of the interface law (PEERS.md) -------------------------------------------------
+TWO = dict(layers=2, length=40.0, width=B, height=H, youngs_modulus=E)
+
+
+@pytest.mark.parametrize("support", ["cantilever", "three_point"])
+@pytest.mark.parametrize("kt", [1.0, 10.0])
+def test_two_stuck_sheets_are_newmarks_partial_interaction(support, kt):
+    """Two sheets glued by an elastic interface of slip modulus K = k_t·b (no friction limit reached): Newmark,
+    Siess & Viest (1951). Cantilever: w = PL³/(3EI∞) + (P/K)(EA_p·r/EI∞)²·[L − tanh(αL)/α]; simply supported,
+    central load: w = PS³/(48EI∞) + (P/2K)(EA_p·r/EI∞)²·[S/2 − tanh(αS/2)/α]."""
+    beam = lj.Beam(friction=1e6, **TWO)
+    d, force, length = H / 2, 1.0, 40.0
+    if support == "cantilever":
+        loads, holder = lj.Loads(tip_force=(0.0, -force)), lj.Cantilever()
+    else:
+        loads, holder = lj.Loads(force=-force), lj.ThreePointBending()
+    result = lj.solve(lj.Problem(beam=beam, pressure=P, loads=loads, support=holder), "layers",
+                      LayersOptions(stick_stiffness=kt, elements=200, steps=1))
+    K = kt * B
+    ei0, ea_p, r = E * B * d**3 / 6, E * B * d / 2, d
+    ei = 4 * ei0
+    alpha = np.sqrt(K * ei / (ea_p * ei0))
+    coupling = (ea_p * r / ei) ** 2
+    if support == "cantilever":
+        expected = force * length**3 / (3 * ei) + force / K * coupling * (length - np.tanh(alpha * length) / alpha)
+    else:
+        half = length / 2
+        expected = force * length**3 / (48 * ei) + force / (2 * K) * coupling * (half - np.tanh(alpha * half) / alpha)
+    assert result.deflection[-1] == pytest.approx(expected, rel=1e-4)
+    rigid = force * length**3 / ((3 if support == "cantilever" else 48) * ei)
+    assert expected > 1.02 * rigid  # the interface's compliance shows
+
+
+def test_two_slipping_sheets_are_the_rigid_plastic_closed_form():
+    """Two sheets under a tip load slip all along at P_s = (2/3)μpb(2δ); after it w = (P − μpbδ)·L³/(3E·I_u),
+    I_u = 2bδ³/12: the free-sheet slope with the friction force μpbδ per sheet pair as an offset."""
+    beam = lj.Beam(friction=MU, **TWO)
+    d, length = H / 2, 40.0
+    p_slip = 2 / 3 * MU * P * B * 2 * d
+    problem = lj.Problem(beam=beam, pressure=P, loads=lj.Loads(tip_force=(0.0, -1.6 * p_slip)))
+    result = lj.solve(problem, "layers", LayersOptions(elements=200, steps=20))
+    assert result.first_slip == pytest.approx(p_slip, rel=1e-6)
+    after = result.load > 1.01 * p_slip
+    free = (result.load[after] - MU * P * B * d) * length**3 / (3 * E * 2 * B * d**3 / 12)
+    np.testing.assert_allclose(result.deflection[after], free, rtol=1e-4)
+
+
+# ---- the continuum formulations' Jacobian and flags -----------------------------------------------------------
+@pytest.mark.parametrize("formulation", ["paper", "continuum", "finite_n"])
+def test_curvature_slope_is_the_derivative_of_the_response(formulation):
+    """∂κ/∂Q at fixed M that Newton uses (shape and redundants) is the derivative of the section response, on
+    the virgin branch from a half-slipping state (central differences)."""
+    form = make(lj.paper_fea(10, 4.0), CljmOptions(formulation=formulation, geometry="small"))
+    origin = SimpleNamespace(alpha=0.0, Q=np.zeros(3), M=np.zeros(3), kappa=np.zeros(3), m=1.0)
+    q0 = np.array([3.6, 3.9, 4.2])
+    zero = np.zeros(3)
+    m_old = -40.0 * 0.97 * q0  # the last accepted state: 3 % below, on the same sections
+    k_old, y_old, q_old, _ = form.response(0.97 * q0, m_old, dict(M=zero, kappa=zero, y_s=zero, q_eff=zero), origin)
+    old = dict(M=m_old, kappa=k_old, y_s=y_old, q_eff=q_old)
+    M = -40.0 * q0
+    h = 1e-5
+    slope = form.curvature_slope(q0, M, form.response(q0, M, old, origin)[2], old, origin)
+    plus = form.response(q0 + h, M, old, origin)[0]
+    minus = form.response(q0 - h, M, old, origin)[0]
+    np.testing.assert_allclose(slope, (plus - minus) / (2 * h), rtol=1e-4)
+    assert np.all(np.abs(slope) > 0)
+
+
+def test_inadmissible_sections_are_those_whose_printed_shear_law_exceeds_mu_p():
+    """The paper's full-slip quadratic keeps |τ| ≤ μp only up to |Q| = μ·p·b·(h − 2δ/3): exactly the sections the
+    result marks `inadmissible` have a τ profile above μp (checked on the profile itself)."""
+    sec = section(10)
+    y = np.linspace(-H / 2, H / 2, 4001)
+    peak = lambda q: np.max(np.abs(sec.shear_stress(q, y))) / sec.mu_p  # noqa: E731
+    assert peak(sec.q_admissible * (1 - 1e-3)) <= 1 + 1e-9 < peak(sec.q_admissible * (1 + 1e-3))
+    problem = lj.Problem(beam=lj.paper_fea(10).beam, pressure=P,
+                         loads=lj.Loads(tip_force=(0.0, -4.0), distributed=(0.0, -0.03)))  # |Q| from 4 to 5.2 N
+    result = lj.solve(problem, "cljm", CljmOptions(formulation="paper", geometry="small"))
+    step = result.step_at(1.0)
+    marked = result.extras["inadmissible"][step]
+    above = np.array([peak(q) > 1 + 1e-9 for q in result.fields["Q"][step]])
+    np.testing.assert_array_equal(marked, above)
+    assert marked.any() and not marked.all() and any("h − 2δ/3" in flag for flag in result.flags)
+
+
+@pytest.mark.parametrize("jammed_side", ["clamp", "tip"])
+def test_runs_from_a_jamming_neighbour_keep_the_axial_force(jammed_side):
+    """A half-slipping run starts at its jamming neighbour, where N_J = N (Eq. 16–17 integrated away from it),
+    whichever side that is; where y_s grows away from it the frozen sliding stress (Eq. 13–14) and N_J add up to
+    N exactly, with N varying along s."""
+    s = np.linspace(0.0, 40.0, 41)
+    N = 1.0 + 0.05 * s
+    y_s = np.clip((s - 8.0) / 20.0 if jammed_side == "clamp" else (30.0 - s) / 20.0, 0.0, 1.5)
+    n_j = jamming_axial_force(N, y_s, H)
+    level, sigma_s = sliding_stress(N, n_j, y_s, B, H)
+    residual = axial_residual(N, n_j, y_s, level, sigma_s, B, H)
+    assert (y_s > 0).sum() > 10 and (y_s == 0).sum() > 5
+    np.testing.assert_allclose(n_j[y_s == 0], N[y_s == 0], rtol=1e-15)
+    assert np.max(np.abs(residual)) <= 1e-9 * np.max(N)
