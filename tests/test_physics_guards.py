@@ -1,5 +1,5 @@
 """Guards found by the mutation audit: each test goes red when a line of the physics it names is broken on purpose
-(docs/design.md, "Mutation audit"). Closed forms, limits and equilibrium identities only; every test runs in
+(docs/mutation-audit.md). Closed forms, limits and equilibrium identities only; every test runs in
 well under a second unless it says otherwise. Units: N, mm, MPa."""
 
 from types import SimpleNamespace
@@ -19,6 +19,8 @@ from layerjam.forces import centre_line, internal_forces
 from layerjam.kinematics import elastic_line
 from layerjam.layers import LayersOptions
 from layerjam.layers.large import LargeSolver
+from layerjam.layers.pressure import small_pressure
+from layerjam.layers.solver import Solver
 from layerjam.result import FULL_JAMMING, FULL_SLIPPING, HALF_SLIPPING
 from layerjam.statics import statics
 
@@ -452,3 +454,21 @@ def test_runs_from_a_jamming_neighbour_keep_the_axial_force(jammed_side):
     assert (y_s > 0).sum() > 10 and (y_s == 0).sum() > 5
     np.testing.assert_allclose(n_j[y_s == 0], N[y_s == 0], rtol=1e-15)
     assert np.max(np.abs(residual)) <= 1e-9 * np.max(N)
+
+
+def test_curvature_pressure_of_a_stuck_stack_is_the_closed_form():
+    """A stuck cantilever carries the solid section's stresses: N_i = −M·y_i·b·δ/I, κ = M/(E·I), so the curvature
+    contact law gives p_k = p + M²·δ·Σ_{j>k} y_j/(E·I²) ≥ p at every interface (layers/pressure.py, small
+    geometry, from the all-stick solution at load factor 1)."""
+    n, force = 4, -2.0
+    problem = lj.Problem(beam=_soft_stack(layers=n).beam, pressure=P, loads=lj.Loads(tip_force=(0.0, force)))
+    run = Solver(problem, LayersOptions(contact_pressure="curvature", elements=100))
+    u = run.solve_tangent(np.zeros(len(run.gp), np.int8), run.force)
+    pk = small_pressure(run, u).reshape(-1, n - 1).T  # (interfaces, nodes)
+    inertia = B * H**3 / 12
+    M = (40.0 - run.mesh.s) * force
+    above = np.cumsum(run.mesh.layer_y[::-1])[::-1][1:]  # Σ_{j>k} y_j
+    exact = P + M[None, :] ** 2 * (H / n) * above[:, None] / (E * inertia**2)
+    inner = slice(2, -2)  # the end nodes take the end element's force (half an element off)
+    np.testing.assert_allclose(pk[:, inner], exact[:, inner], atol=1e-5 * np.max(exact - P))
+    assert np.max(exact - P) > 1e-3
