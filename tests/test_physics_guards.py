@@ -108,6 +108,8 @@ def test_eq18_run_carries_the_whole_axial_force(growing):
     np.testing.assert_allclose(sigma_s[0][level < y_s[0]], N[0] / (B * H), rtol=1e-12)
     residual = axial_residual(N, n_j, y_s, level, sigma_s, B, H)
     assert np.max(np.abs(residual)) <= 1e-9 * N[0]
+    assert np.all(np.isnan(sigma_s[level[None, :] >= y_s[:, None]]))  # σ_S only inside the sliding region
+    assert not np.any(np.isnan(sigma_s[level[None, :] < y_s[:, None]]))
     # and the section's σ(y) integrates to N and to −M (Eq. 10, 12) at a station
     i, M = 40, -30.0
     y = np.linspace(-H / 2, H / 2, 4001)
@@ -174,7 +176,7 @@ def test_simply_supported_rotation_is_the_slope_of_the_deflection():
     np.testing.assert_allclose(np.gradient(w, s)[5:-5], theta[5:-5], atol=1e-6 * abs(force * span**2 / ei))
 
 
-@pytest.mark.parametrize("which", ["tip", "point", "distributed"])
+@pytest.mark.parametrize("which", ["tip", "vertical tip", "point", "distributed"])
 def test_internal_forces_on_a_curved_shape_obey_eq1(which):
     """Eq. 1–2 on a bent centre line (an arc, θ = κ0·s) under oblique dead loads: dM/ds = Q,
     dN/ds = −Q·θ′ − q·t and dQ/ds = N·θ′ + q·n, with N = F_out·t, Q = −F_out·n (central differences, O(ds²))."""
@@ -182,7 +184,7 @@ def test_internal_forces_on_a_curved_shape_obey_eq1(which):
     kappa0 = 0.03
     theta = kappa0 * s
     x, y = centre_line(s, theta)
-    tip = (0.7, -1.3) if which == "tip" else (0.0, 0.0)
+    tip = {"tip": (0.7, -1.3), "vertical tip": (0.0, -1.3)}.get(which, (0.0, 0.0))
     q = (0.02, -0.05) if which == "distributed" else (0.0, 0.0)
     points = (lj.PointLoad(25.0, (0.9, -0.4)),) if which == "point" else ()
     loads = lj.Loads(tip_force=tip, distributed=q, points=points)
@@ -472,3 +474,47 @@ def test_curvature_pressure_of_a_stuck_stack_is_the_closed_form():
     inner = slice(2, -2)  # the end nodes take the end element's force (half an element off)
     np.testing.assert_allclose(pk[:, inner], exact[:, inner], atol=1e-5 * np.max(exact - P))
     assert np.max(exact - P) > 1e-3
+
+
+@pytest.mark.parametrize("geometry", ["small", "large"])
+def test_energy_balance_with_soft_stick_springs_on_a_cycle(geometry):
+    """Work of the loads = stored energy (sheets + stick springs) + friction work Σ τ_c·|Δg_p|, on a load cycle
+    through slip, with a stick stiffness soft enough (k_t = E/(10δ)) that the springs' share and the return
+    mapping's plastic slip g_p = g − τ/k_t both count."""
+    kt = 0.1 * E / (H / 4)
+    beam = lj.Beam(layers=4, friction=MU, length=40.0, width=B, height=H, youngs_modulus=E)
+    problem = lj.Problem(beam=beam, pressure=P, loads=lj.Loads(tip_force=(0.0, -4.5)), path=(0.0, 1.0, -0.8, 0.6))
+    result = lj.solve(problem, "layers", LayersOptions(geometry=geometry, stick_stiffness=kt, elements=80, steps=40))
+    work, stored = result.extras["external_work"], result.extras["elastic_energy"]
+    assert result.fields["state"].max() > 0 and result.dissipated[-1] > 0.2 * work.max()
+    np.testing.assert_allclose(stored + result.dissipated, work, atol=1e-3 * work.max())  # trapezoidal work
+
+
+def test_layer_state_and_slip_boundary_follow_the_slipping_interfaces():
+    """The section state and y_s that the layer-wise model reports: full jamming where no interface slips, full
+    slipping where all n − 1 do, and y_s the largest |y| of a slipping interface (h/2 − δ in full slip)."""
+    result = lj.solve(_soft_stack(layers=6, force=5.2), "layers", LayersOptions(elements=120, steps=10))
+    slipping, y_k = result.extras["slipping"], np.abs(result.extras["interface_y"])
+    count = slipping.sum(axis=1)
+    state, y_s = result.fields["state"], result.fields["y_s"]
+    np.testing.assert_array_equal(state == FULL_JAMMING, count == 0)
+    np.testing.assert_array_equal(state == FULL_SLIPPING, count == 5)
+    np.testing.assert_allclose(y_s, np.where(slipping, y_k[None, :, None], 0.0).max(axis=1))
+    assert (state == FULL_SLIPPING).any() and (state == HALF_SLIPPING).any()
+    assert np.all(y_s[state == FULL_SLIPPING] == pytest.approx(H / 2 - H / 6))
+
+
+def test_displacements_are_relative_to_the_supports():
+    """Result.displacement_at removes what the two supports do (interpolated linearly between them, a rigid motion
+    in small rotations): a beam that translates and tilts as a whole and bends by a bump has the bump left."""
+    problem = lj.Problem(beam=STRIP, pressure=0.068, loads=lj.Loads(force=-1.0),
+                         support=lj.ThreePointBending(span=100.0))
+    s = np.linspace(0.0, 180.0, 181)
+    bump = np.where((s > 40) & (s < 140), -np.sin(np.pi * (s - 40) / 100), 0.0)
+    y = np.stack([np.zeros_like(s), 0.3 + 0.01 * s + bump])
+    x = np.stack([s, s + 0.2])
+    result = lj.Result("classic", problem, s, np.array([0.0, 1.0]), np.zeros(2), y[:, -1],
+                       fields={"x": x, "y": y})
+    dx, dy = result.displacement_at(90.0)
+    assert dy[1] == pytest.approx(-1.0, rel=1e-9) and dx[1] == pytest.approx(0.0, abs=1e-12)
+    assert result.deflection[1] == pytest.approx(1.0, rel=1e-9)  # along the downward machine force
