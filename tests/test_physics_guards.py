@@ -490,10 +490,19 @@ def test_energy_balance_with_soft_stick_springs_on_a_cycle(geometry):
     np.testing.assert_allclose(stored + result.dissipated, work, atol=1e-3 * work.max())  # trapezoidal work
 
 
-def test_layer_state_and_slip_boundary_follow_the_slipping_interfaces():
+@pytest.mark.parametrize("case", ["cantilever", "surface three-point"])
+def test_layer_state_and_slip_boundary_follow_the_slipping_interfaces(case):
     """The section state and y_s that the layer-wise model reports: full jamming where no interface slips, full
-    slipping where all n − 1 do, and y_s the largest |y| of a slipping interface (h/2 − δ in full slip)."""
-    result = lj.solve(_soft_stack(layers=6, force=5.2), "layers", LayersOptions(elements=120, steps=10))
+    slipping where all n − 1 do, and y_s the largest |y| of a slipping interface (h/2 − δ in full slip). Slip comes
+    in symmetric pairs unless a surface presses one face (the roller and the nose: n − 2 interfaces slip there)."""
+    if case == "cantilever":
+        problem, elements = _soft_stack(layers=6, force=5.2), 120
+    else:
+        beam = lj.Beam(layers=6, friction=MU, length=80.0, width=B, height=H, youngs_modulus=E)
+        problem = lj.Problem(beam=beam, pressure=P, loads=lj.Loads(force=-12.0),
+                             support=lj.ThreePointBending(span=60.0, load_transfer="surface"))
+        elements = 160
+    result = lj.solve(problem, "layers", LayersOptions(elements=elements, steps=10))
     slipping, y_k = result.extras["slipping"], np.abs(result.extras["interface_y"])
     count = slipping.sum(axis=1)
     state, y_s = result.fields["state"], result.fields["y_s"]
