@@ -15,6 +15,7 @@ from layerjam.cljm.formulations import make
 from layerjam.cljm.normal import axial_residual, jamming_axial_force, normal_stress, sliding_stress
 from layerjam.cljm.section import SectionLaw
 from layerjam.contact import ContactLaw
+from layerjam.design.metrics import result_row
 from layerjam.forces import centre_line, internal_forces
 from layerjam.kinematics import elastic_line
 from layerjam.layers import LayersOptions
@@ -527,3 +528,16 @@ def test_displacements_are_relative_to_the_supports():
     dx, dy = result.displacement_at(90.0)
     assert dy[1] == pytest.approx(-1.0, rel=1e-9) and dx[1] == pytest.approx(0.0, abs=1e-12)
     assert result.deflection[1] == pytest.approx(1.0, rel=1e-9)  # along the downward machine force
+
+
+def test_friction_work_per_cycle_is_one_loop_area():
+    """The design metric `dissipated_per_cycle_Nmm` is the friction work of the path's last closed cycle: on a
+    path of two cycles it is the area of one load–deflection loop (classic bilinear model, exact slider)."""
+    problem = lj.Problem(beam=STRIP, pressure=0.068, loads=lj.Loads(force=-12.0),
+                         support=lj.ThreePointBending(span=100.0), path=(0.0, 1.0, -1.0, 1.0, -1.0, 1.0))
+    result = lj.solve(problem, "classic")
+    start = result.branches()[3][0]  # the last cycle starts at the second visit of +1
+    area = np.trapezoid(result.load[start:], result.deflection[start:])
+    row = result_row(result, problem, None, 1000.0)
+    assert area > 0
+    assert row["dissipated_per_cycle_Nmm"] == pytest.approx(area, rel=1e-4)  # work from ∫M²ds, area from w
