@@ -541,3 +541,16 @@ def test_friction_work_per_cycle_is_one_loop_area():
     row = result_row(result, problem, None, 1000.0)
     assert area > 0
     assert row["dissipated_per_cycle_Nmm"] == pytest.approx(area, rel=1e-4)  # work from ∫M²ds, area from w
+
+
+def test_frictionless_stack_ignores_the_contact_law_on_a_reversal():
+    """Without friction nothing is pressed into a limit: the curvature contact law is the vacuum law, also on a
+    load path with a reversal (which the curvature law alone refuses), and the continuum stack is n free sheets,
+    w = F·L³/(3E·n·b·δ³/12)."""
+    beam = lj.Beam(layers=10, friction=0.0, length=40.0, width=B, height=H, youngs_modulus=E)
+    problem = lj.Problem(beam=beam, pressure=P, loads=lj.Loads(tip_force=(0.0, -0.05)), path=(0.0, 1.0, -1.0))
+    curved = lj.solve(problem, "cljm", CljmOptions(geometry="small", contact_pressure="curvature"))
+    vacuum = lj.solve(problem, "cljm", CljmOptions(geometry="small"))
+    np.testing.assert_allclose(curved.tip_dy, vacuum.tip_dy, rtol=1e-12)
+    free = 0.05 * 40.0**3 / (3 * E * 10 * B * (H / 10) ** 3 / 12)
+    assert curved.tip_dy[-1] == pytest.approx(free, rel=1e-5)
