@@ -39,7 +39,8 @@ def variants(quick: bool, tag: str = "", layers: int = 10) -> list[Variant]:
     """The models compared. FE mesh: 0.5 mm on the FEA case (1 mm when quick; with 1 mm, n = 25 stopped at 4.3 N on
     a too small increment under force control), 1 mm on the 100 mm experiment beam (2 mm stopped at 2.6 N); FE load
     control per case: FE_CONTROL.
-    The layer-wise mesh grows with n so that its clamp boundary layer stays resolved."""
+    The layer-wise reference mesh is 32·n elements (at least 200), finer than its automatic default: its error in full
+    jamming, (n·l_e/(2a))² (docs/layers.md), is then below 3e-3 on every case (Caruso's strip +0.26 %)."""
     fe_mesh = fe_mesh_size(quick, tag)
     out = [
         Variant("CLJM paper (Eq. 20)", "cljm", dict(geometry="small", formulation="paper")),
