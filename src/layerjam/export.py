@@ -147,23 +147,27 @@ def slug(text: str) -> str:
 def write_curve(result: Result, path: Path) -> None:
     dissipated = result.dissipated if result.dissipated is not None else np.full(result.steps, np.nan)
     load, deflection = result.load, result.deflection
-    rows = zip(range(result.steps), result.load_factor, load, deflection, load, result.tip_dx, result.tip_dy,
-               deflection, dissipated, strict=True)
-    _write_csv(path, CURVE_COLUMNS, rows)
+    _write_csv(path, CURVE_COLUMNS, (np.arange(result.steps), result.load_factor, load, deflection, load,
+                                     result.tip_dx, result.tip_dy, deflection, dissipated))
 
 
 def write_profiles(result: Result, path: Path) -> None:
-    rows = ((p.step, p.s, p.load_factor, y, t, s) for p in result.profiles
-            for y, t, s in zip(p.y, p.tau, p.sigma, strict=True))
-    _write_csv(path, PROFILE_COLUMNS, rows)
+    counts = [len(p.y) for p in result.profiles]
+    each = [np.repeat(np.asarray([getattr(p, name) for p in result.profiles]), counts)
+            for name in ("step", "s", "load_factor")]
+    through = [np.concatenate([np.asarray(getattr(p, name)) for p in result.profiles] or [np.zeros(0)])
+               for name in ("y", "tau", "sigma")]
+    _write_csv(path, PROFILE_COLUMNS, each + through)
 
 
 def write_fields(result: Result, path: Path) -> None:
     names = [n for n in FIELD_UNITS if n in result.fields]
     header = ["step", "load_factor", "s_mm"] + [f"{n}_{FIELD_UNITS[n]}".rstrip("_") for n in names]
-    rows = ((k, result.load_factor[k], result.s[i], *(result.fields[n][k, i] for n in names))
-            for k in range(result.steps) for i in range(len(result.s)))
-    _write_csv(path, header, rows)
+    sections = len(result.s)
+    columns = [np.repeat(np.arange(result.steps), sections), np.repeat(result.load_factor, sections),
+               np.tile(result.s, result.steps)]
+    _write_csv(path, header, columns + [np.asarray(result.fields[n])[:result.steps, :sections].ravel()
+                                        for n in names])
 
 
 def summary(result: Result) -> dict:
@@ -239,19 +243,26 @@ def save(result: Result, target: str | Path, figures: bool = True,
     return Path(target)
 
 
-def _write_csv(path: Path, header, rows) -> None:
+#: rows formatted at once by `_write_csv` (bounds the memory of the text of one block)
+CSV_BLOCK = 20000
+
+
+def _write_csv(path: Path, header, columns) -> None:
+    """Write equal-length columns as CSV rows (the csv module's default dialect, CRLF line ends): integer columns
+    as integers, the others as '%.10g', NaN as an empty cell. Each block of rows is formatted by one
+    %-operation (the text of formatting each number alone with f'{value:.10g}')."""
+    columns = [np.asarray(c) for c in columns]
     with path.open("w", newline="", encoding="utf-8") as handle:
-        writer = csv.writer(handle)
-        writer.writerow(header)
-        for row in rows:
-            writer.writerow([_fmt(v) for v in row])
-
-
-def _fmt(value) -> str:
-    if isinstance(value, int | np.integer):
-        return str(int(value))
-    value = float(value)
-    return "" if math.isnan(value) else f"{value:.10g}"
+        csv.writer(handle).writerow(header)
+        if not columns:
+            return
+        row = ",".join("%d" if np.issubdtype(c.dtype, np.integer) else "%.10g" for c in columns) + "\r\n"
+        table = np.empty((len(columns[0]), len(columns)), dtype=object)
+        for j, c in enumerate(columns):
+            table[:, j] = c.tolist()  # Python ints and floats
+        for start in range(0, len(table), CSV_BLOCK):
+            block = table[start:start + CSV_BLOCK]
+            handle.write(((row * len(block)) % tuple(block.ravel().tolist())).replace("nan", ""))
 
 
 def _clean(value):
