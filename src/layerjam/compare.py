@@ -236,13 +236,17 @@ def rms_difference(result: Result, deflection: np.ndarray, load: np.ndarray) -> 
 
 #: a drawn curve's chords span at most this fraction of its largest deflection (`refined`)
 CHORD_TOLERANCE = 0.01
+#: `refined` splits a wide step into this many times as many parts as its deflection change needs at a uniform
+#: rate: the rate grows within a softening step, and the margin makes one re-solve enough on the demo's cases
+SPLIT_MARGIN = 1.5
 
 
 def refined(result: Result, tolerance: float = CHORD_TOLERANCE, rounds: int = 8) -> Result:
-    """The curve of `result` solved again, without profiles, with extra requested load factors halving every
-    step whose deflection change exceeds `tolerance` × the largest deflection, until none does (or `rounds`
-    re-solves): then a straight chord between solved steps is within that tolerance of the model's curve. A
-    result that does not say how it was solved, or a CalculiX result (minutes a solve), is returned as is."""
+    """The curve of `result` solved again, without profiles, with extra requested load factors splitting every
+    step whose deflection change exceeds `tolerance` × the largest deflection into equal parts (`split_levels`),
+    until none does (or `rounds` re-solves): then a straight chord between solved steps is within that tolerance
+    of the model's curve. A result that does not say how it was solved, or a CalculiX result (minutes a solve), is
+    returned as is."""
     solver = result.info.get("solver")
     if solver is None or solver[0] == "calculix" or result.steps < 2:
         return result
@@ -252,13 +256,22 @@ def refined(result: Result, tolerance: float = CHORD_TOLERANCE, rounds: int = 8)
     problem = dataclasses.replace(result.problem, stations=())
     current = result
     for _ in range(rounds):
-        d, lf = current.deflection, current.load_factor
-        wide = np.flatnonzero(np.abs(np.diff(d)) > tolerance * max(float(np.max(np.abs(d))), 1e-300))
-        if not wide.size:
+        d = current.deflection
+        extra = split_levels(current.load_factor, d, tolerance * max(float(np.max(np.abs(d))), 1e-300))
+        if not extra.size:
             break
-        extra = 0.5 * (lf[wide] + lf[wide + 1])
         problem = with_levels(problem, extra)
         current = models.get(name).solve(problem, options)
     current.model = result.model
     current.info["solver"] = solver
     return current
+
+
+def split_levels(load_factor: np.ndarray, deflection: np.ndarray, chord: float) -> np.ndarray:
+    """Load factors inside every step whose deflection change (mm) exceeds `chord` (mm): ceil(`SPLIT_MARGIN` ×
+    change / chord) equal parts of the step (at least two)."""
+    change = np.abs(np.diff(deflection))
+    wide = np.flatnonzero(change > chord)
+    parts = np.maximum(np.ceil(SPLIT_MARGIN * change[wide] / chord), 2).astype(int)
+    return np.concatenate([load_factor[i] + (load_factor[i + 1] - load_factor[i]) * np.arange(1, n) / n
+                           for i, n in zip(wide, parts, strict=True)] or [np.zeros(0)])
