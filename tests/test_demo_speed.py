@@ -1,17 +1,15 @@
 """The demo's speed-ups give the same outputs: CSV columns formatted at once have the text of one number at a time,
-refined curves split wide steps in one re-solve, figures drawn in child processes land in the output folder (or
-their error stops the run), and each case's note on deflections beyond L/2 is true for its rows."""
+refined curves split wide steps in one re-solve, and each case's note on deflections beyond L/2 is true for its
+rows."""
 
 import csv
 import math
 
 import numpy as np
-import pytest
 
 import layerjam as lj
 from layerjam import compare, demo, export
 from layerjam.cljm import CljmOptions
-from layerjam.errors import SolverError
 
 
 def _one_at_a_time(path, header, rows):
@@ -107,11 +105,10 @@ def _quick_variants(monkeypatch):
 
 def test_each_case_says_what_is_physical_beyond_half_the_length(tmp_path, monkeypatch):
     _quick_variants(monkeypatch)
-    drawn = []
+    limits = {}
 
-    def draw(results, folder, **kwargs):  # runs in the drawing process: leaves a file to show it ran in time
-        (folder / "drawn.txt").write_text(f"{kwargs['deflection_limit']:g}")
-        drawn.append(folder)  # in the parent only when there is no drawing process
+    def draw(results, folder, **kwargs):  # the figures' limit is the one the note names
+        limits[folder.name] = kwargs["deflection_limit"]
 
     monkeypatch.setattr("layerjam.plot.comparison_figures", draw)
     printed = demo.run_demo(tmp_path / "demo").splitlines()
@@ -123,27 +120,10 @@ def test_each_case_says_what_is_physical_beyond_half_the_length(tmp_path, monkey
     bending = notes[3]
     assert "read the large-geometry rows" not in bending and "no model here has large geometry" in bending
     assert "three_point" in bending and "beyond L/2 = 90 mm" in bending
-    for tag in ("fea_n10", "fea_n25", "experiment", "three_point"):
-        assert (tmp_path / "demo" / tag / "drawn.txt").exists()
-    assert (tmp_path / "demo" / "three_point" / "drawn.txt").read_text() == "90"
-    assert drawn == [] or demo.Background().context is None  # drawn in child processes where the platform forks
+    assert limits == {"fea_n10": 20.0, "fea_n25": 20.0, "experiment": 50.0, "three_point": 90.0}
 
 
 def test_a_cantilever_case_without_large_rows_says_how_to_get_them():
     result = lj.solve(lj.paper_fea(10, 5.5), "cljm", CljmOptions(geometry="small", sections=41))
     note = demo.limit_note([result], 20.0)
     assert note.startswith("no row is in large geometry (solve with geometry = \"large\"") and "20 mm" in note
-
-
-def test_an_error_while_drawing_stops_the_demo_and_leaves_no_output(tmp_path, monkeypatch):
-    _quick_variants(monkeypatch)
-
-    def fail(results, folder, **kwargs):
-        if folder.name == "experiment":
-            raise SolverError("layers", 0.5, "stopped while refining the curve")
-
-    monkeypatch.setattr("layerjam.plot.comparison_figures", fail)
-    with pytest.raises(SolverError, match="while refining") as raised:
-        demo.run_demo(tmp_path / "demo")
-    assert raised.value.model == "layers" and raised.value.load_factor == 0.5
-    assert not (tmp_path / "demo").exists() and list(tmp_path.iterdir()) == []

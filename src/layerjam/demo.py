@@ -3,9 +3,6 @@ printed tables in summary.md."""
 
 from __future__ import annotations
 
-import os
-import pickle
-import sys
 import time
 from pathlib import Path
 
@@ -62,84 +59,6 @@ def limit_note(results, limit: float) -> str:
             "stops) are not physical")
 
 
-def _draw(results, folder: Path, limit: float, formats, dpi: int, load_factors) -> None:
-    """The figures of one case, the curves `refined` so that chords stay within `compare.CHORD_TOLERANCE`."""
-    from .compare import refined
-    from .plot import comparison_figures
-
-    comparison_figures(results, folder, deflection_limit=limit, formats=formats, dpi=dpi, load_factors=load_factors,
-                       curves=[refined(r) for r in results])
-
-
-class Background:
-    """Jobs run in forked child processes where the platform forks (a case's figures are drawn while the next
-    case is solved), else at once. Leaving the block waits for every job and raises the first one's error; on an
-    error in the block the jobs are stopped first."""
-
-    def __init__(self):
-        import multiprocessing
-
-        self.context = multiprocessing.get_context("fork") if os.name == "posix" and \
-            "fork" in multiprocessing.get_all_start_methods() else None
-        self.jobs = []
-
-    def run(self, function, *args) -> None:
-        if self.context is None:
-            function(*args)
-            return
-        sys.stdout.flush()  # a child flushes its copy of the buffers when it ends
-        sys.stderr.flush()
-        receive, send = self.context.Pipe(duplex=False)
-        process = self.context.Process(target=_reported, args=(send, function, *args), daemon=True)
-        process.start()
-        send.close()
-        self.jobs.append((process, receive))
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, kind, error, trace):
-        failures = []
-        for process, receive in self.jobs:
-            if kind is not None:
-                process.terminate()
-            else:
-                try:
-                    message = receive.recv()
-                    failures.append(None if message is None else _rebuilt(message))
-                except EOFError:
-                    failures.append(RuntimeError(f"a drawing process ended with exit code {process.exitcode}"))
-            process.join()
-            receive.close()
-        self.jobs = []
-        first = next((f for f in failures if f is not None), None)
-        if first is not None:
-            raise first
-
-
-def _reported(send, function, *args) -> None:
-    """Run `function` in a child process and send its error (or None) to the parent, as (class, args, state)."""
-    try:
-        function(*args)
-        send.send(None)
-    except BaseException as error:  # the parent raises it
-        message = (type(error), error.args, vars(error))
-        try:
-            pickle.dumps(message)
-        except Exception:  # an error whose parts do not pickle
-            message = (RuntimeError, (f"{type(error).__name__}: {error}",), {})
-        send.send(message)
-
-
-def _rebuilt(message) -> BaseException:
-    """The error a child sent (`_reported`), built without calling its __init__."""
-    kind, args, state = message
-    error = kind.__new__(kind)
-    error.args = args
-    error.__dict__.update(state)
-    return error
-
-
 def run_demo(out: Path, formats=("png",), dpi: int = 200) -> str:
     """Solve the demo cases, write figures (in `formats`) and tables (summary.md) into `out` atomically, return
     the printed tables."""
@@ -158,11 +77,9 @@ def run_demo(out: Path, formats=("png",), dpi: int = 200) -> str:
          BENDING_LOADS),
     ]
     lines = []
-    with atomic_directory(out) as work, Background() as drawing:
-        from .compare import advice, keep_profiles, with_levels
-        from .plot import _pyplot, shape_levels
-
-        _pyplot()  # imported once, before the drawing processes fork
+    with atomic_directory(out) as work:
+        from .compare import advice, keep_profiles, refined, with_levels
+        from .plot import comparison_figures, shape_levels
 
         for tag, title, problem, loads in cases:
             results = []
@@ -177,7 +94,8 @@ def run_demo(out: Path, formats=("png",), dpi: int = 200) -> str:
                 folder.mkdir(exist_ok=True)
                 write_result(result, folder, figures=False, prefix=f"{slug(label)}_")
             limit = problem.beam.length / 2  # mm, where the curve figure stops
-            drawing.run(_draw, results, work / tag, limit, formats, dpi, problem.profile_load_factors)
+            comparison_figures(results, work / tag, deflection_limit=limit, formats=formats, dpi=dpi,
+                               load_factors=problem.profile_load_factors, curves=[refined(r) for r in results])
             first = results[0]
             lines.append(f"{title}: Q_slip = {first.q_slip:.4f} N, Q_max = {first.q_max:.4f} N")
             lines.append(f"  {'model':<34}" + "".join(f"{f'd({F:g} N)':>13}" for F in loads) + f"{'time':>11}")
