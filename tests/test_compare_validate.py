@@ -55,7 +55,7 @@ def test_demo_runs_the_paper_cases(tmp_path, capsys):
     # in large geometry the finite-n variant (outboard shear measure) meets the layer-wise model past slip
     block = printed[printed.index("FEA case, n = 10"):printed.index("FEA case, n = 25")]
     at_peak = {line[2:36].strip(): float(line[36:].split()[4]) for line in block.splitlines()[2:]
-               if line.startswith("  ") and "mm" in line}  # d(5.5 N), the third deflection column
+               if line.startswith("  ") and "mm" in line and not line.startswith("  notes:")}  # d(5.5 N)
     for continuum, stack in (("finite-n, large", "layers, large"),
                              ("finite-n, large, curvature contact", "layers, large, curvature contact")):
         assert at_peak[continuum] == pytest.approx(at_peak[stack], rel=0.01)
