@@ -46,6 +46,19 @@ def _variants():
                    layers.options_type(geometry="large", contact_pressure="curvature"))]
 
 
+def limit_note(results, limit: float) -> str:
+    """What the rows of one case say beyond `limit` (mm, half the beam's length, where the curve figure stops):
+    read the large-geometry rows if there are any, else that no row is physical there."""
+    if any((r.info.get("options") or {}).get("geometry") == "large" for r in results):
+        return (f"small-geometry deflections beyond L/2 = {limit:g} mm are not physical: read the large-geometry "
+                "rows (docs/VALIDATION.md)")
+    support = results[0].problem.support.type
+    why = ("solve with geometry = \"large\" for them" if support == "cantilever" else
+           f"no model here has large geometry for support.type = \"{support}\"")
+    return (f"no row is in large geometry ({why}): deflections beyond L/2 = {limit:g} mm (where the curve figure "
+            "stops) are not physical")
+
+
 def run_demo(out: Path, formats=("png",), dpi: int = 200) -> str:
     """Solve the demo cases, write figures (in `formats`) and tables (summary.md) into `out` atomically, return
     the printed tables."""
@@ -80,7 +93,8 @@ def run_demo(out: Path, formats=("png",), dpi: int = 200) -> str:
                 folder = work / tag
                 folder.mkdir(exist_ok=True)
                 write_result(result, folder, figures=False, prefix=f"{slug(label)}_")
-            comparison_figures(results, work / tag, deflection_limit=problem.beam.length / 2, formats=formats, dpi=dpi,
+            limit = problem.beam.length / 2  # mm, where the curve figure stops
+            comparison_figures(results, work / tag, deflection_limit=limit, formats=formats, dpi=dpi,
                                load_factors=problem.profile_load_factors, curves=[refined(r) for r in results])
             first = results[0]
             lines.append(f"{title}: Q_slip = {first.q_slip:.4f} N, Q_max = {first.q_max:.4f} N")
@@ -91,8 +105,7 @@ def run_demo(out: Path, formats=("png",), dpi: int = 200) -> str:
             notes = {r.model: r.flags + [hint for hint in (advice(r),) if hint] for r in results}
             for label, text in notes.items():
                 (work / tag / f"{slug(label)}_notes.txt").write_text("\n".join(text) + "\n", encoding="utf-8")
-            lines.append(f"  notes: {sum(map(len, notes.values()))} in {tag}/*_notes.txt; small deflections beyond "
-                         "L/2 are not physical: read the large-geometry rows (docs/VALIDATION.md)")
+            lines.append(f"  notes: {sum(map(len, notes.values()))} in {tag}/*_notes.txt; {limit_note(results, limit)}")
         lines.append("deflections at the load point (mm), each at a solved step")
         (work / "summary.md").write_text("# layerjam demo\n\n```\n" + "\n".join(lines) + "\n```\n", encoding="utf-8")
     lines.append(f"figures and tables (summary.md) in {out}/")
