@@ -9,8 +9,8 @@ end a. At a node the value just beyond it is taken (as `statics.statics` does), 
 before. Each sheet's axial force N_i is its element force; at a node it takes half the interface force lumped
 there (that force stands for a traction spread over the node's tributary length), all of it at s = 0, and at
 s = L the last element's end force less all of the force lumped at that node (so that N_i(L) is the sheet's share
-of the applied axial load), so that dN_i/ds = b·(τ_i − τ_{i−1}) − qx/n between nodes. The moment shared equally by the sheets'
-own bending is M_l = (M + Σ y_i·N_i)/n, so that σ_i(y) = N_i/(b·δ) − (y − y_i)·M_l/(b·δ³/12) and
+of the applied axial load), so that dN_i/ds = b·(τ_i − τ_{i−1}) − qx/n between nodes. The moment shared
+equally by the sheets' own bending is M_l = (M + Σ y_i·N_i)/n, so that σ_i(y) = N_i/(b·δ) − (y − y_i)·M_l/(b·δ³/12) and
 ∫σ·y·b dy = −M; each sheet's shear force is Q_i = M_l′ + (δ/2)·b·(τ_i + τ_{i−1}) with M_l′ = (Q − b·δ·Σ_k τ_k)/n
 (outer faces τ = 0), so that Σ Q_i = Q.
 """
