@@ -46,6 +46,12 @@ def test_limits_carried_limits_and_section_law(formulation):
     name = "discrete" if formulation == "finite_n" else "continuum"
     kernel_limits = plain(getattr(fast_contact, f"{name}_limits"))(form.params, N, M, kappa, slip.astype(float))
     assert np.allclose(kernel_limits.T, form._limits(N, M, kappa, slip), rtol=1e-13, atol=0)
+    heights = np.abs(-form.law.height / 2 + form.law.delta * np.arange(1, form.law.layers))  # the interfaces
+    levels = form._levels_at(heights) if formulation == "finite_n" else np.zeros(0, dtype=int)
+    kernel_pressure = plain(fast_contact.pressure)(form.mixed_slip, form.params, N, M, kappa, slip.astype(float),
+                                                   heights, levels)
+    assert np.allclose(kernel_pressure, form._pressure(N, M, kappa, slip, heights), rtol=1e-12, atol=0)
+    assert kernel_pressure.max() > 1.01 * form.contact.pressure  # the curvature raised the pressure
     active = np.flatnonzero(q >= form.model.q_slip)[5:]  # (not all: the sections left out are skipped)
     carried = plain(fast_contact.carry)(np.ascontiguousarray(limits.T), plain(fast_contact.carry_weights)(M), active)
     expected = curvature.Carried(M)(limits)[:, active]

@@ -72,7 +72,7 @@ class CurvatureLaw:
 
     heights: np.ndarray  # |y| (mm) at which the limits are evaluated
     mixed_slip = False  # whether the slip state is a continuous y_s that the Anderson update mixes with κ
-    kernel = None  # the formulation's `fast_contact` fixed point (compiled, numba), or None: the numpy path
+    kernel = None  # `fast_contact.kernel()`: the compiled fixed point and pressure (numba), or None: numpy
     params: tuple  # the formulation's constants for the kernel
 
     def _fixed_point(self, contact, tolerance: float, iterations: int):
@@ -176,8 +176,8 @@ class CurvatureLaw:
             arrays = (q[active], dm[active], kappa0[active], active, N, M, kappa, slip.astype(float), limits,
                       np.empty(0) if x is None else x, dg, df)
             scalars = (count, self.scale, evaluations, self.iterations, threshold, self.law.height)
-            c_a, s_a, limits, x, count, self.scale, evaluations, done = self.kernel(self.mixed_slip, self.params,
-                                                                                    arrays, scalars)
+            c_a, s_a, limits, x, count, self.scale, evaluations, done = self.kernel["fixed_point"](
+                self.mixed_slip, self.params, arrays, scalars)
             self.pairs = (dg, df, count)
             return c_a, s_a.astype(slip.dtype), limits, x, evaluations, done
         if active.size == q.size:
@@ -279,7 +279,13 @@ class CurvatureLaw:
         wanted = np.concatenate([np.abs(interface_y), self.heights[[0, -1]]])
         _, first, index = np.unique(np.round(wanted, 9), return_index=True, return_inverse=True)
         heights = wanted[first]
-        pressure = self._pressure(N, M, kappa, slip, heights).reshape(heights.size, steps, -1).transpose(1, 0, 2)
+        if self.kernel is not None:
+            levels = self._levels_at(heights) if not self.mixed_slip else np.zeros(0, dtype=np.int64)
+            pressure = self.kernel["pressure"](self.mixed_slip, self.params, N, M, kappa, slip.astype(float), heights,
+                                               levels)
+        else:
+            pressure = self._pressure(N, M, kappa, slip, heights)
+        pressure = pressure.reshape(heights.size, steps, -1).transpose(1, 0, 2)
         if np.any(pressure <= 0):  # (steps, heights, sections)
             step, level, section = np.argwhere(pressure <= 0)[0]
             flags.append(f"the sheets would separate (p_k ≤ 0, friction limit 0 there) at |y| = "
@@ -335,9 +341,13 @@ class CurvatureDiscreteFormulation(CurvatureLaw, DiscreteFormulation):
         out += self.contact.friction * self.contact.pressure
         return np.maximum(out, 0.0, out=out)
 
+    def _levels_at(self, heights):
+        """The indices of the levels at |y| = `heights` (mm; the interfaces' heights)."""
+        return np.argmin(np.abs(self.heights[:, None] - heights), axis=0)
+
     def _pressure(self, N, M, kappa, slip, heights=None):
         m = self.heights.size
-        j = np.arange(m) if heights is None else np.argmin(np.abs(self.heights[:, None] - heights), axis=0)
+        j = np.arange(m) if heights is None else self._levels_at(heights)
         rows = np.take(self.table, slip + 1, axis=1)  # (3m, sections)
         above = rows[j] * N + rows[m + j] * M + rows[2 * m + j] * kappa
         return self.contact.pressure_at(kappa, above, N, self.fraction[j])

@@ -294,10 +294,37 @@ def fixed_point(continuum, params, arrays, scalars):
     return compliance, state, limits, x, count, scale, evaluations, done
 
 
+def pressure(continuum, params, N, M, kappa, slip, heights, levels):
+    """The interface pressure p (MPa) of every section (N, M, κ, slip state) at |y| = `heights` (continuum) or at
+    the finite-n `levels` (their indices), (heights, sections): what the formulation's `_pressure` gives, for the
+    accepted states of a whole curve at once (`CurvatureLaw.review`)."""
+    numbers = params[3]
+    out = np.empty((heights.size, kappa.size))
+    if continuum:
+        height, width, vacuum = numbers[0], numbers[2], numbers[3]
+        for i in range(kappa.size):
+            y_s = max(slip[i], 0.0)
+            factor = (-kappa[i] / width) * (-6 * M[i] / ((height + y_s) * (height - 2 * y_s) ** 2))  # Eq. 12
+            t2 = (height / 2 - y_s) ** 2
+            for j in range(heights.size):
+                eta = max(heights[j] - y_s, 0.0)
+                out[j, i] = vacuum + factor * (t2 - eta * eta)
+        return out
+    table, width, vacuum = params[2], numbers[3], numbers[4]
+    count = table.shape[0] // 3
+    for i in range(kappa.size):
+        c, column = -kappa[i] / width, int(slip[i]) + 1
+        for j in range(levels.size):
+            k = levels[j]
+            out[j, i] = vacuum + c * (table[k, column] * N[i] + table[count + k, column] * M[i]
+                                      + table[2 * count + k, column] * kappa[i])
+    return out
+
+
 @cache
 def kernel():
-    """The compiled `fixed_point`, or None without numba (the optional extra 'fast'). Loaded from numba's cache (or
-    compiled, some 10 s once) by the first use."""
+    """{'fixed_point': compiled `fixed_point`, 'pressure': compiled `pressure`}, or None without numba (the optional
+    extra 'fast'). Loaded from numba's cache (or compiled, some 10 s once) by the first use."""
     try:
         from numba import njit
     except ImportError:
@@ -307,4 +334,4 @@ def kernel():
     carry_weights, carry, anderson = jit(carry_weights), jit(carry), jit(anderson)
     discrete_limits, discrete_secant = jit(discrete_limits), jit(discrete_secant)
     continuum_limits, continuum_secant = jit(continuum_limits), jit(continuum_secant)
-    return jit(fixed_point)
+    return dict(fixed_point=jit(fixed_point), pressure=jit(pressure))
