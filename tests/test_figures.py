@@ -49,6 +49,20 @@ def test_every_format_opens(tmp_path, capsys):
     assert main(["run", str(case), "--out", str(tmp_path / "bad"), "--format", "jpeg"]) == 2
 
 
+def test_curvature_contact_writes_the_pressure_along_the_beam(tmp_path, capsys):
+    """A run with the curvature contact law also draws p_k/p along s (at the requested load factors); a vacuum run,
+    whose p_k is p everywhere, does not."""
+    case = tmp_path / "case.toml"
+    case.write_text(CASE.replace('geometry = "small"', 'geometry = "small"\ncontact_pressure = "curvature"'))
+    assert main(["run", str(case), "--out", str(tmp_path / "curved"), "--dpi", "80"]) == 0
+    image = mpimg.imread(tmp_path / "curved" / "contact_pressure.png")
+    assert image.ndim == 3 and image.shape[1] > 1.5 * image.shape[0]  # a panel per load factor (2), side by side
+    plain = tmp_path / "plain.toml"
+    plain.write_text(CASE)
+    assert main(["run", str(plain), "--out", str(tmp_path / "plain"), "--dpi", "80"]) == 0
+    assert not (tmp_path / "plain" / "contact_pressure.png").exists()
+
+
 @pytest.mark.parametrize("loads, label, peak", [
     (lj.Loads(distributed=(0.0, -0.1)), "load (resultant of q) (N)", 4.0),  # 0.1 N/mm over 40 mm
     (lj.Loads(tip_moment=-30.0), "tip moment (N·mm)", 30.0),

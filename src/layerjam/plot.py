@@ -273,7 +273,8 @@ def plot_contact_pressure(results: list[Result] | Result, load_factors):
 
 def result_figures(result: Result, folder: Path, prefix: str = "", formats=("png",), dpi: int = 200,
                    reference=None) -> list[Path]:
-    """Write curve, shapes, state map and profile figures of one result."""
+    """Write curve, shapes, state map and profile figures of one result (and p_k/p along the beam when its
+    interface pressure varies: the curvature contact law)."""
     return comparison_figures([result], folder, prefix, reference=reference, formats=formats, dpi=dpi)
 
 
@@ -303,6 +304,11 @@ def comparison_figures(results: list[Result], folder: Path, prefix: str = "", re
     if any(r.profiles for r in results):
         for quantity in ("tau", "sigma"):
             save(plot_profiles(results, quantity, load_factors), f"profiles_{quantity}")
+    pressed = [r for r in results if "pressure" in r.extras and np.ptp(r.extras["pressure"]) > 0]
+    if pressed:  # the curvature contact law: p_k/p along the beam
+        peak = max(float(np.max(np.abs(r.load_factor))) for r in pressed)
+        levels = list(load_factors) if load_factors else [peak * f for f in (0.25, 0.5, 0.75, 1.0)]
+        save(plot_contact_pressure(pressed, levels), "contact_pressure")
     return written
 
 
