@@ -147,11 +147,22 @@ def regime(force: float, result: Result) -> str:
     return "half slipping" if shear < result.q_max else "full slipping"
 
 
+def _warm_up() -> None:
+    """Load the optional compiled kernels (the extra `fast`: numba's cache, or a compilation of some seconds once)
+    before any row is timed, so that no run time includes it."""
+    from .cljm import CljmOptions
+    from .cljm import solve as cljm_solve
+
+    for options in (CljmOptions(formulation="paper"), CljmOptions(contact_pressure="curvature")):
+        cljm_solve(paper_fea(10, 4.0), options)
+
+
 def run_validation(out: Path, quick: bool = False, log=print) -> Path:
     """Solve every case with every model, write `out/VALIDATION.md` and `out/images/validation/*.png`."""
     from .validate_large import large_cases, large_section, large_variants
 
     out = Path(out)
+    _warm_up()
     small = [(case, solve_variants(case.tag, case.problem, variants(quick, case.tag, case.problem.beam.layers), log))
              for case in cases(quick)]
     large = [(case, solve_variants(case.tag, case.problem, large_variants(quick, case.problem.beam.layers), log))
@@ -300,7 +311,7 @@ def _control_note(options: dict) -> str:
     cap = options.get("target_deflection") or 0
     return (f", displacement control (the load point's deflection prescribed, the load its reaction; stick slope "
             f"{options.get('stick_slope', 10):g}·E/δ; the curve interpolated between increments at the loads shown"
-            + (f"; prescribed up to {cap:g} mm, so the row ends there and not at a stop of ccx" if cap else "") + ")")
+            + (f"; prescribed up to {cap:g} mm at most, to keep the run in minutes" if cap else "") + ")")
 
 
 def _verdict(diffs: dict[str, dict[str, float]]) -> str:
