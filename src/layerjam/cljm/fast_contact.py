@@ -324,7 +324,7 @@ def pressure(continuum, params, N, M, kappa, slip, heights, levels):
 @cache
 def kernel():
     """{'fixed_point': compiled `fixed_point`, 'pressure': compiled `pressure`}, or None without numba (the optional
-    extra 'fast'). Loaded from numba's cache (or compiled, some 10 s once) by the first use."""
+    extra 'fast'). Loaded from numba's cache (or compiled, some 5–15 s once) by the first use."""
     try:
         from numba import njit
     except ImportError:
