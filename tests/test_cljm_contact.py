@@ -196,9 +196,9 @@ def test_response_is_the_plain_fixed_point(formulation, compiled):
 
 
 def test_the_design_fast_path_is_not_taken():
-    """`design.metrics.fast_curve` evaluates the vacuum secant law for all steps at once: with the curvature law
+    """`cljm.batch.curve` evaluates the vacuum secant law for all steps at once: with the curvature law
     it would give the vacuum curve (17.07 against 9.94 mm at 5 N, FEA case n = 10), so the sweep must solve."""
-    from layerjam.design.metrics import fast_applies
+    from layerjam.cljm.batch import applies as fast_applies
 
     for formulation in FORMULATIONS:
         options = CljmOptions(geometry="small", formulation=formulation)

@@ -30,16 +30,22 @@ __all__ = [
 __version__ = "0.1.0"
 
 
-def solve(problem: Problem, model: str = "cljm", options=None, progress=None) -> Result:
-    """Solve `problem` with `model` ('cljm', 'layers' or 'calculix') and its options (defaults if None); the
-    result's flags include the caveats only the solution shows (result.finish)."""
-    from . import models
-    from .result import finish
+def solve(problem: Problem, model: str = "auto", options=None, progress=None) -> Result:
+    """Solve `problem` (layerjam.Problem, N/mm/MPa) and return a `Result`.
 
-    spec = models.get(model)
-    if options is None:
-        options = spec.options_type()
-    return finish(spec.solve(problem, options, progress=progress), model, options)
+    `model`: "auto" (default: the fastest model the validation report trusts over the whole load path, see
+    layerjam.planner), "cljm" (the continuum model; formulations finite_n, continuum, paper), "layers" (the
+    layer-wise stick–slip model), "calculix" (FE with frictional contact, needs ccx), "classic" (the
+    jammed/unjammed bounds) or "sequential" (Caruso et al.'s sequential slip). `options`: None (the defaults, with
+    geometry and contact law resolved by the planner), a mapping of [solver] keys such as {"geometry": "small"},
+    or the model's options object (layerjam.cljm.CljmOptions, layerjam.layers.LayersOptions,
+    layerjam.fea.FeaOptions, layerjam.classic.ClassicOptions, layerjam.sequential.SequentialOptions), taken as
+    given. `progress(load_factor, message)` is called while solving. The result says which model solved it and why
+    (`result.model`, `result.label`, `result.info["plan"]`), whether it is trusted (`result.trusted`) and every
+    caveat (`result.flags`)."""
+    from .planner import plan, solve_plan
+
+    return solve_plan(plan(problem, model, options), progress)
 
 
 def fit(problem: Problem, data, **kwargs):

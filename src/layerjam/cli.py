@@ -48,16 +48,13 @@ class _Progress:
         self.bar.close()
 
 
-def _solve(model, options, problem, label):
-    from .result import finish
+def _solve(plan, label=None):
+    """Solve `plan` with a progress bar (layerjam.planner.solve_plan)."""
+    from .planner import solve_plan
 
-    progress = _Progress(label, problem)
+    progress = _Progress(label or plan.label, plan.problem)
     try:
-        return finish(model.solve(problem, options, progress=progress), model.name, options)
-    except SolverError as exc:
-        if exc.partial is not None:
-            finish(exc.partial, model.name, options)
-        raise
+        return solve_plan(plan, progress)
     finally:
         progress.close()
 
@@ -108,7 +105,8 @@ def cli():
 @_figure_options
 def run(case: Path, out: Path, no_figures: bool, data: Path | None, formats: str, dpi: int):
     """Solve the case file CASE and write its results into the folder OUT."""
-    from .compare import keep_profiles, label, with_levels
+    from .app import figure_plan, write_run
+    from .compare import keep_profiles
     from .config import load_case
     from .export import check_target, save
 
@@ -116,36 +114,17 @@ def run(case: Path, out: Path, no_figures: bool, data: Path | None, formats: str
     check_target(out)
     kinds = _formats(formats)
     figures = parsed.output.figures and not no_figures
-    problem = parsed.problem
-    if figures:
-        from .plot import shape_levels
-
-        problem = with_levels(problem, shape_levels(problem))  # the shapes drawn are solved steps
-    name = label(parsed.model.name, parsed.options, problem)
     try:
-        result = _solve(parsed.model, parsed.options, problem, name)
+        result = _solve(figure_plan(parsed, figures))
     except SolverError as exc:
         if exc.partial is None:
             raise
-        exc.partial.model = name
-        exc.partial.info["partial"] = True
         exc.partial.flags.append(f"partial: {exc}")
         save(exc.partial, out, figures=False)
         click.echo(f"partial results (up to load factor {exc.load_factor:.4g}, marked partial) in {out}")
         raise
-    result.model = name
     keep_profiles(result, parsed.problem)
-    measured = _measured(data, [result])
-    if figures:
-        from .compare import refined
-        from .plot import comparison_figures
-
-        curve = refined(result)
-        save(result, out, figures=False, extra=lambda work: comparison_figures(
-            [result], work, reference=measured, formats=kinds, dpi=dpi,
-            load_factors=parsed.problem.profile_load_factors or None, curves=[curve]))
-    else:
-        save(result, out, figures=False)
+    write_run(result, out, parsed, figures=figures, measured=_measured(data, [result]), formats=kinds, dpi=dpi)
     _report(result, out)
 
 
@@ -167,26 +146,23 @@ def run(case: Path, out: Path, no_figures: bool, data: Path | None, formats: str
 def compare(case: Path, specs: str | None, reference: str | None, out: Path, no_figures: bool, data: Path | None,
             formats: str, dpi: int):
     """Solve CASE with several models and compare their curves and profiles."""
-    from . import models
     from .compare import (
         DEFAULT_MODELS,
         default_levels,
         deflection_table,
         format_table,
         keep_profiles,
-        label,
         reference_of,
         with_levels,
     )
     from .config import load_case
     from .errors import UnsupportedFeatureError
     from .export import atomic_directory, check_target, slug, write_result
+    from .planner import plan
 
     parsed = load_case(case)
     kinds = _formats(formats)
-    # comparisons are small-deflection unless the case file sets the geometry
-    geometry = parsed.options.geometry if "geometry" in parsed.solver_keys else "small"
-    variants = _split_models(specs or DEFAULT_MODELS, models, {"geometry": geometry})
+    tokens = _split_models(specs or DEFAULT_MODELS)
     check_target(out)
     levels = parsed.problem.profile_load_factors or tuple(default_levels(parsed.problem))
     problem = with_levels(parsed.problem, levels)  # the tabulated loads are solved steps
@@ -196,16 +172,19 @@ def compare(case: Path, specs: str | None, reference: str | None, out: Path, no_
 
         problem = with_levels(problem, shape_levels(problem))  # and so are the shapes drawn
     results, skipped = [], []
-    for model, options, spec in variants:
-        name = label(model.name, options, problem)
+    for spec in tokens:
         try:
-            result = _solve(model, options, problem, name)
+            planned = plan(problem, spec, _own_keys(parsed.solver, spec))
+            result = _solve(planned)
         except UnsupportedFeatureError as exc:
             if specs is not None:
                 raise
             skipped.append(f"{spec} skipped: {exc}")
             continue
-        result.model = name if name not in [r.model for r in results] else f"{name} [{spec}]"
+        if spec == "auto":
+            result.label = f"auto: {result.label}"
+        if result.label in [r.label for r in results]:
+            result.label = f"{result.label} [{spec}]"
         result.info["spec"] = spec
         results.append(keep_profiles(result, profiled))
     if not results:
@@ -216,7 +195,7 @@ def compare(case: Path, specs: str | None, reference: str | None, out: Path, no_
     measured = _measured(data, results)
     with atomic_directory(out) as work:
         for r in results:
-            write_result(r, work, figures=False, prefix=f"{slug(r.model)}_")
+            write_result(r, work, figures=False, prefix=f"{slug(r.label)}_")
         (work / "comparison.txt").write_text(table + "\n" + "".join(f"note: {n}\n" for n in skipped),
                                              encoding="utf-8")
         if parsed.output.figures and not no_figures:
@@ -230,16 +209,37 @@ def compare(case: Path, specs: str | None, reference: str | None, out: Path, no_
     for note in skipped + parsed.problem.caveats:
         click.echo(f"note: {note}")
     for r in results:
-        click.echo(f"{r.model}: {r.info.get('run_time_s', float('nan')):.3g} s" +
+        click.echo(f"{r.label}: {r.info.get('run_time_s', float('nan')):.3g} s, {_verdict(r)}" +
                    "".join(f"\n  note: {f}" for f in r.flags))
     click.echo(f"results in {out}")
 
 
-def _split_models(specs: str, models, base: dict):
+def _own_keys(solver: dict, spec: str) -> dict:
+    """The case file's [solver] keys that the model of `spec` has ('auto': those of the chosen model's kind)."""
+    from . import models
+
+    name = spec.partition(":")[0]
+    if name == "auto":
+        return dict(solver) if spec == "auto" else {}
+    own = {f for f in models.get(name).options_type.__dataclass_fields__}
+    return {k: v for k, v in solver.items() if k in own}
+
+
+def _verdict(result) -> str:
+    """'trusted' or 'not trusted' with the plan's reason."""
+    return ("trusted" if result.trusted else "NOT trusted") + f" ({result.info['plan']['reason']})"
+
+
+def _split_models(specs: str) -> list[str]:
+    from . import models
+
     tokens = [t.strip() for t in specs.split(",")]
     if not tokens or any(not t for t in tokens):
-        raise InputError("--models", f"must list models such as cljm,layers,cljm:continuum, got {specs!r}")
-    return [models.parse_variant(t, base) for t in tokens]
+        raise InputError("--models", f"must list models such as auto,cljm,layers,cljm:continuum, got {specs!r}")
+    for token in tokens:
+        if token != "auto":
+            models.variant_keys(token)  # an unknown model or variant is an error before anything is solved
+    return tokens
 
 
 @cli.command()
@@ -342,7 +342,7 @@ def fit(case: Path, measured: Path, params: str, out: Path, bounds, columns, mod
 @click.option("--seed", type=int, default=0, show_default=True, help="seed of the Latin hypercube")
 @click.option("--require", "require", multiple=True, help="a target such as \"stiffness_range>=50\" (best.csv)")
 @click.option("--model", "model", default=None,
-              help="model or variant (default: the finite-n continuum variant, geometry from the case or small)")
+              help="model or variant (default: the case's, planned per design as `run` plans it; auto if none)")
 @click.option("--at-deflection", "at_deflection", default=None, help="also report the load at this deflection")
 @click.option("--density", "density", default="1380 kg/m^3", show_default=True,
               help="sheet density for the mass per unit area (default: rigid PVC)")
@@ -364,16 +364,20 @@ def sweep(case: Path, vary, samples, seed, require, model, at_deflection, densit
     axes = {a.key: a for a in (parse_vary(v) for v in vary)}
     if len(axes) != len(vary):
         raise InputError("--vary", "varies a key twice; give each key once")
-    geometry = parsed.options.geometry if "geometry" in parsed.solver_keys else "small"
-    table = run_sweep(parsed.problem, axes, model=model, samples=samples, seed=seed, require=require,
-                      workers=workers, scheduler=scheduler, resume=resume, out=out, geometry=geometry,
+    spec = model or parsed.plan.requested
+    table = run_sweep(parsed.problem, axes, model=spec, options=_own_keys(parsed.solver, spec), samples=samples,
+                      seed=seed, require=require, workers=workers, scheduler=scheduler, resume=resume, out=out,
                       at_deflection=None if at_deflection is None else to_core(at_deflection, "length",
                                                                                   "--at-deflection"),
                       density=to_core(density, "density", "--density"), progress=True, figures=not no_figures)
     errors = int((table["error"] != "").sum())
     rate = table.attrs["solved"] / max(table.attrs["time_s"], 1e-9) * 60
+    untrusted = int((~table["trusted"].astype(bool)).sum()) if "trusted" in table else 0
     click.echo(f"model {table.attrs['model']}: {len(table)} designs ({table.attrs['solved']} solved now, "
                f"{errors} failed) in {table.attrs['time_s']:.3g} s, {rate:.3g} designs/min")
+    if untrusted:
+        click.echo(f"note: {untrusted} designs are not trusted (column trusted = false): their model or geometry is "
+                   "not validated over their path; see the column model and docs/VALIDATION.md")
     if "meets" in table:
         click.echo(f"{int(table['meets'].sum())} designs meet {', '.join(require)} (best.csv)")
     click.echo(f"results in {out}")
@@ -384,17 +388,28 @@ def _report(result, out: Path) -> None:
     from .plot import applied_load
 
     name, magnitude, unit = applied_load(result)
-    click.echo(f"model {result.model}: Q_slip = {result.q_slip:.4g} N, Q_max = {result.q_max:.4g} N")
+    plan = result.info["plan"]
+    click.echo(f"model {result.model} ({result.label}), geometry {plan['geometry']}, contact law "
+               f"{plan['contact_pressure']}: {plan['reason']}")
+    click.echo(f"first slip {_load(result.first_slip)}, full slip {_load(result.full_slip)}; section law (Eq. 5-6): "
+               f"Q_slip = {result.q_slip:.4g} N, Q_max = {result.q_max:.4g} N")
     click.echo(f"final load factor {result.load_factor[-1]:.4g}: {name} {result.load_factor[-1] * magnitude:.4g} "
                f"{unit}, deflection at the load point {result.deflection[-1]:.5g} mm, tip displacement "
                f"({result.tip_dx[-1]:.5g}, {result.tip_dy[-1]:.5g}) mm; {result.steps} solved steps (the "
                f"unloaded state included), {result.info.get('run_time_s', float('nan')):.3g} s")
-    click.echo(f"regime reached: {result.regime or 'not recorded by this model'}")
+    click.echo(f"regime reached: {result.regime or 'not recorded by this model'}; "
+               f"{'trusted' if result.trusted else 'NOT trusted'} by docs/VALIDATION.md")
     hint = advice(result)
     for note in result.problem.caveats + result.flags + ([hint] if hint else []):
         click.echo(f"note: {note}")
     click.echo(f"results in {out}")
 
+
+def _load(value: float) -> str:
+    """A slip load for the terminal: '3.333 N', 'never (no shear force)' or 'not reached'."""
+    if value == float("inf"):
+        return "never (no load makes a shear force)"
+    return f"{value:.4g} N" if value == value else "not reached"
 
 
 def main(argv=None) -> int:

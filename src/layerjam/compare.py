@@ -1,5 +1,5 @@
-"""Deflection tables between results of the same problem, the regimes the validation report trusts each model
-in, the default reference, and measured curves to overlay."""
+"""Deflection tables between results of the same problem with the validation report's verdict on each row, the
+advice where a result is not trusted, the default reference, and measured curves to overlay."""
 
 from __future__ import annotations
 
@@ -10,116 +10,70 @@ import numpy as np
 
 from .errors import InputError
 from .result import FULL_JAMMING, STATE_NAMES, Result
+from .verdict import reached, trusted_at
 
 #: `layerjam compare` without --models: every model that runs in seconds (those that cannot solve the case are
 #: skipped with a note)
-DEFAULT_MODELS = "cljm,cljm:continuum,cljm:formulation=paper,layers"
-#: the validation report's order of trust (docs/VALIDATION.md), best first: the default reference is the first
-#: of these that solved the case
-TRUST_ORDER = ("layers", "calculix", "cljm:finite_n", "cljm:continuum", "cljm:paper")
-#: the regimes docs/VALIDATION.md trusts each model in
-TRUSTED = {"layers": set(STATE_NAMES.values()), "calculix": set(STATE_NAMES.values()),
-           "cljm:finite_n": set(STATE_NAMES.values()), "cljm:continuum": {"full jamming", "half slipping"},
-           "cljm:paper": {"full jamming"}}
-#: the figure of the validation report that shows where each model stands
-FIGURE = "docs/images/validation/fea_n25_curve.png"
-
-
-def kind(result: Result) -> str:
-    """'layers', 'calculix' or 'cljm:<formulation>' of a result solved through `result.finish`."""
-    name, options = result.info.get("solver", (result.model, None))
-    formulation = getattr(options, "formulation", None)
-    return f"{name}:{formulation}" if formulation else name
-
-
-def label(name: str, options, problem) -> str:
-    """A legend's name for a model and its options: 'finite-n (layers = 15)', 'continuum', 'paper CLJM', ..."""
-    if name == "cljm":
-        return options.label.replace("finite-n", f"finite-n (layers = {problem.beam.layers})")
-    return {"calculix": "CalculiX", "layers": "layer-wise (layers)"}.get(name, name)
-
-
-#: tip rotation (rad) past which, after first slip, the continuum model in large geometry with the local shear
-#: measure leaves the layer-wise one (+1.8 % at 0.1 rad, +27 % at 0.5 rad on the FEA case, n = 10; docs/cljm.md)
-LARGE_ROTATION = 0.1
+DEFAULT_MODELS = "auto,cljm,cljm:continuum,cljm:formulation=paper,layers"
 
 
 def trusted(result: Result, regime: str | None, load_factor: float | None = None) -> bool:
-    """Whether docs/VALIDATION.md trusts the model of `result` in `regime`. Past first slip no continuum
-    formulation is trusted on a beam with overhangs (none represents the stuck overhangs' restraint), under a shear
-    force that varies along the beam (`uniform_shear`), or in large geometry with the local shear measure beyond
-    `LARGE_ROTATION` at `load_factor` (anywhere along the path when None)."""
-    if regime is None or regime not in TRUSTED.get(kind(result), set()):
-        return False
-    return regime == "full jamming" or not (kind(result).startswith("cljm:") and continuum_caveat(result, load_factor))
-
-
-def continuum_caveat(result: Result, load_factor: float | None = None) -> str | None:
-    """Why the continuum model's section law does not hold past first slip for `result`, or None."""
-    problem = result.problem
-    if has_overhangs(problem):
-        return (f"{result.model} does not represent the stuck overhangs' restraint past first slip (docs/cljm.md, "
-                "docs/images/validation/caruso_three_point_curve.png): use model = \"layers\" for numbers there")
-    if not uniform_shear(problem):
-        return (f"{result.model}'s section law assumes a shear force that is uniform between the section and the "
-                "point of zero moment, which a distributed load or several point forces break (+300 % and more "
-                "past first slip under a uniform load, docs/cljm.md): use model = \"layers\" for numbers there")
-    if rotated_far(result, load_factor):
-        return (f"{result.model} in large geometry with shear_measure = \"local\" past first slip, with rotations "
-                f"above {LARGE_ROTATION:g} rad, is softer than the layer-wise model (docs/cljm.md): use the default "
-                "shear_measure, or model = \"layers\" with geometry = \"large\"")
-    return None
-
-
-def uniform_shear(problem) -> bool:
-    """Whether the shear force is uniform between every section and its nearest point of zero moment on a
-    straight beam: no distributed load, and a single point force (a cantilever's tip force, a three-point
-    test's nose, one load.point_forces entry) or a four-point test's two symmetric noses."""
-    if problem.loads.has_distributed:
-        return False
-    places = {p.at for p in problem.point_loads}
-    return len(places) <= 1 or problem.support.type == "four_point" and not problem.loads.points
-
-
-def rotated_far(result: Result, load_factor: float | None = None) -> bool:
-    """Whether a large-geometry result with the local shear measure rotates beyond `LARGE_ROTATION` at the step
-    nearest `load_factor` (or anywhere along its path)."""
-    options = result.info.get("options") or {}
-    theta = result.fields.get("theta")
-    if options.get("geometry") != "large" or options.get("shear_measure") != "local" or theta is None:
-        return False
-    if load_factor is not None:
-        theta = theta[int(np.argmin(np.abs(result.load_factor - load_factor)))]
-    return float(np.max(np.abs(theta))) > LARGE_ROTATION
-
-
-def has_overhangs(problem) -> bool:
-    """Whether the beam reaches beyond its two supports."""
-    ends = problem.support.ends(problem.beam)
-    return len(ends) == 2 and (ends[0] > 0 or ends[1] < problem.beam.length)
+    """Whether the validation report trusts `result` in `regime` at `load_factor` (layerjam.verdict: the model's
+    declared trust on its problem, and a geometry that holds the answer there)."""
+    return trusted_at(result, regime, load_factor)
 
 
 def advice(result: Result) -> str | None:
-    """Where the model of `result` is known to be poor in the regime it reached: which model to use instead."""
-    regime = result.regime
-    if regime is None or trusted(result, regime):
+    """Where `result` is not trusted: why, and the models (with the options the case accepts) that are trusted
+    over its path, from the declared trust of every model (layerjam.capabilities); None where it is trusted."""
+    from . import models
+    from .errors import InputError as Refused
+    from .planner import plan
+
+    if result.trusted is not False:
         return None
-    if regime in TRUSTED.get(kind(result), set()):  # a formulation trusted where its section law holds
-        return continuum_caveat(result)
-    return (f"{result.model} is known to be poor in {regime} (docs/VALIDATION.md, {FIGURE}): use "
-            "formulation = \"finite_n\" (the default of model \"cljm\") or model = \"layers\" for numbers there")
+    regimes = [r for r in reached(result) if not trusted_at(result, r)]
+    why = (f"{result.label or result.model} is not trusted in {', '.join(regimes)} on this case (its declared "
+           "trust: layerjam.capabilities, docs/VALIDATION.md)") if regimes else ""
+    for note in result.flags:
+        if note.startswith("small geometry cannot hold"):
+            why = why or note.split(":")[0]
+    better = []
+    for name in models.names():
+        if name == result.model:
+            continue
+        try:
+            other = plan(result.problem, name)
+        except Refused:
+            continue
+        if other.covers_path or set(reached(result)) <= other.trusted_regimes:
+            better.append(f'model = "{name}" ({other.label})')
+    if not better:
+        return f"{why}; no model here is trusted over this path" if why else None
+    return f"{why}: use {' or '.join(better[:2])} for numbers there, or model = \"auto\""
 
 
 def reference_of(results: list[Result], name: str | None = None) -> Result:
-    """The result of the model named `name` (a label or a --models entry); by default the best validated one."""
+    """The result of the model named `name` (a label or a --models entry); by default the most trusted one: trusted
+    over its path first, then a reference of the validation report (layers, CalculiX), then the fastest."""
+    from . import models
+
     if name is not None:
         for r in results:
-            if name in (r.model, r.info.get("spec")):
+            if name in (r.model, r.label, r.info.get("spec")):
                 return r
-        raise InputError("--reference", f"must be one of the compared models ({', '.join(r.model for r in results)}), "
+        raise InputError("--reference", f"must be one of the compared models ({', '.join(_names(results))}), "
                          f"got {name!r}")
-    rank = {k: i for i, k in enumerate(TRUST_ORDER)}
-    return min(results, key=lambda r: rank.get(kind(r), len(rank)))
+
+    def rank(r: Result):
+        caps = models.declared(r.model)
+        return (r.trusted is not True, not caps.reference, caps.speed)
+
+    return min(results, key=rank)
+
+
+def _names(results: list[Result]) -> list[str]:
+    return [r.label or r.model for r in results]
 
 
 def with_levels(problem, levels):
@@ -166,9 +120,9 @@ def deflection_table(results: list[Result], load_factors, reference: Result | No
         row = {"load_factor": float(a), "load": float(a) * applied_load(reference)[1], "regime": regime}
         for r in results:
             d = _deflection(r, a)
-            row[r.model] = d
-            row[f"{r.model} rel"] = (d - base) / base if base not in (0.0, None) and d is not None else None
-            row[f"{r.model} trusted"] = trusted(r, regime, a)
+            row[r.label] = d
+            row[f"{r.label} rel"] = (d - base) / base if base not in (0.0, None) and d is not None else None
+            row[f"{r.label} trusted"] = trusted(r, regime, a)
         rows.append(row)
     return rows
 
@@ -179,7 +133,7 @@ def format_table(results: list[Result], rows: list[dict], reference: Result | No
     from .plot import applied_load
 
     reference = reference or results[0]
-    names = [r.model for r in results]
+    names = [r.label for r in results]
     widths = [max(len(n), 22) for n in names]
     name, _, unit = applied_load(reference)
     head = f"{f'{name} ({unit})':>12} {'regime':<14} " + " ".join(f"{n:>{w}}" for n, w in zip(names, widths,
@@ -191,14 +145,15 @@ def format_table(results: list[Result], rows: list[dict], reference: Result | No
             d, rel, mark = row[n], row[f"{n} rel"], "✓" if row[f"{n} trusted"] else " "
             if d is None:
                 text = "—"
-            elif n == reference.model or rel is None:
+            elif n == reference.label or rel is None:
                 text = f"{d:.4f} mm {mark}"
             else:
                 text = f"{d:.4f} ({100 * rel:+.2f} %) {mark}"
             cells.append(f"{text:>{w}}")
         lines.append(f"{row['load']:>12.4g} {row['regime'] or '—':<14} " + " ".join(cells))
-    lines.append(f"deflection at the load point (mm); differences relative to {reference.model}; regime: "
-                 f"{reference.model}'s most slipped section; ✓: trusted there by docs/VALIDATION.md")
+    lines.append(f"deflection at the load point (mm); differences relative to {reference.label}; regime: "
+                 f"{reference.label}'s most slipped section; ✓: trusted there by docs/VALIDATION.md (the models' "
+                 "declared trust) with a geometry that holds the answer")
     return "\n".join(lines)
 
 
@@ -262,8 +217,8 @@ def refined(result: Result, tolerance: float = CHORD_TOLERANCE, rounds: int = 8)
             break
         problem = with_levels(problem, extra)
         current = models.get(name).solve(problem, options)
-    current.model = result.model
-    current.info["solver"] = solver
+    current.model, current.label = result.model, result.label
+    current.info["solver"], current.info["plan"] = solver, result.info.get("plan")
     return current
 
 

@@ -16,6 +16,7 @@ import numpy as np
 from . import models
 from .errors import InputError, shown
 from .options import suggest
+from .planner import Plan, plan
 from .problem import SUPPORTS, Beam, Loads, PointLoad, Problem, finite_real
 from .units import to_core
 
@@ -37,14 +38,25 @@ class Output:
 
 @dataclass(frozen=True)
 class Case:
-    """A parsed case file: the problem, the model to solve it with and its options, the output request."""
+    """A parsed case file: the problem, its plan (layerjam.planner: the model, its options with every automatic
+    choice resolved, the label and why), the output request and the [solver] keys the file sets (besides model)."""
 
     problem: Problem
-    model: models.Model
-    options: Any
+    plan: Plan
     output: Output = field(default_factory=Output)
     source: str = ""
-    solver_keys: tuple[str, ...] = ()  # the [solver] keys the file sets (besides model)
+    solver_keys: tuple[str, ...] = ()
+    solver: dict = field(default_factory=dict)  # the [solver] table as written, without model
+
+    @property
+    def model(self) -> models.Model:
+        """The registered model the plan chose."""
+        return models.get(self.plan.model)
+
+    @property
+    def options(self) -> Any:
+        """The chosen model's options, resolved."""
+        return self.plan.options
 
 
 def load_case(path: str | Path) -> Case:
@@ -88,7 +100,7 @@ def case_from_mapping(data: dict[str, Any], source: str = "<mapping>") -> Case:
     beam = _beam(_known(data["beam"], "beam", BEAM_KEYS))
     load = _known(data["load"], "load", LOAD_KEYS)
     output = _known(data.get("output", {}), "output", OUTPUT_KEYS)
-    model, options = _solver(dict(data.get("solver", {})))
+    name, solver = _solver(dict(data.get("solver", {})))
     problem = Problem(
         beam=beam,
         pressure=_required(load, "pressure", "load", lambda v: to_core(v, "pressure", "load.pressure")),
@@ -113,9 +125,8 @@ def case_from_mapping(data: dict[str, Any], source: str = "<mapping>") -> Case:
     figures = output.get("figures", True)
     if not isinstance(figures, bool):
         raise InputError("output.figures", f"must be true or false, got {shown(figures)}")
-    keys = tuple(k for k in data.get("solver", {}) if k != "model")
-    return Case(problem=problem, model=model, options=options, output=Output(figures=figures), source=source,
-                solver_keys=keys)
+    return Case(problem=problem, plan=plan(problem, name, solver), output=Output(figures=figures), source=source,
+                solver_keys=tuple(solver), solver=solver)
 
 
 def _known(table: dict, name: str, keys) -> dict:
@@ -233,12 +244,19 @@ def _vector(value, dimension: str, key: str) -> tuple[float, float]:
     return tuple(to_core(v, dimension, f"{key}[{i}]") for i, v in enumerate(items))
 
 
-def _solver(table: dict) -> tuple[models.Model, Any]:
-    name = table.pop("model", "cljm")
+def _solver(table: dict) -> tuple[str, dict]:
+    """[solver] -> (model name or 'auto', the other keys); every key must be an option of that model (of some
+    model for 'auto')."""
+    name = table.pop("model", "auto")
     if not isinstance(name, str):
-        raise InputError("solver.model", f"must be a model name such as \"cljm\", got {shown(name)}")
-    model = models.get(name)
-    own = {f for f in model.options_type.__dataclass_fields__}
+        raise InputError("solver.model", f"must be a model name such as \"auto\" or \"layers\", got {shown(name)}")
+    if name == "auto":
+        known = set().union(*(_own(n) for n in models.names()))
+        for key in table:
+            if key not in known:
+                raise InputError(f"solver.{key}", f"is not an option of any model{suggest(key, sorted(known))}")
+        return name, table
+    own = _own(name)
     for key in table:
         if key not in own:
             owner = models.owner_of(key)
@@ -246,4 +264,8 @@ def _solver(table: dict) -> tuple[models.Model, Any]:
                 raise InputError(f"solver.{key}", f"is an option of model '{owner}', not of '{name}'; remove it or "
                                  f"set solver.model = \"{owner}\"")
             raise InputError(f"solver.{key}", f"is not an option of model '{name}'{suggest(key, own)}")
-    return model, model.options_type(**table)
+    return name, table
+
+
+def _own(name: str) -> set[str]:
+    return set(models.get(name).options_type.__dataclass_fields__)

@@ -13,6 +13,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+from .capabilities import Capabilities
 from .errors import InputError, shown
 from .options import parse_options, suggest
 
@@ -23,7 +24,8 @@ _MODULES = {"cljm": "layerjam.cljm", "layers": "layerjam.layers", "calculix": "l
 
 @dataclass(frozen=True)
 class Model:
-    """A solver: `solve(problem, options, progress=None) -> Result`; `options_type` is its options dataclass.
+    """A solver: `solve(problem, options, progress=None) -> Result`; `options_type` is its options dataclass;
+    `capabilities`, what it solves and where the validation report trusts it (layerjam.capabilities).
 
     `progress`, if given, is called as progress(load_factor, message) while the model solves.
     """
@@ -32,6 +34,7 @@ class Model:
     options_type: type
     solve: Callable[..., Any]
     summary: str
+    capabilities: Capabilities = Capabilities()
 
 
 def names() -> list[str]:
@@ -49,6 +52,11 @@ def get(name: str) -> Model:
         raise InputError("solver.model", f"'{name}' is not available in this installation ({exc})") from None
 
 
+def declared(name: str) -> Capabilities:
+    """The declared capabilities and trust of model `name`."""
+    return get(name).capabilities
+
+
 def owner_of(key: str) -> str | None:
     """The model whose options include `key`, if any (for errors that name the model a key belongs to)."""
     for name in _MODULES:
@@ -64,6 +72,13 @@ def owner_of(key: str) -> str | None:
 def parse_variant(spec: str, base: dict[str, Any] | None = None) -> tuple[Model, Any, str]:
     """'cljm', 'cljm:blocks' or 'layers:elements=200+geometry=small' -> (model, options, label); `base` gives
     values (such as geometry) that the variant starts from where the model has that option."""
+    model, values = variant_keys(spec, base)
+    return model, parse_options(model.options_type, values, section=f"--models {model.name}"), spec.strip()
+
+
+def variant_keys(spec: str, base: dict[str, Any] | None = None) -> tuple[Model, dict[str, Any]]:
+    """'cljm:blocks+geometry=small' -> (the model, {option: value} of what the variant sets, over the options of
+    `base` that the model has)."""
     name, _, rest = spec.strip().partition(":")
     model = get(name)
     own = {f.name for f in dataclasses.fields(model.options_type)}
@@ -79,7 +94,7 @@ def parse_variant(spec: str, base: dict[str, Any] | None = None) -> tuple[Model,
             raise InputError("--models", f"variant '{token}' of model '{name}' is not a value of exactly one of "
                              f"its options; write it as key=value")
         values[owners[0]] = token
-    return model, parse_options(model.options_type, values, section=f"--models {name}"), spec.strip()
+    return model, values
 
 
 def _literal(raw: str) -> Any:

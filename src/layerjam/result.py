@@ -47,8 +47,11 @@ class Result:
     - `profiles`: the stress profiles requested by the problem, one per station and pass of a load level;
     - `q_slip`, `q_max` (N): the section law's critical shear forces (Eq. 5–6), the same in every model
       (model-specific thresholds go into `extras`);
-    - `first_slip` (N, in the units of `load`): the load at which the first interface slips, for the support
-      at hand (NaN if the model does not resolve interfaces);
+    - `first_slip`, `full_slip` (N, in the units of `load`): the loads at which the first interface slips and at
+      which some section first slips through its whole height, with one rule in every model (layerjam.verdict);
+    - `model` (the registry name: 'cljm', 'layers', …), `label` (for people: 'finite-n (layers = 10)', …),
+      `trusted` (whether the validation report's declared trust covers every regime reached and the geometry
+      holds the answer; None until `finish` has judged it);
     - `dissipated` (N·mm, per step, cumulative friction work) where the model computes it;
     - `extras`: model-specific arrays; `flags`: warnings about trustworthiness; `info`: timings, options.
     """
@@ -68,6 +71,9 @@ class Result:
     extras: dict[str, Any] = field(default_factory=dict)
     flags: list[str] = field(default_factory=list)
     info: dict[str, Any] = field(default_factory=dict)
+    full_slip: float = float("nan")
+    label: str = ""
+    trusted: bool | None = None
 
     @property
     def steps(self) -> int:
@@ -189,9 +195,7 @@ class Result:
             if exc.partial is None:
                 raise
             solved = exc.partial
-        again = finish(solved, name, options)
-        again.model = self.model
-        return again
+        return finish(solved, name, options)
 
     def to_frame(self):
         """The load history as a pandas DataFrame: step, load factor, load (N), deflection (mm), tip dx, dy (mm)."""
@@ -214,7 +218,8 @@ class Result:
         peak = int(np.argmax(np.abs(self.load))) if self.steps else 0
         case = f"{self.problem.support.type}, {self.problem.beam.layers} sheets"
         run_time = self.info.get("run_time_s", float("nan"))
-        text = (f"Result({self.model!r}, {case}, {self.steps} steps, reached {self.regime or 'no states recorded'}, "
+        name = self.label or self.model
+        text = (f"Result({name!r}, {case}, {self.steps} steps, reached {self.regime or 'no states recorded'}, "
                 f"q_slip = {self.q_slip:.4g} N, peak load {self.load[peak]:.4g} N at deflection "
                 f"{self.deflection[peak]:.4g} mm, {run_time:.3g} s" + (", partial" if self.info.get("partial") else "")
                 + (f", {len(self.flags)} notes" if self.flags else "") + ")")
@@ -287,14 +292,23 @@ class Result:
         return save(self, folder, figures)
 
 
-def finish(result: Result, model: str, options) -> Result:
-    """Record how `result` was solved (model name, options) and add the caveats that only the solution shows
-    (stresses above beam.strength, a shape through itself or its clamp) to its flags; every solve goes
-    through here (layerjam.solve, the command line)."""
+def finish(result: Result, model: str, options, plan=None) -> Result:
+    """Record how `result` was solved (model name, options, the plan: `layerjam.planner`), settle its slip onsets
+    by the one rule of `layerjam.verdict`, add the caveats that only the solution shows (stresses above
+    beam.strength, a shape through itself or its clamp, a small-geometry answer its geometry cannot hold) to its
+    flags and judge whether it is trusted; every solve goes through here (layerjam.solve, every command)."""
+    from .planner import plan as make_plan
+    from .verdict import assess, implausible, settle_onsets
+
+    plan = plan or make_plan(result.problem, model, options)
     result.info["solver"] = (model, options)
-    for note in result_caveats(result):
+    result.info["plan"] = plan.record()
+    result.model, result.label = model, plan.label
+    settle_onsets(result)
+    for note in result_caveats(result) + implausible(result):
         if note not in result.flags:
             result.flags.append(note)
+    assess(result)
     return result
 
 

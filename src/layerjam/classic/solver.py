@@ -63,8 +63,9 @@ def solve(problem, options, progress=None) -> Result:
     axial = lam / (e * beam.area)
     theta, x, y = line.positions(bending[:, None], axial[:, None])
     work = float(np.trapezoid(line.M**2, s)) / e  # N·mm: ∫M²/E ds of the unit loads
-    dissipated = np.concatenate(([0.0], np.cumsum(
-        np.where(np.diff(back) != 0, yield_factor * np.abs(np.diff(back)), 0.0)))) * work * (1 / free - 1 / jammed)
+    slipped = np.abs(np.diff(back))  # zero throughout when no load makes a shear force (yield_factor = inf)
+    friction = yield_factor * slipped if math.isfinite(yield_factor) else np.zeros_like(slipped)
+    dissipated = np.concatenate(([0.0], np.cumsum(friction))) * work * (1 / free - 1 / jammed)
     result = Result(
         NAME, problem, s, lam, x[:, -1] - beam.length, y[:, -1],
         fields={"theta": theta, "x": x, "y": y, "N": lam[:, None] * line.N, "Q": lam[:, None] * line.Q,

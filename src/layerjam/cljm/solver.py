@@ -635,16 +635,17 @@ class _Run:
 
     def _first_slip(self) -> float:
         """The load (N) at which the first interface slips: the formulation's first onset shear over the largest
-        |Q| per unit load factor (with the elastic redundants; on the initial shape), times the load."""
+        |Q| per unit load factor (with the elastic redundants; on the initial shape), times the load; inf when no
+        load makes a shear force (a tip moment alone: no interface ever slips)."""
         if self.unit_shear == 0:
-            return float("nan")
+            return float("inf")
         return self.form.first_onset / self.unit_shear * float(np.hypot(*self.problem.total_load))
 
     def _full_slip(self) -> float:
         """The load (N) at which the most loaded section slips through (the formulation's full-slip shear, Eq. 6
         for the paper's), like `_first_slip`."""
         if self.unit_shear == 0:
-            return float("nan")
+            return float("inf")
         full = self.form.extras.get("q_full", self.form.q_max)
         return full / self.unit_shear * float(np.hypot(*self.problem.total_load))
 

@@ -2,10 +2,10 @@
 metrics per design, in parallel on local processes or a Dask cluster, resumable, with identical results
 whichever way it runs.
 
-Every design is `layerjam.design.params.apply(problem, values)` solved by the model (the finite-n continuum
-variant in small geometry by default); the consistent formulations in small geometry on a straight cantilever
-under a tip force are evaluated all steps at once with the solver's own operations (`metrics.fast_curve`, equal
-to `lj.solve` to rounding), everything else by `lj.solve` per design. Units: N, mm, MPa.
+Every design is `layerjam.design.params.apply(problem, values)` planned and solved as `layerjam run` plans and
+solves a case (layerjam.planner: `model = "auto"` by default); where the plan is the continuum solver in small
+geometry on a straight cantilever under a tip force, all its steps are evaluated at once by the solver's batch
+path (`layerjam.cljm.batch`, equal to the solver to rounding). Units: N, mm, MPa.
 """
 
 from __future__ import annotations
@@ -27,9 +27,8 @@ import numpy as np
 from ..errors import InputError, LayerjamError
 from ..units import to_core
 from . import params as P
-from .metrics import METRICS, fast_applies, fast_curve, metrics, result_row
+from .metrics import METRICS, metrics, result_row
 
-DEFAULT_MODEL = "cljm:finite_n"
 DEFAULT_DENSITY = 1380.0  # kg/m³, rigid PVC sheets (the paper's experiment)
 FAST_CHUNK, SLOW_CHUNK = 500, 4  # designs per task; fixed so that results never depend on the workers
 _REQUIRE = re.compile(r"^\s*(?P<key>[A-Za-z_][\w]*)\s*(?P<op>>=|<=|==|>|<)\s*(?P<value>\S+)\s*$")
@@ -144,31 +143,38 @@ def parse_require(texts) -> list[tuple[str, str, float]]:
 
 # -- one task: a chunk of designs ---------------------------------------------------------------------------
 def run_chunk(payload) -> list[dict]:
-    """Rows of a chunk of designs: payload = (problem, model name, options, at_deflection, density,
-    [(design id, values), ...]) or its cloudpickle bytes."""
+    """Rows of a chunk of designs: payload = (problem, model spec, [solver] keys, at_deflection, density,
+    [(design id, values), ...]) or its cloudpickle bytes. Every design is planned as `layerjam run` plans its
+    case (layerjam.planner) and solved by that plan; `trusted` and `model` say what the plan and its verdict are."""
     if isinstance(payload, bytes):
         import cloudpickle
 
         payload = cloudpickle.loads(payload)
-    problem, name, options, at_deflection, density, chunk = payload
-    from .. import models
+    problem, spec, solver, at_deflection, density, chunk = payload
+    from ..cljm.batch import applies, curve
+    from ..planner import plan, solve_plan
 
-    model = models.get(name)
-    rows, steps = [], None
+    rows, steps = [], {}
     for design_id, values in chunk:
         row = {"design": design_id, **{P.column(k): v for k, v in values.items()}}
         try:
             trial = P.apply(problem, values)
-            if fast_applies(trial, name, options):
-                if steps is None:  # the landed load factors: the same for every design of this kind
-                    steps = model.solve(problem, options).load_factor
-                row.update(metrics(fast_curve(trial, options, steps), trial, None, at_deflection, density))
+            planned = plan(trial, spec, solver)
+            if applies(trial, planned.model, planned.options):
+                key = repr(planned.options)
+                if key not in steps:  # the landed load factors: the same for every design of this kind
+                    steps[key] = solve_plan(dataclasses.replace(planned, problem=problem)).load_factor
+                row.update(metrics(curve(trial, planned.options, steps[key]), trial, None, at_deflection, density))
+                row["trusted"] = planned.covers_path
             else:
-                row.update(result_row(model.solve(trial, options), trial, at_deflection, density))
+                result = solve_plan(planned)
+                row.update(result_row(result, trial, at_deflection, density))
+                row["trusted"] = bool(result.trusted)
+            row["model"] = planned.label
             row["error"] = ""
         except LayerjamError as exc:
             row.update({k: math.nan for k in METRICS})
-            row["error"] = str(exc)
+            row.update(trusted=False, model="", error=str(exc))
         rows.append(row)
     return rows
 
@@ -177,12 +183,13 @@ def run_chunk(payload) -> list[dict]:
 def sweep(problem, vary, model: str | None = None, options=None, samples: int | None = None, seed: int = 0,
           require=(), workers: int | None = None, scheduler: str | None = None, resume: bool = False,
           out=None, at_deflection: float | None = None, density: float = DEFAULT_DENSITY,
-          geometry: str | None = None, progress: bool = False, figures: bool = True):
+          progress: bool = False, figures: bool = True):
     """Solve every design and return a pandas DataFrame, one row per design (sorted by design number).
 
     `vary`: {key: spec text, list of values or Axis} (see `parse_vary`); `samples`: Latin hypercube size
-    instead of the grid (seeded by `seed`); `model`: a variant spec (default the finite-n continuum variant,
-    geometry `geometry` or 'small'); `require`: ['stiffness_range>=50', ...] marks `meets` and ranks `best.csv`;
+    instead of the grid (seeded by `seed`); `model`: "auto" (default) or a model or variant spec, and `options`
+    a mapping of [solver] keys, both planned per design as `layerjam run` plans a case (layerjam.planner);
+    `require`: ['stiffness_range>=50', ...] marks `meets` and ranks `best.csv`;
     `workers`: local processes (default the CPU count; 1 = serial); `scheduler`: 'tcp://HOST:PORT' of a Dask
     scheduler, or 'local' for a Dask LocalCluster of `workers` processes; `out`: a folder for designs.csv
     (designs.parquet with pyarrow), best.csv and the charts, written atomically, with the finished designs
@@ -191,27 +198,28 @@ def sweep(problem, vary, model: str | None = None, options=None, samples: int | 
     """
     import pandas as pd
 
-    from .. import models
+    from ..cljm.batch import applies
+    from ..planner import plan
 
     axes = [v if isinstance(v, Axis) else parse_vary(f"{k}={_spec_text(v)}") for k, v in dict(vary).items()]
     if not axes:
         raise InputError("--vary", "give at least one key to vary, such as pressure=20kPa:90kPa:8")
     requirements = parse_require(require)
-    chosen, opts, label = models.parse_variant(model or DEFAULT_MODEL, {"geometry": geometry or "small"})
-    if options is not None:
-        opts = options
-    if getattr(opts, "energy", False) is None and problem.is_monotonic:
-        opts = dataclasses.replace(opts, energy=False)
-    label = getattr(opts, "label", label)
+    spec = model or "auto"
+    solver = dict(options or {})
+    if problem.is_monotonic and "energy" not in solver and spec.partition(":")[0] == "cljm":
+        solver["energy"] = False  # the sweep needs no friction work on a monotonic path
     base = dataclasses.replace(problem, stations=())
+    planned = plan(base, spec, solver)  # the base design's plan: a bad model or key fails here, once
+    label = planned.label if spec != "auto" else f"auto (the base design: {planned.label})"
     todo = designs(axes, samples, seed)
-    state = _State(out, _fingerprint(base, chosen.name, opts, todo, at_deflection, density)) if out else None
+    state = _State(out, _fingerprint(base, spec, solver, todo, at_deflection, density)) if out else None
     done = state.load(resume) if state else {}
     pending = [(i, d) for i, d in enumerate(todo) if i not in done]
-    fast = fast_applies(base, chosen.name, opts)  # sets the chunk size only; each design is checked again
+    fast = applies(base, planned.model, planned.options)  # sets the chunk size only; each design is planned again
     size = FAST_CHUNK if fast else SLOW_CHUNK
     chunks = [pending[k:k + size] for k in range(0, len(pending), size)]
-    payloads = [(base, chosen.name, opts, at_deflection, density, c) for c in chunks]
+    payloads = [(base, spec, solver, at_deflection, density, c) for c in chunks]
     started = time.perf_counter()
     bar = _bar(len(todo), len(done), progress)
     try:
@@ -225,8 +233,7 @@ def sweep(problem, vary, model: str | None = None, options=None, samples: int | 
         bar.close()
     elapsed = time.perf_counter() - started
     table = pd.DataFrame([done[i] for i in range(len(todo))])
-    table["model"] = label
-    table["options"] = json.dumps(_non_default(opts), sort_keys=True)
+    table["options"] = json.dumps(solver, sort_keys=True, default=str)
     if requirements:
         table = _mark(table, requirements)
     table.attrs.update(time_s=elapsed, designs=len(todo), solved=len(pending), fast=fast, model=label)
@@ -240,11 +247,6 @@ def _spec_text(v) -> str:
     if isinstance(v, str):
         return v
     return ",".join(repr(float(x)) if not isinstance(x, int | np.integer) else str(int(x)) for x in v)
-
-
-def _non_default(options) -> dict:
-    return {f.name: getattr(options, f.name) for f in dataclasses.fields(options)
-            if getattr(options, f.name) != f.default}
 
 
 def _fingerprint(problem, name, options, todo, at_deflection, density) -> str:

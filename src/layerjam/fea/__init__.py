@@ -23,6 +23,7 @@ import time
 
 import numpy as np
 
+from ..capabilities import REGIMES, Capabilities, Claim
 from ..cljm.section import SectionLaw
 from ..errors import SolverError, UnsupportedFeatureError
 from ..models import Model
@@ -117,8 +118,15 @@ def _result(problem: Problem, options: FeaOptions, deck, parsed, output, start: 
     )
 
 
+CAPABILITIES = Capabilities(
+    large_geometry=frozenset({"cantilever"}), loads=frozenset({"tip_force", "point_forces", "force"}),
+    unpressed=False, surface=True, axial=False, speed=2, reference=True,
+    trust=(Claim(frozenset(REGIMES), "docs/VALIDATION.md: an independent FE check with frictional contact in small "
+                 "deflections (docs/fea.md)", geometries=frozenset({"small"})),
+           Claim(frozenset({"full jamming"}), "docs/VALIDATION.md, 'Large deflections': NLGEOM is a check before first "
+                 "slip only (docs/fea.md)", supports=frozenset({"cantilever"}), geometries=frozenset({"large"}))))
 MODEL = Model(name=NAME, options_type=FeaOptions, solve=solve,
               summary="CalculiX 2D FE with frictional contact between layers (any support; "
-                      "NLGEOM for the cantilever)")
+                      "NLGEOM for the cantilever)", capabilities=CAPABILITIES)
 
 __all__ = ["MODEL", "FeaOptions", "solve", "check_supported"]

@@ -13,11 +13,26 @@ Result extras (nodes = the element nodes, `Result.s`):
 - `elastic_energy`, `external_work` (steps,): stored elastic energy and work of the loads, N·mm.
 """
 
+from ..capabilities import REGIMES, Capabilities, Claim
 from ..models import Model
 from .options import LayersOptions
 from .solver import solve
 
+CAPABILITIES = Capabilities(
+    large_geometry=frozenset({"cantilever"}), large_loads=frozenset({"tip_force", "tip_moment", "distributed"}),
+    contact_laws=frozenset({"vacuum", "curvature"}), surface=True, speed=1, auto=True, reference=True,
+    trust=(
+        Claim(frozenset(REGIMES), "docs/VALIDATION.md: the reference in small deflections, within 0.3 % of "
+              "independent references (OpenSees) on cantilevers, three- and four-point bending, overhangs and "
+              "clamped beams", geometries=frozenset({"small"})),
+        Claim(frozenset({"full jamming"}), "tests/test_layers_large.py: the elastica in the stuck and frictionless "
+              "limits", supports=frozenset({"cantilever"}), geometries=frozenset({"large"})),
+        Claim(frozenset(REGIMES), "docs/VALIDATION.md, 'Large deflections': the reference there, with the curvature "
+              "law (an outside contact FE check agrees within 1 % past slip, issue 21)",
+              supports=frozenset({"cantilever"}), geometries=frozenset({"large"}),
+              variant=(("contact_pressure", "curvature"),)),
+    ))
 MODEL = Model("layers", LayersOptions, solve,
-              "layer-wise stick–slip FE model: n real layers, friction interfaces, any load path")
+              "layer-wise stick–slip FE model: n real layers, friction interfaces, any load path", CAPABILITIES)
 
 __all__ = ["MODEL", "LayersOptions", "solve"]

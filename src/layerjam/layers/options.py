@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 from ..options import check_options, option
@@ -19,8 +20,10 @@ AUTO_ELEMENTS, AUTO_MESH_ERROR = 200, 2e-3
 class LayersOptions:
     """Options of the `layers` model: n Euler–Bernoulli layers with elastic–perfectly-plastic interfaces."""
 
-    geometry: str = option("small", "'small': linear kinematics, loads on the initial shape; 'large': finite "
-                           "rotations of the shared centre line (cantilever)", choices=("small", "large"))
+    geometry: str = option("auto", "'small': linear kinematics, loads on the initial shape; 'large': finite "
+                           "rotations of the shared centre line (cantilever); 'auto' (default): large where the "
+                           "model has it (a cantilever without load.point_forces), small elsewhere, as in every "
+                           "model (layerjam.planner)", choices=("auto", "small", "large"))
     contact_pressure: str = option("vacuum", "interface pressure of the friction limit: 'vacuum' (μ·p) or "
                                    "'curvature' (μ·max(p_k, 0), p_k from the curved sheets' equilibrium)",
                                    choices=("vacuum", "curvature"))
@@ -45,9 +48,20 @@ class LayersOptions:
     def element_count(self, problem: Problem) -> int:
         """Elements along s: `elements`, or the automatic count of `problem` when it is 0 (the co-rotational mesh
         has no chord mode: its error is 6e-6 with 200 elements whatever n, docs/layers.md)."""
-        if self.elements or self.geometry == "large":
+        if self.elements or self.resolved(problem).geometry == "large":
             return self.elements or AUTO_ELEMENTS
         return automatic_elements(problem, AUTO_MESH_ERROR, AUTO_ELEMENTS)
+
+    def resolved(self, problem: Problem) -> LayersOptions:
+        """These options with geometry 'auto' resolved for `problem` by the declared capabilities (the planner's
+        rule)."""
+        if self.geometry != "auto":
+            return self
+        from ..capabilities import features
+        from . import CAPABILITIES
+
+        large = CAPABILITIES.refusal(features(problem), "large") is None
+        return dataclasses.replace(self, geometry="large" if large else "small")
 
     @property
     def label(self) -> str:

@@ -321,7 +321,7 @@ def illinois(slope, slope0: float, slope1: float) -> float:
 
 def solve(problem: Problem, options: LayersOptions | None = None, progress=None):
     """Solve `problem` with the layer-wise stick–slip model (see the package docstring)."""
-    options = options or LayersOptions()
+    options = (options or LayersOptions()).resolved(problem)
     if options.geometry == "large":
         from .large import solve as solve_large  # noqa: PLC0415 (large imports this module)
         return solve_large(problem, options, progress)

@@ -1,0 +1,264 @@
+"""One resolution step from a case to what is solved: model, options (geometry and contact law resolved), label
+and why, for every door (`layerjam run`, `compare`, `sweep`, `fit`, the demo, `validate`, `layerjam.solve`, the
+explorer). It reads each model's declared `Capabilities` (layerjam.capabilities) and nothing else.
+
+Rules (docs/case-files.md, "How a case is resolved"):
+- `model = "auto"` (the default): the fastest model that `auto` may pick whose declared trust covers the whole
+  load path — every regime, or only full jamming when the path stays below the first slip (the first-slip load of
+  a straight beam is the elastic one, the same in every model: `first_slip_factor`). If none does, the most
+  trusted one that can solve the case, marked untrusted.
+- `geometry = "auto"` (the default of `cljm` and `layers`): large where the model has large geometry for the
+  support and loads, small elsewhere (CalculiX's default stays "small": its NLGEOM is a full-jamming check).
+- `contact_pressure` not given: the curvature law in large geometry where the model has it for the path
+  (docs/VALIDATION.md, "Large deflections": the vacuum law alone is up to 49 % too soft past first slip there),
+  the vacuum law (the paper's) in small geometry.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Any
+
+from . import models
+from .capabilities import REGIMES, Features, features
+from .errors import InputError, UnsupportedFeatureError, shown
+from .options import parse_options, suggest
+from .problem import Problem
+
+FULL_JAMMING = REGIMES[0]
+#: a path whose peak stays below this fraction of the elastic first-slip load counts as never slipping (the
+#: large-geometry first slip comes later than the small-geometry one, so the margin only guards round-off)
+BELOW_FIRST_SLIP = 1 - 1e-9
+
+
+@dataclass(frozen=True)
+class Plan:
+    """What will be solved: `model` (registry name), `options` (its options, every automatic choice resolved),
+    `label` (for legends and tables), `reason` (why this model, geometry and contact law), `trusted_regimes` (where
+    the validation report trusts this model on this problem), `requested` (the model asked for: 'auto' or a
+    name), `first_slip_factor` (the elastic first-slip load factor where the planner needed it, else NaN)."""
+
+    problem: Problem
+    model: str
+    options: Any
+    label: str
+    reason: str
+    trusted_regimes: frozenset[str]
+    requested: str = "auto"
+    first_slip_factor: float = math.nan
+
+    @property
+    def geometry(self) -> str:
+        return getattr(self.options, "geometry", "small")
+
+    @property
+    def contact_pressure(self) -> str:
+        return getattr(self.options, "contact_pressure", "vacuum")
+
+    @property
+    def covers_path(self) -> bool:
+        """Whether the trust covers every regime the path can reach."""
+        return set(REGIMES) <= self.trusted_regimes or (
+            FULL_JAMMING in self.trusted_regimes and _below(self.problem, self.first_slip_factor))
+
+    def record(self) -> dict:
+        """The plan as summary.json writes it."""
+        return {"requested": self.requested, "model": self.model, "label": self.label, "geometry": self.geometry,
+                "contact_pressure": self.contact_pressure, "reason": self.reason,
+                "trusted_regimes": [r for r in REGIMES if r in self.trusted_regimes]}
+
+    def __repr__(self) -> str:
+        return f"Plan({self.model!r}, {self.label!r}: {self.reason})"
+
+
+def plan(problem: Problem, model: str = "auto", options=None) -> Plan:
+    """Resolve `problem` with `model` ('auto' or a registry name, variants as 'cljm:continuum') and `options`
+    (None, a mapping of [solver] keys, or a model's options dataclass, taken as given)."""
+    if not isinstance(problem, Problem):
+        raise InputError("problem", f"must be a layerjam.Problem, got {shown(problem)}")
+    if model is None:
+        model = "auto"
+    if not isinstance(model, str):
+        raise InputError("solver.model", f"must be a model name such as \"auto\" or \"layers\", got {shown(model)}")
+    facts = features(problem)
+    if model == "auto":
+        return _auto(problem, facts, _mapping(options, "auto"))
+    name = model.partition(":")[0]
+    spec = models.get(name)
+    if dataclasses.is_dataclass(options) and not isinstance(options, type):
+        if not isinstance(options, spec.options_type):
+            raise InputError("options", f"must be {spec.options_type.__name__} for model '{name}', got "
+                             f"{type(options).__name__}")
+        given, resolved = _given_fields(options), options
+    else:
+        given = _mapping(options, name)
+        for key in given:
+            if key not in _fields(spec.options_type):
+                raise InputError(f"solver.{key}", f"is not an option of model '{name}'"
+                                 f"{suggest(key, sorted(_fields(spec.options_type)))}")
+        _, given = models.variant_keys(model, given)
+        resolved = None
+    return _resolve(problem, facts, spec, given, resolved, requested=model)
+
+
+def _auto(problem: Problem, facts: Features, given: dict) -> Plan:
+    """The fastest auto candidate whose trust covers the path (see the module's rules)."""
+    candidates = sorted((models.get(n) for n in models.names() if models.declared(n).auto),
+                        key=lambda spec: spec.capabilities.speed)
+    plans, refusals = [], []
+    for spec in candidates:
+        foreign = sorted(set(given) - _fields(spec.options_type))
+        if foreign:
+            refusals.append(f"{spec.name}: has no option {', '.join(foreign)}")
+            continue
+        own = given
+        try:
+            candidate = _resolve(problem, facts, spec, own, None, requested="auto")
+        except UnsupportedFeatureError as exc:
+            refusals.append(f"{spec.name}: {exc}")
+            continue
+        if candidate.covers_path:
+            return candidate
+        plans.append(candidate)
+    if not plans and given and all("has no option" in r for r in refusals):
+        key = sorted(given)[0]
+        owner = models.owner_of(key)
+        raise InputError(f"solver.{key}", f"is an option of model '{owner}', which model = \"auto\" does not choose; "
+                         f"set solver.model = \"{owner}\"")
+    if not plans:
+        raise UnsupportedFeatureError("auto", "this case with any model that auto may choose",
+                                      "; ".join(refusals) or "no model is registered for auto")
+    best = max(plans, key=lambda p: (len(p.trusted_regimes), -models.get(p.model).capabilities.speed))
+    return dataclasses.replace(best, reason=best.reason + "; no model is trusted over the whole path here, so this "
+                               "answer is marked untrusted past first slip")
+
+
+def _resolve(problem: Problem, facts: Features, spec: models.Model, given: dict, resolved, requested: str) -> Plan:
+    """The plan of model `spec` with the [solver] keys `given` (or the options object `resolved`)."""
+    caps = spec.capabilities
+    fields = _fields(spec.options_type)
+    values = dict(given)
+    notes = []
+    if "geometry" in fields and values.get("geometry", _default(spec.options_type, "geometry")) == "auto":
+        values["geometry"] = "large" if caps.refusal(facts, "large") is None else "small"
+        notes.append(f"geometry '{values['geometry']}' (auto: " + (
+            "the model has large geometry here)" if values["geometry"] == "large" else
+            f"this model has no large geometry for support.type = '{facts.support}' with these loads)"))
+    geometry = values.get("geometry", "small")
+    if "contact_pressure" in fields and "contact_pressure" not in values:
+        law = "curvature" if geometry == "large" and _curvature_allowed(caps, facts, values) else "vacuum"
+        values["contact_pressure"] = law
+        notes.append(f"contact law '{law}' (" + ("the curvature law in large geometry, docs/VALIDATION.md)"
+                                                  if law == "curvature" else "the paper's vacuum law)"))
+    if resolved is None or values != given:
+        base = _given_fields(resolved) if resolved is not None else {}
+        options = parse_options(spec.options_type, {**base, **values}, section="solver")
+    else:
+        options = resolved
+    refusal = caps.refusal(facts, geometry, getattr(options, "contact_pressure", None))
+    if refusal is not None:
+        raise UnsupportedFeatureError(spec.name, refusal, advice_for(problem, spec.name))
+    trusted = caps.trusted_regimes(facts, options, geometry)
+    first = first_slip_factor(problem) if FULL_JAMMING in trusted and set(REGIMES) - trusted else math.nan
+    label = label_of(spec.name, options, problem)
+    why = _why(spec.name, trusted, problem, first, requested)
+    return Plan(problem, spec.name, options, label, "; ".join([why, *notes]), trusted, requested, first)
+
+
+def _why(name: str, trusted: frozenset[str], problem: Problem, first: float, requested: str) -> str:
+    if requested != "auto":
+        return f"model '{requested}' as requested"
+    if set(REGIMES) <= trusted:
+        return f"auto: '{name}' is the fastest model trusted in every regime on this case"
+    if FULL_JAMMING in trusted and _below(problem, first):
+        load = first * math.hypot(*problem.total_load)
+        return f"auto: '{name}' is trusted before first slip, and the path stays below it ({load:.4g} N)"
+    return f"auto: '{name}'"
+
+
+def _curvature_allowed(caps, facts: Features, values: dict) -> bool:
+    """Whether the curvature law is available to this model for this path and formulation."""
+    if "curvature" not in caps.contact_laws or (facts.cyclic and not caps.curvature_cycles):
+        return False
+    return values.get("formulation") != "paper"
+
+
+def first_slip_factor(problem: Problem) -> float:
+    """|load factor| of the first interface slip of a straight beam in small geometry: the first-slip shear of
+    the section law (Eq. 5; at y = ±δ/2 for odd n) over the largest |Q| per unit load factor, elastic redundants
+    included (classic.bounds); inf when no load makes a shear force, NaN for a curved beam (not known here)."""
+    from .classic.bounds import first_slip_shear, stations, unit_line
+    from .cljm.section import SectionLaw
+
+    if not problem.beam.is_straight or problem.support.load_transfer != "shared":
+        return math.nan
+    line = unit_line(problem, stations(problem, 401), "auto")
+    peak = float(max(abs(line.Q.max()), abs(line.Q.min())))
+    return first_slip_shear(SectionLaw.of(problem)) / peak if peak > 0 else math.inf
+
+
+def _below(problem: Problem, first: float) -> bool:
+    """Whether the whole path stays below the first-slip load factor `first`."""
+    return math.isfinite(first) and max(abs(a) for a in problem.path) < BELOW_FIRST_SLIP * first or first == math.inf
+
+
+def label_of(name: str, options, problem: Problem) -> str:
+    """A legend's name: 'finite-n (layers = 15)', 'layer-wise, large', 'CalculiX', … with the non-default choices
+    that matter (small/large geometry, curvature contact)."""
+    if name == "cljm":
+        return options.label.replace("finite-n", f"finite-n (layers = {problem.beam.layers})")
+    base = {"calculix": "CalculiX", "layers": "layer-wise", "classic": "classic bounds",
+            "sequential": "sequential slip"}.get(name, name)
+    extras = [text for text, on in (("large", getattr(options, "geometry", None) == "large"),
+                                    ("curvature contact", getattr(options, "contact_pressure", None) == "curvature"))
+              if on]
+    return f"{base}, {', '.join(extras)}" if extras else base
+
+
+def advice_for(problem: Problem, refused_by: str | None = None) -> str:
+    """Which models can solve `problem` (for a refusal's hint): only names a case would accept."""
+    facts = features(problem)
+    able = [n for n in models.names() if n != refused_by and models.declared(n).refusal(facts, "small") is None]
+    return f"models that solve this case: {', '.join(able)} (or model = \"auto\")" if able else ""
+
+
+def _mapping(options, name: str) -> dict:
+    if options is None:
+        return {}
+    if isinstance(options, dict):
+        return dict(options)
+    if name == "auto":
+        raise InputError("options", "with model = \"auto\" give the [solver] keys as a mapping such as "
+                         "{\"geometry\": \"small\"}, or name the model")
+    raise InputError("options", f"must be a mapping of [solver] keys or the model's options, got {shown(options)}")
+
+
+def _default(options_type, name: str):
+    return next(f.default for f in dataclasses.fields(options_type) if f.name == name)
+
+
+def _fields(options_type) -> set[str]:
+    return {f.name for f in dataclasses.fields(options_type)}
+
+
+def _given_fields(options) -> dict:
+    """Every field of an options object (all of them count as given)."""
+    return {f.name: getattr(options, f.name) for f in dataclasses.fields(options)}
+
+
+def solve_plan(plan: Plan, progress=None):
+    """Solve `plan` with its model; the finished Result (layerjam.result.finish: onsets, caveats, verdict)."""
+    from .errors import SolverError
+    from .result import finish
+
+    spec = models.get(plan.model)
+    try:
+        result = spec.solve(plan.problem, plan.options, progress=progress)
+    except SolverError as exc:
+        if exc.partial is not None:
+            finish(exc.partial, plan.model, plan.options, plan)
+            exc.partial.info["partial"] = True
+        raise
+    return finish(result, plan.model, plan.options, plan)
