@@ -47,7 +47,7 @@ def test_default_formulation_is_finite_n_and_old_spellings_map():
 def test_default_model_on_the_finger_is_within_2_percent_of_layers():
     problem = finger()
     default = lj.solve(problem, "cljm", CljmOptions(geometry="small"))
-    stack = lj.solve(problem, "layers")
+    stack = lj.solve(problem, "layers", {"geometry": "small"})
     assert default.deflection_at(force=1.2) == pytest.approx(stack.deflection_at(force=1.2), rel=0.02)
     # the paper's CLJM, no longer the default, is the 23-times-too-stiff answer of the issue
     paper = lj.solve(problem, "cljm", CljmOptions(geometry="small", formulation="paper"))

@@ -23,16 +23,17 @@ ALL_LOADS = frozenset({"tip_force", "tip_moment", "point_forces", "distributed",
 class Features:
     """The facts about a problem that capabilities and trust are declared against.
 
-    `support`: the support's case-file name; `loads`: the load kinds given; `uniform_shear`: the shear force is
-    uniform between every section and its nearest point of zero moment (no distributed load, one point-force
-    location: a cantilever's tip force, a three-point test's nose, one point force; not four-point bending, whose
-    noses bound a zero-shear zone); `overhangs`: the beam reaches beyond its two supports; `cyclic`: the path
+    `support`: the support's case-file name; `loads`: the load kinds given; `single_force`: one point force at
+    the tip of a cantilever or at mid-span between two supports, and no distributed load — the loads the
+    continuum section law is validated for (tests/test_planner.py: a cantilever's force at 3/4 of its length is
+    +198 % off past slip, a simply supported beam's at 3/10 of its span −24 %, four-point bending −58 %);
+    `overhangs`: the beam reaches beyond its two supports; `cyclic`: the path
     reverses; `straight`: no initial curvature; `shear_free`: no load makes a shear force (a tip moment alone);
     `surface`: supports and noses act on single sheets."""
 
     support: str
     loads: frozenset[str]
-    uniform_shear: bool
+    single_force: bool
     overhangs: bool
     cyclic: bool
     straight: bool
@@ -51,9 +52,11 @@ def features(problem) -> Features:
     places = {p.at for p in problem.point_loads}
     ends = support.ends(beam)
     overhangs = len(ends) == 2 and (ends[0] > 0 or ends[1] < beam.length)
+    where = beam.length if len(ends) == 1 else (ends[0] + ends[-1]) / 2  # the tip, or mid-span
+    central = len(places) == 1 and abs(next(iter(places)) - where) <= 1e-9 * beam.length
     return Features(
         support=support.type, loads=frozenset(kinds),
-        uniform_shear=not loads.has_distributed and len(places) <= 1,
+        single_force=not loads.has_distributed and central,
         overhangs=overhangs, cyclic=not problem.is_monotonic, straight=beam.is_straight,
         shear_free=not problem.point_loads and not loads.has_distributed,
         surface=support.load_transfer == "surface",
@@ -67,7 +70,7 @@ class Claim:
     """A regime of trust: the model (with `variant`: options with one value or one of several, e.g.
     formulation = "finite_n", if given) is right in
     `regimes` on `supports` in `geometries`, on problems with every feature flag of `requires` true and none of
-    `excludes` ('uniform_shear', 'overhangs', 'cyclic', 'straight', 'shear_free', 'surface', 'axial'), as
+    `excludes` ('single_force', 'overhangs', 'cyclic', 'straight', 'shear_free', 'surface', 'axial'), as
     `evidence` (a row or figure of docs/VALIDATION.md or a test) shows."""
 
     regimes: frozenset[str]

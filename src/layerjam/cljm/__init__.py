@@ -18,16 +18,16 @@ CAPABILITIES = Capabilities(
         Claim(frozenset(REGIMES), "docs/VALIDATION.md (FEA and experiment cases: finite-n within about 1 % of the "
               "layer-wise model through every regime; cycles: tests/test_consistent_vs_layers.py; three-point and "
               "clamped beams: tests/test_planner.py)", supports=_TWO_SUPPORTS, geometries=frozenset({"small"}),
-              variant=(("formulation", "finite_n"),), requires=frozenset({"uniform_shear", "straight"}),
+              variant=(("formulation", "finite_n"),), requires=frozenset({"single_force", "straight"}),
               excludes=frozenset({"overhangs"})),
         Claim(frozenset(REGIMES), "docs/VALIDATION.md, 'Large deflections': finite-n with the curvature law within "
               "2.1 % of the layer-wise model with it", supports=frozenset({"cantilever"}),
               geometries=frozenset({"large"}), variant=(("formulation", "finite_n"), ("contact_pressure", "curvature"),
                                                         ("shear_measure", ("auto", "outboard"))),
-              requires=frozenset({"uniform_shear", "straight"})),
+              requires=frozenset({"single_force", "straight"})),
         Claim(frozenset({"full jamming", "half slipping"}), "docs/VALIDATION.md: the continuum formulation in half "
               "slipping for many layers", supports=_TWO_SUPPORTS, geometries=frozenset({"small"}),
-              variant=(("formulation", "continuum"),), requires=frozenset({"uniform_shear", "straight"}),
+              variant=(("formulation", "continuum"),), requires=frozenset({"single_force", "straight"}),
               excludes=frozenset({"overhangs"})),
     ))
 MODEL = Model("cljm", CljmOptions, solve, "the paper's continuum layer jamming model (fast, analytical)",
