@@ -3,29 +3,16 @@ explorer, notebooks): plan it (layerjam.planner), solve it, keep what was asked 
 
 from __future__ import annotations
 
-import dataclasses
 from pathlib import Path
 
-from .compare import keep_profiles, refined, with_levels
+from .compare import refined
 from .config import Case
-from .planner import Plan, solve_plan
+from .planner import solve_plan
 
 
-def figure_plan(case: Case, figures: bool = True) -> Plan:
-    """The case's plan, asked to land on the load levels the figures draw (the shapes drawn are solved steps)."""
-    if not figures:
-        return case.plan
-    from .plot import shape_levels
-
-    problem = with_levels(case.problem, shape_levels(case.problem))
-    return dataclasses.replace(case.plan, problem=problem)
-
-
-def run_case(case: Case, figures: bool = True, progress=None):
-    """Solve `case` as `layerjam run` does: its plan (with the figures' load levels when `figures`), the profiles
-    kept at the requested load factors only. Returns the finished Result (layerjam.result.finish)."""
-    result = solve_plan(figure_plan(case, figures), progress)
-    return keep_profiles(result, case.problem)
+def run_case(case: Case, progress=None):
+    """Solve `case` as `layerjam run` does: its plan (layerjam.planner), the finished Result."""
+    return solve_plan(case.plan, progress)
 
 
 def write_run(result, out: str | Path, case: Case, figures: bool = True, measured=None, formats=("png",),

@@ -105,8 +105,7 @@ def cli():
 @_figure_options
 def run(case: Path, out: Path, no_figures: bool, data: Path | None, formats: str, dpi: int):
     """Solve the case file CASE and write its results into the folder OUT."""
-    from .app import figure_plan, write_run
-    from .compare import keep_profiles
+    from .app import write_run
     from .config import load_case
     from .export import check_target, save
 
@@ -115,7 +114,7 @@ def run(case: Path, out: Path, no_figures: bool, data: Path | None, formats: str
     kinds = _formats(formats)
     figures = parsed.output.figures and not no_figures
     try:
-        result = _solve(figure_plan(parsed, figures))
+        result = _solve(parsed.plan)
     except SolverError as exc:
         if exc.partial is None:
             raise
@@ -123,7 +122,6 @@ def run(case: Path, out: Path, no_figures: bool, data: Path | None, formats: str
         save(exc.partial, out, figures=False)
         click.echo(f"partial results (up to load factor {exc.load_factor:.4g}, marked partial) in {out}")
         raise
-    keep_profiles(result, parsed.problem)
     write_run(result, out, parsed, figures=figures, measured=_measured(data, [result]), formats=kinds, dpi=dpi)
     _report(result, out)
 
@@ -151,9 +149,7 @@ def compare(case: Path, specs: str | None, reference: str | None, out: Path, no_
         default_levels,
         deflection_table,
         format_table,
-        keep_profiles,
         reference_of,
-        with_levels,
     )
     from .config import load_case
     from .errors import UnsupportedFeatureError
@@ -164,17 +160,11 @@ def compare(case: Path, specs: str | None, reference: str | None, out: Path, no_
     kinds = _formats(formats)
     tokens = _split_models(specs or DEFAULT_MODELS)
     check_target(out)
-    levels = parsed.problem.profile_load_factors or tuple(default_levels(parsed.problem))
-    problem = with_levels(parsed.problem, levels)  # the tabulated loads are solved steps
-    profiled = problem
-    if parsed.output.figures and not no_figures:
-        from .plot import shape_levels
-
-        problem = with_levels(problem, shape_levels(problem))  # and so are the shapes drawn
+    levels = parsed.problem.profile_load_factors or tuple(default_levels(parsed.problem))  # solved steps
     results, skipped = [], []
     for spec in tokens:
         try:
-            planned = plan(problem, spec, _own_keys(parsed.solver, spec))
+            planned = plan(parsed.problem, spec, _own_keys(parsed.solver, spec))
             result = _solve(planned)
         except UnsupportedFeatureError as exc:
             if specs is not None:
@@ -186,7 +176,7 @@ def compare(case: Path, specs: str | None, reference: str | None, out: Path, no_
         if result.label in [r.label for r in results]:
             result.label = f"{result.label} [{spec}]"
         result.info["spec"] = spec
-        results.append(keep_profiles(result, profiled))
+        results.append(result)
     if not results:
         raise InputError("--models", "no model could solve the case: " + "; ".join(skipped))
     base = reference_of(results, reference)

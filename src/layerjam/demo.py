@@ -9,7 +9,7 @@ from pathlib import Path
 from . import models
 from .cases import caruso_strip, paper_experiment, paper_fea
 from .export import atomic_directory, slug, write_result
-from .result import finish
+from .planner import plan, solve_plan
 
 FEA_LOADS = (3.0, 4.0, 5.5)
 EXPERIMENT_LOADS = (1.0, 2.0, 3.0, 4.0)
@@ -78,21 +78,23 @@ def run_demo(out: Path, formats=("png",), dpi: int = 200) -> str:
     ]
     lines = []
     with atomic_directory(out) as work:
-        from .compare import advice, keep_profiles, refined, with_levels
-        from .plot import comparison_figures, shape_levels
+        from .compare import advice, refined
+        from .plot import comparison_figures
 
         for tag, title, problem, loads in cases:
             results = []
-            figured = with_levels(problem, shape_levels(problem))  # the shapes drawn are solved steps
-            for label, model, options in (_bending_variants() if tag == "three_point" else _variants()):
+            variants = [("default", "auto", None)]
+            variants += _bending_variants() if tag == "three_point" else _variants()
+            for label, model, options in variants:
                 started = time.perf_counter()
-                result = keep_profiles(finish(model.solve(figured, options), model.name, options), problem)
-                result.model = label
+                chosen = plan(problem, model if isinstance(model, str) else model.name, options)
+                result = solve_plan(chosen)
+                result.label = f"default: {chosen.label}" if model == "auto" else label
                 result.info["wall_time_s"] = time.perf_counter() - started
                 results.append(result)
                 folder = work / tag
                 folder.mkdir(exist_ok=True)
-                write_result(result, folder, figures=False, prefix=f"{slug(label)}_")
+                write_result(result, folder, figures=False, prefix=f"{slug(result.label)}_")
             limit = problem.beam.length / 2  # mm, where the curve figure stops
             comparison_figures(results, work / tag, deflection_limit=limit, formats=formats, dpi=dpi,
                                load_factors=problem.profile_load_factors, curves=[refined(r) for r in results])
@@ -101,10 +103,11 @@ def run_demo(out: Path, formats=("png",), dpi: int = 200) -> str:
             lines.append(f"  {'model':<34}" + "".join(f"{f'd({F:g} N)':>13}" for F in loads) + f"{'time':>11}")
             for r in results:  # the loads are requested levels of the problem: values at solved steps
                 cells = "".join(f"{r.deflection_at(force=F):>10.4f} mm" for F in loads)
-                lines.append(f"  {r.model:<34}{cells}{1e3 * r.info['wall_time_s']:>8.1f} ms")
-            notes = {r.model: r.flags + [hint for hint in (advice(r),) if hint] for r in results}
+                lines.append(f"  {r.label:<34}{cells}{1e3 * r.info['wall_time_s']:>8.1f} ms")
+            notes = {r.label: r.flags + [hint for hint in (advice(r),) if hint] for r in results}
             for label, text in notes.items():
-                (work / tag / f"{slug(label)}_notes.txt").write_text("\n".join(text) + "\n", encoding="utf-8")
+                if text:  # no empty notes files
+                    (work / tag / f"{slug(label)}_notes.txt").write_text("\n".join(text) + "\n", encoding="utf-8")
             lines.append(f"  notes: {sum(map(len, notes.values()))} in {tag}/*_notes.txt; {limit_note(results, limit)}")
         lines.append("deflections at the load point (mm), each at a solved step")
         (work / "summary.md").write_text("# layerjam demo\n\n```\n" + "\n".join(lines) + "\n```\n", encoding="utf-8")

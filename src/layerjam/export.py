@@ -171,17 +171,26 @@ def write_fields(result: Result, path: Path) -> None:
 
 
 def summary(result: Result) -> dict:
-    """The inputs as understood (N, mm, MPa) and the headline numbers of a result, JSON-ready."""
+    """The inputs as understood (N, mm, MPa) and the headline numbers of a result, JSON-ready: the model (registry
+    name), its label, whether it is trusted and the plan that chose it; first and full slip (N, null where not
+    reached or never, `never_slips` when no load makes a shear force), initial stiffness (N/mm), the deflection
+    at load factor 1 (mm); the section law's Q_slip and Q_max (N, Eq. 5-6)."""
     problem = result.problem
     beam = problem.beam
     loads = problem.loads
     states = result.fields.get("state")
     return _clean({
         "model": result.model,
+        "label": result.label,
+        "trusted": result.trusted,
+        "plan": result.info.get("plan"),
+        "first_slip_N": result.first_slip,
+        "full_slip_N": result.full_slip,
+        "never_slips": result.first_slip == math.inf,
+        "initial_stiffness_N_per_mm": result.initial_stiffness,
+        "deflection_mm": _deflection_at_one(result),
         "q_slip_N": result.q_slip,
         "q_max_N": result.q_max,
-        "first_slip_N": result.first_slip,
-        "initial_stiffness_N_per_mm": result.initial_stiffness,
         "inputs": {
             "beam": {"length_mm": beam.length, "width_mm": beam.width, "height_mm": beam.height,
                      "layers": beam.layers, "layer_thickness_mm": beam.layer_thickness,
@@ -207,6 +216,12 @@ def summary(result: Result) -> dict:
         "caveats": problem.caveats,
         "run_time_s": result.info.get("run_time_s"),
     })
+
+
+def _deflection_at_one(result: Result) -> float:
+    """Deflection at the load point (mm) at the first solved step at load factor 1 (the case's load), else NaN."""
+    hits = np.flatnonzero(np.abs(result.load_factor - 1.0) <= 1e-9)
+    return float(result.deflection[hits[0]]) if hits.size else math.nan
 
 
 def _support(problem) -> dict:

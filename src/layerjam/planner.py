@@ -50,6 +50,14 @@ class Plan:
     first_slip_factor: float = math.nan
 
     @property
+    def solved_problem(self) -> Problem:
+        """The problem as solved: asked to land on `landing_levels` too, so that every door (run with or without
+        figures, compare's table, a sweep, lj.solve) solves the very same steps."""
+        from .compare import with_levels
+
+        return with_levels(self.problem, landing_levels(self.problem))
+
+    @property
     def geometry(self) -> str:
         return getattr(self.options, "geometry", "small")
 
@@ -248,17 +256,30 @@ def _given_fields(options) -> dict:
     return {f.name: getattr(options, f.name) for f in dataclasses.fields(options)}
 
 
+def landing_levels(problem: Problem) -> tuple[float, ...]:
+    """The load factors every door lands on besides the case's own: a quarter, half, three quarters and all of
+    the path's peak (compare's table) and the round loads the figures draw (plot.shape_levels)."""
+    from .compare import default_levels
+    from .plot import shape_levels
+
+    return tuple(dict.fromkeys((*map(float, default_levels(problem)), *shape_levels(problem))))
+
+
 def solve_plan(plan: Plan, progress=None):
-    """Solve `plan` with its model; the finished Result (layerjam.result.finish: onsets, caveats, verdict)."""
+    """Solve `plan` with its model on `plan.solved_problem`; the finished Result (layerjam.result.finish:
+    onsets, caveats, verdict) of `plan.problem`, with the profiles at its requested load factors only."""
+    from .compare import keep_profiles
     from .errors import SolverError
     from .result import finish
 
     spec = models.get(plan.model)
     try:
-        result = spec.solve(plan.problem, plan.options, progress=progress)
+        result = spec.solve(plan.solved_problem, plan.options, progress=progress)
     except SolverError as exc:
         if exc.partial is not None:
-            finish(exc.partial, plan.model, plan.options, plan)
+            exc.partial.problem = plan.problem
+            finish(keep_profiles(exc.partial, plan.problem), plan.model, plan.options, plan)
             exc.partial.info["partial"] = True
         raise
-    return finish(result, plan.model, plan.options, plan)
+    result.problem = plan.problem
+    return finish(keep_profiles(result, plan.problem), plan.model, plan.options, plan)

@@ -10,12 +10,13 @@ solved steps; near slip onsets those steps are as fine as the model's own step c
 from __future__ import annotations
 
 import functools
+import math
 from pathlib import Path
 
 import numpy as np
 
 from .export import slug
-from .result import FULL_SLIPPING, HALF_SLIPPING, STATE_NAMES, Result
+from .result import STATE_NAMES, Result
 
 FORMATS = ("png", "svg", "pdf")
 COLUMN = 3.5  # in, one journal column
@@ -67,27 +68,30 @@ def _axis_label(result: Result) -> str:
 
 def name_of(result: Result) -> str:
     """The legend's name of a result (the finite-n variant with its number of layers)."""
-    if result.model.startswith("finite-n") and "(layers" not in result.model:
-        return result.model.replace("finite-n", f"finite-n (layers = {result.problem.beam.layers})", 1)
-    return result.model
+    name = result.label or result.model
+    if name.startswith("finite-n") and "(layers" not in name:
+        return name.replace("finite-n", f"finite-n (layers = {result.problem.beam.layers})", 1)
+    return name
 
 
-def onsets(result: Result) -> tuple[int | None, int | None]:
-    """Solved steps of the first branch where the first interface slips and where some section first slips
-    fully (from `first_slip` where known, else the section states); None where not reached or not recorded."""
+def onsets(result: Result) -> tuple[tuple[float, float] | None, tuple[float, float] | None]:
+    """(deflection mm, load) of the first-slip and full-slip onsets on the first branch: at `result.first_slip`
+    and `result.full_slip` (the numbers printed and written, layerjam.verdict), on the drawn polyline of solved
+    steps; None where the branch does not reach them."""
     end = result.branches()[0][1]
-    first = full = None
-    if np.isfinite(result.first_slip) and result.first_slip != 0:
-        past = np.flatnonzero(np.abs(result.load[:end + 1]) >= abs(result.first_slip) * (1 - 1e-9))
-        first = int(past[0]) if past.size else None
-    states = result.fields.get("state")
-    if states is not None and states.size:
-        worst = np.max(states[:end + 1], axis=1)
-        if first is None and np.any(worst >= HALF_SLIPPING):
-            first = int(np.argmax(worst >= HALF_SLIPPING))
-        if np.any(worst >= FULL_SLIPPING):
-            full = int(np.argmax(worst >= FULL_SLIPPING))
-    return first, full
+    load, deflection = np.abs(result.load[:end + 1]), result.deflection[:end + 1]
+    scale = applied_load(result)[1] / max(float(np.hypot(*result.problem.total_load)), 1e-300)
+    points = []
+    for value in (result.first_slip, result.full_slip):
+        inside = math.isfinite(value) and value != 0 and load.size > 1 and abs(value) <= load.max() * (1 + 1e-9)
+        k = int(np.searchsorted(load, abs(value) * (1 - 1e-9))) if inside else 0
+        if not inside or k == 0 or k >= load.size:
+            points.append(None)
+            continue
+        w = (abs(value) - load[k - 1]) / (load[k] - load[k - 1]) if load[k] > load[k - 1] else 1.0
+        d = deflection[k - 1] + w * (deflection[k] - deflection[k - 1])
+        points.append((float(d), math.copysign(abs(value), result.load[k]) * scale))
+    return points[0], points[1]
 
 
 @_styled
@@ -100,9 +104,9 @@ def plot_curve(results: list[Result] | Result, ax=None, reference=None, deflecti
     for k, r in enumerate(listed):
         load = r.load_factor * applied_load(r)[1]
         ax.plot(r.deflection, load, label=name_of(r), color=f"C{k}", linestyle=STYLES[k % len(STYLES)])
-        for step, marker in zip(onsets(r), ("o", "D"), strict=True):
-            if step is not None:
-                ax.plot(r.deflection[step], load[step], marker, color=f"C{k}", ms=4, mfc="white", mew=1.0)
+        for point, marker in zip(onsets(r), ("o", "D"), strict=True):
+            if point is not None:
+                ax.plot(*point, marker, color=f"C{k}", ms=4, mfc="white", mew=1.0)
     for label, d, f in reference or []:
         ax.plot(d, f, "k.", ms=3, label=label)
     ax.plot([], [], "o", color="0.4", ms=4, mfc="white", label="first slip")
@@ -298,7 +302,7 @@ def comparison_figures(results: list[Result], folder: Path, prefix: str = "", re
     ax = plot_curve(curves or results, reference=reference, deflection_limit=deflection_limit)
     save(ax.figure, "curve")
     for r in results:
-        tag = "" if len(results) == 1 else f"_{slug(r.model)}"
+        tag = "" if len(results) == 1 else f"_{slug(r.label or r.model)}"
         save(plot_shapes(r).figure, f"shapes{tag}")
         save(plot_state_map(r).figure, f"states{tag}")
     if any(r.profiles for r in results):

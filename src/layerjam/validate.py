@@ -16,10 +16,10 @@ from pathlib import Path
 
 import numpy as np
 
-from . import models
 from .cases import caruso_strip, paper_experiment, paper_fea
 from .errors import LayerjamError, SolverError, UnsupportedFeatureError
 from .export import atomic_directory
+from .planner import plan, solve_plan
 from .result import Result
 from .statics import statics
 
@@ -181,11 +181,10 @@ def solve_variants(tag: str, problem, variants: list[Variant], log) -> tuple[lis
     case is a note; a solver that stops part-way keeps its partial result as a row and says where it stopped."""
     solved, failures, skipped = [], [], []
     for v in variants:
-        model = models.get(v.model)
         log(f"{tag}: {v.label} …")
         started = time.perf_counter()
         try:
-            result = model.solve(problem, model.options_type(**v.options))
+            result = solve_plan(plan(problem, v.model, dict(v.options)))
         except UnsupportedFeatureError as exc:  # the model does not cover this case: a note, not a row
             skipped.append(f"{v.label}: {exc}")
             log(f"{tag}: {v.label} skipped: {exc}")
@@ -200,7 +199,7 @@ def solve_variants(tag: str, problem, variants: list[Variant], log) -> tuple[lis
             failures.append(f"{v.label}: {exc}")
             log(f"{tag}: {v.label} failed: {exc}")
             continue
-        result.model = v.label
+        result.label = v.label
         result.info["wall_time_s"] = time.perf_counter() - started
         solved.append((v, result))
     return solved, failures, skipped

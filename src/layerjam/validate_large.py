@@ -115,7 +115,7 @@ def large_section(case: LargeCase, solved, failures: list[str], skipped: list[st
                 continue
             ratio = r.interface_pressure(int(step[0]))[1] / case.problem.pressure
             cells.append(f"{ratio.max():.2f} / {ratio.min():.2f}")
-        lines.append(f"| {r.model} | " + " | ".join(cells) + " |")
+        lines.append(f"| {r.label} | " + " | ".join(cells) + " |")
     lines += ["", f"![contact pressure](images/validation/{case.tag}_pressure.png)", ""]
     lines += [f"Not solved, does not apply: {note}" for note in skipped] + ([""] if skipped else [])
     lines += [f"Stopped or failed: {failure}" for failure in failures] + ([""] if failures else [])

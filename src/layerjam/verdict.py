@@ -117,7 +117,7 @@ def trusted_at(result: Result, regime: str | None, load_factor: float | None = N
     if load_factor is None:
         return False
     first_bad = abs(result.load_factor[bad[0]])
-    return abs(load_factor) < first_bad * (1 - 1e-12)
+    return bool(abs(load_factor) < first_bad * (1 - 1e-12))
 
 
 def reached(result: Result) -> list[str]:

@@ -299,11 +299,16 @@ class LargeHistory:
 
     def first_slip(self, load: np.ndarray, tau: np.ndarray, limit: np.ndarray) -> float:
         """Load of the first slip: linear from the last step with every point stuck (the stuck response is
-        proportional to the load there), NaN if nothing slips."""
+        nearly proportional to the load there), also beyond the path's end when nothing slips within it (as every
+        model predicts it, layerjam.verdict); inf if no interface is sheared."""
         slipping = np.abs(tau) >= (1 - SLIP_TOLERANCE) * limit
         hit = np.flatnonzero(slipping.any(axis=(1, 2)) & (np.arange(len(load)) > 0))
         if hit.size == 0:
-            return float("nan")
+            rising = np.abs(load[1:]) > np.abs(load[:-1])  # the first branch ends where |load| stops growing
+            k = int(np.argmin(rising)) if not rising.all() else len(load) - 1
+            with np.errstate(divide="ignore"):
+                ratio = np.min(np.where(np.abs(tau[k]) > 0, limit[k] / np.abs(tau[k]), np.inf))
+            return float(load[k] * ratio) if np.isfinite(ratio) else float("inf")
         k = int(hit[0])
         if k == 1:
             return float(load[1])
