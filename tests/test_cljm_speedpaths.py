@@ -8,7 +8,7 @@ import pytest
 from layerjam import Beam, Cantilever, Loads, PointLoad, Problem
 from layerjam.cljm import CljmOptions
 from layerjam.cljm.solver import _Run
-from layerjam.forces import centre_line, internal_forces
+from layerjam.statics import centre_line, internal_forces
 
 
 def _loaded_run(formulation: str) -> _Run:

@@ -67,7 +67,7 @@ def test_clamped_point_load_and_distributed_loads():
 
 
 def test_cantilever_statics_equal_the_large_geometry_forces_on_the_straight_shape():
-    from layerjam.forces import internal_forces
+    from layerjam.statics import internal_forces
 
     loads = lj.Loads(tip_force=(0.3, -2.0), distributed=(0.0, -0.01), tip_moment=5.0)
     problem = lj.Problem(beam=BEAM, pressure=0.068, loads=loads)

@@ -2,19 +2,20 @@
 the deflection w(s) that meet the support conditions, and the compatibility conditions that fix the redundants of
 an indeterminate support.
 
-θ' = κ and w' = θ (κ = M/EI for an elastic section with the convention of MODEL-NOTES: M > 0 sagging). The
-cantilever holds θ = w = 0 at s = 0; two supports hold w = 0 at s = a and s = b, and `clamped` holds θ = 0 at both
-too, which its two support moments must make true: θ(b) − θ(a) = ∫_a^b κ ds = 0 and
-w(b) − w(a) − θ(a)·(b − a) = ∫_a^b κ·(b − ξ) dξ = 0. Units: s, w in mm, κ in 1/mm, θ in rad.
+θ' = κ and w' = θ (κ = M/EI for an elastic section with the convention of MODEL-NOTES: M > 0 sagging). A
+cantilevered support holds θ = w = 0 at s = 0; two supports hold w = 0 at s = a and s = b, and clamps (θ in
+`Support.holds`) hold θ = 0 at both too, which their two support moments (`Support.redundants`) must make true:
+θ(b) − θ(a) = ∫_a^b κ ds = 0 and w(b) − w(a) − θ(a)·(b − a) = ∫_a^b κ·(b − ξ) dξ = 0. Units: s, w in mm, κ in
+1/mm, θ in rad.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .forces import cumulative
-from .problem import Beam, Clamped, Support
-from .statics import Statics
+from .beam import Beam
+from .statics import Statics, cumulative
+from .supports import Support
 
 
 def elastic_line(s: np.ndarray, kappa: np.ndarray, support: Support, beam: Beam) -> tuple[np.ndarray, np.ndarray]:
@@ -24,11 +25,10 @@ def elastic_line(s: np.ndarray, kappa: np.ndarray, support: Support, beam: Beam)
     kappa = np.asarray(kappa, dtype=float)
     theta = _cumulative_last(kappa, s)
     w = _cumulative_last(theta, s)
-    ends = support.ends(beam)
-    if len(ends) == 1:  # cantilever: clamped at s = ends[0] = 0
+    if support.cantilevered:  # clamped at s = 0, where both integrals start at 0
         return theta, w
-    a, b = ends
-    if isinstance(support, Clamped):  # held at both clamps: the overhangs stay put, the span starts level at a
+    a, b = support.ends(beam)
+    if "theta" in support.holds:  # held at both clamps: the overhangs stay put, the span starts level at a
         inside = (s >= a) & (s <= b)
         theta = np.where(inside, theta - _at(theta, s, a)[..., None], 0.0)
         w = _cumulative_last(theta, s)
@@ -39,9 +39,10 @@ def elastic_line(s: np.ndarray, kappa: np.ndarray, support: Support, beam: Beam)
 
 
 def compatibility(s: np.ndarray, kappa: np.ndarray, support: Support, beam: Beam) -> np.ndarray:
-    """Residuals that an indeterminate support needs to vanish (clamped: [∫_a^b κ ds, ∫_a^b κ·(b − ξ) dξ], in rad
-    and mm); an empty array for determinate supports."""
-    if not isinstance(support, Clamped):
+    """Residuals that the redundants of a support must make vanish (its clamps' support moments: [∫_a^b κ ds,
+    ∫_a^b κ·(b − ξ) dξ], in rad and mm, the rotation and deflection of the second clamp relative to the first);
+    an empty array for a statically determinate support."""
+    if support.statically_determinate:
         return np.zeros(np.shape(kappa)[:-1] + (0,))
     a, b = support.ends(beam)
     theta = _cumulative_last(np.asarray(kappa, dtype=float), s)

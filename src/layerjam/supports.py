@@ -6,6 +6,7 @@ instead of testing its class. Units: arc lengths s in mm, forces in N.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 from .beam import Beam, Loads, PointLoad, _positive
 from .errors import InputError, shown
@@ -23,21 +24,37 @@ class Constraint:
 
 
 LOAD_TRANSFERS = ("shared", "surface")
+#: an overhang shorter than this (relative to the beam's length) is none: a span equal to the length in other units
+OVERHANG_TOLERANCE = 1e-12
 
 
 @dataclass(frozen=True)
 class Support:
     """How the beam is held. `load_transfer`: 'shared' (supports and point loads act on all sheets equally, as
     through the whole section) or 'surface' (a roller acts on the bottom sheet and a loading nose on the top
-    sheet; only models that represent single sheets accept it)."""
+    sheet; only models that represent single sheets accept it).
+
+    What a model asks instead of testing the class (`type` is the case-file name, for messages and files only):
+    `holds` (the DOFs held at every support: 'w' deflection, 'theta' rotation, 'u' axial displacement),
+    `cantilevered` (one clamp at s = 0 and a free tip), `large_geometry` (whether the large-geometry kinematics
+    exist for it), `redundants` (the redundant reactions, in the order of `statics.Statics.redundants`)."""
 
     load_transfer: str = "shared"
-    type = "support"
+    type: ClassVar[str] = "support"
+    holds: ClassVar[tuple[str, ...]] = ()
+    cantilevered: ClassVar[bool] = False
+    large_geometry: ClassVar[bool] = False
+    redundants: ClassVar[tuple[str, ...]] = ()
 
     def __post_init__(self):
         if self.load_transfer not in LOAD_TRANSFERS:
             raise InputError("support.load_transfer", f"must be one of 'shared', 'surface', got "
                              f"{shown(self.load_transfer)}")
+
+    @property
+    def statically_determinate(self) -> bool:
+        """Whether statics alone gives the internal forces (no redundants)."""
+        return not self.redundants
 
     def check(self, beam: Beam, loads: Loads) -> None:
         """Raise InputError for loads or dimensions this support cannot take."""
@@ -46,8 +63,35 @@ class Support:
         """Arc lengths of the supports, mm."""
         return (0.0,)
 
+    def overhangs(self, beam: Beam) -> tuple[float, float]:
+        """Lengths of the beam beyond the first and the last support, mm (a cantilever's free part is no
+        overhang: (0, 0))."""
+        return 0.0, 0.0
+
+    def has_overhangs(self, beam: Beam) -> bool:
+        """Whether the beam reaches beyond a support by more than 1e-12 of its length."""
+        return max(self.overhangs(beam)) > OVERHANG_TOLERANCE * beam.length
+
+    def noses(self, beam: Beam) -> tuple[float, ...]:
+        """Arc lengths of a test machine's loading noses, mm (none without a machine)."""
+        return ()
+
+    def clamps(self, beam: Beam) -> Support:
+        """The beam held by clamps (w, θ, u) at these supports: a cantilever is itself, two supports are
+        `Clamped` of the same span (what stuck overhangs make of the supports)."""
+        return self
+
+    def uniform_shear(self, beam: Beam, loads: Loads) -> bool:
+        """Whether the shear force of a straight beam is uniform between every section and its nearest point of
+        zero moment: no distributed load and every point force at one place (four-point bending is not: its
+        noses bound a zone without shear)."""
+        return not loads.has_distributed and len({p.at for p in self.point_loads(beam, loads)}) <= 1
+
     def constraints(self, beam: Beam) -> tuple[Constraint, ...]:
-        raise NotImplementedError
+        """The support conditions: `holds` at every support, on all sheets; with load_transfer 'surface' a
+        support that holds no rotation (a roller) acts on the bottom sheet."""
+        sheets = "bottom" if self.load_transfer == "surface" and "theta" not in self.holds else "all"
+        return tuple(Constraint(s, self.holds, sheets) for s in self.ends(beam))
 
     def point_loads(self, beam: Beam, loads: Loads) -> tuple[PointLoad, ...]:
         """Every point force at load factor 1, including a cantilever's tip force and a machine's noses."""
@@ -59,15 +103,15 @@ class Cantilever(Support):
     """All sheets clamped at s = 0, free at s = L (the default)."""
 
     type = "cantilever"
+    holds = ("w", "theta", "u")
+    cantilevered = True
+    large_geometry = True
 
     def check(self, beam: Beam, loads: Loads) -> None:
         if loads.force:
             raise InputError("load.force", "is the machine force of a three- or four-point bending test; for a "
                              "cantilever give load.tip_force")
         _check_points(loads, 0.0, beam.length)
-
-    def constraints(self, beam: Beam) -> tuple[Constraint, ...]:
-        return (Constraint(0.0, ("w", "theta", "u"), "all"),)
 
     def point_loads(self, beam: Beam, loads: Loads) -> tuple[PointLoad, ...]:
         tip = (PointLoad(beam.length, loads.tip_force),) if loads.tip_force != (0.0, 0.0) else ()
@@ -95,6 +139,13 @@ class SimplySupported(Support):
         overhang = (beam.length - self.span_of(beam)) / 2
         return overhang, beam.length - overhang
 
+    def overhangs(self, beam: Beam) -> tuple[float, float]:
+        a, b = self.ends(beam)
+        return a, beam.length - b
+
+    def clamps(self, beam: Beam) -> Support:
+        return Clamped(span=self.span_of(beam))
+
     def check(self, beam: Beam, loads: Loads) -> None:
         if self.span_of(beam) > beam.length * (1 + 1e-12):
             raise InputError("support.span", f"must not exceed beam.length = {beam.length:g} mm, got "
@@ -108,10 +159,6 @@ class SimplySupported(Support):
                              f"support.type = '{self.type}' give load.point_forces")
         _check_points(loads, *self.ends(beam))
 
-    def constraints(self, beam: Beam) -> tuple[Constraint, ...]:
-        sheets = "bottom" if self.load_transfer == "surface" else "all"
-        return tuple(Constraint(s, self.holds, sheets) for s in self.ends(beam))
-
 
 @dataclass(frozen=True)
 class Clamped(SimplySupported):
@@ -119,9 +166,11 @@ class Clamped(SimplySupported):
 
     type = "clamped"
     holds = ("w", "theta", "u")
+    #: the support moments at s = a and s = b (N·mm); an axial load would be a third (not represented)
+    redundants = ("M_a", "M_b")
 
-    def constraints(self, beam: Beam) -> tuple[Constraint, ...]:
-        return tuple(Constraint(s, self.holds, "all") for s in self.ends(beam))
+    def clamps(self, beam: Beam) -> Support:
+        return self
 
 
 @dataclass(frozen=True)
@@ -131,7 +180,6 @@ class ThreePointBending(SimplySupported):
     type = "three_point"
 
     def noses(self, beam: Beam) -> tuple[float, ...]:
-        """Arc lengths of the loading noses, mm."""
         return (beam.length / 2,)
 
     def check(self, beam: Beam, loads: Loads) -> None:

@@ -11,10 +11,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import UnsupportedFeatureError
-from ..forces import cumulative
 from ..kinematics import elastic_line, elastic_redundants
 from ..problem import Problem
-from ..statics import statics
+from ..statics import cumulative, statics
 
 
 @dataclass(frozen=True)

@@ -30,12 +30,11 @@ import numpy as np
 from scipy.linalg.lapack import dgbsv
 
 from ..errors import SolverError, UnsupportedFeatureError
-from ..forces import centre_line, cumulative, internal_forces, point_section
 from ..kinematics import compatibility, elastic_line, elastic_redundants
-from ..problem import Cantilever, Clamped, Loads, Problem
+from ..problem import Loads, Problem
 from ..result import Profile, Result
 from ..schedule import is_requested, legs
-from ..statics import Statics, statics
+from ..statics import Statics, centre_line, cumulative, internal_forces, point_section, statics
 from . import fast, formulations
 from .options import CljmOptions
 
@@ -59,7 +58,7 @@ def solve(problem: Problem, options: CljmOptions | None = None, progress=None) -
     """Solve `problem` with the continuum layer jamming model; see the module docstring."""
     options = options or CljmOptions()
     if options.geometry == "auto":
-        geometry = "large" if isinstance(problem.support, Cantilever) else "small"
+        geometry = "large" if problem.support.large_geometry else "small"
         options = dataclasses.replace(options, geometry=geometry)
     if options.shear_measure == "auto":
         options = dataclasses.replace(options, shear_measure=_shear_measure(problem, options))
@@ -77,26 +76,24 @@ def _shear_measure(problem: Problem, options: CljmOptions) -> str:
     derived on a straight cantilever under a tip force, where Q is uniform and equals its mean out to the load; on
     the bent beam Q = F·cos θ varies, and the mean is what sets the sheets' friction forces accumulated from the
     load (the finite-n variant then meets the layer-wise model in large geometry: docs/cljm.md)."""
-    loads = problem.loads
-    single = not loads.has_distributed and len({p.at for p in problem.point_loads}) <= 1
-    large = options.geometry == "large" and isinstance(problem.support, Cantilever)
+    support = problem.support
+    single = support.uniform_shear(problem.beam, problem.loads)
+    large = options.geometry == "large" and support.cantilevered
     return "outboard" if large and single and options.formulation != "paper" else "local"
 
 
 def _check_supported(problem: Problem, options: CljmOptions) -> None:
     support = problem.support
-    if options.shear_measure == "outboard" and not isinstance(support, Cantilever):
+    if options.shear_measure == "outboard" and not support.cantilevered:
         raise UnsupportedFeatureError("cljm", f"shear_measure = 'outboard' with support.type = '{support.type}'",
                                       'set solver.shear_measure = "local" (the outboard mean is a cantilever\'s)')
     if support.load_transfer != "shared":
         raise UnsupportedFeatureError("cljm", "support.load_transfer = 'surface' (a continuum section has no "
                                       "single outer sheet)", "use load_transfer = 'shared' or model = 'layers'")
-    if isinstance(support, Cantilever):
-        return
-    if options.geometry == "large":
+    if options.geometry == "large" and not support.large_geometry:
         raise UnsupportedFeatureError("cljm", f"geometry = 'large' with support.type = '{support.type}'",
                                       'set solver.geometry = "small" (or use the cantilever)')
-    if not problem.beam.is_straight:
+    if not problem.beam.is_straight and not support.cantilevered:  # the forces on a curved shape: a cantilever's
         raise UnsupportedFeatureError("cljm", f"an initially curved beam with support.type = '{support.type}'",
                                       "give a straight beam (or use the cantilever)")
 
@@ -183,8 +180,8 @@ class _Run:
         self.unit_shear = float(np.max(np.abs(unit_shear)))
         if options.overhangs == "restrain" and self._has_overhangs():
             # the clamps' support moments act on the span's bending only: statics keeps Q (Caruso et al.)
-            clamps = unit_statics(dataclasses.replace(problem, support=Clamped(span=problem.support.span_of(beam)),
-                                                      loads=Loads()), self.s)
+            clamps = unit_statics(dataclasses.replace(problem, support=problem.support.clamps(beam), loads=Loads()),
+                                  self.s)
             self.basis = tuple((np.zeros_like(self.s), mk) for _, _, mk in clamps.redundants)
             self.redundant_rate = np.zeros(2)
             self.restrain_at = self.form.first_onset / self.unit_shear if self.unit_shear else np.inf
@@ -244,7 +241,7 @@ class _Run:
 
     def _has_overhangs(self) -> bool:
         support, beam = self.problem.support, self.problem.beam
-        return not isinstance(support, Cantilever | Clamped) and support.ends(beam)[0] > 0
+        return support.statically_determinate and support.has_overhangs(beam)  # clamps hold their overhangs
 
     def _restraint_level(self, direction: float) -> float | None:
         """The load factor of first slip while the overhangs' restraint waits for it (option overhangs)."""
@@ -546,8 +543,7 @@ class _Run:
         With the paper's tangent law and the explicit rule the increment is linear in R: one update."""
         old, origin, form = self.state, self.branches[-1], self.form
         beam = self.problem.beam
-        support = self.problem.support if isinstance(self.problem.support, Clamped) else \
-            Clamped(span=self.problem.support.span_of(beam))
+        support = self.problem.support.clamps(beam)
         R = old["R"] + (alpha - self.alpha) * self.redundant_rate
         previous = np.inf
         for _ in range(self.options.max_iterations):

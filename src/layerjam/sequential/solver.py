@@ -20,7 +20,7 @@ import numpy as np
 from ..classic.bounds import stations, unit_line
 from ..cljm.section import SectionLaw
 from ..errors import UnsupportedFeatureError
-from ..problem import Cantilever, Clamped, FourPointBending, Loads, PointLoad, ThreePointBending
+from ..problem import Loads, PointLoad
 from ..result import Result
 from ..schedule import TOLERANCE, legs
 from .events import deflection_increments, event_shears, stage_inertias
@@ -48,7 +48,7 @@ def solve(problem, options, progress=None) -> Result:
         # mm per N of half-load in each stage; the free sheets: 2·S³/(factor·E·n·b·δ³/12)
         compliance = np.append(increments / shears, 2 * span**3 / (factor * modulus * inertias[-1]))
         shear_per_load = 0.5  # the span's shear is half the machine force
-        later = _clamped_shape(problem, span, s) if factor == 192 else _shape(problem, s)
+        later = _clamped_shape(problem, s) if factor == 192 else _shape(problem, s)
     else:
         compliance = beam.length**3 / (3 * modulus * inertias)  # PEERS.md cantilever reduction
         shear_per_load = 1.0
@@ -105,7 +105,8 @@ def solve(problem, options, progress=None) -> Result:
 def _check(problem, options) -> bool:
     """True for three-point bending, False for the tip-loaded cantilever; UnsupportedFeatureError otherwise."""
     beam, support, loads = problem.beam, problem.support, problem.loads
-    if isinstance(support, FourPointBending) or not isinstance(support, ThreePointBending | Cantilever):
+    bending = len(support.noses(beam)) == 1  # three-point bending: one nose at mid-span
+    if not (bending or support.cantilevered):
         raise UnsupportedFeatureError(NAME, f"support.type = '{support.type}'", "it covers three-point bending "
                                       "and the tip-loaded cantilever; use model 'classic' or 'layers'")
     if beam.layers % 2:
@@ -117,21 +118,23 @@ def _check(problem, options) -> bool:
     if loads.has_distributed or loads.points or loads.tip_moment or loads.tip_force[0]:
         raise UnsupportedFeatureError(NAME, "distributed loads, point forces, tip moments or axial forces",
                                       "give load.force (three-point bending) or a transverse load.tip_force")
-    bending = isinstance(support, ThreePointBending)
-    if bending and options.overhangs == "clamps" and support.span_of(beam) >= beam.length * (1 - 1e-12):
+    if bending and options.overhangs == "clamps" and not support.has_overhangs(beam):
         raise UnsupportedFeatureError(NAME, "overhangs = 'clamps' on a beam without overhangs (span = length)",
                                       "set solver.overhangs = \"supports\"")
     return bending
 
 
-def _clamped_shape(problem, span: float, s) -> tuple[np.ndarray, np.ndarray]:
-    """`_shape` of the same beam clamped at the rollers under the machine force at mid-span (the stuck overhangs
+def _clamped_shape(problem, s) -> tuple[np.ndarray, np.ndarray]:
+    """`_shape` of the same beam clamped at the rollers under the machine force at the nose (the stuck overhangs
     as clamps). The line is integrated on the span alone, where the support moments' jumps sit at its ends, and
     is zero on the overhangs (unloaded and held flat by the clamps)."""
-    force = PointLoad(problem.beam.length / 2, (0.0, problem.loads.force))
-    clamped = dataclasses.replace(problem, support=Clamped(span=span), loads=Loads(points=(force,)),
+    beam, support = problem.beam, problem.support
+    (nose,) = support.noses(beam)
+    clamped = dataclasses.replace(problem, support=support.clamps(beam),
+                                  loads=Loads(points=(PointLoad(nose, (0.0, problem.loads.force)),)),
                                   stations=(), profile_load_factors=())
-    a, b = clamped.support.ends(problem.beam)
+    a, b = clamped.support.ends(beam)
+    span = support.span_of(beam)
     inside = (s >= a - 1e-9 * span) & (s <= b + 1e-9 * span)
     theta, w = np.zeros_like(s), np.zeros_like(s)
     theta[inside], w[inside] = _shape(clamped, s[inside])
