@@ -23,7 +23,7 @@ import numpy as np
 
 from ..cljm.section import SectionLaw
 from ..result import Result
-from ..schedule import TOLERANCE, legs
+from ..schedule import legs, steps
 from .bounds import first_slip_shear, stations, unit_line
 
 NAME = "classic"
@@ -46,11 +46,7 @@ def solve(problem, options, progress=None) -> Result:
         back = backs[-1]
         up = b > a
         event = back + yield_factor if up else back - yield_factor
-        inner = [a + (b - a) * k / (options.points + 1) for k in range(1, options.points + 1)]
-        tol = TOLERANCE * abs(b - a)
-        if min(a, b) + tol < event < max(a, b) - tol:
-            inner.append(event)
-        for lam in [*sorted(inner, reverse=not up), b]:
+        for lam in steps(a, b, options.points, (event,)):
             new = max(back, lam - yield_factor) if up else min(back, lam + yield_factor)
             states.append(int(new != back))
             factors.append(lam)

@@ -33,7 +33,7 @@ from ..errors import SolverError, UnsupportedFeatureError
 from ..kinematics import compatibility, elastic_line, elastic_redundants
 from ..problem import Loads, Problem
 from ..result import Profile, Result
-from ..schedule import is_requested, legs
+from ..schedule import is_requested, lands, legs
 from ..statics import Statics, centre_line, cumulative, internal_forces, point_section, statics
 from . import fast, formulations
 from .options import CljmOptions
@@ -293,7 +293,7 @@ class _Run:
         bounds = self._bounds if self._bounds_of is self.state else self.form.bounds(self.state)
         jump, after = self._free_jump(bounds, remaining)
         size = jump or min(self.step, remaining, opts.max_step)
-        alpha = target if size >= remaining * (1 - 1e-12) else self.alpha + direction * size
+        alpha = target if lands(size, remaining) else self.alpha + direction * size
         trial, rotation, slip = self._trial(alpha, jump=bool(jump))
         if slip > 1 >= rotation and size <= JUMP_STEP:
             slip = 0.0  # y_s(Q) jumps (e.g. μp → 0): no smaller step resolves it, and one this small costs nothing
@@ -348,13 +348,13 @@ class _Run:
         at = 0.0
         while True:  # the plain rule, step by step (Python floats: microseconds)
             size = min(step, remaining - at, opts.max_step)
-            lands = size >= (remaining - at) * (1 - 1e-12)
-            end = remaining if lands else at + size
+            last = lands(size, remaining - at)
+            end = remaining if last else at + size
             if end >= onset or end > self.reach:
                 break
             at = end
             step = min(size * min(opts.step_factor, 0.9 / max(self.rate * size, 1e-300)), opts.max_step)
-            if lands:
+            if last:
                 break
         return (at, step) if at > min(self.step, opts.max_step) else (0.0, self.step)
 

@@ -22,7 +22,7 @@ from ..cljm.section import SectionLaw
 from ..errors import UnsupportedFeatureError
 from ..problem import Loads, PointLoad
 from ..result import Result
-from ..schedule import TOLERANCE, legs
+from ..schedule import legs, steps
 from .events import deflection_increments, event_shears, stage_inertias
 
 NAME = "sequential"
@@ -62,10 +62,7 @@ def solve(problem, options, progress=None) -> Result:
 
     lam = [0.0]
     for a, b in legs(problem):
-        tol = TOLERANCE * abs(b - a)
-        inner = [a + (b - a) * k / (options.points + 1) for k in range(1, options.points + 1)]
-        inner += [e * sign for e in events for sign in (1, -1) if min(a, b) + tol < e * sign < max(a, b) - tol]
-        lam += [*sorted(inner, reverse=b < a), b]
+        lam += steps(a, b, options.points, [e * sign for e in events for sign in (1, -1)])
     lam = np.array(lam)
     q = np.abs(lam) * unit_shear
     done = np.clip(q[:, None] - knots[None, :], 0.0, np.append(shears, math.inf)[None, :])  # N per stage
