@@ -37,6 +37,7 @@ class Formulation:
 
     model = None  # the section response: slip_boundary(q), state(q), shear_stress(q, y)
     accuracy = 0.0  # relative accuracy of `response` (a law solved by iteration), 0: exact to rounding
+    tip_kernel = False  # whether `tip_shape` evaluates its response by the compiled kernel of `fast`
 
     def __init__(self, section: SectionLaw, youngs_modulus: float):
         self.law, self.E = section, youngs_modulus
@@ -141,6 +142,24 @@ class PaperFormulation(Formulation):
                 return value
         self._start = (y_s, self.compliance(y_s))
         return self._start[1]
+
+    @property
+    def tip_kernel(self) -> bool:
+        """The compiled kernel `fast.paper_tip_shape` is this formulation with the trapezoid rule and Eq. 20."""
+        return self.trapezoid and self.inertia == "paper"
+
+    def tip_shape(self, kernel, theta, half_ds, tip, old, origin):
+        """One shape evaluation of a straight cantilever by the compiled `kernel` (`fast.paper_tip_shape`) at shape
+        θ (rad) under the tip loads `tip` = (fx, fy, moment) (N, N, N·mm, scaled by the load factor), from the
+        accepted state `old` on branch `origin`: (θ0 + ∫κ, x, y, N, Q, M, y_s, q, κ, compliance, max|θ_new − θ|,
+        max|θ_new − θ_old|, (cos θ, sin θ)), as `response` with the solver's numpy shape would give."""
+        law = self.law
+        a, scale, top = law.eq9
+        (updated, x, y, N, Q, M, y_s, q, kappa, compliance, end, c, sn, size, change) = kernel(
+            theta, half_ds, *tip, old["kappa"], old["M"], self._start_compliance(old["y_s"]), origin.Q, origin.m,
+            old["theta"], a, scale, top, (law.height / 2) ** 3, 1.5 / (self.E * law.width))
+        self._last_end = (y_s, end)  # the next step starts where an accepted one ends (`_start_compliance`)
+        return updated, x, y, N, Q, M, y_s, q, kappa, compliance, size, change, (c, sn)
 
     def curvature_slope(self, Q, M, q, old, origin):
         """∂κ/∂Q through the end-of-step compliance of the trapezoid rule (finite difference in q)."""

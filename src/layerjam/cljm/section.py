@@ -63,7 +63,7 @@ class SectionLaw:
     def slip_boundary(self, shear: np.ndarray) -> np.ndarray:
         """y_s(Q) ≥ 0 in mm: 0 in full jamming, Eq. 9 in half slipping, h/2 − δ in full slipping."""
         q = np.abs(np.asarray(shear, dtype=float))
-        a, scale, top = self._eq9
+        a, scale, top = self.eq9
         if scale == 0:
             return np.full(q.shape, top)
         # Eq. 9 with |Q|: ≤ 0 below Q_slip, and above h/2 − δ exactly from Q_max on (it is increasing);
@@ -79,7 +79,7 @@ class SectionLaw:
         return np.minimum(y_s, top, out=y_s)[()]  # [()]: a scalar for a scalar Q, as numpy gives
 
     @cached_property
-    def _eq9(self) -> tuple[float, float, float]:
+    def eq9(self) -> tuple[float, float, float]:
         """The constants of Eq. 9: a = 2μpA (N), 8μpb (N/mm) and h/2 − δ (mm); kept, `slip_boundary` is called
         several times per load step."""
         return 2 * self.mu_p * self.area, 8 * self.mu_p * self.width, self.y_s_max

@@ -214,9 +214,8 @@ class _Run:
         """`fast.kernels()` where they apply (numba installed; the paper formulation with the trapezoid rule and
         Eq. 20's I_J, large geometry, a straight cantilever under tip loads, μp > 0), else None."""
         form, loads = self.form, problem.loads
-        applies = (isinstance(form, formulations.PaperFormulation) and form.trapezoid and form.inertia == "paper"
-                   and not self.small and not self.curved and not loads.has_distributed and not loads.points
-                   and not self.outboard and form.law.mu_p > 0)
+        applies = (form.tip_kernel and not self.small and not self.curved and not loads.has_distributed
+                   and not loads.points and not self.outboard and form.law.mu_p > 0)
         return fast.kernels() if applies else None
 
     # -- the load path ----------------------------------------------------------------------------------
@@ -433,20 +432,13 @@ class _Run:
         return new, rotation, self.form.step_error(old, new)
 
     def _kernel_shape(self, theta: np.ndarray, alpha: float):
-        """One shape evaluation by the compiled `fast.paper_tip_shape` (the paper formulation under tip loads,
-        straight beam): what the numpy path of `_trial` computes, and max|θ_new − θ|, max|θ_new − θ_old|,
-        (cos θ, sin θ)."""
-        old, origin, form, loads = self.state, self.branches[-1], self.form, self.problem.loads
-        law = form.law
-        a, scale, top = law._eq9
-        start = form._start_compliance(old["y_s"])
-        (updated, x, y, N, Q, M, y_s, q, kappa, compliance, end, c, sn, size, change) = self.kernel[0](
-            theta, self.half_ds, alpha * loads.tip_force[0], alpha * loads.tip_force[1], alpha * loads.tip_moment,
-            old["kappa"], old["M"], start, origin.Q, origin.m, old["theta"], a, scale, top, (law.height / 2) ** 3,
-            1.5 / (form.E * law.width))
-        form._last_end = (y_s, end)  # the next step starts where an accepted one ends (`_start_compliance`)
+        """One shape evaluation by the compiled kernel (`Formulation.tip_shape`): what the numpy path of `_trial`
+        computes, and max|θ_new − θ|, max|θ_new − θ_old|, (cos θ, sin θ)."""
+        loads = self.problem.loads
+        tip = (alpha * loads.tip_force[0], alpha * loads.tip_force[1], alpha * loads.tip_moment)
+        out = self.form.tip_shape(self.kernel[0], theta, self.half_ds, tip, self.state, self.branches[-1])
         self.evaluations += 1
-        return updated, x, y, N, Q, M, y_s, q, kappa, compliance, size, change, (c, sn)
+        return out
 
     def _predictor(self, t: float, points: int = PREDICTOR_POINTS) -> np.ndarray:
         """θ at distance t along the branch extrapolated from its last accepted states (Lagrange polynomial
