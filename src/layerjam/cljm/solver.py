@@ -18,6 +18,9 @@ branch that starts at a reversal point r is that of the virgin section to the in
 friction limit doubled (2μp, as τ goes from +μp to −μp): Δ-response(Δ) = 2·virgin(Δ/2), Masing's rule. A branch
 that returns to the load factor of the previous reversal closes its loop and the earlier branch goes on
 (Madelung's memory rule); the first reversal branch joins the virgin curve at the mirrored load.
+
+The run (`_Run`) is the load path and the step control here, the trial state of a step in shape.py and the records
+and the Result in output.py.
 """
 
 from __future__ import annotations
@@ -27,30 +30,19 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg.lapack import dgbsv
 
 from ..errors import SolverError, UnsupportedFeatureError
-from ..kinematics import compatibility, elastic_line, elastic_redundants
+from ..kinematics import elastic_redundants
 from ..problem import Loads, Problem
 from ..result import Profile, Result
 from ..schedule import is_requested, lands, legs
-from ..statics import Statics, centre_line, cumulative, internal_forces, point_section, statics
+from ..statics import Statics, centre_line, internal_forces, point_section, statics
 from . import fast, formulations
 from .options import CljmOptions
+from .output import ENERGY_POINTS, RECORDED, _Output
+from .shape import PREDICTOR_POINTS, _Shape
 
-PROFILE_POINTS = 201
-ENERGY_POINTS = 160  # heights at which σ is summed for the stored energy
-SHAPE_TOLERANCE = 1e-9  # rad, absolute part of the convergence test of the shape iteration within a step
-# and its relative part, of the step's largest change of θ: 1e-4 moves tip deflections by < 1e-6 of their value
-# (1e-6 before: one more iteration in most slipping steps, docs/cljm.md)
-SHAPE_RELATIVE = 1e-4
 JUMP_STEP = 1e-6  # load-factor step below which a jump of y_s is accepted
-PREDICTOR_POINTS = 4  # accepted states of the branch the large-geometry predictor extrapolates θ from (cubic)
-FIXED_POINT_ITERATIONS = 8  # plain iterations of the shape before Newton takes over (soft or slipped stacks)
-LAG = 0.3  # Newton takes over as soon as a plain iteration shrinks the residual by less than this factor
-REDUNDANT_TOLERANCE = 1e-11  # relative residual of the compatibility conditions of the clamped redundants (or, once
-# Newton stalls, the formulation's `accuracy`: the curvature law's iterated response stalls it at about 1e-7)
-RECORDED = ("theta", "x", "y", "N", "Q", "M", "y_s")  # the state's fields kept for every accepted step
 SIDE = 1e-7  # relative offset (of L) at which the two values of Q at a doubled section are taken
 
 
@@ -140,7 +132,7 @@ class _Branch:
     sigma: np.ndarray | float = 0.0
 
 
-class _Run:
+class _Run(_Shape, _Output):
     """State and history of one incremental solve."""
 
     def __init__(self, problem: Problem, options: CljmOptions, progress):
@@ -369,292 +361,3 @@ class _Run:
             q = float(np.max(self.state["q_eff"][jammed]))
             return run * (self.form.first_onset / q - 1) if q > 0 else np.inf
         return origin.m * self.form.first_onset / self.unit_shear if self.unit_shear else np.inf
-
-    def _trial(self, alpha: float, jump: bool = False):
-        """The state at load factor α reached from the current one, and the ratios of its largest change of θ
-        and of y_s to their bounds (> 1: the step is too big; infinite when the shape iteration fails). A jump
-        (`_free_jump`) converges its shape by Newton to the absolute tolerance: its predictor reaches far, the
-        plain steps' is close (and the answers of both then agree to rounding)."""
-        old, R = self.state, self.state["R"]
-        if self.small:
-            N, Q, M = (alpha * f for f in self.unit_forces)
-            if self.basis and self.restrain_at is None:
-                R = self._redundants(alpha, Q, M)
-                if R is None:
-                    return None, np.inf, 0.0
-                Q, M = self._with_redundants(Q, M, R)
-            shear = self._law_shear(Q, M)
-            kappa, y_s, q_eff, _ = self.form.response(shear, M, old, self.branches[-1], N)
-            self.evaluations += 1
-            theta, x, y = self._small_shape(kappa)
-        else:
-            theta = self._predictor(self.path[-1][0] + abs(alpha - self.alpha), 2 if jump else PREDICTOR_POINTS)
-            newton, last = self.newton, np.inf  # Newton from the start when the last step needed it
-            relative = 0.0 if jump else SHAPE_RELATIVE
-            for iteration in range(self.options.max_iterations):
-                if self.kernel is not None:  # the compiled evaluation (cljm/fast.py): the same operations
-                    updated, x, y, N, Q, M, y_s, q_eff, kappa, compliance, size, change, trig = \
-                        self._kernel_shape(theta, alpha)
-                    shear = Q
-                else:
-                    trig = np.cos(theta), np.sin(theta)
-                    x, y = centre_line(self.s, theta, half_ds=self.half_ds, trig=trig)
-                    N, Q, M = internal_forces(self.s, theta, x, y, self.problem.loads, alpha, self.q,
-                                              self.problem.loads.points, trig)  # Eq. 1–2
-                    shear = self._law_shear(Q, M)
-                    updated, kappa, y_s, q_eff, compliance = self._response(shear, M, N, with_compliance=True)
-                    size, change = np.abs(updated - theta).max(), np.abs(updated - old["theta"]).max()
-                residual = updated - theta
-                if size <= SHAPE_TOLERANCE + relative * change:
-                    theta = updated
-                    break
-                # plain iteration while it contracts fast; Newton once it diverges or lags
-                newton = newton or size > LAG * last or iteration >= FIXED_POINT_ITERATIONS
-                if not newton:
-                    theta = updated
-                else:  # Newton on θ − G(θ) = 0, G the shape that the forces on θ produce
-                    # ∂κ_i/∂θ_i through the slip state: ∂Q_i/∂θ_i = N_i for dead loads (Eq. 1–2)
-                    # (with the outboard measure this keeps the local term only: a quasi-Newton step)
-                    slope = self.form.curvature_slope(shear, M, q_eff, self.state, self.branches[-1]) * N
-                    theta = theta + self._newton_step(trig, alpha, N, Q, compliance, slope, residual)
-                    self.newton_steps += 1
-                last = size
-            else:
-                return None, np.inf, 0.0
-            self.newton = newton
-            if self.kernel is not None:
-                x, y = self.kernel[1](theta, self.half_ds)[:2]
-            else:
-                x, y = centre_line(self.s, theta, half_ds=self.half_ds)
-        # the rotation bound keeps the shape update accurate; with small geometry the shape does not enter
-        rotation = 0.0 if self.small else change / self.options.max_rotation_step  # max|Δθ| of the accepted θ
-        new = dict(theta=theta, x=x, y=y, N=N, Q=Q, M=M, y_s=y_s, kappa=kappa, q_eff=q_eff, R=R, Q_law=shear)
-        return new, rotation, self.form.step_error(old, new)
-
-    def _kernel_shape(self, theta: np.ndarray, alpha: float):
-        """One shape evaluation by the compiled kernel (`Formulation.tip_shape`): what the numpy path of `_trial`
-        computes, and max|θ_new − θ|, max|θ_new − θ_old|, (cos θ, sin θ)."""
-        loads = self.problem.loads
-        tip = (alpha * loads.tip_force[0], alpha * loads.tip_force[1], alpha * loads.tip_moment)
-        out = self.form.tip_shape(self.kernel[0], theta, self.half_ds, tip, self.state, self.branches[-1])
-        self.evaluations += 1
-        return out
-
-    def _predictor(self, t: float, points: int = PREDICTOR_POINTS) -> np.ndarray:
-        """θ at distance t along the branch extrapolated from its last accepted states (Lagrange polynomial
-        through up to PREDICTOR_POINTS of them: the start of a branch predicts no change)."""
-        path = self.path[-points:]
-        times = [tj for tj, _ in path]
-        theta = None
-        for j, (tj, value) in enumerate(path):
-            weight = 1.0
-            for m, tm in enumerate(times):
-                if m != j:
-                    weight *= (t - tm) / (tj - tm)
-            if theta is None:
-                theta = weight * value
-            else:
-                theta += weight * value
-        return theta
-
-    def _newton_step(self, trig: tuple[np.ndarray, np.ndarray], alpha: float, N: np.ndarray, Q: np.ndarray,
-                     compliance: np.ndarray, slope: np.ndarray, residual: np.ndarray) -> np.ndarray:
-        """δθ solving (I − ∂G/∂θ)·δθ = residual for the dead loads at load factor α, where G(θ) = θ0 + ∫ κ(M(θ),
-        Q(θ)) ds (trapezoidal), κ linearised as compliance·δM + slope·δθ; `trig` = (cos θ, sin θ). A banded system
-        in δθ and δM, O(n) (the dense Jacobian's linear system): δθ_0 = r_0, δθ_{i+1} − δθ_i − (h_i/2)(δκ_i +
-        δκ_{i+1}) = r_{i+1} − r_i; δM_{n−1} = 0 (the tip moment is dead), δM_i − δM_{i+1} = −(h_i/2)(E_i·t_i δθ_i
-        + E_i·t_{i+1} δθ_{i+1}), since M_i − M_{i+1} = Δx_i·E_y,i − Δy_i·E_x,i exactly for the trapezoidal shape
-        and moments (Eq. 1–2), with E_i = F_out,i − (h_i/2)·α·q_i the outboard resultant of interval i."""
-        c, sn = trig
-        hd = self.half_ds
-        ex = N[:-1] * c[:-1] + Q[:-1] * sn[:-1]  # F_out from N = F_out·t and Q = −F_out·n
-        ey = N[:-1] * sn[:-1] - Q[:-1] * c[:-1]
-        if self.q is not None:
-            ex, ey = ex - alpha * hd * self.q[0][:-1], ey - alpha * hd * self.q[1][:-1]
-        n = len(c)
-        ab = np.zeros((7, 2 * n))  # LAPACK's band storage: 2 rows for the fill-in of the pivoting, then bands +2 … −2
-        band = ab[2:]
-        band[2, 0::2] = 1.0
-        band[2, 2::2] -= hd * slope[1:]
-        band[1, 3::2] = -hd * compliance[1:]
-        band[4, 0:-2:2] = -1.0 - hd * slope[:-1]
-        band[3, 1:-2:2] = -hd * compliance[:-1]
-        band[3, 0:-2:2] = hd * (ex * c[:-1] + ey * sn[:-1])
-        band[2, 1::2] = 1.0
-        band[1, 2::2] = hd * (ex * c[1:] + ey * sn[1:])
-        band[0, 3::2] = -1.0
-        rhs = np.zeros(2 * n)
-        rhs[0] = residual[0]
-        rhs[2::2] = np.diff(residual)
-        solution, info = dgbsv(2, 2, ab, rhs, overwrite_ab=1, overwrite_b=1)[2:]
-        if info:
-            raise np.linalg.LinAlgError(f"singular shape Jacobian (LAPACK gbsv info = {info})")
-        return solution[0::2]
-
-    def _law_shear(self, Q: np.ndarray, M: np.ndarray) -> np.ndarray:
-        """The shear force the section law sees (N): Q, or with `shear_measure = "outboard"` its mean over the
-        beam from each section out to the outermost load s_F, (M(s_F) − M(s))/(s_F − s) since dM/ds = Q (the
-        local Q at and beyond s_F)."""
-        if not self.outboard:
-            return Q
-        end = self.load_end
-        arm = self.s[end] - self.s
-        with np.errstate(divide="ignore", invalid="ignore"):
-            return np.where(arm > 0, (M[end] - M) / arm, Q)
-
-    def _response(self, Q: np.ndarray, M: np.ndarray, N: np.ndarray, with_compliance: bool = False):
-        """(θ, κ, y_s, q) of the sections under Q, M and N on the current branch (and the compliance used)."""
-        kappa, y_s, q_eff, compliance = self.form.response(Q, M, self.state, self.branches[-1], N)
-        self.evaluations += 1
-        theta = cumulative(kappa, self.s, half_ds=self.half_ds)  # Eq. 19
-        if self.curved:
-            theta += self.theta0
-        out = theta, kappa, y_s, q_eff
-        return (*out, compliance) if with_compliance else out
-
-    def _small_shape(self, kappa: np.ndarray):
-        """(θ, x, y) in small geometry: a straight beam's elastic line on its supports (`kinematics`); an initially
-        curved cantilever rotates each element of its initial shape by θ − θ0."""
-        if self.problem.beam.is_straight:
-            theta, w = elastic_line(self.s, kappa, self.problem.support, self.problem.beam)
-            return theta, self.x0, self.y0 + w
-        theta = self.theta0 + cumulative(kappa, self.s, self.ds)
-        rot = theta - self.theta0
-        return (theta, self.x0 - cumulative(np.sin(self.theta0) * rot, self.s, self.ds),
-                self.y0 + cumulative(np.cos(self.theta0) * rot, self.s, self.ds))
-
-    def _with_redundants(self, Q: np.ndarray, M: np.ndarray, R: np.ndarray):
-        """Q and M with the redundants R (the clamped support moments, N·mm) added."""
-        for value, (qk, mk) in zip(R, self.basis, strict=True):
-            Q, M = Q + value * qk, M + value * mk
-        return Q, M
-
-    def _redundants(self, alpha: float, Q0: np.ndarray, M0: np.ndarray) -> np.ndarray | None:
-        """The redundants at load factor α that make the section response compatible with the supports
-        (`kinematics.compatibility`), by Newton with ∂κ/∂R_k = compliance·M_k + ∂κ/∂Q·Q_k; None if it fails.
-        With the paper's tangent law and the explicit rule the increment is linear in R: one update."""
-        old, origin, form = self.state, self.branches[-1], self.form
-        beam = self.problem.beam
-        support = self.problem.support.clamps(beam)
-        R = old["R"] + (alpha - self.alpha) * self.redundant_rate
-        previous = np.inf
-        for _ in range(self.options.max_iterations):
-            Q, M = self._with_redundants(Q0, M0, R)
-            kappa, _, q, compliance = form.response(Q, M, old, origin, alpha * self.unit_forces[0])
-            self.evaluations += 1
-            residual = compatibility(self.s, kappa - self.kappa_ref, support, beam)
-            scale = compatibility(self.s, np.abs(kappa - self.kappa_ref) + np.abs(kappa), support, beam)
-            size = float(np.max(np.abs(residual) / (scale + 1e-300)))
-            if size <= REDUNDANT_TOLERANCE or form.accuracy >= size > 0.5 * previous:  # converged, or stalled
-                return R  # at what the formulation's response can give
-            previous = size
-            slope = form.curvature_slope(Q, M, q, old, origin)
-            jacobian = np.stack([compatibility(self.s, compliance * mk + slope * qk, support, beam)
-                                 for qk, mk in self.basis], axis=-1)
-            R = R - np.linalg.solve(jacobian, residual)
-        return None
-
-    def _work_increment(self, old: dict, new: dict, old_alpha: float, alpha: float) -> float:
-        """Work of the loads over a step from load factor `old_alpha` to `alpha` (trapezoidal), N·mm."""
-        loads = self.problem.loads
-        mean = 0.5 * (old_alpha + alpha)
-        work = 0.0
-        for k, (fx, fy) in self.point_work:
-            work += fx * (new["x"][k] - old["x"][k]) + fy * (new["y"][k] - old["y"][k])
-        work += loads.tip_moment * (new["theta"][-1] - old["theta"][-1])
-        if self.q is not None:
-            work += np.trapezoid(self.q[0] * (new["x"] - old["x"]) + self.q[1] * (new["y"] - old["y"]), self.s)
-        return float(mean * work)
-
-    # -- recording --------------------------------------------------------------------------------------
-    def _record(self) -> None:
-        st = self.state
-        history = self.history
-        for key in RECORDED:
-            history[key].append(st[key])
-        history["state"].append(self.form.section_state(st))
-        self.load_factor.append(self.alpha)
-        self.form.record(st, self.alpha)
-        if self.energy:
-            self.stored.append(self._stored_energy())
-
-    def _stored_energy(self) -> float:
-        """Elastic energy ∫∫ σ²/(2E)·b dy ds of the normal stresses (the interfaces store none), N·mm; σ is
-        the branch origin's plus m times the virgin field of the increments divided by m."""
-        st, origin, beam = self.state, self.branches[-1], self.problem.beam
-        m = origin.m
-        increments = [(st[k] - getattr(origin, k)) / m for k in ("N", "M", "kappa")]
-        self.sigma = origin.sigma + m * self.form.sigma_field(self.heights, *increments, st["q_eff"])
-        density = np.sum(self.sigma**2, axis=1) * beam.width * (beam.height / ENERGY_POINTS) / (2 * beam.youngs_modulus)
-        return float(np.trapezoid(density, self.s))
-
-    def _station_profiles(self, step: int) -> list[Profile]:
-        """τ and σ through the height at every station for the current state: the origin's profile plus m times
-        the virgin profile of the increments from the branch origin divided by m."""
-        st, form, beam, origin = self.state, self.form, self.problem.beam, self.branches[-1]
-        m, stations = origin.m, self.problem.stations
-        increments = {k: (st[k] - getattr(origin, k)) / m for k in ("N", "Q", "M", "kappa")}
-        station_q = [float(np.interp(x, self.s, st["q_eff"])) for x in stations]
-        grids = []
-        for q in station_q:
-            ys = float(form.slip_boundary(q))
-            grids.append(np.unique(np.concatenate((np.linspace(-beam.height / 2, beam.height / 2, PROFILE_POINTS),
-                                                   [-ys, ys]))))
-        sigmas, snapshot = form.normal_stress(self.s, stations, grids, increments["N"], increments["M"],
-                                              increments["kappa"], st["y_s"], station_q)
-        if snapshot:
-            self.snapshots[step] = snapshot
-        out = []
-        for station, y, sigma in zip(stations, grids, sigmas, strict=True):
-            dq = float(np.interp(station, self.s, increments["Q"]))
-            tau = m * form.shear_stress(dq, y)
-            sigma = m * sigma
-            if station in origin.profiles:
-                y0, tau0, sigma0 = origin.profiles[station]
-                tau, sigma = tau + np.interp(y, y0, tau0), sigma + np.interp(y, y0, sigma0)
-            out.append(Profile(step, float(station), self.alpha, y, tau, sigma))
-        return out
-
-    def _force(self, step: int) -> str:
-        """'load factor α (load F N)' of a recorded step, for messages."""
-        alpha = self.load_factor[step]
-        force = float(np.hypot(*self.problem.total_load))
-        return f"load factor {alpha:.4g}" + (f" (load {alpha * force:.4g} N)" if force else "")
-
-    def _first_slip(self) -> float:
-        """The load (N) at which the first interface slips: the formulation's first onset shear over the largest
-        |Q| per unit load factor (with the elastic redundants; on the initial shape), times the load."""
-        if self.unit_shear == 0:
-            return float("nan")
-        return self.form.first_onset / self.unit_shear * float(np.hypot(*self.problem.total_load))
-
-    def _full_slip(self) -> float:
-        """The load (N) at which the most loaded section slips through (the formulation's full-slip shear, Eq. 6
-        for the paper's), like `_first_slip`."""
-        if self.unit_shear == 0:
-            return float("nan")
-        full = self.form.extras.get("q_full", self.form.q_max)
-        return full / self.unit_shear * float(np.hypot(*self.problem.total_load))
-
-    def result(self, run_time: float) -> Result:
-        fields = {k: np.concatenate(v).reshape(len(v), -1) for k, v in self.history.items()}  # one copy each
-        flags, extras = self.form.review(fields, self._force)
-        rotation = np.max(np.abs(fields["theta"] - self.theta0)) if self.small else 0.0
-        if rotation > 0.1:
-            flags.append(f"geometry 'small' with rotations up to {rotation:.3g} rad: use geometry 'large'")
-        extras.update(self.form.extras, full_slip=self._full_slip(), snapshots=self.snapshots,
-                      external_work=np.array(self.work))
-        dissipated = None
-        if self.energy:
-            extras["stored_energy"] = np.array(self.stored)
-            dissipated = extras["external_work"] - extras["stored_energy"]
-        return Result(
-            model=self.options.label, problem=self.problem, s=self.s, load_factor=np.array(self.load_factor),
-            tip_dx=fields["x"][:, -1] - self.x0[-1], tip_dy=fields["y"][:, -1] - self.y0[-1], fields=fields,
-            profiles=self.profiles, q_slip=self.form.q_slip, q_max=self.form.q_max, first_slip=self._first_slip(),
-            dissipated=dissipated,
-            extras=extras, flags=flags,
-            info=dict(run_time_s=run_time, options=dataclasses.asdict(self.options),
-                      accepted_steps=len(self.load_factor) - 1, trial_steps=self.trials,
-                      evaluations=self.evaluations, newton_steps=self.newton_steps),
-        )
