@@ -161,3 +161,14 @@ def test_the_model_says_what_it_cannot_do():
         solve(surface, lj.Loads(force=-1.0))
     with pytest.raises(lj.InputError, match="solver.points"):
         ClassicOptions(points=-1)
+
+
+def test_a_legs_points_are_its_equal_steps_its_events_and_its_end():
+    """`schedule.steps`: the inner points of `count` equal steps and the events inside the leg (not within the
+    landing tolerance of an end, nor outside), in the leg's order, then its end; `lands` to the same tolerance."""
+    from layerjam.schedule import TOLERANCE, lands, steps
+
+    assert steps(0.0, 1.0, 3, (0.6, 1.5, -0.2, 1 - 0.1 * TOLERANCE, 0.1 * TOLERANCE)) == [0.25, 0.5, 0.6, 0.75, 1.0]
+    assert steps(1.0, -1.0, 1, (0.5, -0.5, -1.5)) == [0.5, 0.0, -0.5, -1.0]
+    assert steps(0.0, 2.0, 0, (2 * (1 - 2 * TOLERANCE),)) == [2 * (1 - 2 * TOLERANCE), 2.0]
+    assert lands(0.5 * (1 - 0.5 * TOLERANCE), 0.5) and not lands(0.5 * (1 - 2 * TOLERANCE), 0.5)

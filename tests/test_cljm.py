@@ -187,3 +187,33 @@ def test_thin_layers_cost_about_the_same():
     few = solve(paper_fea(10, 5.0), CljmOptions(formulation="paper")).info["trial_steps"]
     many = solve(paper_fea(1000, 5.0), CljmOptions(formulation="paper")).info["trial_steps"]
     assert many < 2 * few
+
+
+def test_the_cljm_modules_import_each_other_without_a_circle():
+    """No module of layerjam.cljm imports (at any depth, also inside functions) a module that imports it back."""
+    import ast
+    import pathlib
+
+    import layerjam.cljm
+
+    root = pathlib.Path(layerjam.cljm.__file__).parent
+    graph = {}
+    for path in root.glob("*.py"):
+        imports = set()
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.level == 1:
+                imports |= {node.module} if node.module else {a.name for a in node.names}
+        graph[path.stem] = imports & {p.stem for p in root.glob("*.py")} - {"__init__"}
+
+    def reach(start):
+        seen, todo = set(), list(graph[start])
+        while todo:
+            name = todo.pop()
+            if name not in seen:
+                seen.add(name)
+                todo += graph[name]
+        return seen
+
+    for name in graph:
+        if name != "__init__":
+            assert name not in reach(name), name
