@@ -24,8 +24,9 @@ class Constraint:
 
 
 LOAD_TRANSFERS = ("shared", "surface")
-#: an overhang shorter than this (relative to the beam's length) is none: a span equal to the length in other units
-OVERHANG_TOLERANCE = 1e-12
+#: lengths of the supports' layout within this of the beam's length (relative to it) are equal to it: a span so much
+#: longer is not longer than the beam, and an overhang so short is none
+LENGTH_TOLERANCE = 1e-12
 
 
 @dataclass(frozen=True)
@@ -70,7 +71,7 @@ class Support:
 
     def has_overhangs(self, beam: Beam) -> bool:
         """Whether the beam reaches beyond a support by more than 1e-12 of its length."""
-        return max(self.overhangs(beam)) > OVERHANG_TOLERANCE * beam.length
+        return max(self.overhangs(beam)) > LENGTH_TOLERANCE * beam.length
 
     def noses(self, beam: Beam) -> tuple[float, ...]:
         """Arc lengths of a test machine's loading noses, mm (none without a machine)."""
@@ -78,7 +79,7 @@ class Support:
 
     def clamps(self, beam: Beam) -> Support:
         """The beam held by clamps (w, θ, u) at these supports: a cantilever is itself, two supports are
-        `Clamped` of the same span (what stuck overhangs make of the supports)."""
+        `Clamped` of the same span and load transfer 'shared' (what stuck overhangs make of the supports)."""
         return self
 
     def uniform_shear(self, beam: Beam, loads: Loads) -> bool:
@@ -147,7 +148,7 @@ class SimplySupported(Support):
         return Clamped(span=self.span_of(beam))
 
     def check(self, beam: Beam, loads: Loads) -> None:
-        if self.span_of(beam) > beam.length * (1 + 1e-12):
+        if self.span_of(beam) > beam.length * (1 + LENGTH_TOLERANCE):
             raise InputError("support.span", f"must not exceed beam.length = {beam.length:g} mm, got "
                              f"{self.span_of(beam):g} mm")
         for key, value in (("load.tip_force", loads.tip_force != (0.0, 0.0)), ("load.tip_moment", loads.tip_moment)):
@@ -183,7 +184,7 @@ class ThreePointBending(SimplySupported):
         return (beam.length / 2,)
 
     def check(self, beam: Beam, loads: Loads) -> None:
-        if self.span_of(beam) > beam.length * (1 + 1e-12):
+        if self.span_of(beam) > beam.length * (1 + LENGTH_TOLERANCE):
             raise InputError("support.span", f"must not exceed beam.length = {beam.length:g} mm, got "
                              f"{self.span_of(beam):g} mm")
         for key, value in (("load.tip_force", loads.tip_force != (0.0, 0.0)), ("load.tip_moment", loads.tip_moment),
