@@ -15,6 +15,8 @@ A formulation answers, for the sections of a beam on the current branch of the l
   `accuracy`: the relative accuracy of its response (0 for the closed-form laws), which bounds how far the
   solver's Newton on a clamped beam's redundants can converge;
 - the section picture: `slip_boundary`, `state`, `shear_stress`, `normal_stress`, `sigma_field`.
+- `tip_kernel`: whether `tip_shape(kernel, θ, half_ds, tip, old, origin)` evaluates a straight cantilever's shape
+  under tip loads by the compiled kernel of fast.py (the paper's formulation with the trapezoid rule and Eq. 20).
 A new contact law is a new formulation (or a parameter of one) that implements these. Units: N, mm, MPa;
 compliance 1/(N·mm²).
 """
