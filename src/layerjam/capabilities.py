@@ -51,8 +51,8 @@ def features(problem) -> Features:
                                       ("force", loads.force)) if given}
     places = {p.at for p in problem.point_loads}
     ends = support.ends(beam)
-    overhangs = len(ends) == 2 and (ends[0] > 0 or ends[1] < beam.length)
-    where = beam.length if len(ends) == 1 else (ends[0] + ends[-1]) / 2  # the tip, or mid-span
+    overhangs = support.has_overhangs(beam)
+    where = beam.length if support.cantilevered else (ends[0] + ends[-1]) / 2  # the tip, or mid-span
     central = len(places) == 1 and abs(next(iter(places)) - where) <= 1e-9 * beam.length
     return Features(
         support=support.type, loads=frozenset(kinds),

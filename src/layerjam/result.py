@@ -98,7 +98,7 @@ class Result:
         if norm == 0:
             return -self.tip_dy
         if points:
-            length, cantilever = problem.beam.length, len(problem.support.ends(problem.beam)) == 1
+            length, cantilever = problem.beam.length, problem.support.cantilevered
             work = 0.0
             for p in points:
                 dx, dy = (self.tip_dx, self.tip_dy) if p.at == length and cantilever else self.displacement_at(p.at)
@@ -137,9 +137,8 @@ class Result:
             raise ValueError(f"{self.model}: no centre-line positions recorded")
         x, y = self.fields["x"], self.fields["y"]
         dx, dy = x - x[:1], y - y[:1]
-        ends = self.problem.support.ends(self.problem.beam)
-        if len(ends) == 2:
-            a, b = ends
+        if not self.problem.support.cantilevered:
+            a, b = self.problem.support.ends(self.problem.beam)
             weight = (self.s - a) / (b - a)
             for d in (dx, dy):
                 da = np.array([np.interp(a, self.s, row) for row in d])[:, None]
@@ -342,7 +341,7 @@ def result_caveats(result: Result) -> list[str]:
         if crossing is not None:
             notes.append(f"the deformed shape passes through itself from load {result.load[crossing]:.4g} N: the "
                          "models do not represent contact of the beam with itself")
-        if result.problem.support.type == "cantilever":
+        if result.problem.support.cantilevered:
             t = beam.theta0(np.zeros(1))[0]
             behind = (x - x[:1, :1]) * np.cos(t) + (y - y[:1, :1]) * np.sin(t) < -beam.height / 2
             steps = np.flatnonzero((behind & ~behind[:1]).any(axis=1))

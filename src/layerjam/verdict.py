@@ -65,7 +65,7 @@ def implausible(result: Result) -> list[str]:
     if not bad.size:
         return []
     k = int(bad[0])
-    span = "span" if len(result.problem.support.ends(result.problem.beam)) == 2 else "beam"
+    span = "beam" if result.problem.support.cantilevered else "span"
     return [f"small geometry cannot hold this answer from load {result.load[k]:.4g} N (rotation up to "
             f"{_rotation(result)[k]:.3g} rad, deflection {abs(result.deflection[k]):.4g} mm on a "
             f"{_length(result):.4g} mm {span}): the numbers past it are not trusted" + _geometry_hint(result)]
@@ -87,7 +87,7 @@ def _rotation(result: Result) -> np.ndarray:
 
 def _length(result: Result) -> float:
     ends = result.problem.support.ends(result.problem.beam)
-    return ends[1] - ends[0] if len(ends) == 2 else result.problem.beam.length
+    return result.problem.beam.length if result.problem.support.cantilevered else ends[1] - ends[0]
 
 
 def _geometry_hint(result: Result) -> str:

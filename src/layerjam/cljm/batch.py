@@ -17,7 +17,7 @@ def applies(problem, model_name: str, options) -> bool:
     loads = problem.loads
     return (model_name == "cljm" and options.formulation in ("continuum", "finite_n")
             and options.geometry == "small" and options.contact_pressure == "vacuum"
-            and len(problem.support.ends(problem.beam)) == 1 and not loads.points
+            and problem.support.cantilevered and not loads.points
             and problem.beam.is_straight and not loads.has_distributed and loads.tip_moment == 0
             and problem.is_monotonic and not options.energy)
 
