@@ -112,18 +112,20 @@ def test_bending_tests_with_overhangs_trust_only_layers_past_first_slip_and_rais
 
 
 def test_the_continuum_model_is_not_trusted_where_its_section_law_does_not_hold():
-    """Past first slip: in large geometry with the local shear measure once the beam rotates (the default outboard
-    measure is trusted), and under a distributed load (the shear is not uniform along the beam)."""
-    from layerjam.compare import LARGE_ROTATION, advice, trusted, uniform_shear
+    """Past first slip: in large geometry with the local shear measure or the vacuum law alone (the default
+    outboard measure with the curvature law is trusted), and under a distributed load."""
+    from layerjam.capabilities import features
+    from layerjam.compare import advice, trusted
 
-    local = lj.solve(lj.paper_fea(10, 5.5), "cljm", CljmOptions(shear_measure="local"))
-    assert np.max(np.abs(local.fields["theta"])) > LARGE_ROTATION
-    assert not trusted(local, local.regime) and "shear_measure" in advice(local)
-    assert trusted(local, local.regime, load_factor=3.6 / 5.5)  # just past slip, still nearly straight
+    local = lj.solve(lj.paper_fea(10, 5.5), "cljm", {"shear_measure": "local"})
+    assert not trusted(local, local.regime) and 'model = "cljm" with its default options' in advice(local)
+    assert trusted(local, "full jamming", load_factor=3.0 / 5.5)
+    vacuum = lj.solve(lj.paper_fea(10, 5.5), "cljm", {"contact_pressure": "vacuum"})
+    assert not vacuum.trusted and "vacuum law" in advice(vacuum)
     default = lj.solve(lj.paper_fea(10, 5.5), "cljm")
     assert default.info["options"]["shear_measure"] == "outboard" and trusted(default, default.regime)
     beam = lj.paper_fea(10).beam
     uniform = lj.Problem(beam=beam, pressure=0.1, loads=lj.Loads(distributed=(0.0, -0.28)))
-    assert not uniform_shear(uniform) and uniform_shear(lj.paper_fea(10))
+    assert not features(uniform).single_force and features(lj.paper_fea(10)).single_force
     spread = lj.solve(uniform, "cljm", CljmOptions(geometry="small"))
     assert spread.regime != "full jamming" and "distributed load" in advice(spread)

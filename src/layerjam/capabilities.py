@@ -98,7 +98,8 @@ class Capabilities:
     (`curvature_cycles`); whether it follows load paths with reversals (`cycles`), pressure 0 (`unpressed`),
     single-sheet load transfer (`surface`), axial forces (`axial`); `speed` (0 ms, 1 seconds, 2 minutes), whether
     `model = "auto"` may pick it (`auto`) and whether it is a reference of the validation report (`reference`,
-    preferred as the reference of `layerjam compare`); `trust`, its claims."""
+    preferred as the reference of `layerjam compare`); `trust`, its claims; `limits`, one sentence on where it is
+    not trusted and why, for the advice."""
 
     supports: frozenset[str] = ALL_SUPPORTS
     large_geometry: frozenset[str] = frozenset()
@@ -115,6 +116,7 @@ class Capabilities:
     auto: bool = False
     reference: bool = False
     trust: tuple[Claim, ...] = field(default_factory=tuple)
+    limits: str = ""
 
     def refusal(self, facts: Features, geometry: str, contact: str | None = None) -> str | None:
         """Why a model with these capabilities cannot solve a problem with `facts` in `geometry` with contact law

@@ -144,41 +144,18 @@ def run(case: Path, out: Path, no_figures: bool, data: Path | None, formats: str
 def compare(case: Path, specs: str | None, reference: str | None, out: Path, no_figures: bool, data: Path | None,
             formats: str, dpi: int):
     """Solve CASE with several models and compare their curves and profiles."""
-    from .compare import (
-        DEFAULT_MODELS,
-        default_levels,
-        deflection_table,
-        format_table,
-        reference_of,
-    )
+    from .app import compare_case
+    from .compare import DEFAULT_MODELS, default_levels, deflection_table, format_table, reference_of
     from .config import load_case
-    from .errors import UnsupportedFeatureError
     from .export import atomic_directory, check_target, slug, write_result
-    from .planner import plan
 
     parsed = load_case(case)
     kinds = _formats(formats)
     tokens = _split_models(specs or DEFAULT_MODELS)
     check_target(out)
     levels = parsed.problem.profile_load_factors or tuple(default_levels(parsed.problem))  # solved steps
-    results, skipped = [], []
-    for spec in tokens:
-        try:
-            planned = plan(parsed.problem, spec, _own_keys(parsed.solver, spec))
-            result = _solve(planned)
-        except UnsupportedFeatureError as exc:
-            if specs is not None:
-                raise
-            skipped.append(f"{spec} skipped: {exc}")
-            continue
-        if spec == "auto":
-            result.label = f"auto: {result.label}"
-        if result.label in [r.label for r in results]:
-            result.label = f"{result.label} [{spec}]"
-        result.info["spec"] = spec
-        results.append(result)
-    if not results:
-        raise InputError("--models", "no model could solve the case: " + "; ".join(skipped))
+    results, skipped = compare_case(parsed, tokens, strict=specs is not None,
+                                    progress=lambda plan: _Progress(plan.label, plan.problem))
     base = reference_of(results, reference)
     rows = deflection_table(results, levels, base)
     table = format_table(results, rows, base)
@@ -202,17 +179,6 @@ def compare(case: Path, specs: str | None, reference: str | None, out: Path, no_
         click.echo(f"{r.label}: {r.info.get('run_time_s', float('nan')):.3g} s, {_verdict(r)}" +
                    "".join(f"\n  note: {f}" for f in r.flags))
     click.echo(f"results in {out}")
-
-
-def _own_keys(solver: dict, spec: str) -> dict:
-    """The case file's [solver] keys that the model of `spec` has ('auto': those of the chosen model's kind)."""
-    from . import models
-
-    name = spec.partition(":")[0]
-    if name == "auto":
-        return dict(solver) if spec == "auto" else {}
-    own = {f for f in models.get(name).options_type.__dataclass_fields__}
-    return {k: v for k, v in solver.items() if k in own}
 
 
 def _verdict(result) -> str:
@@ -345,6 +311,7 @@ def fit(case: Path, measured: Path, params: str, out: Path, bounds, columns, mod
 def sweep(case: Path, vary, samples, seed, require, model, at_deflection, density, workers, scheduler, resume, out,
           no_figures):
     """Solve a grid (or a Latin hypercube) of designs around CASE and tabulate the designer's metrics."""
+    from .app import own_keys
     from .config import load_case
     from .design.sweeping import parse_vary
     from .design.sweeping import sweep as run_sweep
@@ -355,7 +322,7 @@ def sweep(case: Path, vary, samples, seed, require, model, at_deflection, densit
     if len(axes) != len(vary):
         raise InputError("--vary", "varies a key twice; give each key once")
     spec = model or parsed.plan.requested
-    table = run_sweep(parsed.problem, axes, model=spec, options=_own_keys(parsed.solver, spec), samples=samples,
+    table = run_sweep(parsed.problem, axes, model=spec, options=own_keys(parsed.solver, spec), samples=samples,
                       seed=seed, require=require, workers=workers, scheduler=scheduler, resume=resume, out=out,
                       at_deflection=None if at_deflection is None else to_core(at_deflection, "length",
                                                                                   "--at-deflection"),

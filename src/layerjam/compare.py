@@ -10,7 +10,7 @@ import numpy as np
 
 from .errors import InputError
 from .result import FULL_JAMMING, STATE_NAMES, Result
-from .verdict import reached, trusted_at
+from .verdict import reached, trusted_at, trusted_regimes
 
 #: `layerjam compare` without --models: every model that runs in seconds (those that cannot solve the case are
 #: skipped with a note)
@@ -32,22 +32,24 @@ def advice(result: Result) -> str | None:
 
     if result.trusted is not False:
         return None
-    regimes = [r for r in reached(result) if not trusted_at(result, r)]
-    why = (f"{result.label or result.model} is not trusted in {', '.join(regimes)} on this case (its declared "
-           "trust: layerjam.capabilities, docs/VALIDATION.md)") if regimes else ""
+    regimes = [r for r in reached(result) if r not in trusted_regimes(result)]
+    limits = models.declared(result.model).limits
+    why = (f"{result.label or result.model} is not trusted in {', '.join(regimes)} on this case"
+           + (f": {limits}" if limits else " (docs/VALIDATION.md)")) if regimes else ""
     for note in result.flags:
         if note.startswith("small geometry cannot hold"):
             why = why or note.split(":")[0]
     better = []
-    for name in models.names():
-        if name == result.model:
-            continue
+    for name in [result.model] + [n for n in models.names() if n != result.model]:
         try:
             other = plan(result.problem, name)
         except Refused:
             continue
+        if other.options == (result.info.get("solver") or (None, None))[1]:
+            continue  # the same model and options: no advice
         if other.covers_path or set(reached(result)) <= other.trusted_regimes:
-            better.append(f'model = "{name}" ({other.label})')
+            default = " with its default options" if name == result.model else ""
+            better.append(f'model = "{name}"{default} ({other.label})')
     if not better:
         return f"{why}; no model here is trusted over this path" if why else None
     return f"{why}: use {' or '.join(better[:2])} for numbers there, or model = \"auto\""

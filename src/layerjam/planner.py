@@ -7,8 +7,9 @@ Rules (docs/case-files.md, "How a case is resolved"):
   load path — every regime, or only full jamming when the path stays below the first slip (the first-slip load of
   a straight beam is the elastic one, the same in every model: `first_slip_factor`). If none does, the most
   trusted one that can solve the case, marked untrusted.
-- `geometry = "auto"` (the default of `cljm` and `layers`): large where the model has large geometry for the
-  support and loads, small elsewhere (CalculiX's default stays "small": its NLGEOM is a full-jamming check).
+- `geometry = "auto"` (what a missing key means for `cljm` and `layers`): large where the model has large geometry
+  for the support and loads, small elsewhere (CalculiX's default stays "small": its NLGEOM is a full-jamming
+  check). An options object is taken as given (`LayersOptions()` is small geometry).
 - `contact_pressure` not given: the curvature law in large geometry where the model has it for the path
   (docs/VALIDATION.md, "Large deflections": the vacuum law alone is up to 49 % too soft past first slip there),
   the vacuum law (the paper's) in small geometry.
@@ -149,7 +150,7 @@ def _resolve(problem: Problem, facts: Features, spec: models.Model, given: dict,
     fields = _fields(spec.options_type)
     values = dict(given)
     notes = []
-    if "geometry" in fields and values.get("geometry", _default(spec.options_type, "geometry")) == "auto":
+    if "geometry" in fields and values.get("geometry", _missing_geometry(spec.options_type)) == "auto":
         values["geometry"] = "large" if caps.refusal(facts, "large") is None else "small"
         notes.append(f"geometry '{values['geometry']}' (auto: " + (
             "the model has large geometry here)" if values["geometry"] == "large" else
@@ -243,8 +244,10 @@ def _mapping(options, name: str) -> dict:
     raise InputError("options", f"must be a mapping of [solver] keys or the model's options, got {shown(options)}")
 
 
-def _default(options_type, name: str):
-    return next(f.default for f in dataclasses.fields(options_type) if f.name == name)
+def _missing_geometry(options_type) -> str:
+    """What a missing geometry key means: 'auto' where the model accepts it, else the model's default."""
+    field = next(f for f in dataclasses.fields(options_type) if f.name == "geometry")
+    return "auto" if "auto" in (field.metadata.get("choices") or ()) else field.default
 
 
 def _fields(options_type) -> set[str]:

@@ -29,7 +29,12 @@ CAPABILITIES = Capabilities(
               "slipping for many layers", supports=_TWO_SUPPORTS, geometries=frozenset({"small"}),
               variant=(("formulation", "continuum"),), requires=frozenset({"single_force", "straight"}),
               excludes=frozenset({"overhangs"})),
-    ))
+    ),
+    limits="past first slip the continuum section law holds under one point force at a cantilever's tip or at "
+           "mid-span between two supports without overhangs (off-centre forces −24 … +198 %, four-point bending "
+           "−58 %, overhangs +140 … +220 %, a distributed load +300 %: docs/cljm.md), and in large geometry with the "
+           "curvature contact law and the outboard shear measure (the vacuum law alone: up to +49 %, "
+           "docs/VALIDATION.md)")
 MODEL = Model("cljm", CljmOptions, solve, "the paper's continuum layer jamming model (fast, analytical)",
               CAPABILITIES)
 

@@ -20,10 +20,11 @@ AUTO_ELEMENTS, AUTO_MESH_ERROR = 200, 2e-3
 class LayersOptions:
     """Options of the `layers` model: n Euler–Bernoulli layers with elastic–perfectly-plastic interfaces."""
 
-    geometry: str = option("auto", "'small': linear kinematics, loads on the initial shape; 'large': finite "
-                           "rotations of the shared centre line (cantilever); 'auto' (default): large where the "
-                           "model has it (a cantilever without load.point_forces), small elsewhere, as in every "
-                           "model (layerjam.planner)", choices=("auto", "small", "large"))
+    geometry: str = option("small", "'small' (the default of this options object): linear kinematics, loads on "
+                           "the initial shape; 'large': finite rotations of the shared centre line (cantilever); "
+                           "'auto': large where the model has it (a cantilever without load.point_forces), small "
+                           "elsewhere, as in every model — what a case file, the command line and lj.solve use when "
+                           "the key is not given (layerjam.planner)", choices=("small", "large", "auto"))
     contact_pressure: str = option("vacuum", "interface pressure of the friction limit: 'vacuum' (μ·p) or "
                                    "'curvature' (μ·max(p_k, 0), p_k from the curved sheets' equilibrium)",
                                    choices=("vacuum", "curvature"))
