@@ -44,7 +44,7 @@ def test_reprs_are_short_and_say_what_matters():
     assert "finite-n" in text and "full slipping" in text and "5.5 N" in text
     assert f"q_slip = {result.q_slip:.4g} N" in text
     assert "25 sheets" in problem_text and "p = 100 kPa" in problem_text and "…" in problem_text
-    result.model = "x" * 1000
+    result.label = "x" * 1000
     assert len(repr(result)) == REPR_LIMIT
 
 

@@ -87,8 +87,9 @@ def test_layers_without_a_geometry_key_is_the_default_geometry_on_a_cantilever()
     options = LayersOptions(geometry="auto", contact_pressure="curvature")
     direct = models.get("layers").solve(plan(problem).solved_problem, options)  # the model resolves 'auto' alike
     assert direct.deflection[-1] == pytest.approx(lj.solve(problem, "layers").deflection[-1], rel=1e-12)
-    case = lj.config.parse_case('[beam]\nlength = 40\nwidth = 20\nheight = 5\nlayers = 10\nyoungs_modulus = 300\n'
-                                'friction = 0.5\n[load]\npressure = 0.1\ntip_force = [0, -4]\n[solver]\nmodel = "layers"\n')
+    text = ('[beam]\nlength = 40\nwidth = 20\nheight = 5\nlayers = 10\nyoungs_modulus = 300\nfriction = 0.5\n'
+            '[load]\npressure = 0.1\ntip_force = [0, -4]\n[solver]\nmodel = "layers"\n')
+    case = lj.config.parse_case(text)
     assert case.plan.geometry == "large"
 
 

@@ -134,14 +134,9 @@ STYLES = ["-", "--", "-.", ":", (0, (5, 1)), (0, (3, 1, 1, 1))]
 def round_levels(result: Result, count: int = 5) -> np.ndarray:
     """Round loads (in the units of `applied_load`) from 0 to the largest one reached, about `count` of them,
     and that largest one."""
-    from matplotlib.ticker import MaxNLocator
+    from .schedule import round_loads
 
-    peak = float(np.max(np.abs(result.load_factor))) * applied_load(result)[1]
-    if peak == 0:
-        return np.zeros(1)
-    ticks = MaxNLocator(count, steps=[1, 2, 2.5, 5, 10]).tick_values(0.0, peak)
-    ticks = ticks[(ticks >= 0) & (ticks < peak * (1 - 1e-3))]
-    return np.append(ticks, peak)
+    return round_loads(float(np.max(np.abs(result.load_factor))) * applied_load(result)[1], count)
 
 
 @_styled

@@ -5,6 +5,10 @@ that reaches its target."""
 
 from __future__ import annotations
 
+import math
+
+import numpy as np
+
 from .problem import Problem
 
 #: load factors closer than this, relative to the length of the leg (or step) that ends at one of them, are that
@@ -46,3 +50,20 @@ def is_requested(problem: Problem, load_factor: float) -> bool:
     """Whether `load_factor` is one of the requested levels (to the same tolerance)."""
     scale = max(abs(v) for v in problem.path)
     return any(abs(load_factor - f) <= TOLERANCE * scale for f in problem.profile_load_factors)
+
+
+#: the steps of a round number, as matplotlib's MaxNLocator takes them for the figures' axes
+ROUND_STEPS = (1.0, 2.0, 2.5, 5.0, 10.0)
+
+
+def round_loads(peak: float, count: int = 5) -> np.ndarray:
+    """Round loads from 0 up to `peak` (> 0), at most about `count` intervals of 1, 2, 2.5 or 5 × 10^k, and `peak`
+    itself (the load levels the shape figures draw and every door lands on)."""
+    if peak <= 0:
+        return np.zeros(1)
+    raw = peak / count
+    magnitude = 10.0 ** math.floor(math.log10(raw))
+    step = next(s * magnitude for s in ROUND_STEPS if s * magnitude >= raw * (1 - 1e-12))
+    ticks = step * np.arange(0, math.floor(peak / step * (1 + 1e-12)) + 1)
+    ticks = ticks[ticks < peak * (1 - 1e-3)]
+    return np.append(ticks, peak)
