@@ -54,3 +54,12 @@ def sweep(problem: Problem, vary, **kwargs):
     from .design.sweeping import sweep as _sweep
 
     return _sweep(problem, vary, **kwargs)
+
+
+def explore(problem=None, **kw):
+    """Show `layerjam explore` inside Jupyter: the app served by a background thread, displayed as an IFrame.
+    `problem`: None (a gripper finger), a preset name, a case-file path or mapping, a Case or a Problem; `kw`:
+    host, port, height (px). Returns the running server (`.url`, `.stop()`); see docs/explore.md."""
+    from .explore import notebook
+
+    return notebook(problem, **kw)

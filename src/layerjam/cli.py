@@ -379,6 +379,23 @@ def sweep(case: Path, vary, samples, seed, require, model, at_deflection, densit
     click.echo(f"results in {out}")
 
 
+@cli.command()
+@click.argument("case", required=False, type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--host", default="127.0.0.1", show_default=True, help="address to listen on (this machine only)")
+@click.option("--port", type=click.IntRange(0, 65535), default=0, show_default=True, help="port; 0 = a free one")
+@click.option("--no-browser", is_flag=True, help="do not open the browser")
+def explore(case: Path | None, host: str, port: int, no_browser: bool):
+    """Explore CASE (default: a gripper finger) live in the browser: every key of the case, every result."""
+    try:
+        from .explore import serve
+
+        serve(case, host=host, port=port, open_browser=not no_browser, echo=click.echo)
+    except ImportError as exc:
+        raise InputError("explore", f"needs the extra 'explore': pip install 'layerjam[explore]' ({exc})") from None
+    except KeyboardInterrupt:
+        click.echo("layerjam explore: stopped")
+
+
 def _report(result, out: Path) -> None:
     from .compare import advice
     from .plot import applied_load
