@@ -30,7 +30,7 @@ ANSWER_WAIT = 1.0
 #: solved cases kept for the sweep, the check and the export of what is on screen
 CACHED = 8
 PRESSURE_FACTORS = (0.5, 0.625, 0.75, 0.875, 1.0, 1.125, 1.25, 1.375, 1.5)
-LAYER_OFFSETS = range(-8, 9, 2)
+LAYER_OFFSETS = range(-6, 7)
 
 
 def plotly_js() -> Path:
@@ -121,7 +121,7 @@ class Explorer:
         return views.bounds(result), None
 
     def sweep_view(self, job, mapping: dict) -> dict:
-        """Initial stiffness and first slip against the pressure (0.5 … 1.5 × p) and the layers (n ± 8)."""
+        """Initial stiffness and first slip against the pressure (0.5 … 1.5 × p) and the layers (n ± 6)."""
         case = engine.case_of(mapping)
         p, n = case.problem.pressure, case.problem.beam.layers
         axes = {"pressure": ("load", "pressure", [p * f for f in PRESSURE_FACTORS], lambda v: f"{v!r} MPa"),

@@ -38,6 +38,7 @@ function fieldRow(f) {
     const [lo, hi, step] = f.slider;
     const s = document.createElement("input");
     Object.assign(s, { type: "range", min: lo, max: hi, step: step });
+    s.value = lo <= 0 && 0 <= hi ? 0 : lo;
     s.dataset.for = f.name;
     s.dataset.unit = f.unit;
     s.setAttribute("aria-label", `${f.label} slider (${f.unit || "number"})`);
@@ -147,17 +148,20 @@ async function follow(r, isCurrent, statusEl, withBar) {
 }
 
 function changed() {
+  document.body.dataset.busy = "1";
   clearTimeout(state.timer);
   state.timer = setTimeout(solve, 150);
 }
 
 async function solve() {
   const seq = ++state.seq;
+  document.body.dataset.busy = "1";
   $("#status").textContent = "solving…";
   const r = await follow(await post("/api/solve", { fields: readFields(), measured: state.measured }),
     () => seq === state.seq, $("#status"), true);
   if (!r) return;
   clearAlerts();
+  document.body.dataset.busy = "0";
   if (r.state === "error") { showError(r.error); $("#status").textContent = "input error"; return; }
   if (r.state === "cancelled") { $("#status").textContent = "cancelled"; return; }
   render(r.payload);
@@ -219,7 +223,7 @@ async function check() {
     `<td>${fmt(row.reference)}</td><td>${row.relative === null ? "—" : fmt(100 * row.relative) + " %"}</td></tr>`).join("");
   const mine = Object.fromEntries([...document.querySelectorAll("#numbers [data-key]")].map((e) => [e.dataset.key, e.textContent]));
   const nums = c.numbers.filter((n) => ["first_slip_N", "full_slip_N", "initial_stiffness_N_per_mm", "deflection_mm"].includes(n.key))
-    .map((n) => `<tr><td>${n.label}</td><td>${mine[n.key] || "—"}</td><td data-check-key="${n.key}">${fmt(n.value)} ${n.unit}</td></tr>`).join("");
+    .map((n) => `<tr><td>${n.label}</td><td>${mine[n.key] || "—"}</td><td data-check-key="${n.key}">${fmt(n.value)}${n.value === null ? "" : " " + n.unit}</td></tr>`).join("");
   $("#check-out").innerHTML = `<table><tr><th></th><th>this model</th><th>${c.model}</th></tr>${nums}</table>` +
     `<table><tr><th>load</th><th>regime</th><th>deflection (mm)</th><th>${c.model} (mm)</th><th>difference</th></tr>${rows}</table>`;
   Plots.check(c);

@@ -2,7 +2,7 @@
 "use strict";
 const Plots = (() => {
   const config = { displaylogo: false, responsive: true, toImageButtonOptions: { format: "svg" } };
-  const base = { margin: { l: 55, r: 15, t: 10, b: 40 }, legend: { orientation: "h", y: -0.25, font: { size: 10 } },
+  const base = { margin: { l: 55, r: 15, t: 10, b: 40 }, legend: { orientation: "h", x: 0, y: -0.22, yanchor: "top", font: { size: 10 } },
     font: { size: 11 }, paper_bgcolor: "white", plot_bgcolor: "white" };
   const axis = (title, extra) => Object.assign({ title: { text: title }, zeroline: true, gridcolor: "#eee", zerolinecolor: "#bbb" }, extra || {});
   const viridis = ["#440154", "#414487", "#2a788e", "#22a884", "#7ad151", "#fde725"];
@@ -37,6 +37,7 @@ const Plots = (() => {
     const span = Math.max(...xs) - Math.min(0, ...xs) || 1;
     const range = [Math.min(0, ...xs) - 0.03 * span, Math.max(...xs) + 0.08 * span];
     Plotly.react("plot-curve", traces, Object.assign({}, base, {
+      legend: { x: 0.99, y: 0.02, xanchor: "right", yanchor: "bottom", bgcolor: "rgba(255,255,255,0.85)", font: { size: 10 } },
       xaxis: axis("deflection at the load point (mm)", { range }), yaxis: axis(c.axis) }), config);
   }
 
