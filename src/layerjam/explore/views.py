@@ -23,6 +23,8 @@ def clean(value):
     if isinstance(value, list | tuple):
         return [clean(v) for v in value]
     if isinstance(value, np.ndarray):
+        if value.dtype.kind in "iub" or (value.dtype.kind == "f" and np.isfinite(value).all()):
+            return value.tolist()
         return clean(value.tolist())
     if isinstance(value, np.integer):
         return int(value)
