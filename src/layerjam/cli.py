@@ -392,8 +392,9 @@ def explore(case: Path | None, host: str, port: int, no_browser: bool):
         serve(case, host=host, port=port, open_browser=not no_browser, echo=click.echo)
     except ImportError as exc:
         raise InputError("explore", f"needs the extra 'explore': pip install 'layerjam[explore]' ({exc})") from None
-    except KeyboardInterrupt:
-        click.echo("layerjam explore: stopped")
+    except KeyboardInterrupt:  # Ctrl-C before the server took over the signal
+        pass
+    click.echo("layerjam explore: stopped")
 
 
 def _report(result, out: Path) -> None:
