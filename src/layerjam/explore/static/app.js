@@ -1,6 +1,7 @@
 // layerjam explore: the form (one input per case-file key, named by it), live solves, alerts, files.
 "use strict";
 const $ = (s) => document.querySelector(s);
+const AUTO_SWEEP_S = 0.5; // the sweeps follow every input when one solve takes less than this (s)
 const state = { seq: 0, job: null, measured: null, schema: [], timer: null, sweepSeq: 0, checkShown: false };
 
 async function post(url, body) {
@@ -167,7 +168,12 @@ async function solve() {
   render(r.payload);
   $("#status").textContent = `solved in ${fmt(r.payload.notes.run_time_s)} s` + (r.payload.error ? " (partial)" : "");
   document.body.dataset.solved = String(seq);
-  sweep();
+  if ((r.payload.notes.run_time_s || 0) < AUTO_SWEEP_S) sweep();
+  else {
+    ++state.sweepSeq;
+    if (state.sweepJob) fetch(`/api/job/${state.sweepJob}`, { method: "POST" }); // cancel the stale sweep
+    $("#sweep-status").textContent = "this model is slow: press Sweep to solve the designs around this one";
+  }
   if (state.checkShown) $("#check-status").textContent = "the design changed: check again";
 }
 
@@ -206,7 +212,9 @@ function render(p) {
 
 async function sweep() {
   const seq = ++state.sweepSeq;
-  const r = await follow(await post("/api/sweep", { fields: readFields() }), () => seq === state.sweepSeq, $("#sweep-status"), false);
+  const first = await post("/api/sweep", { fields: readFields() });
+  state.sweepJob = first.job;
+  const r = await follow(first, () => seq === state.sweepSeq, $("#sweep-status"), false);
   if (!r) return;
   $("#sweep-status").textContent = r.state === "done" ? "" : r.state === "error" ? r.error.message : r.state;
   if (r.state === "done") Plots.sweep(r.payload);
@@ -290,6 +298,7 @@ async function start() {
   $("#measured").addEventListener("change", (e) => e.target.files[0] && loadMeasured(e.target.files[0]));
   $("#download-case").addEventListener("click", downloadCase);
   $("#run-check").addEventListener("click", check);
+  $("#run-sweep").addEventListener("click", sweep);
   $("#run-export").addEventListener("click", exportFiles);
   $("#cancel").addEventListener("click", () => state.job && fetch(`/api/job/${state.job}`, { method: "POST" }));
   $("#add-key").addEventListener("click", () => { const k = $("#new-key").value.trim(); if (k) { otherRow(k, ""); $("#new-key").value = ""; } });
