@@ -92,8 +92,8 @@ const Plots = (() => {
   function sweepOne(id, points, x, title, current) {
     const ok = points.filter((p) => !p.error);
     const layout = Object.assign({}, base, { margin: { l: 55, r: 55, t: 25, b: 40 }, title: { text: title, font: { size: 11 } },
-      xaxis: axis(x), yaxis: axis("initial stiffness (N/mm)", { color: "#1f77b4" }),
-      yaxis2: axis("first slip (N)", { overlaying: "y", side: "right", color: "#ff7f0e", zeroline: false }),
+      xaxis: axis(x), yaxis: axis("initial stiffness (N/mm)", { color: "#1f77b4", rangemode: "tozero" }),
+      yaxis2: axis("first slip (N)", { overlaying: "y", side: "right", color: "#ff7f0e", zeroline: false, rangemode: "tozero" }),
       shapes: [{ type: "line", x0: current, x1: current, yref: "paper", y0: 0, y1: 1, line: { color: "#aaa", dash: "dot" } }] });
     Plotly.react(id, [
       { x: ok.map((p) => p.x), y: ok.map((p) => p.initial_stiffness_N_per_mm), name: "initial stiffness", mode: "lines+markers", line: { color: "#1f77b4" } },
