@@ -127,3 +127,37 @@ def test_layerjam_explore_is_callable_after_the_subpackage_is_imported():
     import layerjam.explore
 
     assert callable(layerjam.explore) and callable(layerjam.explore.notebook)
+
+
+def test_explore_on_a_port_in_use_is_a_one_line_input_error(capsys):
+    import socket
+
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen(1)
+        port = taken.getsockname()[1]
+        assert cli.main(["explore", "--no-browser", "--port", str(port)]) == cli.EXIT_INPUT
+    error = capsys.readouterr().err.strip()
+    assert error.startswith("layerjam: error: --port cannot listen on") and "\n" not in error
+
+
+def test_explore_serves_until_ctrl_c_and_stops_cleanly():
+    import os
+    import signal
+    import subprocess
+    import sys
+
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1] / "src")}
+    process = subprocess.Popen([sys.executable, "-m", "layerjam.cli", "explore", "--no-browser"], env=env,
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        line = process.stdout.readline()
+        assert line.startswith("layerjam explore: serving http://127.0.0.1:")
+        url = line.split()[3]
+        with urllib.request.urlopen(url, timeout=30) as page:
+            assert b'name="case_file"' in page.read()
+        process.send_signal(signal.SIGINT)
+        out, err = process.communicate(timeout=30)
+    finally:
+        process.kill()
+    assert process.returncode == 0 and "layerjam explore: stopped" in out and "Traceback" not in err
