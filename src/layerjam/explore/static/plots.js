@@ -91,8 +91,9 @@ const Plots = (() => {
 
   function sweepOne(id, points, x, title, current) {
     const ok = points.filter((p) => !p.error);
-    const layout = Object.assign({}, base, { margin: { l: 55, r: 55, t: 25, b: 40 }, title: { text: title, font: { size: 11 } },
-      xaxis: axis(x), yaxis: axis("initial stiffness (N/mm)", { color: "#1f77b4", rangemode: "tozero" }),
+    const layout = Object.assign({}, base, { margin: { l: 55, r: 55, t: 30, b: 40 },
+      legend: { orientation: "h", x: 0, y: 1.02, yanchor: "bottom", font: { size: 10 } },
+      xaxis: axis(`${x}, ${title}`), yaxis: axis("initial stiffness (N/mm)", { color: "#1f77b4", rangemode: "tozero" }),
       yaxis2: axis("first slip (N)", { overlaying: "y", side: "right", color: "#ff7f0e", zeroline: false, rangemode: "tozero" }),
       shapes: [{ type: "line", x0: current, x1: current, yref: "paper", y0: 0, y1: 1, line: { color: "#aaa", dash: "dot" } }] });
     Plotly.react(id, [
@@ -104,8 +105,8 @@ const Plots = (() => {
   function sweep(s) {
     const failed = s.pressure.concat(s.layers).filter((p) => p.error).length;
     sweepOne("plot-sweep-pressure", s.pressure.map((p) => Object.assign({ x: 1000 * p.value }, p)), "pressure (kPa)",
-      "against the pressure", 1000 * s.current.pressure_MPa);
-    sweepOne("plot-sweep-layers", s.layers.map((p) => Object.assign({ x: p.value }, p)), "layers n", "against the layers (h fixed)",
+      "the rest as on the left", 1000 * s.current.pressure_MPa);
+    sweepOne("plot-sweep-layers", s.layers.map((p) => Object.assign({ x: p.value }, p)), "layers n", "h fixed (thinner sheets)",
       s.current.layers);
     document.getElementById("sweep-status").textContent = failed ? `${failed} designs could not be solved` : "";
   }
