@@ -103,6 +103,8 @@ def test_the_api_names_the_bad_key_and_keeps_serving(client):
     assert bad["error"]["message"].startswith("beam.friction ")
     assert client.call("/api/toml", {"fields": {**fields, "load.pressure": "x"}})["error"]["key"] == "load.pressure"
     assert client.call("/api/case", raw=b"[beam\n")["error"]["key"] == "case file"
+    bad_csv = client.call("/api/measured", raw=b"time,weight\n1,2\n")
+    assert "force" in bad_csv["error"]["message"]
     good = client.answer(client.call("/api/solve", {"fields": fields}))
     assert good["state"] == "done"
     shown = {n["key"]: n["value"] for n in good["payload"]["numbers"]}

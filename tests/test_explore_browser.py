@@ -173,6 +173,16 @@ def test_a_screenshot_of_the_page(page, tmp_path):
         shutil.copyfile(path, os.environ["LAYERJAM_EXPLORE_SCREENSHOT"])
 
 
+def test_a_case_file_loads_into_the_form(page):
+    page.set_input_files('input[name="case_file"]', str(Path(__file__).resolve().parents[1] / "examples" /
+                                                         "experiment.toml"))
+    page.wait_for_function("document.querySelector('[name=\"beam.layers\"]').value === '20'")
+    idle(page)
+    assert page.input_value('[name="solver.formulation"]') == "paper"  # a key without a field of its own
+    assert page.input_value('[name="solver.model"]') == "cljm"
+    assert "paper CLJM" in page.inner_text("#model-chosen")
+
+
 def test_the_page_made_no_request_off_the_machine():
     assert REQUESTS
     off = [u for u in REQUESTS if urlparse(u).scheme not in ("data", "blob")

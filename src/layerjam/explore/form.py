@@ -38,7 +38,7 @@ SCHEMA = [
         _field("beam.arc_radius", "initial arc radius", "mm", hint="optional: a curved beam"),
     ]),
     ("Load", [
-        _field("load.pressure", "vacuum pressure p", "kPa", [0, 101, 1]),
+        _field("load.pressure", "vacuum pressure p", "kPa", [0, 101, 1], hint="a bare number is MPa: write 60 kPa"),
         _field("load.tip_force[1]", "tip force y", "N", [-20, 20, 0.1]),
         _field("load.tip_force[0]", "tip force x", "N"),
         _field("load.force", "machine force (3/4-point)", "N", [-50, 50, 0.5]),

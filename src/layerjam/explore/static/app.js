@@ -1,7 +1,7 @@
 // layerjam explore: the form (one input per case-file key, named by it), live solves, alerts, files.
 "use strict";
 const $ = (s) => document.querySelector(s);
-const AUTO_SWEEP_S = 0.5; // the sweeps follow every input when one solve takes less than this (s)
+const AUTO_SWEEP_S = 2; // the sweeps follow every input when one solve takes less than this (s)
 const state = { seq: 0, job: null, measured: null, schema: [], timer: null, sweepSeq: 0, checkShown: false };
 
 async function post(url, body) {
@@ -194,6 +194,10 @@ function render(p) {
     value.textContent = fmt(n.value) + (n.value !== null && n.unit ? ` ${n.unit}` : "");
     card.append(label, value);
     box.append(card);
+  }
+  const stress = Object.fromEntries(p.numbers.map((n) => [n.key, n.value]));
+  if (stress.strength_MPa !== undefined && stress.peak_stress_MPa > stress.strength_MPa) {
+    box.querySelector('[data-key="peak_stress_MPa"]').parentElement.classList.add("over");
   }
   const notes = p.notes;
   $("#model-chosen").textContent = notes.model;
