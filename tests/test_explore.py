@@ -57,9 +57,9 @@ def test_a_problem_starts_the_page_with_its_case_file():
 def test_export_writes_the_files_layerjam_run_writes(tmp_path):
     """curve.csv, profiles.csv and fields.csv byte for byte, summary.json but for the run time."""
     source = EXAMPLES / "fea_n10.toml"
-    assert cli.main(["run", str(source), "--out", str(tmp_path / "cli"), "--format", "svg"]) == 0
+    assert cli.main(["run", str(source), "--out", str(tmp_path / "cli"), "--dpi", "30"]) == 0
     case = engine.case_of(tomllib.loads(source.read_text()))
-    engine.export_case(case, engine.solve_case(case), tmp_path / "page", formats=("svg",))
+    engine.export_case(case, engine.solve_case(case), tmp_path / "page", formats=("png",), dpi=30)
     for name in ("curve.csv", "profiles.csv", "fields.csv"):
         assert (tmp_path / "page" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
     page, run = (json.loads((tmp_path / d / "summary.json").read_text()) for d in ("page", "cli"))
