@@ -65,7 +65,6 @@ SCHEMA = [
         _field("output.load_factors", "profile load factors", "", hint="0.5, 1.0"),
     ]),
 ]
-NAMES = [f["name"] for _, fields in SCHEMA for f in fields]
 
 
 def value_of(text: str, name: str = ""):
