@@ -151,7 +151,9 @@ class Explorer:
         if case.model.name == "layers":
             raise InputError("solver.model", "is already the layer-wise model; choose another to check against it")
         solver = {"model": "layers"}
-        geometry = (mapping.get("solver") or {}).get("geometry", result.info.get("options", {}).get("geometry"))
+        geometry = (mapping.get("solver") or {}).get("geometry")
+        if geometry not in ("small", "large"):  # unset or "auto": the geometry the page's model solved in
+            geometry = (result.info.get("options") or {}).get("geometry")
         if geometry in ("small", "large"):
             solver["geometry"] = geometry
         if "contact_pressure" in (mapping.get("solver") or {}):
