@@ -221,13 +221,14 @@ def _with_solver(mapping: dict, solver: dict, output: bool = True) -> dict:
 
 def make_app(start=None) -> Starlette:
     """The Starlette app of the explorer, starting from `start` (see `presets.mapping_for`)."""
+    script = plotly_js()  # ImportError here, before anything listens, if the extra 'explore' is missing
     state = Explorer(start)
 
     async def index(request: Request):
         return HTMLResponse((STATIC / "index.html").read_text(encoding="utf-8"))
 
     async def plotly(request: Request):
-        return FileResponse(plotly_js(), media_type="text/javascript")
+        return FileResponse(script, media_type="text/javascript")
 
     async def favicon(request: Request):
         return Response(status_code=204)
