@@ -23,7 +23,7 @@ import numpy as np
 
 from ..cljm.section import SectionLaw
 from ..result import Result
-from ..schedule import TOLERANCE, legs
+from ..schedule import legs, steps
 from .bounds import first_slip_shear, stations, unit_line
 
 NAME = "classic"
@@ -46,11 +46,7 @@ def solve(problem, options, progress=None) -> Result:
         back = backs[-1]
         up = b > a
         event = back + yield_factor if up else back - yield_factor
-        inner = [a + (b - a) * k / (options.points + 1) for k in range(1, options.points + 1)]
-        tol = TOLERANCE * abs(b - a)
-        if min(a, b) + tol < event < max(a, b) - tol:
-            inner.append(event)
-        for lam in [*sorted(inner, reverse=not up), b]:
+        for lam in steps(a, b, options.points, (event,)):
             new = max(back, lam - yield_factor) if up else min(back, lam + yield_factor)
             states.append(int(new != back))
             factors.append(lam)
@@ -63,8 +59,9 @@ def solve(problem, options, progress=None) -> Result:
     axial = lam / (e * beam.area)
     theta, x, y = line.positions(bending[:, None], axial[:, None])
     work = float(np.trapezoid(line.M**2, s)) / e  # N·mm: ∫M²/E ds of the unit loads
-    dissipated = np.concatenate(([0.0], np.cumsum(
-        np.where(np.diff(back) != 0, yield_factor * np.abs(np.diff(back)), 0.0)))) * work * (1 / free - 1 / jammed)
+    slipped = np.abs(np.diff(back))  # zero throughout when no load makes a shear force (yield_factor = inf)
+    friction = yield_factor * slipped if math.isfinite(yield_factor) else np.zeros_like(slipped)
+    dissipated = np.concatenate(([0.0], np.cumsum(friction))) * work * (1 / free - 1 / jammed)
     result = Result(
         NAME, problem, s, lam, x[:, -1] - beam.length, y[:, -1],
         fields={"theta": theta, "x": x, "y": y, "N": lam[:, None] * line.N, "Q": lam[:, None] * line.Q,
