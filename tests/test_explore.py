@@ -34,15 +34,16 @@ def test_field_text_is_read_as_the_case_file_reads_a_value():
 def test_presets_round_trip_through_the_form_and_the_toml_file(name):
     mapping = presets.presets()[name]
     again = form.mapping_of(form.fields_of(mapping))
-    written = tomllib.loads(form.toml_text(engine.runnable(again)))
-    assert written == engine.runnable(again)
+    written = tomllib.loads(form.toml_text(again))
+    assert written == again
     a, b = engine.case_of(mapping), engine.case_of(written)
     assert a.problem == b.problem and a.options == b.options and a.model.name == b.model.name
 
 
-def test_auto_is_the_model_run_uses_when_the_case_names_none():
-    case = engine.case_of(presets.FINGER)
-    assert case.model.name == "cljm" and "solver" not in engine.runnable(presets.FINGER)
+def test_auto_is_the_plan_run_makes_when_the_case_names_no_model():
+    named = engine.case_of(presets.FINGER)
+    unnamed = engine.case_of({k: v for k, v in presets.FINGER.items() if k != "solver"})
+    assert named.plan == unnamed.plan
 
 
 def test_a_problem_starts_the_page_with_its_case_file():

@@ -176,7 +176,7 @@ def test_a_screenshot_of_the_page(page, tmp_path):
 def test_a_case_file_loads_into_the_form(page):
     page.set_input_files('input[name="case_file"]', str(Path(__file__).resolve().parents[1] / "examples" /
                                                          "experiment.toml"))
-    page.wait_for_function("document.querySelector('[name=\"beam.layers\"]').value === '20'")
+    page.wait_for_function("document.querySelector('[name=\"beam.length\"]').value === '100 mm'")  # was 80 mm
     idle(page)
     assert page.input_value('[name="solver.formulation"]') == "paper"  # a key without a field of its own
     assert page.input_value('[name="solver.model"]') == "cljm"

@@ -55,6 +55,7 @@ class Explorer:
     """The state of one server: its jobs, the measured curves loaded, the solved cases, the exports."""
 
     def __init__(self, start=None):
+        _preload()
         self.start_fields = form.fields_of(mapping_for(start))
         self.jobs = Jobs(error_of)
         self.measured: dict[str, tuple] = {}
@@ -74,7 +75,7 @@ class Explorer:
         """(case, result, None) of a mapping, from the cache or `engine.solve_case`, one solve per case at a time
         (a second request waits for the first); a partial result of a solver that stopped part-way comes with
         the message instead of None, and is not cached."""
-        key = json.dumps(engine.runnable(mapping), sort_keys=True)
+        key = json.dumps(mapping, sort_keys=True)
         with self.lock:
             gate = self.gates.setdefault(key, threading.Lock())
         with gate:
@@ -100,7 +101,7 @@ class Explorer:
         case, result, failure = self.solved(mapping, path_progress(case.problem, job, (0.0, 0.9)))
         job.report(0.9, "bounds")
         payload = {"numbers": views.numbers(result), "summary": views.clean(_summary(result)),
-                   "notes": views.notes(case, result, _auto(mapping)),
+                   "notes": views.notes(result),
                    "curve": views.curve(result), "states": views.states(result), "shapes": views.shapes(result),
                    "profiles": views.profiles(result), "error": failure}
         payload["bounds"], payload["bounds_note"] = self._bounds(mapping)
@@ -148,7 +149,7 @@ class Explorer:
         """The page's case against the layer-wise model on the same geometry and contact law."""
         case = engine.case_of(mapping)
         case, result, _ = self.solved(mapping, path_progress(case.problem, job, (0.0, 0.2)))
-        if case.model.name == "layers":
+        if case.plan.model == "layers":
             raise InputError("solver.model", "is already the layer-wise model; choose another to check against it")
         solver = {"model": "layers"}
         geometry = (mapping.get("solver") or {}).get("geometry")
@@ -199,14 +200,24 @@ class Explorer:
         return {"token": token, "name": name, "points": len(load)}
 
 
+def _preload() -> None:
+    """Import the models and matplotlib's ticker (which the shapes' round loads use) before any job thread: two
+    threads importing one module at once can see it half initialised."""
+    import matplotlib.ticker  # noqa: F401
+
+    from .. import models, plot  # noqa: F401
+
+    for name in models.names():
+        try:
+            models.get(name)
+        except InputError:  # a model this installation lacks: its cases say so when solved
+            pass
+
+
 def _summary(result) -> dict:
     from ..export import summary
 
     return summary(result)
-
-
-def _auto(mapping: dict) -> bool:
-    return (mapping.get("solver") or {}).get("model") == engine.AUTO
 
 
 def _with_solver(mapping: dict, solver: dict, output: bool = True) -> dict:
@@ -282,7 +293,7 @@ def make_app(start=None) -> Starlette:
         _, mapping, error = await parsed(request)
         if error:
             return JSONResponse({"error": error})
-        return Response(form.toml_text(engine.runnable(mapping)), media_type="application/toml",
+        return Response(form.toml_text(mapping), media_type="application/toml",
                         headers={"Content-Disposition": 'attachment; filename="case.toml"'})
 
     async def measured(request: Request):

@@ -56,17 +56,14 @@ def numbers(result: Result) -> list[dict]:
             if k != "strength_MPa" or v is not None]
 
 
-def notes(case, result: Result, auto: bool) -> dict:
-    """The model chosen, the trust verdict and every note `layerjam run` prints (problem caveats, result flags,
-    the advice on a better model)."""
+def notes(result: Result) -> dict:
+    """The model chosen (summary.json's label and plan), the trust verdict and every note `layerjam run` prints
+    (problem caveats, result flags, the advice on a better model)."""
     s = summary(result)
     regime = result.regime
-    verdict = s.get("trusted", trusted(result, regime) if regime else None)
     hint = advice(result)
-    chosen = s.get("label", result.model)
-    if auto:
-        chosen += f" (solver.model = \"auto\": {case.model.name}, the model layerjam run uses when none is named)"
-    return clean({"model": chosen, "plan": s.get("plan"), "regime": regime, "trusted": verdict,
+    return clean({"model": s.get("label", result.label or result.model), "plan": s.get("plan"), "regime": regime,
+                  "trusted": s.get("trusted", trusted(result, regime) if regime else None),
                   "notes": list(result.problem.caveats) + list(result.flags) + ([hint] if hint else []),
                   "partial": bool(result.info.get("partial")), "run_time_s": result.info.get("run_time_s")})
 
@@ -78,9 +75,10 @@ def curve(result: Result) -> dict:
 
     name, magnitude, unit = applied_load(result)
     load = result.load_factor * magnitude
-    out = {"name": result.model, "deflection": result.deflection, "load": load, "axis": f"{name} ({unit})"}
-    for key, step in zip(("first_slip", "full_slip"), onsets(result), strict=True):
-        out[key] = None if step is None else [result.deflection[step], load[step]]
+    out = {"name": result.label or result.model, "deflection": result.deflection, "load": load,
+           "axis": f"{name} ({unit})"}
+    for key, point in zip(("first_slip", "full_slip"), onsets(result), strict=True):
+        out[key] = point
     return clean(out)
 
 
@@ -142,9 +140,10 @@ def check(result: Result, reference: Result) -> dict:
     requested (or default) load factors, both curves and both key numbers."""
     levels = result.problem.profile_load_factors or tuple(default_levels(result.problem))
     rows = deflection_table([result, reference], levels, reference)
-    return clean({"model": reference.model, "curve": curve(reference), "numbers": numbers(reference),
-                  "rows": [{"load": r["load"], "regime": r["regime"], "deflection": r[result.model],
-                            "reference": r[reference.model], "relative": r[f"{result.model} rel"]} for r in rows]})
+    mine, theirs = result.label, reference.label  # the table's columns (compare.deflection_table)
+    return clean({"model": theirs, "curve": curve(reference), "numbers": numbers(reference),
+                  "rows": [{"load": r["load"], "regime": r["regime"], "deflection": r[mine], "reference": r[theirs],
+                            "relative": r[f"{mine} rel"]} for r in rows]})
 
 
 def sweep_point(result: Result) -> dict:

@@ -207,7 +207,7 @@ function render(p) {
   const list = $("#caveats");
   list.replaceChildren();
   const all = notes.notes.concat(p.bounds_note ? [p.bounds_note] : []);
-  if (notes.plan) all.unshift(`plan: ${JSON.stringify(notes.plan)}`);
+  if (notes.plan) all.unshift(`plan: ${notes.plan.reason || JSON.stringify(notes.plan)}`);
   for (const n of all) { const li = document.createElement("li"); li.textContent = "note: " + n; list.append(li); }
   $("#alert-solver").textContent = p.error || "";
   $("#summary-json").textContent = JSON.stringify(p.summary, null, 2);
