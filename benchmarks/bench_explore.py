@@ -15,6 +15,7 @@ import urllib.request
 from layerjam.explore import form, notebook, presets
 
 TARGET_S = 0.2
+SLOW_S = 2.0
 
 
 def post(url: str, body: dict) -> dict:
@@ -46,8 +47,9 @@ def main(updates: int = 10) -> None:
             for model in dict.fromkeys([(mapping.get("solver") or {}).get("model", "auto"), "auto"]):
                 solver = {**(mapping.get("solver") or {}), "model": model} if model != "auto" else {"model": "auto"}
                 fields = form.fields_of({**mapping, "solver": solver})
-                update(running.url, fields)  # the kernels loaded, the page's first solve
-                runs = [update(running.url, {**fields, "load.pressure": f"{50 + k} kPa"}) for k in range(updates)]
+                first = update(running.url, fields)[0]  # the kernels loaded, the page's first solve
+                count = updates if first < SLOW_S else 2  # a slow plan (layers on overhangs): two are enough
+                runs = [update(running.url, {**fields, "load.pressure": f"{50 + k} kPa"}) for k in range(count)]
                 times, cpu = [r[0] for r in runs], statistics.median(r[1] for r in runs)
                 flag = "" if model != "auto" or max(times) <= TARGET_S else "  slower than the target"
                 print(f"{name:<20} {model:<12} {statistics.median(times):>9.3f} {max(times):>7.3f} {cpu:>7.3f}{flag}")
