@@ -375,7 +375,7 @@ def sweep(case: Path, vary, samples, seed, require, model, at_deflection, densit
 
 @cli.command()
 @click.argument("case", required=False, type=click.Path(dir_okay=False, path_type=Path))
-@click.option("--host", default="127.0.0.1", show_default=True, help="address to listen on (this machine only)")
+@click.option("--host", default="127.0.0.1", show_default=True, help="address to listen on (default: this machine)")
 @click.option("--port", type=click.IntRange(0, 65535), default=0, show_default=True, help="port; 0 = a free one")
 @click.option("--no-browser", is_flag=True, help="do not open the browser")
 def explore(case: Path | None, host: str, port: int, no_browser: bool):
