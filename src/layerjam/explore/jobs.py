@@ -99,16 +99,20 @@ class Jobs:
             job.cancel()
 
 
-def path_progress(problem, job: Job, share: tuple[float, float] = (0.0, 1.0)):
+class PathProgress:
     """A model's progress(load_factor, message) mapped to the fraction of `problem`'s load path travelled, within
-    `share` (start, end) of the job's progress."""
-    total = sum(abs(b - a) for a, b in zip(problem.path, problem.path[1:], strict=False)) or 1.0
-    done, last = [0.0], [0.0]
-    low, high = share
+    `share` (start, end) of the job's progress; `close()` as a progress bar has it."""
 
-    def progress(load_factor: float, message: str = "") -> None:
-        done[0] += abs(load_factor - last[0])
-        last[0] = load_factor
-        job.report(low + (high - low) * min(1.0, done[0] / total), f"α = {load_factor:.4g} {message}".strip())
+    def __init__(self, problem, job: Job, share: tuple[float, float] = (0.0, 1.0)):
+        self.total = sum(abs(b - a) for a, b in zip(problem.path, problem.path[1:], strict=False)) or 1.0
+        self.job, self.share, self.done, self.last = job, share, 0.0, 0.0
 
-    return progress
+    def __call__(self, load_factor: float, message: str = "") -> None:
+        self.done += abs(load_factor - self.last)
+        self.last = load_factor
+        low, high = self.share
+        self.job.report(low + (high - low) * min(1.0, self.done / self.total),
+                        f"α = {load_factor:.4g} {message}".strip())
+
+    def close(self) -> None:
+        """Nothing to close (compare_case closes the progress of each solve)."""

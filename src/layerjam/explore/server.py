@@ -21,7 +21,7 @@ from starlette.staticfiles import StaticFiles
 
 from ..errors import InputError, LayerjamError, SolverError
 from . import engine, form, views
-from .jobs import Jobs, path_progress
+from .jobs import Jobs, PathProgress
 from .presets import mapping_for, parse_text, presets
 
 STATIC = Path(__file__).resolve().parent / "static"
@@ -98,7 +98,7 @@ class Explorer:
 
     def main_view(self, job, mapping: dict, token: str | None) -> dict:
         case = engine.case_of(mapping)
-        case, result, failure = self.solved(mapping, path_progress(case.problem, job, (0.0, 0.9)))
+        case, result, failure = self.solved(mapping, PathProgress(case.problem, job, (0.0, 0.9)))
         job.report(0.9, "bounds")
         payload = {"numbers": views.numbers(result), "summary": views.clean(_summary(result)),
                    "notes": views.notes(result),
@@ -146,28 +146,23 @@ class Explorer:
         return views.clean(out)
 
     def check_view(self, job, mapping: dict) -> dict:
-        """The page's case against the layer-wise model on the same geometry and contact law."""
+        """The page's case against the layer-wise model as `layerjam compare --models ...,layers` plans it
+        (`layerjam.app.compare_case`: the case's [solver] keys that `layers` has)."""
+        from ..app import compare_case
+
         case = engine.case_of(mapping)
-        case, result, _ = self.solved(mapping, path_progress(case.problem, job, (0.0, 0.2)))
+        case, result, _ = self.solved(mapping, PathProgress(case.problem, job, (0.0, 0.2)))
         if case.plan.model == "layers":
             raise InputError("solver.model", "is already the layer-wise model; choose another to check against it")
-        solver = {"model": "layers"}
-        geometry = (mapping.get("solver") or {}).get("geometry")
-        if geometry not in ("small", "large"):  # unset or "auto": the geometry the page's model solved in
-            geometry = (result.info.get("options") or {}).get("geometry")
-        if geometry in ("small", "large"):
-            solver["geometry"] = geometry
-        if "contact_pressure" in (mapping.get("solver") or {}):
-            solver["contact_pressure"] = mapping["solver"]["contact_pressure"]
-        layered = _with_solver(mapping, solver)
-        _, reference, failure = self.solved(layered, path_progress(case.problem, job, (0.2, 0.95)))
+        (reference,), _ = compare_case(case, ["layers"], strict=True,
+                                       progress=lambda plan: PathProgress(plan.problem, job, (0.2, 0.95)))
         job.report(0.95, "deflection table")
-        return {**views.check(result, reference), "error": failure}
+        return views.check(result, reference)
 
     def export_view(self, job, mapping: dict, token: str | None, formats: tuple[str, ...]) -> dict:
         """What `layerjam run` writes for the case, in a folder of its own, and a zip of it."""
         case = engine.case_of(mapping)
-        case, result, failure = self.solved(mapping, path_progress(case.problem, job, (0.0, 0.5)))
+        case, result, failure = self.solved(mapping, PathProgress(case.problem, job, (0.0, 0.5)))
         if failure:
             raise InputError("", f"{failure}; nothing exported")
         from ..plot import FORMATS
