@@ -45,8 +45,8 @@ def test_each_input_caveat_fires_on_its_input(kwargs, words):
 def test_stress_above_strength_is_noted_with_the_result():
     from layerjam.result import peak_stress
 
-    weak = lj.solve(problem(strength=20.0), "cljm")
-    strong = lj.solve(problem(strength=500.0), "cljm")
+    weak = lj.solve(problem(strength=20.0), "cljm", CljmOptions())
+    strong = lj.solve(problem(strength=500.0), "cljm", CljmOptions())
     assert any("exceeds beam.strength = 20 MPa" in f for f in weak.flags)
     assert not any("strength" in f for f in strong.flags)
     # fully slipped at the clamp: 15 free sheets of 0.2 mm share M = P·L (small geometry): 6·P·L/(n·b·δ²)
@@ -105,7 +105,7 @@ def test_bending_tests_with_overhangs_trust_only_layers_past_first_slip_and_rais
     problem = caruso_strip(9.0)
     finite_n = lj.solve(problem, "cljm", CljmOptions(geometry="small"))
     stack = lj.solve(problem, "layers")
-    assert trusted(finite_n, "full jamming") and not trusted(finite_n, "half slipping")
+    assert trusted(finite_n, "full jamming", 0.3) and not trusted(finite_n, "half slipping", 0.6)
     assert trusted(stack, "half slipping") and 'model = "layers"' in advice(finite_n)
     paper = lj.solve(problem, "cljm", CljmOptions(geometry="small", formulation="paper"))
     assert not any("itself" in f for f in paper.flags + finite_n.flags + stack.flags)

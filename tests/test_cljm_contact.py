@@ -65,7 +65,7 @@ def test_agrees_with_layers(case, loads):
         cl = curve(problem, contact)
         ly = lj.solve(problem, "layers", LayersOptions(contact_pressure=contact, elements=400, steps=100))
         for force in loads:
-            a, b = (float(np.interp(force, r.load, r.deflection)) for r in (cl, ly))
+            a, b = (r.deflection_at(force=force) for r in (cl, ly))  # at solved steps (landed on demand)
             assert a == pytest.approx(b, rel=AGREEMENT), (contact, force)
     vacuum = float(np.interp(loads[-1], curve(problem, "vacuum").load, curve(problem, "vacuum").deflection))
     assert float(np.interp(loads[-1], cl.load, cl.deflection)) < 0.8 * vacuum  # the law matters here

@@ -23,7 +23,7 @@ def stack(fea):
 
 
 def test_the_outboard_mean_meets_the_layer_wise_model_in_large_geometry_past_slip(fea, stack):
-    default = lj.solve(fea, "cljm")
+    default = lj.solve(fea, "cljm", CljmOptions())  # the vacuum law, as the stack's
     local = lj.solve(fea, "cljm", CljmOptions(shear_measure="local"))
     assert default.info["options"]["shear_measure"] == "outboard"
     for force in LOADS:  # tip rotation 0.2 and 0.45 rad

@@ -60,11 +60,13 @@ def test_compare_without_models_on_a_large_geometry_case(tmp_path, capsys):
     assert main(["compare", str(case), "--out", str(tmp_path / "cmp"), "--no-figures"]) == 0
     table = (tmp_path / "cmp" / "comparison.txt").read_text()
     head, rows = table.splitlines()[0], table.splitlines()[2:6]
-    assert "finite-n (layers = 15)" in head and "paper CLJM" in head and "regime" in head
-    assert "differences relative to layer-wise (layers)" in table  # the best validated model that solved it
+    assert "auto: finite-n (layers = 15)" in head and "paper CLJM" in head and "regime" in head
+    # the most trusted model that solved it
+    assert "differences relative to layer-wise, large, curvature contact" in table
     assert any("full slipping" in r for r in rows) and any("full jamming" in r for r in rows)
-    # trusted: all four in full jamming; the paper's CLJM not past first slip; the continuum not in full slipping
-    expected = {"full jamming": 4, "half slipping": 3, "full slipping": 2}
+    # trusted: all five in full jamming; past first slip in large geometry the default row, finite-n and layers with
+    # the curvature law (docs/VALIDATION.md, "Large deflections"), not the continuum or the paper's CLJM
+    expected = {"full jamming": 5, "half slipping": 3, "full slipping": 3}
     assert all(r.count("✓") == expected[next(k for k in expected if k in r)] for r in rows)
 
 
@@ -73,7 +75,7 @@ def test_compare_without_models_skips_a_model_that_cannot_solve_the_case(tmp_pat
     printed = capsys.readouterr().out
     assert "note: layers skipped: model 'layers' does not support an initially curved beam" in printed
     table = (tmp_path / "cmp" / "comparison.txt").read_text()
-    assert "differences relative to finite-n (layers = 12)" in table and "note: layers skipped" in table
+    assert "differences relative to auto: finite-n (layers = 12)" in table and "note: layers skipped" in table
     # asked for explicitly, a model that cannot solve the case is an error (exit code 2)
     assert main(["compare", str(EXAMPLES / "gripper_arc.toml"), "--models", "cljm,layers", "--out",
                  str(tmp_path / "cmp3"), "--no-figures"]) == 2
@@ -85,8 +87,8 @@ def test_compare_reference_and_tabulated_loads_are_solved_steps(tmp_path, capsys
     assert main(["compare", str(case), "--models", "cljm,layers", "--reference", "cljm", "--out",
                  str(tmp_path / "cmp"), "--no-figures"]) == 0
     table = (tmp_path / "cmp" / "comparison.txt").read_text()
-    assert "differences relative to finite-n (layers = 15), small geometry" in table
-    curve = (tmp_path / "cmp" / "layer-wise-layers_curve.csv").read_text().splitlines()
+    assert "differences relative to finite-n (layers = 15), curvature contact" in table
+    curve = (tmp_path / "cmp" / "layer-wise-large-curvature-contact_curve.csv").read_text().splitlines()
     loads = {round(float(line.split(",")[2]), 9) for line in curve[1:]}
     assert {0.3, 0.6, 0.9, 1.2} <= loads  # 1/4, 1/2, 3/4 and all of 1.2 N are solved steps
     with pytest.raises(InputError, match="--reference"):
@@ -99,7 +101,8 @@ def test_run_prints_regime_and_advice_and_steps_agree_with_summary(tmp_path, cap
     printed = capsys.readouterr().out
     summary = json.loads((tmp_path / "paper" / "summary.json").read_text())
     assert "regime reached: full slipping" in printed
-    assert "docs/images/validation/fea_n25_curve.png" in printed and 'formulation = "finite_n"' in printed
+    assert "NOT trusted" in printed and "model cljm (paper CLJM)" in printed
+    assert 'use model = "cljm" with its default options (finite-n (layers = 20), curvature contact)' in printed
     assert f"{summary['steps']} solved steps" in printed and summary["partial"] is False
     case = tmp_path / "finger.toml"
     case.write_text(FINGER)

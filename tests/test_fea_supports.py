@@ -150,7 +150,7 @@ def test_symmetric_three_point_is_the_half_span_cantilever():
                        support=lj.ThreePointBending(), path=path)
     half = lj.Problem(beam=lj.Beam(length=40.0, **stack), pressure=0.1, loads=lj.Loads((0.0, -4.0)), path=path)
     options = FeaOptions(mesh_size=2.0, max_increment=0.05)
-    fe3, fe1, lay = solve(three, options), solve(half, options), lj.solve(half, "layers")
+    fe3, fe1, lay = solve(three, options), solve(half, options), lj.solve(half, "layers", {"geometry": "small"})
     for branch, levels in ((0, (0.25, 0.5, 0.7, 0.8, 0.9, 1.0)), (1, (0.9, 0.7, 0.5))):
         for a in levels:
             d3, d1 = fe3.deflection_at(a, branch), fe1.deflection_at(a, branch)

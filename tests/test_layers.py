@@ -109,7 +109,7 @@ def test_against_opensees_paper_fea_n10():
     data = np.loadtxt(path, delimiter=",", skiprows=1)
     forces = (3.0, 3.5, 4.0, 4.5)
     result = lj.solve(cases.paper_fea(layers=10, tip_force=4.5, profile_load_factors=tuple(f / 4.5 for f in forces)),
-                      "layers")
+                      "layers", {"geometry": "small"})  # the OpenSees stack is geometrically linear
     for f in forces:
         reference = np.interp(f, data[:, 0], data[:, 1])
         assert result.tip_deflection[result.step_at(f / 4.5)] == pytest.approx(reference, rel=1e-2)

@@ -204,7 +204,7 @@ def test_compare_on_the_command_line_lists_both_peer_models(tmp_path):
     rows = {float(line.split()[0]): line for line in table[2:-1]}
     assert set(rows) == {4.5, 6.3, 7.2, 8.1, 9.0}  # the machine force, N
     assert "+0.00 %" in rows[4.5]  # both jammed below the first slip (5.98 N): 48·E·I_j/S³
-    assert (out / "classic_curve.csv").exists() and (out / "sequential_curve.csv").exists()
+    assert (out / "classic-bounds_curve.csv").exists() and (out / "sequential-slip_curve.csv").exists()
 
 
 def test_validation_report_has_peer_rows_where_they_apply_and_a_note_where_not(tmp_path, monkeypatch):

@@ -26,20 +26,20 @@ FINITE_N = CljmOptions(formulation="consistent", discrete_layers=True, geometry=
 
 
 def test_fast_rows_equal_single_runs():
-    table = lj.sweep(BASE, GRID, workers=1)
-    assert len(table) == 12 and (table["error"] == "").all()
+    table = lj.sweep(BASE, GRID, model="cljm", options={"geometry": "small"}, workers=1)
+    assert len(table) == 12 and (table["error"] == "").all() and table["trusted"].all()
     for _, row in table.iterrows():
         problem = P.apply(BASE, {"pressure": row["pressure_MPa"], "layers": int(row["layers"])})
-        r = lj.solve(problem, "cljm", FINITE_N)
+        r = lj.solve(problem, "cljm", FINITE_N)  # the same plan as the sweep's (the options as an object)
         i = int(np.flatnonzero(r.load_factor == 1.0)[0])
         assert row["deflection_mm"] == pytest.approx(r.tip_deflection[i], rel=1e-12)
         assert row["jammed_stiffness_N_per_mm"] == pytest.approx(r.tip_force[1] / r.tip_deflection[1], rel=1e-12)
         assert row["first_slip_N"] == pytest.approx(r.first_slip, rel=1e-12)
-        assert row["full_slip_N"] == pytest.approx(r.extras["full_slip"], rel=1e-12)
+        assert row["full_slip_N"] == pytest.approx(r.full_slip, rel=1e-12)
         assert row["jammed_stiffness_N_per_mm"] == pytest.approx(r.initial_stiffness, rel=1e-12)
         assert row["stiffness_range"] == pytest.approx(row["layers"] ** 2, rel=1e-12)
         assert row["mass_per_area_kg_per_m2"] == pytest.approx(1380 * 5e-3)
-    assert table.attrs["fast"] is True and table["model"].iloc[0] == "finite-n, small geometry"
+    assert table.attrs["fast"] is True and table["model"].iloc[0].startswith("finite-n (layers = ")
 
 
 def test_slow_rows_equal_single_runs_with_cycle_energy():

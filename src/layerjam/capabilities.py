@@ -29,7 +29,8 @@ class Features:
     +198 % off past slip, a simply supported beam's at 3/10 of its span −24 %, four-point bending −58 %);
     `overhangs`: the beam reaches beyond its two supports; `cyclic`: the path
     reverses; `straight`: no initial curvature; `shear_free`: no load makes a shear force (a tip moment alone);
-    `surface`: supports and noses act on single sheets."""
+    `surface`: supports and noses act on single sheets; `axial`: a load along x; `unpressed`: p = 0;
+    `frictionless`: μ = 0 (nothing is pressed into a friction limit, so the contact law does not matter)."""
 
     support: str
     loads: frozenset[str]
@@ -41,6 +42,7 @@ class Features:
     surface: bool
     axial: bool
     unpressed: bool
+    frictionless: bool
 
 
 def features(problem) -> Features:
@@ -62,7 +64,7 @@ def features(problem) -> Features:
         surface=support.load_transfer == "surface",
         axial=any(p.force[0] != 0 for p in problem.point_loads) or (
             not callable(loads.distributed) and loads.distributed[0] != 0),
-        unpressed=problem.pressure == 0)
+        unpressed=problem.pressure == 0, frictionless=beam.friction == 0)
 
 
 @dataclass(frozen=True)
@@ -92,9 +94,10 @@ class Claim:
 
 @dataclass(frozen=True)
 class Capabilities:
-    """What a model solves at all: `supports`; `large_geometry`, the supports it has large geometry for, and
-    `large_loads`, the load kinds it takes there; `loads`, the load kinds; `curved`, the supports on which it takes
-    an initially curved beam; `contact_laws`, and whether the curvature law follows reversals
+    """What a model solves at all: `supports`; `large_geometry`, the supports it has large geometry for,
+    `large_loads`, the load kinds it takes there, and whether it takes pressure 0 there (`large_unpressed`);
+    `loads`, the load kinds; `curved`, the supports on which it takes an initially curved beam; `contact_laws`,
+    and whether the curvature law follows reversals
     (`curvature_cycles`); whether it follows load paths with reversals (`cycles`), pressure 0 (`unpressed`),
     single-sheet load transfer (`surface`), axial forces (`axial`); `speed` (0 ms, 1 seconds, 2 minutes), whether
     `model = "auto"` may pick it (`auto`) and whether it is a reference of the validation report (`reference`,
@@ -104,6 +107,7 @@ class Capabilities:
     supports: frozenset[str] = ALL_SUPPORTS
     large_geometry: frozenset[str] = frozenset()
     large_loads: frozenset[str] = ALL_LOADS
+    large_unpressed: bool = True
     loads: frozenset[str] = ALL_LOADS
     curved: frozenset[str] = frozenset()
     contact_laws: frozenset[str] = frozenset({"vacuum"})
@@ -131,11 +135,13 @@ class Capabilities:
         extra = sorted(facts.loads - self.large_loads) if geometry == "large" else []
         if extra:
             return f"geometry = 'large' with load.{extra[0]}"
+        if geometry == "large" and facts.unpressed and not self.large_unpressed:
+            return "geometry = 'large' with load.pressure = 0"
         if not facts.straight and facts.support not in self.curved:
             return f"an initially curved beam with support.type = '{facts.support}'"
         if contact is not None and contact not in self.contact_laws:
             return f"contact_pressure = '{contact}'"
-        if contact == "curvature" and facts.cyclic and not self.curvature_cycles:
+        if contact == "curvature" and facts.cyclic and not self.curvature_cycles and not facts.frictionless:
             return "contact_pressure = 'curvature' on a load path with a reversal"
         if facts.cyclic and not self.cycles:
             return "a load path with reversals"

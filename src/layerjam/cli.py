@@ -84,7 +84,7 @@ def _measured(path: Path | None, results) -> tuple | None:
 
     deflection, load = read_measured(path)
     for r in results:
-        click.echo(f"{r.model}: RMS difference to {path.name} {rms_difference(r, deflection, load):.4g} mm "
+        click.echo(f"{r.label or r.model}: RMS difference to {path.name} {rms_difference(r, deflection, load):.4g} mm "
                    f"({len(load)} measured points; deflection at the measured loads)")
     return [(f"measured ({path.name})", deflection, load)]
 

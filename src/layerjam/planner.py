@@ -189,7 +189,7 @@ def _why(name: str, trusted: frozenset[str], problem: Problem, first: float, req
 
 def _curvature_allowed(caps, facts: Features, values: dict) -> bool:
     """Whether the curvature law is available to this model for this path and formulation."""
-    if "curvature" not in caps.contact_laws or (facts.cyclic and not caps.curvature_cycles):
+    if "curvature" not in caps.contact_laws or (facts.cyclic and not caps.curvature_cycles and not facts.frictionless):
         return False
     return values.get("formulation") != "paper"
 

@@ -46,7 +46,8 @@ def large_variants(quick: bool, layers: int):
     model for scale."""
     elements = max(200, 32 * layers)
     out = [Variant(REFERENCE, "layers", dict(geometry="large", contact_pressure="curvature", elements=elements)),
-           Variant("layer-wise, large, vacuum contact", "layers", dict(geometry="large", elements=elements))]
+           Variant("layer-wise, large, vacuum contact", "layers", dict(geometry="large", contact_pressure="vacuum",
+                                                                        elements=elements))]
     for formulation in ("finite_n", "continuum"):
         name = "finite-n" if formulation == "finite_n" else formulation
         out += [Variant(f"CLJM {name}, large, {contact} contact", "cljm",

@@ -20,6 +20,7 @@ from .solver import solve
 
 CAPABILITIES = Capabilities(
     large_geometry=frozenset({"cantilever"}), large_loads=frozenset({"tip_force", "tip_moment", "distributed"}),
+    large_unpressed=False,  # free sheets in large geometry: its Newton does not converge (tests/test_caveats.py)
     contact_laws=frozenset({"vacuum", "curvature"}), surface=True, speed=1, auto=True, reference=True,
     trust=(
         Claim(frozenset(REGIMES), "docs/VALIDATION.md: the reference in small deflections, within 0.3 % of "
