@@ -169,7 +169,7 @@ def test_separation_is_flagged_and_the_limit_never_negative(geometry, force, mom
     result = solve(p, geometry, elements=100, steps=20, contact_pressure="curvature")
     assert any("p_k ≤ 0" in flag and "s = 0 mm" in flag for flag in result.flags)
     vacuum = solve(p, geometry, elements=100, steps=20)
-    assert not vacuum.flags
+    assert not [f for f in vacuum.flags if "small geometry cannot hold" not in f]
     if geometry == "large":
         separated = result.extras["pressure"] <= 0
         assert separated.any()

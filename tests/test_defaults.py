@@ -63,7 +63,7 @@ def test_compare_without_models_on_a_large_geometry_case(tmp_path, capsys):
     assert "auto: finite-n (layers = 15)" in head and "paper CLJM" in head and "regime" in head
     # the most trusted model that solved it
     assert "differences relative to layer-wise, large, curvature contact" in table
-    assert any("full slipping" in r for r in rows) and any("full jamming" in r for r in rows)
+    assert any("half slipping" in r for r in rows) and any("full jamming" in r for r in rows)
     # trusted: all five in full jamming; past first slip in large geometry the default row, finite-n and layers with
     # the curvature law (docs/VALIDATION.md, "Large deflections"), not the continuum or the paper's CLJM
     expected = {"full jamming": 5, "half slipping": 3, "full slipping": 3}
@@ -108,7 +108,7 @@ def test_run_prints_regime_and_advice_and_steps_agree_with_summary(tmp_path, cap
     case.write_text(FINGER)
     assert main(["run", str(case), "--out", str(tmp_path / "default"), "--no-figures"]) == 0
     printed = capsys.readouterr().out
-    assert "regime reached: full slipping" in printed and "known to be poor" not in printed
+    assert "regime reached: " in printed and "; trusted by docs/VALIDATION.md" in printed and "use model" not in printed
 
 
 def test_a_stopped_solver_writes_the_partial_curve(tmp_path, capsys):

@@ -107,7 +107,7 @@ def test_curves_are_refined_near_slip_onsets_and_shapes_land_on_round_loads(tmp_
 def test_measured_curve_is_overlaid_with_its_rms_difference(tmp_path, capsys):
     case = tmp_path / "case.toml"
     case.write_text(CASE)
-    stack = lj.solve(lj.load_case(case).problem, "layers")
+    stack = lj.solve(lj.load_case(case).problem, "layers", {"geometry": "small"})  # the case's geometry
     data = tmp_path / "measured.csv"
     with data.open("w", newline="") as handle:
         writer = csv.writer(handle)
