@@ -1,67 +1,135 @@
-"""Speed of the layer-wise stick–slip model with n = 25 layers: the paper's FEA cantilever (400 elements) and a
-three-point bending test with overhangs (Caruso et al. 2023 strips: 180 mm on a 100 mm span, δ = 0.1 mm,
-b = 60 mm, E = 1.7 GPa, μ = 0.55, p = 68 kPa) loaded to 1.5 × its first-slip load.
+"""Speed of the layer-wise stick–slip model against main's code, side by side in one run, one BLAS thread.
 
-Run: python benchmarks/bench_layers.py. Prints the wall time of a monotonic cantilever curve (100 load steps,
-0 → 5.5 N), of one full load cycle 0 → 1 → 0 → −1 → 0 (100 and 25 steps per segment), and of the three-point curve
-(50 steps, 200 and 400 elements), the solver's counters, and the ratios to the 2 s target. The best of `REPEATS`
-runs is reported (the machine may be shared).
+Cases (issue 18): the paper's FEA cantilever with n = 25 (400 elements, 0 → 5.5 N) in small geometry (100 steps),
+its cycle 0 → 1 → 0 → −1 → 0 (100 steps per segment), large geometry with both contact laws (50 steps), and
+Caruso's strip (examples/three_point_caruso.toml) with the default mesh, to 9 N and to 2 N.
+
+Run: python benchmarks/bench_layers.py [--repeats R] [--ref main]. Each case runs in a fresh subprocess for this
+worktree's `src` and for a copy of `git archive <ref> src` (alternating, best CPU time of R runs). Every child also
+times one LAPACK banded Cholesky (dpbtrf) of its own system's size (dofs, half-bandwidth), so each case prints its
+CPU time, that time as a multiple of one factorisation measured in the same process, and the ratio to the
+reference code. OPENBLAS_NUM_THREADS etc. are set to 1 before numpy is imported, in parent and children.
 """
 
 from __future__ import annotations
 
-import time
+import os
 
-import layerjam as lj
-from layerjam import cases
-from layerjam.layers import LayersOptions
+for _name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ[_name] = "1"
 
-TARGET_S = 2.0
-REPEATS = 3
+import argparse  # noqa: E402
+import json  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+import tempfile  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
 
-
-def timed(problem, options) -> tuple[float, lj.Result]:
-    best, result = float("inf"), None
-    for _ in range(REPEATS):
-        started = time.perf_counter()
-        result = lj.solve(problem, "layers", options)
-        best = min(best, time.perf_counter() - started)
-    return best, result
+HERE = Path(__file__).resolve().parent.parent
+CASES = ("small", "cycle", "large", "large_curvature", "caruso", "caruso_2N")
 
 
-def report(label: str, seconds: float, result: lj.Result) -> None:
+def problem_of(case: str):
+    """(problem, options) of a benchmark case."""
+    from layerjam import cases
+    from layerjam.config import load_case
+    from layerjam.layers import LayersOptions
+
+    if case == "small":
+        return cases.paper_fea(layers=25), LayersOptions(elements=400, steps=100)
+    if case == "cycle":
+        return (cases.paper_fea(layers=25, path=(0.0, 1.0, 0.0, -1.0, 0.0)),
+                LayersOptions(elements=400, steps=100))
+    if case in ("large", "large_curvature"):
+        contact = "curvature" if case == "large_curvature" else "vacuum"
+        return cases.paper_fea(layers=25), LayersOptions(geometry="large", contact_pressure=contact, elements=400,
+                                                         steps=50)
+    problem = load_case(HERE / "examples" / "three_point_caruso.toml").problem
+    if case == "caruso_2N":
+        problem = cases.caruso_strip(force=2.0)
+    return problem, LayersOptions()
+
+
+def factorisation_cpu(ndof: int, kd: int, repeats: int = 30) -> float:
+    """Best CPU time (s) of one LAPACK dpbtrf of a positive definite band of `ndof` unknowns, half-bandwidth kd."""
+    import numpy as np
+    from scipy.linalg import lapack
+
+    rng = np.random.default_rng(0)
+    band = rng.uniform(-1.0, 1.0, (kd + 1, ndof))
+    band[0] = 2.0 * (kd + 1)  # lower storage: row 0 the diagonal (diagonally dominant)
+    best = float("inf")
+    for _ in range(repeats):
+        work = np.asfortranarray(band.copy())
+        clock = time.process_time()
+        lapack.dpbtrf(work, lower=1, overwrite_ab=True)
+        best = min(best, time.process_time() - clock)
+    return best
+
+
+def child(case: str) -> None:
+    """Solve one case (after a warm-up run) and print its timings and counters as JSON."""
+    import layerjam as lj
+
+    problem, options = problem_of(case)
+    lj.solve(problem, "layers", options)  # warm-up: imports, caches, compiled kernels
+    clock, wall = time.process_time(), time.perf_counter()
+    result = lj.solve(problem, "layers", options)
+    cpu, wall = time.process_time() - clock, time.perf_counter() - wall
     info = result.info
-    print(f"{label:<44s} {seconds:7.3f} s  {seconds / TARGET_S:5.2f} × target  {result.steps - 1:4d} steps  "
-          f"{info['newton_iterations']:4d} Newton iterations  {info['factorisations']:4d} factorisations  "
-          f"{1e3 * seconds / (result.steps - 1):6.2f} ms/step")
+    print(json.dumps({"cpu": cpu, "wall": wall, "factor": factorisation_cpu(info["dofs"], info["half_bandwidth"]),
+                      "dofs": info["dofs"], "kd": info["half_bandwidth"], "elements": info["elements"],
+                      "iterations": info["newton_iterations"], "factorisations": info["factorisations"],
+                      "steps": result.steps - 1, "deflection": float(result.deflection[-1])}))
+
+
+def run(src: Path, case: str) -> dict:
+    env = dict(os.environ, PYTHONPATH=str(src), MPLBACKEND="Agg")
+    out = subprocess.run([sys.executable, __file__, "--child", case], env=env, capture_output=True, text=True,
+                         check=True)
+    return json.loads(out.stdout.strip().splitlines()[-1])
 
 
 def main() -> None:
-    print(f"layers model, paper FEA case, n = 25, 400 elements (target {TARGET_S:g} s each, best of {REPEATS})")
-    monotonic, curve = timed(cases.paper_fea(layers=25), LayersOptions(elements=400, steps=100))
-    report("monotonic 0 → 5.5 N, 100 steps", monotonic, curve)
-    cycle_path = (0.0, 1.0, 0.0, -1.0, 0.0)
-    for steps in (100, 25):
-        seconds, cycle = timed(cases.paper_fea(layers=25, path=cycle_path), LayersOptions(elements=400, steps=steps))
-        report(f"cycle 0 → 1 → 0 → −1 → 0, {steps} steps/segment", seconds, cycle)
-        print(f"{'':44s} ratio to the monotonic curve: {seconds / monotonic:5.2f}")
-    print(f"tip deflection at 5.5 N: {curve.tip_deflection[-1]:.4f} mm; dofs {curve.info['dofs']}, "
-          f"half-bandwidth {curve.info['half_bandwidth']}")
-    bending = three_point(25)
-    for elements in (200, 400):
-        seconds, result = timed(bending, LayersOptions(elements=elements, steps=50))
-        report(f"three-point, overhangs 40 mm, {elements} elements", seconds, result)
-        print(f"{'':44s} ratio to the cantilever curve: {seconds / monotonic:5.2f}; first slip "
-              f"{result.first_slip:.4f} N, deflection at {result.load[-1]:.3f} N: {result.deflection[-1]:.4f} mm")
-
-
-def three_point(layers: int) -> lj.Problem:
-    """Caruso et al.'s strip of `layers` sheets in three-point bending to 1.5 × the first-slip load 2·Q_slip."""
-    beam = lj.Beam(length=180.0, width=60.0, height=0.1 * layers, layers=layers, youngs_modulus=1700.0,
-                   friction=0.55)
-    q_slip = 2 / 3 * 0.55 * 0.068 * beam.area  # Eq. 5
-    return lj.Problem(beam=beam, pressure=0.068, loads=lj.Loads(force=-1.5 * 2 * q_slip),
-                      support=lj.ThreePointBending(span=100.0))
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--child")
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--ref", default="main")
+    parser.add_argument("--cases", default=",".join(CASES))
+    args = parser.parse_args()
+    if args.child:
+        child(args.child)
+        return
+    with tempfile.TemporaryDirectory() as tmp:
+        archive = subprocess.run(["git", "-C", str(HERE), "archive", args.ref, "src"], capture_output=True,
+                                 check=True).stdout
+        subprocess.run(["tar", "-x", "-C", tmp], input=archive, check=True)
+        codes = {"this": HERE / "src", args.ref: Path(tmp) / "src"}
+        print(f"layers model, CPU time, one BLAS thread, best of {args.repeats}; × fact = CPU time / one dpbtrf "
+              f"of the same size in the same process; ratio = this / {args.ref}")
+        print(f"{'case':<16s} {'code':<6s} {'CPU s':>7s} {'× fact':>7s} {'fact ms':>7s} {'dofs':>6s} {'kd':>3s} "
+              f"{'iter':>5s} {'facts':>5s} {'deflection mm':>14s}")
+        monotonic = {}
+        for case in args.cases.split(","):
+            best = {}
+            for _ in range(args.repeats):
+                for code, src in codes.items():
+                    row = run(src, case)
+                    if code not in best or row["cpu"] < best[code]["cpu"]:
+                        best[code] = row
+            for code, row in best.items():
+                print(f"{case:<16s} {code:<6s} {row['cpu']:7.3f} {row['cpu'] / row['factor']:7.1f} "
+                      f"{1e3 * row['factor']:7.2f} {row['dofs']:6d} {row['kd']:3d} {row['iterations']:5d} "
+                      f"{row['factorisations']:5d} {row['deflection']:14.8f}")
+            ratio = best["this"]["cpu"] / best[args.ref]["cpu"]
+            change = best["this"]["deflection"] / best[args.ref]["deflection"] - 1
+            print(f"{'':<16s} ratio this / {args.ref}: {ratio:5.2f}; deflection change {change:+.2e}")
+            monotonic[case] = best
+            if case == "cycle" and "small" in monotonic:
+                for code in codes:
+                    print(f"{'':<16s} {code}: cycle / monotonic = "
+                          f"{best[code]['cpu'] / monotonic['small'][code]['cpu']:5.2f}")
 
 
 if __name__ == "__main__":
