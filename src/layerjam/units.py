@@ -3,7 +3,8 @@
 A quantity is a number followed by a unit expression ("0.3 GPa", "3 N/mm**3", "10 deg"); a bare number, or a
 string holding only a number, is taken in the core unit. The text is checked against that grammar before pint
 sees it, so that no input can make pint evaluate arbitrary arithmetic. pint is imported lazily so that the
-core stays importable with numpy and scipy alone.
+core stays importable with numpy and scipy alone; the common units (`FAST_UNITS`: SI prefixes of m, g, s, N, Pa,
+bar, and the angle units rad and deg) are converted without it, since building pint's registry takes seconds.
 """
 
 from __future__ import annotations
@@ -36,6 +37,40 @@ _FACTOR = r"(?:[^\W\d]\w*|%|°)(?:\s*(?:\*\*|\^)\s*[+-]?\d{1,2})?"
 _QUANTITY = re.compile(rf"\s*(?P<number>{_NUMBER})\s*(?P<unit>(?:{_FACTOR})(?:\s*[*/·]?\s*{_FACTOR})*)?\s*",
                        re.IGNORECASE)
 _MAX_TEXT = 100
+_TERM = re.compile(r"\s*(?P<op>[*/·])?\s*(?P<name>[^\W\d]\w*|%|°)(?:\s*(?:\*\*|\^)\s*(?P<power>[+-]?\d{1,2}))?")
+
+_PREFIXES = {"n": 1e-9, "u": 1e-6, "µ": 1e-6, "m": 1e-3, "c": 1e-2, "d": 1e-1, "": 1.0, "h": 1e2, "k": 1e3,
+             "M": 1e6, "G": 1e9}
+#: SI factor and exponents of (kg, m, s) of the units that `FAST_UNITS` builds with every prefix
+_BASE_UNITS = {"m": (1.0, (0, 1, 0)), "g": (1e-3, (1, 0, 0)), "s": (1.0, (0, 0, 1)), "N": (1.0, (1, 1, -2)),
+               "Pa": (1.0, (1, -1, -2)), "bar": (1e5, (1, -1, -2))}
+_NAMES = {"meter": "m", "metre": "m", "millimeter": "mm", "millimetre": "mm", "centimeter": "cm", "newton": "N",
+          "pascal": "Pa", "second": "s", "gram": "g", "kilogram": "kg"}
+#: unit -> (SI factor, exponents of kg, m, s), converted without pint (tests/test_layers_speed_units.py checks
+#: every entry against pint)
+FAST_UNITS = {prefix + unit: (scale * factor, dims) for unit, (factor, dims) in _BASE_UNITS.items()
+              for prefix, scale in _PREFIXES.items() if prefix + unit != "hbar"}  # pint's hbar: Planck's constant
+FAST_UNITS.update({name + plural: FAST_UNITS[symbol] for name, symbol in _NAMES.items()
+                   for plural in ("", "s")})
+FAST_UNITS["min"] = (60.0, (0, 0, 1))
+#: angle units converted without pint, factor to rad
+FAST_ANGLES = {"rad": 1.0, "radian": 1.0, "radians": 1.0, "deg": math.pi / 180, "degree": math.pi / 180,
+               "degrees": math.pi / 180, "°": math.pi / 180}
+
+
+def _fast(text: str) -> tuple[float, tuple[int, ...]] | None:
+    """(SI factor, exponents of kg, m, s) of a unit expression of `FAST_UNITS` joined by *, · or / (left to right,
+    as pint reads them), or None if pint has to read it (another unit, or factors joined by spaces only)."""
+    factor, dims, end = 1.0, (0, 0, 0), 0
+    for match in _TERM.finditer(text):
+        if match.start() != end or match["name"] not in FAST_UNITS or (end > 0) != (match["op"] is not None):
+            return None
+        end = match.end()
+        scale, unit_dims = FAST_UNITS[match["name"]]
+        power = int(match["power"] or 1) * (-1 if match["op"] == "/" else 1)
+        factor *= scale**power
+        dims = tuple(d + power * e for d, e in zip(dims, unit_dims, strict=True))
+    return (factor, dims) if end == len(text.rstrip()) and end else None
 
 
 @cache
@@ -49,6 +84,11 @@ def _registry():
 def _factor(text: str, dimension: str) -> float | None:
     """Factor from the unit expression `text` (that matched the grammar) to the core unit of `dimension`;
     0 if pint does not know the unit, None if it is not of that dimension."""
+    if dimension == "angle" and text.strip() in FAST_ANGLES:
+        return FAST_ANGLES[text.strip()]
+    fast, core = _fast(text), _fast(CORE_UNITS[dimension])
+    if fast is not None and core is not None:
+        return fast[0] / core[0] if fast[1] == core[1] else None
     ureg = _registry()
     try:  # pint raises assorted exception types on unknown names
         units = ureg.parse_units(text.replace("·", "*"))
