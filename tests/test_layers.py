@@ -177,7 +177,7 @@ def test_curved_beam_is_rejected():
 
 def test_solver_error_names_model_and_load_factor():
     with pytest.raises(lj.SolverError, match=r"model 'layers' stopped at load factor .*max_iterations"):
-        solve(stack(tip_force=5.0), steps=1, max_iterations=1, max_cuts=0)
+        solve(stack(tip_force=5.0), steps=1, max_iterations=1, max_cuts=0, contact_pressure="curvature")
 
 
 def test_banded_factor_solves_stick_changes_exactly_and_indefinite_matrices():

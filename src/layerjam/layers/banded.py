@@ -17,27 +17,34 @@ transposed sweep of pbtrs on the lower band takes 2.5 times as long.
 
 from __future__ import annotations
 
-import functools
-
 import numpy as np
 from scipy.linalg import lapack
 
+#: largest number of interface points whose state may differ from the factorised tangent before it is refactorised
+LOW_RANK = 24
+#: most new Woodbury columns (one back substitution each) solved for before a factorisation is cheaper
+NEW_COLUMNS = 6
 #: most columns Z kept between factorisations, as a multiple of the points changed at once
 KEPT_COLUMNS = 4
 
 
-@functools.lru_cache(maxsize=8)
-def gathers(kd: int, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """Flat indices (n, kd + 1) that turn the upper band ab[kd + i − j, j] (C order) into the lower band
-    L[i − j, j] (Fortran order, as the transpose of the gathered C array), and a lower band in Fortran order into
-    the upper band of its transpose. Unused places take element 0 of the upper band (always 0, it stands for
-    i = −kd) or the last of the lower band (i = n − 1 + kd), which stay 0."""
-    j = np.arange(n)[:, None]
-    d = np.arange(kd + 1)[None, :]
-    lower = np.where(j + d < n, (kd - d) * n + j + d, 0)  # L[d, j] = A[j + d, j] = ab[kd − d, j + d]
-    r = kd - d  # U[d, j] = L[kd − d, j − kd + d] at (j − kd + d)·(kd + 1) + kd − d in Fortran order
-    upper = np.where(j - r >= 0, (j - r) * (kd + 1) + r, n * (kd + 1) - 1)
-    return lower, upper
+def lower_band(band: np.ndarray, kd: int) -> np.ndarray:
+    """The lower band L[d, j] = A[j + d, j] (Fortran order, for LAPACK) of the symmetric matrix with the upper
+    band ab[kd + i − j, j] = A[i, j], one diagonal at a time; places beyond the matrix are 0."""
+    n = band.shape[1]
+    out = np.zeros((n, kd + 1))
+    for d in range(kd + 1):
+        out[:n - d, d] = band[kd - d, d:]
+    return out.T
+
+
+def transposed_band(lower: np.ndarray, kd: int) -> np.ndarray:
+    """The upper band of Lᵀ (Fortran order) from the lower band of L: Lᵀ[j − d, j] = L[j, j − d]."""
+    n = lower.shape[1]
+    out = np.zeros((n, kd + 1))
+    for d in range(kd + 1):
+        out[d:, kd - d] = lower[d, :n - d]
+    return out.T
 
 
 class Factor:
@@ -48,11 +55,10 @@ class Factor:
         self.kd, self.stick = kd, stick
         self.columns: dict[int, np.ndarray] = {}  # point -> K⁻¹·b_pᵀ
         n = band.shape[1]
-        to_lower, to_upper = gathers(kd, n)
-        self.cholesky, info = lapack.dpbtrf(band.ravel()[to_lower].T, lower=1, overwrite_ab=True)
+        self.cholesky, info = lapack.dpbtrf(lower_band(band, kd), lower=1, overwrite_ab=True)
         self.lu = None
         if info == 0:  # Lᵀ in upper storage: both triangular solves then run column by column (2.5 times faster)
-            self.transposed = self.cholesky.T.ravel()[to_upper].T
+            self.transposed = transposed_band(self.cholesky, kd)
         else:  # not positive definite: LU with partial pivoting
             full = np.zeros((3 * kd + 1, n))
             full[kd:2 * kd + 1] = band  # A[i, j] at row 2kd + i − j for i ≤ j

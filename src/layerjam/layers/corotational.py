@@ -20,7 +20,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..problem import Problem
-from .mesh import interface_matrices
+from .mesh import BandMap, interface_matrices
 
 
 class Mesh:
@@ -75,7 +75,7 @@ class Mesh:
         full = sp.csr_matrix((vals[keep], (rows[keep], cols[keep])), shape=(self.ndof, self.ndof))
         return self.to_band(full), full
 
-    def interface_operator(self) -> tuple[sp.csr_matrix, np.ndarray, sp.csr_matrix]:
+    def interface_operator(self) -> tuple[sp.csr_matrix, np.ndarray, BandMap]:
         """Slip operator B (g = B·x, rows ordered (node, interface)), weights c = b·l (b·l/2 at the ends, mm²) and
         the map P from a stick stiffness per point (N/mm³) to the upper band of Σ c·k·Bᵀ·B (flattened)."""
         nodes = self.elements + 1

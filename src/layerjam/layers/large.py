@@ -26,6 +26,7 @@ from ..problem import Problem
 from ..result import FULL_JAMMING, FULL_SLIPPING, HALF_SLIPPING, Profile, Result
 from ..schedule import is_requested
 from .corotational import Mesh
+from .events import extrapolate
 from .mesh import dot, norm
 from .options import LayersOptions
 from .output import SLIP_TOLERANCE
@@ -76,6 +77,10 @@ class LargeSolver(Solver):
         self.factor = None
         self.factorisations = self.iterations = self.cuts = 0
         self.load_factor = 0.0
+
+    def predict(self, previous, current: float, target: float) -> np.ndarray | None:
+        """Newton's start: the last increment scaled (`solver.extrapolate`)."""
+        return extrapolate(self.u, previous, current, target)
 
     # ---- geometry of the loads -----------------------------------------------------------------------
     def _element_terms(self, x: np.ndarray, load_factor: float):

@@ -44,21 +44,26 @@ def hermite(t: np.ndarray, le) -> np.ndarray:
                                         le * (t**3 - t**2)), axis=-2)
 
 
-def band_map(cols: np.ndarray, vals: np.ndarray, weight: np.ndarray, kd: int, ndof: int) -> sp.csr_matrix:
-    """The sparse map from a stiffness per interface point (N/mm³) to the flattened upper band (half-bandwidth
-    `kd`) of Σ c·k·Bᵀ·B, for slip rows with dofs `cols` (rows, k; −1 = held) and coefficients `vals`, weights c."""
-    rows = cols.shape[0]
-    ci, cj = cols[:, :, None], cols[:, None, :]
-    pair = (ci >= 0) & (cj >= 0) & (ci <= cj)
-    ci, cj = np.broadcast_to(ci, pair.shape)[pair], np.broadcast_to(cj, pair.shape)[pair]
-    pv = (weight[:, None, None] * vals[:, :, None] * vals[:, None, :])[pair]
-    pr = np.broadcast_to(np.arange(rows)[:, None, None], pair.shape)[pair]
-    flat = (kd + ci - cj) * ndof + cj
-    return sp.csr_matrix((pv, (flat, pr)), shape=((kd + 1) * ndof, rows))
+class BandMap:
+    """The linear map from a stiffness per interface point (N/mm³) to the flattened upper band (half-bandwidth
+    `kd`) of Σ c·k·Bᵀ·B, for slip rows with dofs `cols` (rows, k; −1 = held) and coefficients `vals`, weights c
+    (`band_map @ k`, as a sparse matrix would be applied; a weighted bincount, cheap to build)."""
+
+    def __init__(self, cols: np.ndarray, vals: np.ndarray, weight: np.ndarray, kd: int, ndof: int):
+        ci, cj = cols[:, :, None], cols[:, None, :]
+        pair = (ci >= 0) & (cj >= 0) & (ci <= cj)
+        ci, cj = np.broadcast_to(ci, pair.shape)[pair], np.broadcast_to(cj, pair.shape)[pair]
+        self.coefficient = (weight[:, None, None] * vals[:, :, None] * vals[:, None, :])[pair]
+        self.point = np.broadcast_to(np.arange(cols.shape[0])[:, None, None], pair.shape)[pair]
+        self.flat = (kd + ci - cj) * ndof + cj
+        self.size = (kd + 1) * ndof
+
+    def __matmul__(self, stiffness: np.ndarray) -> np.ndarray:
+        return np.bincount(self.flat, self.coefficient * stiffness[self.point], minlength=self.size)
 
 
 def interface_matrices(columns, delta: float, weight: np.ndarray, kd: int, ndof: int):
-    """(slip operator B, weights c per point, band map P) of interfaces whose slip at node j of interface k is
+    """(slip operator B, weights c per point, `BandMap` P) of interfaces whose slip at node j of interface k is
     δ·θ + u_{k+1} − u_k, from the dofs `columns` = [θ (nodes, 1), u_{k+1} (nodes, n − 1), u_k (nodes, n − 1)]
     (−1 = held; rows ordered (node, interface)) and the integration weight per node `weight` (mm²)."""
     shape = np.broadcast_shapes(*(np.shape(c) for c in columns))
@@ -69,7 +74,7 @@ def interface_matrices(columns, delta: float, weight: np.ndarray, kd: int, ndof:
     keep = cols.ravel() >= 0
     slip = sp.csr_matrix((vals.ravel()[keep], (r[keep], cols.ravel()[keep])), shape=(rows, ndof))
     weights = np.repeat(weight, shape[1])
-    return slip, weights, band_map(cols, vals, weights, kd, ndof)
+    return slip, weights, BandMap(cols, vals, weights, kd, ndof)
 
 
 class Mesh:
@@ -152,23 +157,21 @@ class Mesh:
 
     def bulk_matrix(self) -> tuple[np.ndarray, sp.csr_matrix]:
         """Stiffness of the layers alone (axial E·b·δ per layer, bending n·E·b·δ³/12 of the shared w):
-        (upper band, full CSR), condensed."""
-        m = self.m
-        ke = np.zeros((self.elements, 2 * m, 2 * m))
-        wt = [self.slot_w, self.slot_t, m + self.slot_w, m + self.slot_t]
-        ke[:, np.array(wt)[:, None], np.array(wt)[None, :]] += self.bending_matrices()
+        (upper band, full CSR), condensed. Only the nonzero entries are assembled: 16 of the shared bending and
+        4 per sheet of its bar, per element."""
+        n = self.n
+        e = np.arange(self.elements)
+        wt = np.stack([self.dof(e, self.slot_w), self.dof(e, self.slot_t), self.dof(e + 1, self.slot_w),
+                       self.dof(e + 1, self.slot_t)], axis=1)  # (elements, 4)
+        bars = np.stack([self.dof(e[:, None], self.slot_u[None, :]), self.dof(e[:, None] + 1, self.slot_u[None, :])],
+                        axis=2)  # (elements, n, 2)
         ea = self.E * self.b * self.delta / self.le
-        bar = ea[:, None, None] * np.array([[1, -1], [-1, 1]])
-        for slot in self.slot_u:
-            pair = np.array([slot, m + slot])
-            ke[:, pair[:, None], pair[None, :]] += bar
-        dofs = self.element_dofs()
-        rows = np.repeat(dofs, 2 * m, axis=1).ravel()
-        cols = np.tile(dofs, (1, 2 * m)).ravel()
-        vals = ke.ravel()
+        bar = ea[:, None, None, None] * np.array([[1.0, -1.0], [-1.0, 1.0]])  # (elements, 1, 2, 2)
+        rows = np.concatenate([np.repeat(wt, 4, axis=1).ravel(), np.repeat(bars, 2, axis=2).ravel()])
+        cols = np.concatenate([np.tile(wt, (1, 4)).ravel(), np.tile(bars, (1, 1, 2)).ravel()])
+        vals = np.concatenate([self.bending_matrices().ravel(), np.broadcast_to(bar, (self.elements, n, 2, 2)).ravel()])
         keep = (rows >= 0) & (cols >= 0)
         full = sp.csr_matrix((vals[keep], (rows[keep], cols[keep])), shape=(self.ndof, self.ndof))
-        full.eliminate_zeros()  # the dense element blocks hold mostly zeros: 25 times fewer entries per product
         return self.to_band(full), full
 
     def to_band(self, matrix: sp.spmatrix) -> np.ndarray:
@@ -178,10 +181,10 @@ class Mesh:
         np.add.at(band, (self.kd + coo.row - coo.col, coo.col), coo.data)
         return band
 
-    def interface_operator(self) -> tuple[sp.csr_matrix, np.ndarray, sp.csr_matrix]:
+    def interface_operator(self) -> tuple[sp.csr_matrix, np.ndarray, BandMap]:
         """Slip operator B (g = B·u at every interface point, rows ordered (node, interface)), the
-        integration weights c = b·(tributary length of the node) per row (mm²), and the sparse map P from the stick
-        stiffness per point (N/mm³) to the upper band of Σ c·k·Bᵀ·B (flattened).
+        integration weights c = b·(tributary length of the node) per row (mm²), and the map P (`BandMap`) from the
+        stick stiffness per point (N/mm³) to the upper band of Σ c·k·Bᵀ·B (flattened).
 
         The interface points are the nodes (two-point Gauss–Lobatto rule per element): with the interior
         Gauss points a stiff stick law shows spurious traction oscillations near the clamp that reach μp

@@ -24,11 +24,12 @@ from ..problem import Clamped
 from ..result import FULL_JAMMING, FULL_SLIPPING, HALF_SLIPPING, Profile, Result
 from ..schedule import is_requested
 from ..statics import statics
-from .mesh import dot
 from .supports import rigid_mode_constraint
 
 #: a Gauss point counts as slipping when |τ| ≥ (1 − SLIP_TOLERANCE)·μp
 SLIP_TOLERANCE = 1e-9
+#: values per field computed at once when the steps' fields are recovered (`History.fields`)
+CHUNK = 1 << 16
 
 
 class History:
@@ -59,16 +60,9 @@ class History:
         for point in problem.point_loads:
             self.point_x[mesh.node_at(point.at)] += point.force[0] / mesh.n
         self.load_scale = float(np.hypot(*problem.total_load))
-        keys = ("load_factor", "u", "theta", "w", "tau", "slip", "slipping", "N_layer", "M_layer", "Q_layer", "sigma",
-                "y_s", "state", "N", "Q", "M")
-        self.rows: dict[str, list] = {k: [] for k in keys}
-        self.dissipated = [0.0]
-        self.energy = [0.0]
-        self.work = [0.0]
         self.statics_error = 0.0 if determinate else float("nan")
         self.rigid_reaction = 0.0
-        self.profiles: list[Profile] = []
-        self.previous = (0.0, np.zeros(mesh.ndof))
+        self.rows: dict[str, list] = {"load_factor": [], "u": [], "tau": [], "slipping": [], "dissipated": []}
         self.record(0.0, np.zeros(mesh.ndof), np.zeros(run.slip_op.shape[0]), 0.0)
 
     @property
@@ -76,119 +70,146 @@ class History:
         return len(self.rows["load_factor"])
 
     def record(self, load_factor: float, u: np.ndarray, tau_xy: np.ndarray, dissipated: float) -> None:
-        """Store the converged state at `load_factor`; `dissipated` is the friction work of this step."""
-        run, mesh, rows = self.run, self.mesh, self.rows
-        n, ne = mesh.n, mesh.elements
-        ue = mesh.expand(u)
-        w, theta, layer_u = ue[self.w_dof], ue[self.t_dof], ue[self.u_dof]
-        slip = layer_u[1:] - layer_u[:-1] + mesh.delta * theta  # g_k at the nodes, mm
-        t = tau_xy.reshape(ne + 1, n - 1).T  # (n − 1, nodes) τ_xy at the interface points (the nodes)
-        tau = -t  # project sign: ∫τ·b dy = Q
-        slipping = np.abs(t) >= (1 - SLIP_TOLERANCE) * run.cap.reshape(ne + 1, n - 1).T
-        normal, shear, moment, layer_n = self.section_forces(load_factor, w, theta, layer_u, t)
-        m_layer = (moment + np.einsum("i,ij->j", mesh.layer_y, layer_n)) / n
-        faces = np.vstack([np.zeros(ne + 1), tau, np.zeros(ne + 1)])  # τ at the bottom … top face of each sheet
-        own = (shear - mesh.b * mesh.delta * tau.sum(axis=0)) / n  # M_l′, N
-        q_layer = own + 0.5 * mesh.delta * mesh.b * (faces[1:] + faces[:-1])
-        bend = 0.5 * mesh.delta * m_layer / mesh.layer_inertia
-        mean = layer_n / (mesh.b * mesh.delta)
-        sigma = np.stack([mean + bend, mean - bend], axis=1)  # (n, 2 = bottom, top, nodes)
-        y_abs = np.abs(mesh.interface_y)[:, None]
-        y_s = np.where(slipping, y_abs, 0.0).max(axis=0)
-        count = slipping.sum(axis=0)
-        state = np.where(count == 0, FULL_JAMMING, np.where(count == n - 1, FULL_SLIPPING, HALF_SLIPPING))
-        for key, value in (("load_factor", load_factor), ("u", layer_u.mean(axis=0)), ("theta", theta),
-                           ("w", w), ("tau", tau), ("slip", slip), ("slipping", slipping), ("N_layer", layer_n),
-                           ("M_layer", m_layer),
-                           ("Q_layer", q_layer), ("sigma", sigma), ("y_s", y_s), ("state", state.astype(np.int8)),
-                           ("N", normal), ("Q", shear), ("M", moment)):
+        """Store the converged state at `load_factor`; `dissipated` is the friction work of this step. Everything
+        else is recovered for all steps at once in `fields`."""
+        rows = self.rows
+        for key, value in (("load_factor", load_factor), ("u", u), ("tau", tau_xy), ("dissipated", dissipated),
+                           ("slipping", np.abs(tau_xy) >= (1 - SLIP_TOLERANCE) * self.run.cap)):
             rows[key].append(value)
-        self._energy(load_factor, u, tau_xy, dissipated)
-        self._checks(load_factor, normal, shear, moment)
-        self._profiles(load_factor, layer_n, m_layer, tau)
 
-    def section_forces(self, load_factor, w, theta, layer_u, t):
-        """(N, Q, M) of the stack (nodes,) and N_i of each sheet (n, nodes) from the element forces."""
+    def fields(self) -> dict[str, np.ndarray]:
+        """Every recorded field, stacked over the steps (leading axis): nodal values, section forces, the sheets'
+        forces and stresses, energies; also updates the statics check and the rigid-mode reaction. Computed for
+        a few steps at a time (`CHUNK` values per field), so that the temporaries stay small."""
+        rows = self.rows
+        lf = np.array(rows["load_factor"])
+        chunk = max(1, CHUNK // rows["tau"][0].size)
+        out: dict[str, np.ndarray] = {}
+        for lo in range(0, lf.size, chunk):
+            part = self.chunk(lf[lo:lo + chunk], np.array(rows["u"][lo:lo + chunk]),
+                              np.array(rows["tau"][lo:lo + chunk]), np.array(rows["slipping"][lo:lo + chunk]))
+            for key, value in part.items():
+                if key not in out:
+                    out[key] = np.empty((lf.size, *value.shape[1:]), value.dtype)
+                out[key][lo:lo + chunk] = value
+        out["load_factor"] = lf
+        work = 0.5 * (lf[1:] + lf[:-1]) * np.diff(out.pop("load_work"))  # trapezoidal ∫λ f·du
+        out["energy"][0] = 0.0
+        out["work"] = np.concatenate([[0.0], np.cumsum(work)])
+        out["dissipated"] = np.cumsum(rows["dissipated"])
+        return out
+
+    def chunk(self, lf, u, tau_xy, slipping) -> dict[str, np.ndarray]:
+        """The fields of the steps with load factors `lf`, displacements u (steps, dofs), tractions τ_xy and
+        slipping flags (steps, points)."""
+        run, mesh = self.run, self.mesh
+        n, ne = mesh.n, mesh.elements
+        ue = np.zeros((lf.size, mesh.ndof_full))
+        ue[:, mesh.index >= 0] = u
+        w, theta, layer_u = ue[:, self.w_dof], ue[:, self.t_dof], ue[:, self.u_dof]
+        t = tau_xy.reshape(lf.size, ne + 1, n - 1).transpose(0, 2, 1)  # (steps, n − 1, nodes) τ_xy
+        tau = -t  # project sign: ∫τ·b dy = Q
+        slipping = slipping.reshape(lf.size, ne + 1, n - 1).transpose(0, 2, 1)
+        normal, shear, moment, layer_n = self.section_forces(lf, w, theta, layer_u, t)
+        m_layer = (moment + np.einsum("i,sij->sj", mesh.layer_y, layer_n)) / n
+        zero = np.zeros((lf.size, 1, ne + 1))
+        faces = np.concatenate([zero, tau, zero], axis=1)  # τ at the bottom … top face of each sheet
+        own = (shear - mesh.b * mesh.delta * tau.sum(axis=1)) / n  # M_l′, N
+        q_layer = own[:, None, :] + 0.5 * mesh.delta * mesh.b * (faces[:, 1:] + faces[:, :-1])
+        bend = 0.5 * mesh.delta * m_layer[:, None, :] / mesh.layer_inertia
+        mean = layer_n / (mesh.b * mesh.delta)
+        sigma = np.stack([mean + bend, mean - bend], axis=2)  # (steps, n, 2 = bottom, top, nodes)
+        y_s = np.where(slipping, np.abs(mesh.interface_y)[None, :, None], 0.0).max(axis=1)
+        count = slipping.sum(axis=1)
+        state = np.where(count == 0, FULL_JAMMING, np.where(count == n - 1, FULL_SLIPPING, HALF_SLIPPING))
+        stored = 0.5 * np.einsum("si,si->s", u, (run.bulk @ u.T).T) + (tau_xy**2 @ run.weight) / (2 * run.kt)
+        self._checks(lf, normal, shear, moment)
+        return {"u": layer_u.mean(axis=1), "theta": theta, "w": w, "tau": tau,
+                "slip": layer_u[:, 1:] - layer_u[:, :-1] + mesh.delta * theta[:, None, :], "slipping": slipping,
+                "N_layer": layer_n, "M_layer": m_layer, "Q_layer": q_layer, "sigma": sigma, "y_s": y_s,
+                "state": state.astype(np.int8), "N": normal, "Q": shear, "M": moment, "energy": stored,
+                "load_work": u @ run.force}
+
+    def section_forces(self, lf, w, theta, layer_u, t):
+        """(N, Q, M) of the stack (steps, nodes) and N_i of each sheet (steps, n, nodes) from the element forces,
+        for the load factors `lf` (steps,)."""
         mesh = self.mesh
         n = mesh.n
-        axial = self.axial_stiffness * np.diff(layer_u, axis=1)  # (n, elements) EA·Δu/l
-        r_a = -axial - load_factor * self.qx_e[:, 0]  # r_e at the u_i of node a, (n, elements)
-        r_b = axial - load_factor * self.qx_e[:, 1]
-        wt = np.stack([w[:-1], theta[:-1], w[1:], theta[1:]], axis=1)  # (elements, 4)
-        r_w = np.einsum("eij,ej->ei", self.bending, wt) - load_factor * self.qy_h  # (elements, 4)
+        lam = lf[:, None, None]
+        axial = self.axial_stiffness * np.diff(layer_u, axis=2)  # (steps, n, elements) EA·Δu/l
+        r_a = -axial - lam * self.qx_e[:, 0]  # r_e at the u_i of node a
+        r_b = axial - lam * self.qx_e[:, 1]
+        wt = np.stack([w[:, :-1], theta[:, :-1], w[:, 1:], theta[:, 1:]], axis=2)  # (steps, elements, 4)
+        r_w = np.einsum("eij,sej->sei", self.bending, wt) - lam * self.qy_h  # (steps, elements, 4)
         y = mesh.layer_y
         # just beyond node j (element j, end a) for j < ne; just before the last node (last element, end b)
-        sheet = np.hstack([-r_a, r_b[:, -1:]])  # (n, nodes)
-        normal = sheet.sum(axis=0)
-        shear = np.append(r_w[:, 0], -r_w[-1, 2])
-        moment = np.append(-(r_w[:, 1] - y @ r_a), r_w[-1, 3] - y @ r_b[:, -1])
-        pad = np.zeros((1, mesh.elements + 1))
+        sheet = np.concatenate([-r_a, r_b[:, :, -1:]], axis=2)  # (steps, n, nodes)
+        normal = sheet.sum(axis=1)
+        shear = np.concatenate([r_w[:, :, 0], -r_w[:, -1:, 2]], axis=1)
+        moment = np.concatenate([-(r_w[:, :, 1] - np.einsum("i,sie->se", y, r_a)),
+                                 (r_w[:, -1, 3] - r_b[:, :, -1] @ y)[:, None]], axis=1)
+        pad = np.zeros((lf.size, 1, mesh.elements + 1))
         force = self.run.weight.reshape(-1, n - 1).T * t
-        lumped = np.vstack([force, pad]) - np.vstack([pad, force])  # interface force on each sheet at each node, N
+        lumped = np.concatenate([force, pad], axis=1) - np.concatenate([pad, force], axis=1)  # on each sheet, N
         share = np.full(mesh.elements + 1, 0.5)
         share[0], share[-1] = 1.0, -1.0
         if self.rigid_node is not None:  # reaction = forces at the node − interface and point forces there
             j = self.rigid_node
-            before = r_b[:, j - 1] if j > 0 else 0.0
-            after = -r_a[:, j] if j < mesh.elements else 0.0
-            reaction = before - after - lumped[:, j] - load_factor * self.point_x[j]
-            self.rigid_reaction = max(self.rigid_reaction, float(np.max(np.abs(reaction[self.rigid_sheets]))))
+            before = r_b[:, :, j - 1] if j > 0 else 0.0
+            after = -r_a[:, :, j] if j < mesh.elements else 0.0
+            reaction = before - after - lumped[:, :, j] - lf[:, None] * self.point_x[j]
+            self.rigid_reaction = max(self.rigid_reaction, float(np.max(np.abs(reaction[:, self.rigid_sheets]))))
         return normal, shear, moment, sheet + share * lumped
 
-    def _energy(self, load_factor, u, tau_xy, dissipated):
-        run = self.run
-        stored = 0.5 * dot(u, run.bulk @ u) + float(np.sum(run.weight * tau_xy**2)) / (2 * run.kt)
-        last_factor, last_u = self.previous
-        work = 0.5 * (last_factor + load_factor) * dot(run.force, u - last_u)  # trapezoidal ∫λ f·du
-        if self.steps > 1:
-            self.energy.append(stored)
-            self.work.append(self.work[-1] + work)
-            self.dissipated.append(self.dissipated[-1] + dissipated)
-        self.previous = (load_factor, u)
-
-    def _checks(self, load_factor, normal, shear, moment):
+    def _checks(self, lf, normal, shear, moment):
         """Largest difference between the stack's N, Q, M from the element forces and from `statics.statics`
-        (determinate supports), relative to the load (N) and to the load × length (N·mm)."""
-        if self.statics is None or load_factor == 0:
+        (determinate supports), relative to the load (N) and to the load × length (N·mm), over the steps."""
+        loaded = lf != 0
+        if self.statics is None or not loaded.any():
             return
         st, length = self.statics, self.mesh.length
-        scale = abs(load_factor) * max(self.load_scale, float(np.max(np.abs(st.M))) / length, 1e-300)
-        error = max(float(np.max(np.abs(normal - load_factor * st.N))),
-                    float(np.max(np.abs(shear - load_factor * st.Q))),
-                    float(np.max(np.abs(moment - load_factor * st.M))) / length)
-        self.statics_error = max(self.statics_error, error / scale)
+        lam = lf[loaded, None]
+        scale = np.abs(lf[loaded]) * max(self.load_scale, float(np.max(np.abs(st.M))) / length, 1e-300)
+        error = np.maximum(np.maximum(np.max(np.abs(normal[loaded] - lam * st.N), axis=1),
+                                      np.max(np.abs(shear[loaded] - lam * st.Q), axis=1)),
+                           np.max(np.abs(moment[loaded] - lam * st.M), axis=1) / length)
+        self.statics_error = max(self.statics_error, float(np.max(error / scale)))
 
-    def _profiles(self, load_factor, layer_n, m_layer, tau):
+    def profiles(self, fields) -> list[Profile]:
+        """The stress profiles at every station, at every step whose load factor was requested."""
         problem, mesh = self.run.problem, self.mesh
-        if not is_requested(problem, load_factor):
-            return
         d = mesh.delta
         y = np.stack([mesh.layer_y - d / 2, mesh.layer_y + d / 2], axis=1).ravel()
-        for station in problem.stations:
-            ni = np.array([np.interp(station, mesh.s, row) for row in layer_n])
-            ml = np.interp(station, mesh.s, m_layer)
-            ti = np.array([np.interp(station, mesh.s, row) for row in tau])
-            bend = 0.5 * d * ml / mesh.layer_inertia
-            sigma = np.stack([ni / (mesh.b * d) + bend, ni / (mesh.b * d) - bend], axis=1).ravel()
-            shear = np.concatenate([[0.0], np.repeat(ti, 2), [0.0]])
-            self.profiles.append(Profile(self.steps - 1, float(station), float(load_factor), y, shear, sigma))
+        out = []
+        for step, load_factor in enumerate(fields["load_factor"]):
+            if not is_requested(problem, load_factor):
+                continue
+            layer_n, m_layer, tau = fields["N_layer"][step], fields["M_layer"][step], fields["tau"][step]
+            for station in problem.stations:
+                ni = np.array([np.interp(station, mesh.s, row) for row in layer_n])
+                ml = np.interp(station, mesh.s, m_layer)
+                ti = np.array([np.interp(station, mesh.s, row) for row in tau])
+                bend = 0.5 * d * ml / mesh.layer_inertia
+                sigma = np.stack([ni / (mesh.b * d) + bend, ni / (mesh.b * d) - bend], axis=1).ravel()
+                shear = np.concatenate([[0.0], np.repeat(ti, 2), [0.0]])
+                out.append(Profile(step, float(station), float(load_factor), y, shear, sigma))
+        return out
 
     def result(self, info: dict, first_slip: float) -> Result:
         """The `Result`; `first_slip` is the |load factor| of the first slip (`Solver.first_slip_factor`)."""
-        run, mesh, rows = self.run, self.mesh, self.rows
+        run, mesh = self.run, self.mesh
         problem = run.problem
-        lf = np.array(rows["load_factor"])
-        w = np.array(rows["w"])
-        u = np.array(rows["u"])
-        fields = {"theta": np.array(rows["theta"]), "x": mesh.s[None, :] + u, "y": w,
-                  **{key: np.array(rows[key]) for key in ("N", "Q", "M", "y_s", "state")}}
+        rows = self.fields()
+        lf, w, u = rows["load_factor"], rows["w"], rows["u"]
+        fields = {"theta": rows["theta"], "x": mesh.s[None, :] + u, "y": w,
+                  **{key: rows[key] for key in ("N", "Q", "M", "y_s", "state")}}
         law = SectionLaw.of(problem)
         extras = {
             "interface_y": mesh.interface_y, "layer_y": mesh.layer_y,
-            "slip": np.array(rows["slip"]), "tau": np.array(rows["tau"]), "slipping": np.array(rows["slipping"]),
-            "layer_N": np.array(rows["N_layer"]), "layer_M": np.array(rows["M_layer"]),
-            "layer_Q": np.array(rows["Q_layer"]), "layer_sigma": np.array(rows["sigma"]),
-            "elastic_energy": np.array(self.energy), "external_work": np.array(self.work),
+            "slip": rows["slip"], "tau": rows["tau"], "slipping": rows["slipping"],
+            "layer_N": rows["N_layer"], "layer_M": rows["M_layer"],
+            "layer_Q": rows["Q_layer"], "layer_sigma": rows["sigma"],
+            "elastic_energy": rows["energy"], "external_work": rows["work"],
         }
         info = dict(info, statics_check=self.statics_error)
         if self.rigid_node is not None:
@@ -200,6 +221,6 @@ class History:
                          "the stuck stack is noticeably compliant")
         slip_load = first_slip * self.load_scale if self.load_scale > 0 else float("nan")
         return Result(model="layers", problem=problem, s=mesh.s.copy(), load_factor=lf, tip_dx=u[:, -1],
-                      tip_dy=w[:, -1], fields=fields, profiles=self.profiles, q_slip=law.q_slip, q_max=law.q_max,
-                      first_slip=slip_load, dissipated=np.array(self.dissipated), extras=extras, flags=flags,
-                      info=info)
+                      tip_dy=w[:, -1], fields=fields, profiles=self.profiles(rows), q_slip=law.q_slip,
+                      q_max=law.q_max, first_slip=slip_load, dissipated=rows["dissipated"], extras=extras,
+                      flags=flags, info=info)

@@ -25,7 +25,8 @@ import numpy as np
 from ..errors import SolverError, UnsupportedFeatureError
 from ..problem import Problem
 from ..schedule import TOLERANCE, legs
-from .banded import Factor
+from .banded import LOW_RANK, NEW_COLUMNS, Factor
+from .events import extrapolate, walk
 from .mesh import Mesh, dot, norm
 from .options import AUTO_STICK_FACTOR, LayersOptions
 from .output import History
@@ -40,10 +41,8 @@ ROUNDOFF_MARGIN = 1e3  # an exactly solved linear system may sit this far above 
 #: asymmetric load, μ > 0): it keeps Newton's matrix regular in an iteration where a whole interface slips; the
 #: residual, and so the converged answer, does not contain it
 FLOATING_TANGENT = 1e-10
-#: largest number of interface points whose state may differ from the factorised tangent before it is refactorised
-LOW_RANK = 24
-#: most new Woodbury columns (one back substitution each) solved for before a factorisation is cheaper
-NEW_COLUMNS = 6
+#: factors kept for reuse (an unloading stack returns to a stick set met before)
+KEPT_FACTORS = 3
 #: farthest a slip front is guessed ahead per Newton iteration, nodes (`slip_ahead`)
 AHEAD_NODES = 32
 #: Newton iterations of a step in which the tangent takes the guess of `slip_ahead`
@@ -103,6 +102,7 @@ class Solver:
         self.u = np.zeros(mesh.ndof)
         self.gp = np.zeros(self.slip_op.shape[0])
         self.factor: Factor | None = None
+        self.factors: list[Factor] = []  # the last KEPT_FACTORS factorised, newest first
         self.factorisations = 0
         self.iterations = 0
         self.cuts = 0
@@ -148,12 +148,11 @@ class Solver:
         return float(np.min(self.mu_p / margin[reached])) if reached.any() else float("inf")
 
     def predict(self, previous, current: float, target: float) -> np.ndarray | None:
-        """Start of the Newton iteration for a step current → target: the last step's displacement increment
-        scaled to this one when both go the same way (it guesses most stick/slip changes), else None (start
-        from the converged state)."""
-        if previous is None or (target - current) * (current - previous[0]) <= 0:
-            return None
-        return self.u + (target - current) / (current - previous[0]) * (self.u - previous[1])
+        """Start of the Newton iteration for a step current → target: with the vacuum law the end of the
+        piecewise linear path (`events.walk`), else `extrapolate`."""
+        if not self.contact_state.law.curved:
+            return walk(self, previous, current, target)
+        return extrapolate(self.u, previous, current, target)
 
     def interface(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Return mapping at every interface point: slip g, traction τ_xy (MPa), new plastic slip, and the
@@ -171,14 +170,23 @@ class Solver:
 
     def solve_tangent(self, state: np.ndarray, rhs: np.ndarray) -> np.ndarray:
         """Solve K_t·x = rhs with the consistent tangent of the signed interface `state` (`banded.Factor`): the
-        factors of the last factorised stick set are reused by the Woodbury identity where at most `LOW_RANK`
-        points changed state, otherwise K_t is factorised afresh."""
+        factors of a recent stick set (the last `KEPT_FACTORS` factorised) are reused by the Woodbury identity
+        where at most `LOW_RANK` points changed state, otherwise K_t is factorised afresh."""
         stick = state == 0
-        if self.factor is None or self.factor.stale(stick, LOW_RANK, NEW_COLUMNS):
+        if self.needs_factorisation(stick):
             tangent = self.kt * np.where(stick, 1.0, self.slip_tangent)
             self.factor = self.factorise(self.bulk_band + (self.band_map @ tangent).reshape(self.bulk_band.shape),
                                          stick)
+            self.factors = [self.factor, *self.factors[:KEPT_FACTORS - 1]]
         return self.factor.solve(stick, rhs, self.slip_op, self.kt * (1.0 - self.slip_tangent) * self.weight)
+
+    def needs_factorisation(self, stick: np.ndarray) -> bool:
+        """Whether no kept factor serves the stick set `stick` (else the first that does becomes `factor`)."""
+        for factor in [self.factor, *self.factors] if self.factor is not None else []:
+            if not factor.stale(stick, LOW_RANK, NEW_COLUMNS):
+                self.factor = factor
+                return False
+        return True
 
     def factorise(self, band: np.ndarray, stick: np.ndarray) -> Factor:
         """`banded.Factor` of the tangent with upper band `band` for the stick set `stick`."""
