@@ -49,6 +49,7 @@ def walk(run, previous, start: float, target: float) -> np.ndarray | None:
     slipping = np.abs(tau) >= (1 - AT_CAP) * cap
     factorisations = run.factorisations
     v = np.zeros_like(u)
+    exact = True  # no point switched before it reached its capacity
 
     def stop(event: int) -> np.ndarray | None:
         """Newton's start where the walk stops: the previous increment scaled before the first event, else the
@@ -83,8 +84,12 @@ def walk(run, previous, start: float, target: float) -> np.ndarray | None:
         hit = np.where(slipping, np.inf, np.maximum(np.minimum(up, down), 0.0))
         first = float(hit.min())
         if first >= remaining:
-            return u + direction * remaining * v
+            u += direction * remaining * v
+            if exact:
+                run.walked = (u, np.where(slipping, sense, 0).astype(np.int8))
+            return u
         switch = hit <= first + WINDOW * remaining
+        exact = exact and not np.any(switch & (hit > first * (1 + AT_CAP)))
         if np.count_nonzero(hit < remaining) - np.count_nonzero(switch) > LOW_RANK:  # a slip front
             return stop(event)
         u += direction * first * v
@@ -99,10 +104,16 @@ def walk(run, previous, start: float, target: float) -> np.ndarray | None:
 
 def rates(run, state: np.ndarray, held: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(du/dλ, dg/dλ) of the interface `state` whose slipping points' tractions change by `held` per unit λ (MPa),
-    kept on `run` for the next call with the same state (most load steps change nothing)."""
+    kept on `run` for the next call with the same state (most load steps change nothing). One step of iterative
+    refinement on the tangent without the floating sheets' regularisation: the stiff stick law leaves the solve's
+    residual near 1e-9 of the load, the Woodbury identity above it, and each step would otherwise cost a Newton
+    iteration."""
     key = state.tobytes() + held.tobytes()
     if getattr(run, "rate_cache", (None,))[0] != key:
-        v = run.solve_tangent(state, run.force - run.slip_op_t @ (run.weight * held))
+        rhs = run.force - run.slip_op_t @ (run.weight * held)
+        v = run.solve_tangent(state, rhs)
+        stiffness = run.weight * run.kt * (state == 0)  # the tangent without FLOATING_TANGENT
+        v += run.solve_tangent(state, rhs - run.bulk @ v - run.slip_op_t @ (stiffness * (run.slip_op @ v)))
         run.rate_cache = (key, v, run.slip_op @ v)
     return run.rate_cache[1], run.rate_cache[2]
 

@@ -41,8 +41,8 @@ ROUNDOFF_MARGIN = 1e3  # an exactly solved linear system may sit this far above 
 #: asymmetric load, μ > 0): it keeps Newton's matrix regular in an iteration where a whole interface slips; the
 #: residual, and so the converged answer, does not contain it
 FLOATING_TANGENT = 1e-10
-#: factors kept for reuse (an unloading stack returns to a stick set met before)
-KEPT_FACTORS = 3
+#: factors with slipping points kept for reuse, besides the all-stick one (an unloading stack returns to it)
+KEPT_FACTORS = 2
 #: farthest a slip front is guessed ahead per Newton iteration, nodes (`slip_ahead`)
 AHEAD_NODES = 32
 #: Newton iterations of a step in which the tangent takes the guess of `slip_ahead`
@@ -102,7 +102,9 @@ class Solver:
         self.u = np.zeros(mesh.ndof)
         self.gp = np.zeros(self.slip_op.shape[0])
         self.factor: Factor | None = None
-        self.factors: list[Factor] = []  # the last KEPT_FACTORS factorised, newest first
+        self.factors: list[Factor] = []  # the last KEPT_FACTORS factorised with some point slipping, newest first
+        self.stuck: Factor | None = None  # the factor of the all-stick tangent
+        self.walked = None  # (u, state) of a walk that followed the path exactly to its target (`events.walk`)
         self.factorisations = 0
         self.iterations = 0
         self.cuts = 0
@@ -170,20 +172,23 @@ class Solver:
 
     def solve_tangent(self, state: np.ndarray, rhs: np.ndarray) -> np.ndarray:
         """Solve K_t·x = rhs with the consistent tangent of the signed interface `state` (`banded.Factor`): the
-        factors of a recent stick set (the last `KEPT_FACTORS` factorised) are reused by the Woodbury identity
-        where at most `LOW_RANK` points changed state, otherwise K_t is factorised afresh."""
+        factors of a recent stick set (the all-stick one and the last `KEPT_FACTORS` others) are reused by the
+        Woodbury identity where at most `LOW_RANK` points changed state, otherwise K_t is factorised afresh."""
         stick = state == 0
         if self.needs_factorisation(stick):
             tangent = self.kt * np.where(stick, 1.0, self.slip_tangent)
             self.factor = self.factorise(self.bulk_band + (self.band_map @ tangent).reshape(self.bulk_band.shape),
                                          stick)
-            self.factors = [self.factor, *self.factors[:KEPT_FACTORS - 1]]
+            if stick.all():  # kept for good: every unloading returns to it
+                self.stuck = self.factor
+            else:
+                self.factors = [self.factor, *self.factors[:KEPT_FACTORS - 1]]
         return self.factor.solve(stick, rhs, self.slip_op, self.kt * (1.0 - self.slip_tangent) * self.weight)
 
     def needs_factorisation(self, stick: np.ndarray) -> bool:
         """Whether no kept factor serves the stick set `stick` (else the first that does becomes `factor`)."""
-        for factor in [self.factor, *self.factors] if self.factor is not None else []:
-            if not factor.stale(stick, LOW_RANK, NEW_COLUMNS):
+        for factor in (self.factor, self.stuck, *self.factors):
+            if factor is not None and not factor.stale(stick, LOW_RANK, NEW_COLUMNS):
                 self.factor = factor
                 return False
         return True
@@ -222,7 +227,10 @@ class Solver:
         self.cap = self.capacity(load_factor)
         current = self.state(self.u.copy() if start is None else start, load_factor)
         limit = self.options.tolerance * self.force_norm
-        exact, ahead = False, None
+        walked, self.walked = self.walked, None
+        exact = walked is not None and walked[0] is start and np.array_equal(walked[1], current[4]) \
+            and norm(current[-1]) <= ROUNDOFF_MARGIN * limit  # the walk solved the piecewise linear path exactly
+        ahead = None
         for iteration in range(self.options.max_iterations):
             if contact.update(self, current[0], load_factor):
                 current, exact = self.state(current[0], load_factor), False
