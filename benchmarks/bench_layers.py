@@ -6,9 +6,9 @@ Caruso's strip (examples/three_point_caruso.toml) with the default mesh, to 9 N 
 
 Run: python benchmarks/bench_layers.py [--repeats R] [--ref main]. Each case runs in a fresh subprocess for this
 worktree's `src` and for a copy of `git archive <ref> src` (alternating, best CPU time of R runs). Every child also
-times one LAPACK banded Cholesky (dpbtrf) of its own system's size (dofs, half-bandwidth), so each case prints its
-CPU time, that time as a multiple of one factorisation measured in the same process, and the ratio to the
-reference code. OPENBLAS_NUM_THREADS etc. are set to 1 before numpy is imported, in parent and children.
+times one scipy banded Cholesky (`cholesky_banded`, median of 30) of its own system's size (dofs, half-bandwidth),
+so each case prints its CPU time, that time as a multiple of one factorisation measured in the same process, and
+the ratio to the reference code. OPENBLAS_NUM_THREADS etc. are set to 1 before numpy is imported (parent, children).
 """
 
 from __future__ import annotations
@@ -52,20 +52,20 @@ def problem_of(case: str):
 
 
 def factorisation_cpu(ndof: int, kd: int, repeats: int = 30) -> float:
-    """Best CPU time (s) of one LAPACK dpbtrf of a positive definite band of `ndof` unknowns, half-bandwidth kd."""
+    """Median CPU time (s) of one scipy banded Cholesky (`scipy.linalg.cholesky_banded`, upper storage as scipy
+    keeps it) of a positive definite band of `ndof` unknowns and half-bandwidth kd."""
     import numpy as np
-    from scipy.linalg import lapack
+    from scipy.linalg import cholesky_banded
 
     rng = np.random.default_rng(0)
     band = rng.uniform(-1.0, 1.0, (kd + 1, ndof))
-    band[0] = 2.0 * (kd + 1)  # lower storage: row 0 the diagonal (diagonally dominant)
-    best = float("inf")
+    band[kd] = 2.0 * (kd + 1)  # the diagonal (diagonally dominant)
+    times = []
     for _ in range(repeats):
-        work = np.asfortranarray(band.copy())
         clock = time.process_time()
-        lapack.dpbtrf(work, lower=1, overwrite_ab=True)
-        best = min(best, time.process_time() - clock)
-    return best
+        cholesky_banded(band)
+        times.append(time.process_time() - clock)
+    return float(np.median(times))
 
 
 def child(case: str) -> None:
@@ -106,8 +106,8 @@ def main() -> None:
                                  check=True).stdout
         subprocess.run(["tar", "-x", "-C", tmp], input=archive, check=True)
         codes = {"this": HERE / "src", args.ref: Path(tmp) / "src"}
-        print(f"layers model, CPU time, one BLAS thread, best of {args.repeats}; × fact = CPU time / one dpbtrf "
-              f"of the same size in the same process; ratio = this / {args.ref}")
+        print(f"layers model, CPU time, one BLAS thread, best of {args.repeats}; × fact = CPU time / one "
+              f"cholesky_banded of the same size in the same process; ratio = this / {args.ref}")
         print(f"{'case':<16s} {'code':<6s} {'CPU s':>7s} {'× fact':>7s} {'fact ms':>7s} {'dofs':>6s} {'kd':>3s} "
               f"{'iter':>5s} {'facts':>5s} {'deflection mm':>14s}")
         monotonic = {}
