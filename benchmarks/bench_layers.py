@@ -37,10 +37,10 @@ def problem_of(case: str):
     from layerjam.layers import LayersOptions
 
     if case == "small":
-        return cases.paper_fea(layers=25), LayersOptions(elements=400, steps=100)
+        return cases.paper_fea(layers=25), LayersOptions(geometry="small", elements=400, steps=100)
     if case == "cycle":
         return (cases.paper_fea(layers=25, path=(0.0, 1.0, 0.0, -1.0, 0.0)),
-                LayersOptions(elements=400, steps=100))
+                LayersOptions(geometry="small", elements=400, steps=100))
     if case in ("large", "large_curvature"):
         contact = "curvature" if case == "large_curvature" else "vacuum"
         return cases.paper_fea(layers=25), LayersOptions(geometry="large", contact_pressure=contact, elements=400,
@@ -48,7 +48,7 @@ def problem_of(case: str):
     problem = load_case(HERE / "examples" / "three_point_caruso.toml").problem
     if case == "caruso_2N":
         problem = cases.caruso_strip(force=2.0)
-    return problem, LayersOptions()
+    return problem, LayersOptions(geometry="small")
 
 
 def factorisation_cpu(ndof: int, kd: int, repeats: int = 30) -> float:
