@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from .banded import LOW_RANK
+from .mesh import norm
 
 #: most events followed in one load step before Newton takes over
 EVENTS = 24
@@ -105,15 +106,16 @@ def walk(run, previous, start: float, target: float) -> np.ndarray | None:
 def rates(run, state: np.ndarray, held: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(du/dλ, dg/dλ) of the interface `state` whose slipping points' tractions change by `held` per unit λ (MPa),
     kept on `run` for the next call with the same state (most load steps change nothing). One step of iterative
-    refinement on the tangent without the floating sheets' regularisation: the stiff stick law leaves the solve's
-    residual near 1e-9 of the load, the Woodbury identity above it, and each step would otherwise cost a Newton
-    iteration."""
+    refinement on the tangent without the floating sheets' regularisation where the residual exceeds the Newton
+    tolerance (the Woodbury identity leaves more than the factors alone): the walk's error grows with it."""
     key = state.tobytes() + held.tobytes()
     if getattr(run, "rate_cache", (None,))[0] != key:
         rhs = run.force - run.slip_op_t @ (run.weight * held)
         v = run.solve_tangent(state, rhs)
         stiffness = run.weight * run.kt * (state == 0)  # the tangent without FLOATING_TANGENT
-        v += run.solve_tangent(state, rhs - run.bulk @ v - run.slip_op_t @ (stiffness * (run.slip_op @ v)))
+        residual = rhs - run.bulk @ v - run.slip_op_t @ (stiffness * (run.slip_op @ v))
+        if norm(residual) > run.options.tolerance * norm(rhs):
+            v += run.solve_tangent(state, residual)
         run.rate_cache = (key, v, run.slip_op @ v)
     return run.rate_cache[1], run.rate_cache[2]
 
