@@ -41,10 +41,10 @@ def walk(run, previous, start: float, target: float) -> np.ndarray | None:
     direction = 1.0 if target > start else -1.0
     side = 1 if (start if start != 0 else direction) > 0 else -1
     cap_rate = side * run.mu * run.contact[side] / run.weight  # dτ_c/dλ, MPa
-    kt, op = run.kt, run.slip_op
+    kt = run.kt
+    surface = bool(np.any(cap_rate))
     u = run.u.copy()
-    tau = np.clip(kt * (op @ u - run.gp), -run.cap, run.cap)
-    lam = start
+    tau, lam = run.tau, start
     cap = run.capacity(lam)
     sense = np.sign(tau)
     slipping = np.abs(tau) >= (1 - AT_CAP) * cap
@@ -59,35 +59,36 @@ def walk(run, previous, start: float, target: float) -> np.ndarray | None:
 
     for event in range(EVENTS):
         sense = np.where(slipping, sense, np.sign(tau))
+        at_cap = np.flatnonzero(~slipping & (np.abs(tau) >= (1 - AT_CAP) * cap))
         rate = None
         for _ in range(RATE_PASSES):
-            state = np.where(slipping, sense, 0).astype(np.int8)
-            held = np.where(slipping, sense * cap_rate, 0.0)
-            if run.factorisations - factorisations >= FACTORISATIONS and run.needs_factorisation(state == 0):
+            state = (sense * slipping).astype(np.int8)
+            held = sense * cap_rate * slipping if surface else None
+            if not cached(run, state, held) and run.factorisations - factorisations >= FACTORISATIONS \
+                    and run.needs_factorisation(state == 0):
                 return stop(event)  # a moving slip front: Newton does it for less
             v, rate = rates(run, state, held)
-            unload = slipping & (sense * (rate - held / kt) * direction < 0)
-            outward = ~slipping & (np.abs(tau) >= (1 - AT_CAP) * cap) \
-                & (sense * (kt * rate - sense * cap_rate) * direction > 0)
-            if not (unload.any() or outward.any()):
+            plastic = rate - held / kt if surface else rate
+            unload = slipping & (sense * plastic * direction < 0)
+            grows = kt * rate[at_cap] - sense[at_cap] * (cap_rate[at_cap] if surface else 0.0)
+            outward = at_cap[sense[at_cap] * grows * direction > 0]
+            if not (outward.size or unload.any()):
                 break
             if event > 0 and unload.any():  # a reversal inside the step: backward Euler leaves the path here
                 return stop(event)
-            slipping = (slipping & ~unload) | outward
+            slipping = slipping & ~unload
+            slipping[outward] = True
+            at_cap = np.setdiff1d(at_cap, outward)
         else:
             return None
         remaining = abs(target - lam)
         a = kt * rate * direction  # stuck traction per unit |Δλ|
-        e = cap_rate * direction  # capacity per unit |Δλ|
-        with np.errstate(divide="ignore", invalid="ignore"):
-            up = np.where(a - e > 0, (cap - tau) / (a - e), np.inf)
-            down = np.where(-a - e > 0, (cap + tau) / (-a - e), np.inf)
-        hit = np.where(slipping, np.inf, np.maximum(np.minimum(up, down), 0.0))
+        hit, towards = hits(tau, cap, a, cap_rate * direction if surface else None, slipping)
         first = float(hit.min())
         if first >= remaining:
             u += direction * remaining * v
             if exact:
-                run.walked = (u, np.where(slipping, sense, 0).astype(np.int8))
+                run.walked = (u, (sense * slipping).astype(np.int8))
             return u
         switch = hit <= first + WINDOW * remaining
         exact = exact and not np.any(switch & (hit > first * (1 + AT_CAP)))
@@ -95,22 +96,49 @@ def walk(run, previous, start: float, target: float) -> np.ndarray | None:
             return stop(event)
         u += direction * first * v
         lam += direction * first
-        tau = np.where(slipping, sense * (cap + e * first), tau + a * first)
+        tau = np.where(slipping, tau, tau + a * first)
         cap = run.capacity(lam)
-        sense = np.where(switch, np.where(up <= down, 1.0, -1.0), sense)
+        if surface:
+            tau = np.where(slipping, sense * cap, tau)
+        sense = np.where(switch, towards, sense)
         tau = np.where(switch, sense * cap, tau)
         slipping |= switch
     return u + direction * abs(target - lam) * v
 
 
-def rates(run, state: np.ndarray, held: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(du/dλ, dg/dλ) of the interface `state` whose slipping points' tractions change by `held` per unit λ (MPa),
+def hits(tau, cap, a, e, slipping) -> tuple[np.ndarray, np.ndarray]:
+    """(|Δλ| at which each stuck point reaches ±τ_c, inf where never or slipping; the sign it reaches), for
+    stuck tractions τ + a·|Δλ| and capacities τ_c + e·|Δλ| (e None: constant)."""
+    if e is None:
+        towards = np.sign(a)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            hit = np.where(slipping | (a == 0), np.inf, np.maximum((cap - towards * tau) / np.abs(a), 0.0))
+        return hit, towards
+    with np.errstate(divide="ignore", invalid="ignore"):
+        up = np.where(a - e > 0, (cap - tau) / (a - e), np.inf)
+        down = np.where(-a - e > 0, (cap + tau) / (-a - e), np.inf)
+    hit = np.where(slipping, np.inf, np.maximum(np.minimum(up, down), 0.0))
+    return hit, np.where(up <= down, 1.0, -1.0)
+
+
+def cached(run, state: np.ndarray, held: np.ndarray | None) -> bool:
+    """Whether `rates` has the rates of this state at hand."""
+    return getattr(run, "rate_cache", (None,))[0] == key_of(state, held)
+
+
+def key_of(state: np.ndarray, held: np.ndarray | None) -> bytes:
+    return state.tobytes() + (b"" if held is None else held.tobytes())
+
+
+def rates(run, state: np.ndarray, held: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+    """(du/dλ, dg/dλ) of the interface `state` whose slipping points' tractions change by `held` per unit λ (MPa;
+    None: constant),
     kept on `run` for the next call with the same state (most load steps change nothing). One step of iterative
     refinement on the tangent without the floating sheets' regularisation where the residual exceeds the Newton
     tolerance (the Woodbury identity leaves more than the factors alone): the walk's error grows with it."""
-    key = state.tobytes() + held.tobytes()
+    key = key_of(state, held)
     if getattr(run, "rate_cache", (None,))[0] != key:
-        rhs = run.force - run.slip_op_t @ (run.weight * held)
+        rhs = run.force if held is None else run.force - run.slip_op_t @ (run.weight * held)
         v = run.solve_tangent(state, rhs)
         stiffness = run.weight * run.kt * (state == 0)  # the tangent without FLOATING_TANGENT
         residual = rhs - run.bulk @ v - run.slip_op_t @ (stiffness * (run.slip_op @ v))

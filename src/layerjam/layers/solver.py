@@ -101,6 +101,7 @@ class Solver:
         self.force_norm = norm(self.force) or 1.0
         self.u = np.zeros(mesh.ndof)
         self.gp = np.zeros(self.slip_op.shape[0])
+        self.tau = np.zeros(self.slip_op.shape[0])  # converged interface traction τ_xy, MPa
         self.factor: Factor | None = None
         self.factors: list[Factor] = []  # the last KEPT_FACTORS factorised with some point slipping, newest first
         self.stuck: Factor | None = None  # the factor of the all-stick tangent
@@ -379,7 +380,7 @@ def follow(run: Solver, history, result, started: float):
             u, tau, gp = state[0], state[1], state[2]
             dissipated = run.dissipation(start_cap, gp)
             previous = (current, run.u)
-            run.u, run.gp = u, gp
+            run.u, run.gp, run.tau = u, gp, tau
             current = trial
             history.record(current, u, tau, dissipated)
             if cuts:
