@@ -24,7 +24,7 @@ def without_walk(monkeypatch):
 def test_the_walk_leaves_the_answer_unchanged(problem, monkeypatch):
     """Same curve, tractions and friction work with and without the walk (both are backward-Euler steps solved to
     the Newton tolerance)."""
-    options = LayersOptions(elements=120, steps=20)
+    options = LayersOptions(geometry="small", elements=120, steps=20)
     walked = lj.solve(problem, "layers", options)
     without_walk(monkeypatch)
     plain = lj.solve(problem, "layers", options)
@@ -40,7 +40,7 @@ def test_a_cantilever_slips_interface_by_interface_one_factorisation_each(monkey
     plus the all-stick factor); each event costs one factorisation, a step without one costs no Newton iteration.
     Without the walk Newton needs more of both."""
     problem = cantilever()
-    options = LayersOptions(elements=200, steps=100)
+    options = LayersOptions(geometry="small", elements=200, steps=100)
     walked = lj.solve(problem, "layers", options).info
     without_walk(monkeypatch)
     plain = lj.solve(problem, "layers", options).info
@@ -51,6 +51,7 @@ def test_a_cantilever_slips_interface_by_interface_one_factorisation_each(monkey
 
 def test_unloading_reuses_the_all_stick_factor():
     """0 → 1 → 0: the unloading stack sticks everywhere, the first factor serves it again."""
-    loaded = lj.solve(cantilever(), "layers", LayersOptions(elements=200, steps=50)).info
-    cycled = lj.solve(cantilever(path=(0.0, 1.0, 0.0)), "layers", LayersOptions(elements=200, steps=50)).info
+    options = LayersOptions(geometry="small", elements=200, steps=50)
+    loaded = lj.solve(cantilever(), "layers", options).info
+    cycled = lj.solve(cantilever(path=(0.0, 1.0, 0.0)), "layers", options).info
     assert cycled["factorisations"] == loaded["factorisations"]
