@@ -86,6 +86,7 @@ def walk(run, previous, start: float, target: float) -> np.ndarray | None:
         hit, towards = hits(tau, cap, a, cap_rate * direction if surface else None, slipping)
         first = float(hit.min())
         if first >= remaining:
+            v, _ = rates(run, state, held, refine=True)
             u += direction * remaining * v
             if exact:
                 run.walked = (u, (sense * slipping).astype(np.int8))
@@ -130,21 +131,25 @@ def key_of(state: np.ndarray, held: np.ndarray | None) -> bytes:
     return state.tobytes() + (b"" if held is None else held.tobytes())
 
 
-def rates(run, state: np.ndarray, held: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+def rates(run, state: np.ndarray, held: np.ndarray | None, refine: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """(du/dλ, dg/dλ) of the interface `state` whose slipping points' tractions change by `held` per unit λ (MPa;
-    None: constant),
-    kept on `run` for the next call with the same state (most load steps change nothing). One step of iterative
-    refinement on the tangent without the floating sheets' regularisation where the residual exceeds the Newton
-    tolerance (the Woodbury identity leaves more than the factors alone): the walk's error grows with it."""
+    None: constant), kept on `run` for the next call with the same state (most load steps change nothing). With
+    `refine`, one step of iterative refinement on the tangent without the floating sheets' regularisation where the
+    residual exceeds the Newton tolerance (the Woodbury identity leaves more than the factors alone): the rate that
+    reaches a step's end (and serves the next steps); between events inside a step the error it would remove is
+    that times a fraction of the step."""
     key = key_of(state, held)
+    rhs = run.force if held is None else run.force - run.slip_op_t @ (run.weight * held)
     if getattr(run, "rate_cache", (None,))[0] != key:
-        rhs = run.force if held is None else run.force - run.slip_op_t @ (run.weight * held)
         v = run.solve_tangent(state, rhs)
+        run.rate_cache = (key, v, run.slip_op @ v, False)
+    if refine and not run.rate_cache[3]:
+        v = run.rate_cache[1]
         stiffness = run.weight * run.kt * (state == 0)  # the tangent without FLOATING_TANGENT
         residual = rhs - run.bulk @ v - run.slip_op_t @ (stiffness * (run.slip_op @ v))
         if norm(residual) > run.options.tolerance * norm(rhs):
-            v += run.solve_tangent(state, residual)
-        run.rate_cache = (key, v, run.slip_op @ v)
+            v = v + run.solve_tangent(state, residual)
+        run.rate_cache = (key, v, run.slip_op @ v, True)
     return run.rate_cache[1], run.rate_cache[2]
 
 
