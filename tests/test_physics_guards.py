@@ -16,7 +16,7 @@ from layerjam.cljm.normal import axial_residual, jamming_axial_force, normal_str
 from layerjam.cljm.section import SectionLaw
 from layerjam.contact import ContactLaw
 from layerjam.design.metrics import result_row
-from layerjam.forces import centre_line, internal_forces
+from layerjam.statics import centre_line, internal_forces
 from layerjam.kinematics import elastic_line
 from layerjam.layers import LayersOptions
 from layerjam.layers.large import LargeSolver

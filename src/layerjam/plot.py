@@ -112,7 +112,7 @@ def plot_curve(results: list[Result] | Result, ax=None, reference=None, deflecti
     ax.plot([], [], "o", color="0.4", ms=4, mfc="white", label="first slip")
     ax.plot([], [], "D", color="0.4", ms=4, mfc="white", label="full slip onset")
     first = listed[0]
-    if first.problem.support.type == "cantilever" and first.problem.point_loads and not first.problem.loads.points:
+    if first.problem.support.cantilevered and first.problem.point_loads and not first.problem.loads.points:
         for value, name in ((first.q_slip, "$Q_{slip}$"), (first.q_max, "$Q_{max}$")):  # Q = P for a tip load
             if np.isfinite(value):
                 ax.axhline(value, color="0.6", lw=0.6, ls=":")

@@ -25,7 +25,7 @@ def applies(problem, model_name: str, options) -> bool:
 def curve(problem, options, load_factors: np.ndarray) -> Measures:
     """The solver's curve at `load_factors` (the load factors it lands on, which in small geometry with a
     secant law do not depend on the design), all steps at once with the solver's own operations."""
-    from ..forces import centre_line, internal_forces
+    from ..statics import centre_line, internal_forces
     from ..result import initial_stiffness
     from . import formulations
 
@@ -52,7 +52,7 @@ def curve(problem, options, load_factors: np.ndarray) -> Measures:
 
 
 def _cumulative_rows(f: np.ndarray, ds: np.ndarray) -> np.ndarray:
-    """layerjam.forces.cumulative applied to every row of a 2-D array (the same sums in the same order)."""
+    """layerjam.statics.cumulative applied to every row of a 2-D array (the same sums in the same order)."""
     out = np.empty_like(f, dtype=float)
     out[:, 0] = 0.0
     np.cumsum((f[:, 1:] + f[:, :-1]) * (0.5 * ds), axis=1, out=out[:, 1:])

@@ -21,7 +21,7 @@ import numpy as np
 from ..cljm.section import SectionLaw
 from ..contact import ContactLaw
 from ..errors import UnsupportedFeatureError
-from ..forces import internal_forces
+from ..statics import internal_forces
 from ..problem import Problem
 from ..result import FULL_JAMMING, FULL_SLIPPING, HALF_SLIPPING, Profile, Result
 from ..schedule import is_requested
@@ -49,7 +49,7 @@ SLOW = 0.1  # refactorise the tangent after an iteration that reduced the residu
 
 def check_supported(problem: Problem) -> None:
     """Reject what the large-geometry model does not do, naming the feature."""
-    if problem.support.type != "cantilever" or problem.loads.points:
+    if not problem.support.large_geometry or problem.loads.points:
         raise UnsupportedFeatureError(NAME, f"geometry = 'large' with support.type = '{problem.support.type}' "
                                       "or load.point_forces", "use the cantilever, or geometry = 'small'")
     if not problem.beam.is_straight:

@@ -22,7 +22,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..errors import InputError
-from ..problem import Clamped, Problem
+from ..problem import Problem
 from .supports import MERGE, breakpoints, held
 
 
@@ -254,7 +254,7 @@ def shear_span(problem: Problem) -> float:
     gaps = np.diff(points)
     gaps = gaps[gaps > MERGE * problem.beam.length]
     arm = float(gaps.min()) if gaps.size else problem.beam.length
-    return arm / 2 if isinstance(problem.support, Clamped) else arm
+    return arm / 2 if "theta" in problem.support.holds and not problem.support.cantilevered else arm
 
 
 def mesh_error(layers: int, element: float, arm: float) -> float:

@@ -20,7 +20,6 @@ from __future__ import annotations
 import numpy as np
 
 from ..cljm.section import SectionLaw
-from ..problem import Clamped
 from ..result import FULL_JAMMING, FULL_SLIPPING, HALF_SLIPPING, Profile, Result
 from ..schedule import is_requested
 from ..statics import statics
@@ -51,7 +50,7 @@ class History:
             self.qx_e = qx_e / mesh.n  # (elements, 2) consistent axial load of each sheet, N
         else:
             self.qx_e, self.qy_h = np.zeros((mesh.elements, 2)), np.zeros((mesh.elements, 4))
-        determinate = not isinstance(problem.support, Clamped)
+        determinate = problem.support.statically_determinate
         self.statics = statics(problem, mesh.s) if determinate else None
         rigid = rigid_mode_constraint(problem)
         self.rigid_node = None if rigid is None else mesh.node_at(rigid.s)

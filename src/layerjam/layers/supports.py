@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..problem import Cantilever, Clamped, Constraint, Problem
+from ..problem import Constraint, Problem
 from ..statics import statics
 
 #: two positions closer than this (relative to the beam length) are one node
@@ -37,7 +37,7 @@ def is_symmetric(problem: Problem) -> bool:
     beam, loads = problem.beam, problem.loads
     length, tol = beam.length, MERGE * beam.length
     ends = problem.support.ends(beam)
-    if len(ends) != 2 or abs(ends[0] + ends[1] - length) > tol:
+    if problem.support.cantilevered or abs(ends[0] + ends[1] - length) > tol:
         return False
     points = [(p.at, *p.force) for p in problem.point_loads]
     for at, fx, fy in points:
@@ -85,7 +85,7 @@ def pressing_forces(problem: Problem) -> list[tuple[float, float]]:
     if problem.support.load_transfer != "surface":
         return []
     forces = [(p.at, p.force[1]) for p in problem.point_loads]
-    if not isinstance(problem.support, Cantilever | Clamped):
+    if not problem.support.cantilevered and problem.support.statically_determinate:
         ends = np.asarray(problem.support.ends(problem.beam))
         forces += [(s, ry) for s, _, ry in statics(problem, ends).reactions]
     return forces
