@@ -16,14 +16,13 @@ from layerjam.cljm.normal import axial_residual, jamming_axial_force, normal_str
 from layerjam.cljm.section import SectionLaw
 from layerjam.contact import ContactLaw
 from layerjam.design.metrics import result_row
-from layerjam.statics import centre_line, internal_forces
 from layerjam.kinematics import elastic_line
 from layerjam.layers import LayersOptions
 from layerjam.layers.large import LargeSolver
 from layerjam.layers.pressure import small_pressure
 from layerjam.layers.solver import Solver
 from layerjam.result import FULL_JAMMING, FULL_SLIPPING, HALF_SLIPPING
-from layerjam.statics import statics
+from layerjam.statics import centre_line, internal_forces, statics
 
 E = 300.0
 B, H, MU, P = 20.0, 5.0, 0.5, 0.1  # the paper's FEA section

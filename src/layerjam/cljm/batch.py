@@ -25,8 +25,8 @@ def applies(problem, model_name: str, options) -> bool:
 def curve(problem, options, load_factors: np.ndarray) -> Measures:
     """The solver's curve at `load_factors` (the load factors it lands on, which in small geometry with a
     secant law do not depend on the design), all steps at once with the solver's own operations."""
-    from ..statics import centre_line, internal_forces
     from ..result import initial_stiffness
+    from ..statics import centre_line, internal_forces
     from . import formulations
 
     beam, loads = problem.beam, problem.loads

@@ -21,10 +21,10 @@ import numpy as np
 from ..cljm.section import SectionLaw
 from ..contact import ContactLaw
 from ..errors import UnsupportedFeatureError
-from ..statics import internal_forces
 from ..problem import Problem
 from ..result import FULL_JAMMING, FULL_SLIPPING, HALF_SLIPPING, Profile, Result
 from ..schedule import is_requested
+from ..statics import internal_forces
 from .corotational import Mesh
 from .events import extrapolate
 from .mesh import dot, norm
