@@ -3,7 +3,9 @@
 Rules (docs/design.md): a header row; the force column is the one named `force` or `load` and the deflection
 column `deflection` or `displacement` (case-insensitive), each optionally with a unit in the header —
 `force [N]`, `load (kN)`, `deflection / mm`, `displacement_in` — converted with pint; no unit means N and mm.
-`--columns force=NAME,deflection=NAME` names them explicitly. An optional `test` (or `specimen`) column
+`--columns force=NAME,deflection=NAME` names them explicitly. Of several columns with a recognised name, those
+whose suffix is not a unit of the role (`load_factor` next to `load_N` in layerjam's own curve.csv) are not
+candidates. An optional `test` (or `specimen`) column
 separates repeated tests; each test's points stay in recorded order, so loading and unloading branches follow
 the load path of the test.
 
@@ -40,6 +42,17 @@ class Test:
     force: np.ndarray
     deflection: np.ndarray
     rows: np.ndarray
+
+
+@dataclass(frozen=True)
+class Curve:
+    """Measured curves of one case in a joint fit: `data` (a CSV path, a Measured or a mapping with force N and
+    deflection mm), `case` the keys that differ from the fitted case in core units (e.g. {"pressure": 0.04}),
+    `name` its label in figures and fit.json (default: from `case`, else the file name)."""
+
+    data: object
+    case: dict = field(default_factory=dict)
+    name: str = ""
 
 
 @dataclass(frozen=True)
@@ -144,6 +157,8 @@ def _choose_columns(header: list[str], given: dict, source: str) -> dict[str, in
         if role in chosen:
             continue
         hits = [i for i, h in enumerate(header) if split_header(h)[0] in names]
+        if len(hits) > 1 and role != "test":
+            hits = [i for i in hits if _is_unit(split_header(header[i])[1], role)] or hits
         if len(hits) > 1:
             raise InputError(source, f"has several {role} columns ({', '.join(repr(header[i]) for i in hits)}); "
                              f"choose one with --columns {role}=NAME")
@@ -154,6 +169,17 @@ def _choose_columns(header: list[str], given: dict, source: str) -> dict[str, in
                              f"named {' or '.join(names)} (with a unit such as '{names[0]} [N]'); name it with "
                              f"--columns {role}=NAME")
     return chosen
+
+
+def _is_unit(unit: str, role: str) -> bool:
+    """Whether `unit` (possibly empty) is a unit of a force (`role` 'force') or a length."""
+    if not unit:
+        return True
+    try:
+        to_core(f"1 {unit}", "force" if role == "force" else "length", role)
+    except InputError:
+        return False
+    return True
 
 
 def _oriented(test: Test, source: str, header, chosen) -> tuple[Test, list[str]]:

@@ -1,10 +1,11 @@
 """Calibrate a case against measured load–deflection curves (`layerjam fit`, `lj.fit`).
 
-The model is solved along a load path taken from the data (each test's turning points, so a load–unload test
-follows its hysteresis) and lands exactly on every measured load (the measured loads are the problem's
-`profile_load_factors`, which every model lands on), so residuals are model − measured deflection in mm at the
-measured loads, without interpolation. `scipy.optimize.least_squares` minimises them in parameters scaled by
-their start values; standard errors, 95 % intervals and correlations come from the Jacobian at the solution.
+Residuals are model − measured deflection (mm) at the measured loads, the model solved along each test's own
+load path (`fit_path`). The fit starts from E and μ estimated from the data (`fit_start`), screens starts on
+both sides of the slip boundary, and refines the best by `scipy.optimize.least_squares` in parameters scaled by
+the estimate; standard errors, 95 % intervals and correlations come from the Jacobian at the solution, and a
+verdict (`fit_verdict`) says whether the model describes the data to within their noise. Several curves (the
+same stack at several pressures, say) are fitted at once with shared parameters, each with its own case keys.
 Units: N, mm, MPa.
 """
 
@@ -19,26 +20,32 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError, LayerjamError, SolverError
+from ..errors import InputError, SolverError
 from ..problem import Problem
 from ..units import to_core
 from . import params as P
-from .adapter import measures
-from .data import Measured, from_arrays, read_csv
+from .data import Curve, Measured, Test, from_arrays, read_csv
+from .fit_case import case_text
+from .fit_path import CurveSet, plan
+from .fit_path import residuals as model_residuals
+from .fit_start import candidates, estimate
+from .fit_verdict import verdict
 
 DEFAULT_MODEL = "cljm:finite_n"
 DEFAULT_MODEL_NOTE = "the finite-n continuum variant (cljm, formulation = finite_n)"
-TURN_FRACTION = 0.02  # a reversal of the load by more than this fraction of the largest load starts a new branch
 LOSSES = ("linear", "soft_l1", "huber", "cauchy", "arctan")
 SENSITIVITY_FLOOR = 1e-6  # a parameter whose Jacobian column is below this fraction of the largest is not determined
 RELATIVE_FLOOR = 0.05  # relative weighting: residuals are divided by max(|measured deflection|, this × largest)
+DRAWN = 200  # load levels per solve added to the fitted and start curves that the figures draw
 COLLINEAR = 1e-4  # singular values of the column-normalised Jacobian below this are directions the data miss
 
 
 @dataclass
 class FitResult:
     """Fitted values and their statistics (core units); `problem` holds the fitted values, `start_problem` the
-    start; `curves` and `start_curves` are (load N, deflection mm) per test at every solved step."""
+    case's; `curves` and `start_curves` are (load N, deflection mm) per test at every solved step (None where
+    the model could not solve the case's values); `sets` the curve sets (one per case); `adequate` and `reason`
+    the verdict (`verdict` its numbers)."""
 
     model: str
     parameters: dict
@@ -59,6 +66,18 @@ class FitResult:
     notes: list = field(default_factory=list)
     loss: str = "linear"
     weighting: str = "relative"
+    sets: tuple = ()
+    verdict: dict = field(default_factory=dict)
+
+    @property
+    def adequate(self) -> bool:
+        """Whether the model describes the data to within their noise (see `fit_verdict`)."""
+        return bool(self.verdict.get("adequate", False))
+
+    @property
+    def reason(self) -> str:
+        """Why the fit is (in)adequate, one line."""
+        return str(self.verdict.get("reason", ""))
 
     def to_json(self) -> dict:
         """The fit.json content (values in core units; null where undefined)."""
@@ -68,9 +87,12 @@ class FitResult:
         return _clean({
             "model": self.model,
             "parameters": self.parameters,
+            "adequate": self.adequate, "reason": self.reason, "verdict": self.verdict,
             "correlation": {"parameters": names, "matrix": self.correlation},
             "rms_mm": self.rms, "max_residual_mm": self.max_residual,
             "points": int(self.residuals.size), "tests": [t.name for t in self.measured.tests],
+            "curves": [{"name": s.name, "case": s.case, "tests": [self.measured.tests[k].name for k in s.tests]}
+                       for s in self.sets],
             "evaluations": self.evaluations, "time_s": self.time_s, "loss": self.loss,
             "weighting": self.weighting,
             "success": self.success, "message": self.message,
@@ -81,7 +103,8 @@ class FitResult:
         })
 
     def save(self, folder, base_case: dict | None = None, figures: bool = True) -> Path:
-        """Write fit.json, fitted.toml, fit.png and residuals.png to `folder`, atomically."""
+        """Write fit.json, fitted.toml, the fit figures (fit.png, or fit_<curve>.png per curve of a joint fit)
+        and residuals.png to `folder`, atomically."""
         from ..export import atomic_directory
 
         with atomic_directory(folder) as work:
@@ -89,37 +112,48 @@ class FitResult:
             (work / "fitted.toml").write_text(case_text(self.problem, self.model_spec[0].name, self.model_spec[1],
                                                         base_case), encoding="utf-8")
             if figures:
-                _figures(self, work)
+                from .fit_figures import fit_figures
+
+                fit_figures(self, work)
         return Path(folder)
 
 
 def fit(problem: Problem, data, params=("youngs_modulus", "friction"), model: str | None = None, options=None,
         bounds: dict | None = None, loss: str = "linear", f_scale: float | None = None, columns: dict | None = None,
         geometry: str | None = None, restarts: int | None = None, refine: int = 2,
-        weighting: str = "relative") -> FitResult:
+        weighting: str = "relative", noise: float | None = None) -> FitResult:
     """Fit `params` of `problem` to measured curves.
 
-    `data`: a CSV path, a `Measured`, or a mapping with `force` (N) and `deflection` (mm) arrays (and `test`).
+    `data`: a CSV path, a `Measured`, a mapping with `force` (N) and `deflection` (mm) arrays (and `test`), or a
+    list of `Curve`s (curves of the same stack under different case keys, fitted with shared parameters).
     `model`: a model or variant spec such as 'layers' or 'cljm:finite_n' (default: the
     finite-n continuum variant, geometry `geometry` or 'large'); `options` overrides the variant's options.
     `bounds`: {key: (low, high)} in core units. `loss`: least_squares' loss; `f_scale` (mm, default 2 % of the
-    largest measured deflection) is where a robust loss starts to discount residuals. `restarts` starts
-    (default 6 per parameter) are screened around the case's values; `refine` of them (the case's own start and
-    the best screened) are refined by least_squares, and the lowest cost wins.
+    largest measured deflection) is where a robust loss starts to discount residuals. The global stage screens
+    the data-based start, starts across the slip boundary, the case's values and `restarts` Latin-hypercube
+    points (default 6 per parameter); the best `refine` are refined and the lowest cost wins. `noise` (mm): the
+    measurement noise for the verdict (default: estimated from the data).
     """
     from scipy.optimize import least_squares
 
     started = time.perf_counter()
-    measured = _measured(data, columns)
+    measured, sets = _sets(data, columns, problem)
     names = [P.check_key(p.strip(), "--params", fitting=True) for p in _listed(params)]
     if not names or len(set(names)) != len(names):
         raise InputError("--params", f"must list distinct keys such as youngs_modulus,friction, got {list(params)}")
+    for s in sets:
+        if set(s.case) & set(names):
+            raise InputError(f"curve {s.name!r}", f"sets {', '.join(set(s.case) & set(names))}, which is fitted")
     if measured.points <= len(names):
         raise InputError(measured.source, f"has {measured.points} points; fitting {len(names)} parameters needs at "
                          f"least {len(names) + 1}")
     if loss not in LOSSES:
         raise InputError("--loss", f"must be one of {', '.join(LOSSES)}, got {loss!r}")
-    spec = _model(model, options, geometry)
+    if weighting not in ("relative", "absolute"):
+        raise InputError("--weighting", f"must be 'relative' or 'absolute', got {weighting!r}")
+    if noise is not None and not (math.isfinite(noise) and noise > 0):
+        raise InputError("noise", f"must be a positive deflection in mm, got {noise!r}")
+    spec = _model_for(problem, model, options, geometry)
     restarts = 6 * len(names) if restarts is None else int(restarts)
     loads = problem.loads
     if not problem.point_loads or loads.has_distributed or loads.tip_moment != 0:
@@ -132,71 +166,57 @@ def fit(problem: Problem, data, params=("youngs_modulus", "friction"), model: st
             raise InputError(f"{P.KEYS[n][0]}.{n}", "is 0 in the case; the fit starts from the case's values, give "
                              "a nonzero start")
     lo, hi = _bounds(names, starts, bounds or {})
-    plan = _plan(problem, measured)
+    estimated, notes = estimate(problem, names, measured, sets, spec[:2])
+    center = np.clip(np.array([estimated.get(n, s) for n, s in zip(names, starts, strict=True)]), lo, hi)
+    center = np.where(center == 0, starts, center)
     counter = {"n": 0, "failed": 0}
-    scale = float(max(np.max(np.abs(t.deflection)) for t in measured.tests))
-    if weighting not in ("relative", "absolute"):
-        raise InputError("--weighting", f"must be 'relative' or 'absolute', got {weighting!r}")
     measured_d = np.concatenate([t.deflection for t in measured.tests])
+    scale = float(np.max(np.abs(measured_d)))
     weights = 1.0 / (np.maximum(np.abs(measured_d), RELATIVE_FLOOR * scale) if weighting == "relative"
                      else np.full(measured_d.size, scale))
 
-    def evaluate(x, keep=False):
+    def evaluate(x):
         counter["n"] += 1
-        values = dict(zip(names, x * starts, strict=True))
         try:
-            trial = P.apply(problem, values)
-            if keep:
-                r, curves = _residuals(trial, plan, measured, spec, keep)
-                return r * weights, curves
-            return _residuals(trial, plan, measured, spec, keep) * weights
+            trial = P.apply(problem, dict(zip(names, x * center, strict=True)))
+            return model_residuals(trial, sets, measured, spec, False) * weights
         except (SolverError, InputError) as exc:
-            if keep:
-                raise
             counter["failed"] += 1
             counter["last"] = str(exc)
             # outside what the model can solve: a large, smooth penalty pushes the fit back
             return np.full(measured.points, 10.0)
 
-    x0 = np.clip(np.ones(len(names)), lo / starts, hi / starts)
-    start_res, start_curves = evaluate(x0, keep=True)
-    # the response is strongly nonlinear past slip, so a local search from the case's values alone can stop in
-    # a local minimum: screen a seeded Latin hypercube of starts (×1/2 … ×2 of the case's values) and refine
-    # the case's start and the best screened ones
-    candidates = [x0] + list(_screen_starts(len(names), restarts, lo / starts, hi / starts))
-    costs = [float(start_res @ start_res)] + [float(np.sum(evaluate(c) ** 2)) for c in candidates[1:]]
-    order = [0] + [i for i in np.argsort(costs, kind="stable") if i != 0][:refine - 1]
+    starts_x = candidates(names, center, starts, lo, hi, restarts)
+    costs = [float(np.sum(evaluate(c) ** 2)) for c in starts_x]
     res = None
-    for i in order:
-        trial = least_squares(evaluate, candidates[i], bounds=(lo / starts, hi / starts), loss=loss,
+    for i in np.argsort(costs, kind="stable")[:max(refine, 1)]:
+        trial = least_squares(evaluate, starts_x[i], bounds=(lo / center, hi / center), loss=loss,
                               f_scale=f_scale / scale if f_scale is not None else 0.02, diff_step=1e-4,
                               x_scale=1.0, max_nfev=100 * len(names))
         if res is None or trial.cost < res.cost * (1 - 1e-9):
             res = trial
-    values = res.x * starts
+    values = res.x * center
     fitted = P.apply(problem, dict(zip(names, values, strict=True)))
-    residuals, curves = _residuals(fitted, plan, measured, spec, True)
-    stats, correlation = _statistics(names, starts, values, res.x, res.jac, residuals * weights)
-    for n, lo_n, hi_n in zip(names, lo, hi, strict=True):
+    r = model_residuals(fitted, sets, measured, spec, False)
+    curves = model_residuals(fitted, sets, measured, spec, True, DRAWN)[1]
+    try:
+        start_curves = model_residuals(problem, sets, measured, spec, True, DRAWN)[1]
+    except (SolverError, InputError):
+        start_curves = [None] * len(measured.tests)
+    stats, correlation = _statistics(names, center, values, res.jac, r * weights)
+    for n, lo_n, hi_n, s0, case_value in zip(names, lo, hi, center, starts, strict=True):
+        stats[n]["start"] = float(case_value)
         stats[n]["bounds"] = [lo_n if math.isfinite(lo_n) else None, hi_n if math.isfinite(hi_n) else None]
-    notes = [f"model: {spec[2]}", f"{len(candidates)} starts screened, {len(order)} refined"]
+        stats[n]["estimated_start"] = float(s0) if n in estimated else None
+    notes = [f"model: {spec[2]}"] + notes + [f"{len(starts_x)} starts screened, {min(max(refine, 1), len(starts_x))} "
+                                             "refined"]
     if counter["failed"]:
         notes.append(f"{counter['failed']} trial evaluations could not be solved (last: {counter['last']})")
-    del start_res
-    return FitResult(spec[2], stats, fitted, problem, (spec[0], spec[1]), measured, residuals, correlation,
-                     float(np.sqrt(np.mean(residuals**2))), float(np.max(np.abs(residuals))), counter["n"],
+    judged = verdict(measured, r, weights, noise)
+    return FitResult(spec[2], stats, fitted, problem, (spec[0], spec[1]), measured, r, correlation,
+                     float(np.sqrt(np.mean(r**2))), float(np.max(np.abs(r))), counter["n"],
                      time.perf_counter() - started, bool(res.success), str(res.message), curves, start_curves,
-                     notes, loss, weighting)
-
-
-def _screen_starts(p: int, count: int, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-    """`count` seeded Latin-hypercube points with factors 1/2 … 2 (log-uniform) of the scaled start 1."""
-    if count <= 0:
-        return np.empty((0, p))
-    from scipy.stats import qmc
-
-    unit = qmc.LatinHypercube(d=p, seed=20251).random(count)
-    return np.clip(2.0 ** (2 * unit - 1), lo, hi)
+                     notes, loss, weighting, sets, judged)
 
 
 def _listed(params) -> list[str]:
@@ -210,12 +230,41 @@ def _measured(data, columns) -> Measured:
         return read_csv(data, columns)
     if isinstance(data, dict) or hasattr(data, "columns"):
         return from_arrays(data["force"], data["deflection"], data["test"] if "test" in data else None)
-    raise InputError("data", f"must be a CSV path, a Measured or a mapping with force and deflection, got "
-                     f"{type(data).__name__}")
+    raise InputError("data", f"must be a CSV path, a Measured, a mapping with force and deflection or a list of "
+                     f"Curve, got {type(data).__name__}")
 
 
-def _model(model, options, geometry):
-    """(Model, options, label) of the fit."""
+def _sets(data, columns, problem: Problem) -> tuple[Measured, tuple[CurveSet, ...]]:
+    """All tests as one Measured (test names prefixed by their curve's name when there are several curves) and
+    the curve sets."""
+    items = list(data) if isinstance(data, list | tuple) else [Curve(data)]
+    items = [c if isinstance(c, Curve) else Curve(c) for c in items]
+    if not items:
+        raise InputError("data", "lists no curves")
+    tests, sets, notes, sources, read = [], [], [], [], []
+    for j, curve in enumerate(items):
+        m = _measured(curve.data, columns)
+        read.append(m)
+        for key in curve.case:
+            P.check_key(key, f"curve {j + 1} case")
+        name = curve.name or (", ".join(f"{k} {v:g} {P.KEYS[k][2]}".rstrip() for k, v in curve.case.items())
+                              or (Path(m.source).stem if m.source.endswith(".csv") else f"curve {j + 1}"))
+        P.apply(problem, curve.case)  # a bad value fails here, naming the key
+        first = len(tests)
+        for t in m.tests:
+            label = (f"{name} {t.name}".strip() if t.name else name) if len(items) > 1 else t.name
+            tests.append(Test(label, t.force, t.deflection, t.rows))
+        notes.extend(m.notes)
+        sources.append(m.source)
+        sets.append((name, dict(curve.case), tuple(range(first, len(tests)))))
+    measured = Measured(tuple(tests), "; ".join(dict.fromkeys(sources)), read[0].columns, read[0].units,
+                        tuple(notes))
+    return measured, tuple(CurveSet(n, c, idx, plan(measured, idx)) for n, c, idx in sets)
+
+
+def _model_for(problem: Problem, model, options, geometry):
+    """(Model, options, label) of the fit: the one place where the fit chooses its model (`problem` unused for
+    now)."""
     from .. import models
 
     base = {"geometry": geometry} if geometry else {}
@@ -276,123 +325,8 @@ def _number(text: str, where: str) -> float:
     return value
 
 
-# -- the load paths of the data ---------------------------------------------------------------------------
-@dataclass(frozen=True)
-class _Group:
-    """One solve: its load path (load factors of `reference` N) and, per test index, each point's branch."""
-
-    path: tuple
-    reference: float
-    tests: tuple  # indices into measured.tests
-    branches: tuple  # per test: array of branch numbers per point
-
-
-def _turns(force: np.ndarray, tolerance: float) -> tuple[list[float], np.ndarray]:
-    """Vertices of the load path of one test (starting at 0) and the branch number of every point."""
-    vertices, branch = [0.0], np.zeros(force.size, dtype=int)
-    direction, extreme, at, start = 0, 0.0, -1, 0
-    cuts = []
-    for i, f in enumerate(force):
-        if direction == 0:
-            if abs(f) > tolerance:
-                direction = 1 if f > 0 else -1
-                extreme, at = f, i
-            continue
-        if (f - extreme) * direction > 0:
-            extreme, at = f, i
-        elif (extreme - f) * direction > tolerance:
-            cuts.append(at)
-            vertices.append(extreme)
-            direction, extreme, at = -direction, f, i
-    for k, c in enumerate(cuts):
-        branch[c + 1:] = k + 1
-    last = force[-1]
-    end = extreme if direction else last
-    if end != vertices[-1]:
-        vertices.append(end)
-    del start
-    if len(vertices) < 2:
-        vertices.append(force[np.argmax(np.abs(force))])
-    return vertices, branch
-
-
-def _plan(problem: Problem, measured: Measured) -> list[_Group]:
-    """Solves needed for the data: monotonic tests share one solve, every test with reversals has its own."""
-    reference = max(float(np.max(np.abs(t.force))) for t in measured.tests)
-    tolerance = TURN_FRACTION * reference
-    monotonic, groups = [], []
-    for k, test in enumerate(measured.tests):
-        vertices, branch = _turns(test.force, tolerance)
-        if len(vertices) == 2 and vertices[1] > 0:
-            monotonic.append((k, branch, vertices[1]))
-        else:
-            groups.append(_Group(tuple(v / reference for v in vertices), reference, (k,), (branch,)))
-    if monotonic:
-        top = max(v for _, _, v in monotonic)
-        groups.insert(0, _Group((0.0, top / reference), reference, tuple(k for k, _, _ in monotonic),
-                                tuple(b for _, b, _ in monotonic)))
-    return groups
-
-
-def _group_problem(problem: Problem, group: _Group, measured: Measured) -> tuple[Problem, list]:
-    """The problem of one solve (tip force of `reference` N along the case's direction, the group's path,
-    landing on every measured load) and each test's load factors."""
-    loads = scaled_loads(problem.loads, group.reference / math.hypot(*problem.total_load))
-    lo, hi = min(group.path), max(group.path)
-    factors = [np.clip(measured.tests[k].force / group.reference, lo, hi) for k in group.tests]
-    levels = tuple(float(a) for a in np.unique(np.concatenate(factors)) if lo <= a <= hi)
-    return dataclasses.replace(problem, loads=loads, path=group.path, stations=(), profile_load_factors=levels), \
-        factors
-
-
-def scaled_loads(loads, factor: float):
-    """`loads` with every point force (tip force, machine force, load.point_forces) times `factor`."""
-    points = tuple(dataclasses.replace(p, force=(p.force[0] * factor, p.force[1] * factor)) for p in loads.points)
-    return dataclasses.replace(loads, tip_force=(loads.tip_force[0] * factor, loads.tip_force[1] * factor),
-                               force=loads.force * factor, points=points)
-
-
-def _residuals(problem: Problem, plan, measured: Measured, spec, keep: bool):
-    """Model − measured deflection (mm) at every measured point, in the data's order; with `keep`, also the
-    model curves (load N, deflection mm) per test."""
-    model, options = spec[0], spec[1]
-    out = [None] * len(measured.tests)
-    curves = [None] * len(measured.tests)
-    for group in plan:
-        sub, factors = _group_problem(problem, group, measured)
-        result = model.solve(sub, options)
-        m = measures(result)
-        segments = result.branches()
-        for k, alpha, branch in zip(group.tests, factors, group.branches, strict=True):
-            model_d = np.empty(alpha.size)
-            for b in np.unique(branch):
-                if b >= len(segments):
-                    raise SolverError(model.name, float(m.load_factor[-1]), "the solved path has fewer branches "
-                                      "than the data")
-                i, j = segments[b]
-                lf, d = m.load_factor[i:j + 1], m.deflection[i:j + 1]
-                pick = branch == b
-                model_d[pick] = _landed(lf, d, alpha[pick], model.name)
-            out[k] = model_d - measured.tests[k].deflection
-            if keep:
-                curves[k] = (m.load, m.deflection)
-    residuals = np.concatenate(out)
-    return (residuals, curves) if keep else residuals
-
-
-def _landed(lf: np.ndarray, d: np.ndarray, alpha: np.ndarray, name: str) -> np.ndarray:
-    """Deflection at solved steps whose load factor equals each of `alpha` (the model landed on them)."""
-    order = np.argsort(lf, kind="stable")
-    pos = np.clip(np.searchsorted(lf[order], alpha), 0, lf.size - 1)
-    hit = order[pos]
-    if np.any(np.abs(lf[hit] - alpha) > 1e-9):
-        bad = alpha[np.argmax(np.abs(lf[hit] - alpha))]
-        raise SolverError(name, float(bad), "the model did not land on a measured load")
-    return d[hit]
-
-
 # -- statistics --------------------------------------------------------------------------------------------
-def _statistics(names, starts, values, x, jac, residuals):
+def _statistics(names, starts, values, jac, residuals):
     """Per-parameter value, stderr, 95 % interval and identifiability; the correlation matrix."""
     from scipy import stats
 
@@ -443,106 +377,3 @@ def _statistics(names, starts, values, x, jac, residuals):
     return out, corr
 
 
-# -- outputs -----------------------------------------------------------------------------------------------
-def _quantity(value: float, unit: str) -> str | float:
-    return f"{value!r} {unit}" if unit else value
-
-
-def case_text(problem: Problem, model_name: str, options, base: dict | None = None) -> str:
-    """A case file (TOML) for `problem` solved by `model_name` with `options`; `base` is the mapping of the
-    original case file, whose keys this writer cannot express (initial_angle, a distributed load) are kept."""
-    beam, loads = problem.beam, problem.loads
-    base = base or {}
-    beam_t = {"length": _quantity(beam.length, "mm"), "width": _quantity(beam.width, "mm"),
-              "height": _quantity(beam.height, "mm"), "layers": beam.layers,
-              "youngs_modulus": _quantity(beam.youngs_modulus, "MPa"), "friction": beam.friction}
-    if beam.arc_radius is not None:
-        beam_t["arc_radius"] = _quantity(beam.arc_radius, "mm")
-    if "initial_angle" in base.get("beam", {}):
-        beam_t["initial_angle"] = base["beam"]["initial_angle"]
-    load_t = {"pressure": _quantity(problem.pressure, "MPa")}
-    if loads.tip_force != (0.0, 0.0):
-        load_t["tip_force"] = [_quantity(loads.tip_force[0], "N"), _quantity(loads.tip_force[1], "N")]
-    if loads.force:
-        load_t["force"] = _quantity(loads.force, "N")
-    if loads.points:
-        load_t["point_forces"] = [{"at": _quantity(p.at, "mm"), "force": [_quantity(v, "N") for v in p.force]}
-                                  for p in loads.points]
-    if loads.tip_moment:
-        load_t["tip_moment"] = _quantity(loads.tip_moment, "N*mm")
-    if loads.has_distributed:
-        if callable(loads.distributed):
-            raise InputError("load.distributed", "is a function and cannot be written to a case file")
-        load_t["distributed"] = [_quantity(v, "N/mm") for v in loads.distributed]
-    load_t["path"] = list(problem.path)
-    solver_t = {"model": model_name}
-    for f in dataclasses.fields(options):
-        value = getattr(options, f.name)
-        if value is not None and value != f.default:
-            solver_t[f.name] = value
-    tables = {"beam": beam_t, "load": load_t, "solver": solver_t}
-    support = problem.support
-    if support.type != "cantilever":
-        support_t = {"type": support.type}
-        for key in ("span", "load_span"):
-            if getattr(support, key, None) is not None:
-                support_t[key] = _quantity(getattr(support, key), "mm")
-        if support.load_transfer != "shared":
-            support_t["load_transfer"] = support.load_transfer
-        tables = {"beam": beam_t, "support": support_t, "load": load_t, "solver": solver_t}
-    if problem.stations:
-        tables["output"] = {"stations": [_quantity(s, "mm") for s in problem.stations],
-                            "load_factors": list(problem.profile_load_factors)}
-    lines = ["# written by layerjam fit: the case with the fitted values (core units N, mm, MPa)"]
-    for name, table in tables.items():
-        lines.append(f"[{name}]")
-        lines.extend(f"{k} = {_toml(v)}" for k, v in table.items())
-        lines.append("")
-    return "\n".join(lines)
-
-
-def _toml(value) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, int | float):
-        return repr(value) if isinstance(value, int) else repr(float(value))
-    if isinstance(value, str):
-        return json.dumps(value, ensure_ascii=False)
-    if isinstance(value, list):
-        return "[" + ", ".join(_toml(v) for v in value) + "]"
-    if isinstance(value, dict):
-        return "{ " + ", ".join(f"{k} = {_toml(v)}" for k, v in value.items()) + " }"
-    raise LayerjamError(f"cannot write {value!r} to a case file")
-
-
-def _figures(result: FitResult, folder: Path) -> None:
-    from ..plot import _pyplot
-
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(6.4, 4.4), constrained_layout=True)
-    for k, test in enumerate(result.measured.tests):
-        label = f" {test.name}" if test.name else ""
-        ax.plot(test.deflection, test.force, "o", ms=3.5, mfc="none", label=f"measured{label}")
-        load, d = result.curves[k]
-        ax.plot(d, load, "-", lw=1.6, label=f"fitted{label}")
-        load0, d0 = result.start_curves[k]
-        ax.plot(d0, load0, "--", lw=1.0, color="0.5", label=f"start{label}")
-    ax.set_xlabel("deflection along the load (mm)")
-    ax.set_ylabel("load (N)")
-    ax.set_title(result.model, fontsize=8)
-    ax.legend(fontsize=7)
-    fig.savefig(folder / "fit.png", dpi=130)
-    plt.close(fig)
-    fig, ax = plt.subplots(figsize=(6.4, 3.6), constrained_layout=True)
-    start = 0
-    for test in result.measured.tests:
-        r = result.residuals[start:start + test.force.size]
-        start += test.force.size
-        ax.plot(test.force, r, "o-", ms=3, lw=0.6, label=test.name or "residual")
-    ax.axhline(0, color="k", lw=0.6)
-    ax.set_xlabel("load (N)")
-    ax.set_ylabel("model − measured deflection (mm)")
-    ax.set_title(f"RMS {result.rms:.3g} mm, max {result.max_residual:.3g} mm", fontsize=9)
-    ax.legend(fontsize=7)
-    fig.savefig(folder / "residuals.png", dpi=130)
-    plt.close(fig)
