@@ -184,3 +184,56 @@ def test_cli_sweep_writes_tables_and_charts(tmp_path, capsys):
     code = main(["sweep", str(case), "--vary", "pressure=20kPa:90mm:8", "--out", str(tmp_path / "bad")])
     err = capsys.readouterr().err
     assert code == 2 and err.count("\n") == 1 and "--vary pressure" in err
+
+
+def _designs(stiffness_ranges, first_slips, trusted=None):
+    table = pd.DataFrame({"design": range(len(stiffness_ranges)), "pressure_MPa": np.linspace(0.02, 0.09,
+                          len(stiffness_ranges)), "layers": [5, 10, 20, 30][:len(stiffness_ranges)],
+                          "stiffness_range": stiffness_ranges, "first_slip_N": first_slips,
+                          "mass_per_area_kg_per_m2": 6.9, "error": ""})
+    for metric in ("jammed_stiffness_N_per_mm", "full_slip_N", "deflection_mm"):
+        table[metric] = 1.0 + table["design"]
+    if trusted is not None:
+        table["trusted"] = trusted
+    return table
+
+
+@pytest.mark.parametrize("noisy", [(400.0000000000001, 400.00000000000006), (400.00000000000006, 400.0000000000001)])
+def test_ties_within_round_off_are_ranked_by_design_and_share_the_front(noisy):
+    """Designs equal up to round-off (relative 1e-9) tie: neither dominates, the design number ranks them."""
+    from layerjam.design.ranking import pareto, rank
+
+    table = _designs([noisy[0], noisy[1], 100.0], [2.0, 2.0 * (1 + 1e-13), 3.0])
+    assert list(pareto(table)) == [True, True, True]
+    assert list(rank(table)["design"]) == [0, 1, 2]
+    table["trusted"] = [False, True, True]
+    assert list(rank(table)["design"]) == [1, 2, 0]
+
+
+def test_designs_csv_numbers_have_10_digits_and_round_off_zeros(tmp_path):
+    table = pd.DataFrame({"design": [0, 1], "pressure_MPa": [0.06999999999999999, 0.08],
+                          "tip_dx_mm": [-4.8572e-17, 1.5]})
+    sweeping.write_table(table, tmp_path / "t.csv")
+    assert (tmp_path / "t.csv").read_text().splitlines()[1:] == ["0,0.07,0", "1,0.08,1.5"]
+
+
+def test_charts_name_axes_show_constants_integer_layers_and_untrusted_rows(tmp_path, monkeypatch):
+    import matplotlib.figure
+
+    from layerjam.design.charts import sweep_charts
+
+    drawn = {}
+    monkeypatch.setattr(matplotlib.figure.Figure, "savefig",
+                        lambda fig, path, **kw: drawn.update({Path(path).name: fig}))
+    table = _designs([25.0, 100.0, 400.0, 900.0], [1.0, 2.0, 3.0, 4.0], trusted=[True, True, False, True])
+    table["mass_per_area_kg_per_m2"] = 0.791016861 + np.array([0, 1e-12, 0, 1e-12])
+    sweep_charts(table, ["layers"], tmp_path)
+    fig = drawn["metrics_vs_layers.png"]
+    fig.canvas.draw()
+    ax = next(a for a in fig.axes if a.get_ylabel() == "mass per area (kg/m²)")
+    assert ax.get_xlabel() == "layers n" and ax.yaxis.get_offset_text().get_text() == ""
+    assert [t.get_text() for t in ax.get_yticklabels()] == ["0.791017"]
+    assert all(float(t).is_integer() for t in ax.get_xticks())
+    crosses = [line for line in ax.get_lines() if line.get_marker() == "x"]
+    assert len(crosses) == 1 and list(crosses[0].get_xdata()) == [20]
+    assert any(line.get_marker() == "x" for line in drawn["pareto.png"].axes[0].get_lines())

@@ -247,11 +247,26 @@ def save(result: Result, target: str | Path, figures: bool = True,
 CSV_BLOCK = 20000
 
 
+#: a value below this fraction of its column's largest magnitude is round-off and written as 0
+ROUND_OFF = 1e-12
+
+
+def tidy(values: np.ndarray) -> np.ndarray:
+    """A float column with round-off zeros (|x| < `ROUND_OFF` × the column's largest finite |x|) set to 0."""
+    values = np.array(values, dtype=float)
+    finite = np.isfinite(values)
+    if finite.any():
+        scale = float(np.max(np.abs(values[finite])))
+        values[finite & (np.abs(values) < ROUND_OFF * scale)] = 0.0
+    values[values == 0] = 0.0  # no '-0'
+    return values
+
+
 def _write_csv(path: Path, header, columns) -> None:
     """Write equal-length columns as CSV rows (the csv module's default dialect, CRLF line ends): integer columns
-    as integers, the others as '%.10g', NaN as an empty cell. Each block of rows is formatted by one
-    %-operation (the text of formatting each number alone with f'{value:.10g}')."""
-    columns = [np.asarray(c) for c in columns]
+    as integers, the others as '%.10g' with round-off zeros as 0 (`tidy`), NaN as an empty cell. Each block of
+    rows is formatted by one %-operation (the text of formatting each number alone with f'{value:.10g}')."""
+    columns = [np.asarray(c) if np.issubdtype(np.asarray(c).dtype, np.integer) else tidy(c) for c in columns]
     with path.open("w", newline="", encoding="utf-8") as handle:
         csv.writer(handle).writerow(header)
         if not columns:

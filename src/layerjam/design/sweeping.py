@@ -28,6 +28,7 @@ from ..errors import InputError, LayerjamError
 from ..units import to_core
 from . import params as P
 from .metrics import METRICS, fast_applies, fast_curve, metrics, result_row
+from .ranking import pareto, rank
 
 DEFAULT_MODEL = "cljm:finite_n"
 DEFAULT_DENSITY = 1380.0  # kg/m³, rigid PVC sheets (the paper's experiment)
@@ -370,24 +371,22 @@ def _mark(table, requirements):
     return table
 
 
-def pareto(table) -> np.ndarray:
-    """Designs on the Pareto front of the highest stiffness range and first-slip load and the lowest mass."""
-    objectives = np.column_stack([table["stiffness_range"], table["first_slip_N"],
-                                  -table["mass_per_area_kg_per_m2"]]).astype(float)
-    ok = np.all(np.isfinite(objectives), axis=1)
-    front = np.zeros(len(table), dtype=bool)
-    idx = np.flatnonzero(ok)
-    for i in idx:
-        better = np.all(objectives[idx] >= objectives[i], axis=1) & np.any(objectives[idx] > objectives[i], axis=1)
-        front[i] = not better.any()
-    return front
+def write_table(table, path: Path) -> None:
+    """`table` as CSV, numbers at 10 significant digits and round-off zeros written as 0 (`export.tidy`)."""
+    from ..export import tidy
+
+    out = table.copy()
+    for c in out.columns:
+        if out[c].dtype.kind == "f":
+            out[c] = tidy(out[c].to_numpy())
+    out.to_csv(path, index=False, float_format="%.10g")
 
 
 def _write(table, out: Path, requirements, keys, figures: bool) -> None:
     from ..export import atomic_directory
 
     with atomic_directory(out) as work:
-        table.to_csv(work / "designs.csv", index=False)
+        write_table(table, work / "designs.csv")
         try:
             table.to_parquet(work / "designs.parquet", index=False)
         except ImportError:
@@ -395,9 +394,7 @@ def _write(table, out: Path, requirements, keys, figures: bool) -> None:
         if requirements:
             best = table[table["meets"]].copy()
             best["pareto"] = pareto(best) if len(best) else []
-            best = best.sort_values(["pareto", "stiffness_range", "first_slip_N", "design"],
-                                    ascending=[False, False, False, True], kind="stable")
-            best.to_csv(work / "best.csv", index=False)
+            write_table(rank(best), work / "best.csv")
         if figures:
             from .charts import sweep_charts
 
