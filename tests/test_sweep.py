@@ -237,3 +237,14 @@ def test_charts_name_axes_show_constants_integer_layers_and_untrusted_rows(tmp_p
     crosses = [line for line in ax.get_lines() if line.get_marker() == "x"]
     assert len(crosses) == 1 and list(crosses[0].get_xdata()) == [20]
     assert any(line.get_marker() == "x" for line in drawn["pareto.png"].axes[0].get_lines())
+
+
+def test_curve_csv_writes_round_off_as_zero(tmp_path):
+    from layerjam.export import write_curve
+
+    result = lj.solve(BASE, "cljm", FINITE_N)
+    assert np.max(np.abs(result.tip_dy)) > 1  # mm: -4.9e-17 is round-off in this column
+    result.tip_dy[1] = -4.8572e-17
+    write_curve(result, tmp_path / "curve.csv")
+    row = (tmp_path / "curve.csv").read_text().splitlines()[2].split(",")
+    assert row[6] == "0"
