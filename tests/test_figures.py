@@ -2,6 +2,7 @@
 profiles, curves fine enough near slip onsets, measured curves overlaid with their RMS difference."""
 
 import csv
+import dataclasses
 import xml.etree.ElementTree as ET
 
 import matplotlib
@@ -124,3 +125,46 @@ def test_measured_curve_is_overlaid_with_its_rms_difference(tmp_path, capsys):
     bad = tmp_path / "bad.csv"
     bad.write_text("a,b\n1,2\n3,4\n")
     assert main(["run", str(case), "--out", str(tmp_path / "r"), "--data", str(bad)]) == 2
+
+
+def _classic_strip():
+    from layerjam.cases import caruso_strip
+
+    problem = caruso_strip(9.0)
+    return lj.solve(lj.Problem(beam=problem.beam, pressure=problem.pressure, loads=problem.loads,
+                               support=problem.support, profile_load_factors=shape_levels(problem)), "classic")
+
+
+def test_bending_shapes_mark_the_supports_and_the_loading_point():
+    from layerjam.plot import plot_shapes
+
+    result = _classic_strip()
+    ax = plot_shapes(result)
+    marks = {line.get_marker(): line for line in ax.get_lines() if line.get_marker() in ("^", "v")}
+    assert sorted(marks["^"].get_xdata()) == pytest.approx([40.0, 140.0], abs=1e-6)  # rollers 100 mm apart
+    assert list(marks["v"].get_xdata()) == pytest.approx([90.0], abs=1e-6)
+    matplotlib.pyplot.close(ax.figure)
+
+
+def test_small_geometry_shapes_beyond_half_the_length_are_not_drawn_as_real():
+    from layerjam.cases import paper_experiment
+    from layerjam.plot import plot_shapes
+
+    problem = paper_experiment(4.0)
+    result = lj.solve(dataclasses.replace(problem, profile_load_factors=shape_levels(problem)), "cljm",
+                      CljmOptions(geometry="small"))
+    ax = plot_shapes(result)
+    drawn = [line for line in ax.get_lines() if len(line.get_ydata())]
+    assert drawn and max(np.max(np.abs(line.get_ydata())) for line in drawn) <= 50.0
+    labels = ax.figure.legends[0].get_texts()
+    assert any("beyond L/2 not drawn" in t.get_text() for t in labels)
+    matplotlib.pyplot.close(ax.figure)
+
+
+def test_a_curve_running_far_past_its_slip_onsets_gets_a_panel_on_the_first_part():
+    result = _classic_strip()
+    ax = plot_curve([result], deflection_limit=90.0)
+    assert len(ax.figure.axes) == 2
+    zoom = ax.figure.axes[1]
+    assert ax.get_xlim()[1] == 90.0 and zoom.get_xlim()[1] < 0.25 * 90.0
+    matplotlib.pyplot.close(ax.figure)

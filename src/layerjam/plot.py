@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from .export import slug
+from .plot_layout import columns, legend_outside
 from .result import FULL_SLIPPING, HALF_SLIPPING, STATE_NAMES, Result
 
 FORMATS = ("png", "svg", "pdf")
@@ -94,9 +95,37 @@ def onsets(result: Result) -> tuple[int | None, int | None]:
 def plot_curve(results: list[Result] | Result, ax=None, reference=None, deflection_limit=None):
     """Load (N; N·mm for a tip moment alone) against the deflection at the load point (mm), the first-slip
     (○) and full-slip (◆) onsets marked; `reference`: [(label, deflection, load)] drawn as points;
-    `deflection_limit` (mm) cuts the axis, e.g. where small-deflection answers stop meaning much."""
-    ax = _axes(ax)
+    `deflection_limit` (mm) cuts the axis, e.g. where small-deflection answers stop meaning much. On a new
+    figure whose axis runs past `ZOOM` times the deflections of the slip onsets, a second panel shows the
+    first part (up to `ZOOM_MARGIN` times the largest onset deflection). Returns the (first) Axes."""
     listed = _listed(results)
+    extent = deflection_limit if deflection_limit is not None else max(float(np.max(r.deflection)) for r in listed)
+    informative = _informative(listed)
+    zoomed = ax is None and informative is not None and extent > ZOOM * informative
+    if zoomed:
+        _, (ax, zoom) = _pyplot().subplots(2, 1, figsize=(COLUMN, 4.4), layout="constrained")
+    ax = _axes(ax)
+    for target in (ax, zoom) if zoomed else (ax,):
+        _draw_curves(target, listed, reference)
+        target.set_xlabel("deflection at the load point (mm)")
+        target.set_ylabel(_axis_label(listed[0]))
+        target.grid(alpha=0.3)
+    if deflection_limit is not None:
+        lowest = min(float(np.min(r.deflection)) for r in listed)
+        ax.set_xlim(min(0.0, lowest), deflection_limit)
+    if zoomed:
+        _zoom(zoom, listed, informative)
+        zoom.set_title(f"the first {informative:.3g} mm", fontsize=7)
+    ax.plot([], [], "o", color="0.4", ms=4, mfc="white", label="first slip")
+    ax.plot([], [], "D", color="0.4", ms=4, mfc="white", label="full slip onset")
+    legend_outside(ax, most=2, below=zoomed)
+    return ax
+
+
+ZOOM, ZOOM_MARGIN = 4.0, 2.5
+
+
+def _draw_curves(ax, listed, reference) -> None:
     for k, r in enumerate(listed):
         load = r.load_factor * applied_load(r)[1]
         ax.plot(r.deflection, load, label=name_of(r), color=f"C{k}", linestyle=STYLES[k % len(STYLES)])
@@ -105,23 +134,29 @@ def plot_curve(results: list[Result] | Result, ax=None, reference=None, deflecti
                 ax.plot(r.deflection[step], load[step], marker, color=f"C{k}", ms=4, mfc="white", mew=1.0)
     for label, d, f in reference or []:
         ax.plot(d, f, "k.", ms=3, label=label)
-    ax.plot([], [], "o", color="0.4", ms=4, mfc="white", label="first slip")
-    ax.plot([], [], "D", color="0.4", ms=4, mfc="white", label="full slip onset")
     first = listed[0]
     if first.problem.support.type == "cantilever" and first.problem.point_loads and not first.problem.loads.points:
         for value, name in ((first.q_slip, "$Q_{slip}$"), (first.q_max, "$Q_{max}$")):  # Q = P for a tip load
-            if np.isfinite(value):
+            if np.isfinite(value):  # labelled at the right end, away from the onset markers near the start
                 ax.axhline(value, color="0.6", lw=0.6, ls=":")
-                ax.annotate(name, (0, value), xycoords=("axes fraction", "data"), textcoords="offset points",
-                            xytext=(2, 2), fontsize=7, color="0.4")
-    if deflection_limit is not None:
-        lowest = min(float(np.min(r.deflection)) for r in listed)
-        ax.set_xlim(min(0.0, lowest), deflection_limit)
-    ax.set_xlabel("deflection at the load point (mm)")
-    ax.set_ylabel(_axis_label(first))
-    ax.legend(frameon=False)
-    ax.grid(alpha=0.3)
-    return ax
+                ax.annotate(name, (1, value), xycoords=("axes fraction", "data"), textcoords="offset points",
+                            xytext=(-2, 2), ha="right", fontsize=7, color="0.4")
+
+
+def _informative(listed) -> float | None:
+    """ZOOM_MARGIN × the largest deflection (mm) at a slip onset of `listed`, None without onsets."""
+    at = [abs(float(r.deflection[step])) for r in listed for step in onsets(r) if step is not None]
+    at = [a for a in at if a > 0]
+    return ZOOM_MARGIN * max(at) if at else None
+
+
+def _zoom(ax, listed, width: float) -> None:
+    """Limits of the zoom panel: deflections 0 … `width` mm and the loads reached there."""
+    loads = [r.load_factor[np.abs(r.deflection) <= width] * applied_load(r)[1] for r in listed]
+    top = max((float(np.max(np.abs(v))) for v in loads if v.size), default=1.0)
+    lowest = min((float(np.min(v)) for v in loads if v.size), default=0.0)
+    ax.set_xlim(min(0.0, min(float(np.min(r.deflection)) for r in listed)), width)
+    ax.set_ylim(min(0.0, lowest) - 0.03 * top, 1.05 * top)
 
 
 STYLES = ["-", "--", "-.", ":", (0, (5, 1)), (0, (3, 1, 1, 1))]
@@ -143,7 +178,8 @@ def round_levels(result: Result, count: int = 5) -> np.ndarray:
 @_styled
 def plot_shapes(result: Result, ax=None, count: int = 5):
     """Deformed centre lines (mm) at solved steps on round loads (requested with `shape_levels`), else at the
-    nearest solved steps, labelled with their own loads."""
+    nearest solved steps, labelled with their own loads; the supports (▲) and loading points (▼) of a
+    bending test marked. A small-geometry shape deflected beyond L/2 is not drawn (its legend says how many)."""
     ax = _axes(ax)
     if "x" not in result.fields:
         ax.text(0.5, 0.5, f"{name_of(result)}: no shape recorded", ha="center", transform=ax.transAxes)
@@ -152,17 +188,45 @@ def plot_shapes(result: Result, ax=None, count: int = 5):
     load = np.abs(result.load_factor) * magnitude
     end = result.branches()[0][1] + 1
     steps = list(dict.fromkeys(int(np.argmin(np.abs(load[:end] - t))) for t in round_levels(result, count)))
+    shown = [k for k in steps if plausible(result, k)]
     cmap = _pyplot().get_cmap("viridis")
-    for i, k in enumerate(steps):
-        ax.plot(result.fields["x"][k], result.fields["y"][k], color=cmap(i / max(len(steps) - 1, 1)),
+    for i, k in enumerate(shown):
+        ax.plot(result.fields["x"][k], result.fields["y"][k], color=cmap(i / max(len(shown) - 1, 1)),
                 label=f"{load[k]:.3g} {unit}")
+    if shown:
+        _supports(ax, result, shown[0])
+    if len(shown) < len(steps):
+        ax.plot([], [], " ", label=f"{len(steps) - len(shown)} beyond L/2 not drawn\n(small geometry)")
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x (mm)")
     ax.set_ylabel("y (mm)")
     ax.set_title(_wrapped(f"deformed shapes, {name_of(result)}"))
-    ax.legend(frameon=False, title=name)
+    legend_outside(ax, title=name)
     ax.grid(alpha=0.3)
     return ax
+
+
+def plausible(result: Result, step: int) -> bool:
+    """Whether the shape at `step` can be drawn as real: large geometry, or deflections within L/2."""
+    if ((result.info.get("options") or {}).get("geometry")) == "large":
+        return True
+    y = np.asarray(result.fields["y"][step], dtype=float)
+    return float(np.nanmax(np.abs(y))) <= result.problem.beam.length / 2
+
+
+def _supports(ax, result: Result, step: int) -> None:
+    """▲ at the supports and ▼ at the loading points of a bending test, on the shape of `step`."""
+    problem = result.problem
+    if problem.support.type == "cantilever":
+        return
+    s = np.asarray(result.s, dtype=float)
+    x, y = result.fields["x"][step], result.fields["y"][step]
+    at = np.asarray(problem.support.ends(problem.beam), dtype=float)
+    ax.plot(np.interp(at, s, x), np.interp(at, s, y), "^", color="k", ms=5, ls="none", label="support")
+    noses = [p.at for p in problem.support.point_loads(problem.beam, problem.loads)]
+    if noses:
+        ax.plot(np.interp(noses, s, x), np.interp(noses, s, y), "v", color="C3", ms=5, ls="none",
+                label="loading point")
 
 
 def shape_levels(problem) -> tuple[float, ...]:
@@ -236,7 +300,8 @@ def plot_profiles(results: list[Result] | Result, quantity: str = "tau", load_fa
         axes[i][0].set_ylabel("y (mm)")
     handles, labels = axes[0][0].get_legend_handles_labels()
     if handles:
-        fig.legend(handles, labels, loc="outside lower center", ncols=min(len(labels), 3), frameon=False)
+        fig.legend(handles, labels, loc="outside lower center", ncols=columns(labels, fig.get_figwidth()),
+                   frameon=False)
     return fig
 
 
@@ -267,7 +332,8 @@ def plot_contact_pressure(results: list[Result] | Result, load_factors):
         ax.grid(alpha=0.3)
     axes[0][0].set_ylabel("$p_k/p$ over the interfaces")
     handles, labels = axes[0][0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside lower center", ncols=2, frameon=False)
+    fig.legend(handles, labels, loc="outside lower center", ncols=columns(labels, fig.get_figwidth(), 2),
+               frameon=False)
     return fig
 
 

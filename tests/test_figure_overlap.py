@@ -1,0 +1,64 @@
+"""Every figure layerjam writes passes the overlap checker (tests/figure_check.py), which is shown to catch a
+legend over data, text over text and text cut at the figure's edge."""
+
+from pathlib import Path
+
+import matplotlib.figure
+import numpy as np
+import pytest
+
+from figure_check import problems
+from layerjam import demo
+from layerjam.plot import _pyplot
+
+
+def test_the_checker_finds_a_legend_over_data_text_over_text_and_a_cut_label():
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(3.5, 2.6))
+    x = np.linspace(0, 1, 50)
+    ax.plot(x, x, label="a line through the middle")
+    ax.legend(loc="center")
+    ax.text(0.1, 0.9, "one note", transform=ax.transAxes)
+    ax.text(0.12, 0.9, "another note", transform=ax.transAxes)
+    fig.text(0.95, 0.5, "a label cut at the edge")
+    found = problems(fig)
+    assert any(p.startswith("legend over data") for p in found), found
+    assert any(p.startswith("text over text") for p in found), found
+    assert any(p.startswith("outside the figure") for p in found), found
+    plt.close(fig)
+
+
+def test_the_checker_passes_a_clean_figure():
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(3.5, 2.6), layout="constrained")
+    x = np.linspace(0, 1, 50)
+    ax.plot(x, x, "o-", ms=2, label="a line")
+    fig.legend(loc="outside lower center")
+    ax.set_xlabel("x (mm)")
+    assert problems(fig) == []
+    plt.close(fig)
+
+
+@pytest.fixture(scope="module")
+def demo_figures(tmp_path_factory):
+    """{file name: problems} of every figure `layerjam demo` writes (checked as it is saved)."""
+    found = {}
+    original = matplotlib.figure.Figure.savefig
+
+    def checked(fig, path, *args, **kwargs):
+        found[f"{Path(path).parent.name}/{Path(path).name}"] = problems(fig)
+        return original(fig, path, *args, **kwargs)
+
+    patch = pytest.MonkeyPatch()
+    patch.setattr(matplotlib.figure.Figure, "savefig", checked)
+    try:
+        demo.run_demo(tmp_path_factory.mktemp("fig") / "demo")
+    finally:
+        patch.undo()
+    return found
+
+
+def test_every_demo_figure_is_clean(demo_figures):
+    assert len(demo_figures) >= 20
+    bad = {name: p for name, p in demo_figures.items() if p}
+    assert not bad, "\n".join(f"{name}: {'; '.join(p[:3])}" for name, p in sorted(bad.items()))
