@@ -8,6 +8,7 @@ artist reaching outside the figure. A figure that passes reads as drawn: nothing
 from __future__ import annotations
 
 import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import PathCollection
 from matplotlib.lines import Line2D
 from matplotlib.text import Text
@@ -85,6 +86,8 @@ def _data(ax) -> tuple[np.ndarray, np.ndarray]:
 
 def problems(fig) -> list[str]:
     """Overlaps and cut artists of `fig` (drawn here), one line each; empty if the figure is clean."""
+    if not hasattr(fig.canvas, "get_renderer"):  # a figure closed by pyplot: draw it with Agg
+        FigureCanvasAgg(fig)
     fig.canvas.draw()
     renderer = fig.canvas.get_renderer()
     out = []

@@ -62,3 +62,32 @@ def test_every_demo_figure_is_clean(demo_figures):
     assert len(demo_figures) >= 20
     bad = {name: p for name, p in demo_figures.items() if p}
     assert not bad, "\n".join(f"{name}: {'; '.join(p[:3])}" for name, p in sorted(bad.items()))
+
+
+def test_fit_figures_are_clean_smooth_and_on_the_data():
+    """fit.png: the fitted curve through many solved steps, the fitted values in the legend, axes on the data and
+    the fitted curve (not on a far-off start), a short title; residuals.png clean too."""
+    import dataclasses
+
+    import layerjam as lj
+    from layerjam.design.data import from_arrays
+    from layerjam.design.fit_figures import fit_figure, residual_figure
+    from layerjam.design.fitting import fit
+
+    beam = lj.Beam(length=60, width=15, height=4, layers=8, youngs_modulus=1000, friction=0.4)
+    loads = np.linspace(0.1, 1.6, 16)
+    truth = lj.Problem(beam=beam, pressure=0.08, loads=lj.Loads(tip_force=(0, -1.6)),
+                       profile_load_factors=tuple(loads / 1.6))
+    made = lj.solve(truth, "layers")
+    d = made.deflection[[made.step_at(a) for a in truth.profile_load_factors]]
+    start = dataclasses.replace(truth, beam=dataclasses.replace(beam, youngs_modulus=300, friction=0.1),
+                                profile_load_factors=())
+    result = fit(start, from_arrays(loads, d), refine=1, restarts=0)
+    fig = fit_figure(result, result.sets[0])
+    assert problems(fig) == []
+    ax = fig.axes[0]
+    fitted = next(line for line in ax.get_lines() if line.get_label().startswith("fitted"))
+    assert "E = 1000 MPa" in fitted.get_label() or "E = 999" in fitted.get_label()
+    assert len(fitted.get_xdata()) >= 100 and len(ax.get_title()) < 40
+    assert ax.get_xlim()[1] < 1.1 * max(np.max(d), np.max(fitted.get_xdata()))  # the start runs to 3× farther
+    assert problems(residual_figure(result)) == []

@@ -12,6 +12,7 @@ import pandas as pd
 import pytest
 
 import layerjam as lj
+from figure_check import problems
 from layerjam.cli import main
 from layerjam.cljm import CljmOptions
 from layerjam.design import params as P
@@ -237,6 +238,7 @@ def test_charts_name_axes_show_constants_integer_layers_and_untrusted_rows(tmp_p
     crosses = [line for line in ax.get_lines() if line.get_marker() == "x"]
     assert len(crosses) == 1 and list(crosses[0].get_xdata()) == [20]
     assert any(line.get_marker() == "x" for line in drawn["pareto.png"].axes[0].get_lines())
+    assert {name: problems(f) for name, f in drawn.items()} == {name: [] for name in drawn}
 
 
 def test_curve_csv_writes_round_off_as_zero(tmp_path):

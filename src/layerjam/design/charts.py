@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..plot_layout import columns as legend_columns
 from . import params as P
 from .ranking import RTOL
 
@@ -20,7 +21,7 @@ SHOWN = ("jammed_stiffness_N_per_mm", "stiffness_range", "first_slip_N", "full_s
 LABELS = {
     "jammed_stiffness_N_per_mm": "jammed stiffness (N/mm)",
     "unjammed_stiffness_N_per_mm": "unjammed stiffness (N/mm)",
-    "stiffness_range": "stiffness range (jammed / unjammed)",
+    "stiffness_range": "jammed / unjammed stiffness",
     "first_slip_N": "first-slip load (N)",
     "full_slip_N": "full-slip load (N)",
     "deflection_mm": "deflection at the full load (mm)",
@@ -45,6 +46,15 @@ def label(column: str) -> str:
     return column.replace("_", " ")
 
 
+def short(column: str, value) -> str:
+    """'p = 0.02 MPa' for a value of a varied key's column."""
+    for key, spec in P.KEYS.items():
+        if column == P.column(key):
+            symbol = NAMES.get(key, key).split()[-1]
+            return f"{symbol} = {value:g} {spec[2]}".rstrip()
+    return f"{column} = {value:g}"
+
+
 def _constant(values) -> bool:
     v = np.asarray(values, dtype=float)
     v = v[np.isfinite(v)]
@@ -66,6 +76,14 @@ def _axes_style(ax, x_column: str, y_values=None) -> None:
         ax.set_yticks([v])
         ax.set_yticklabels([f"{v:.6g}"])
         ax.text(0.5, 0.9, "the same for every design", transform=ax.transAxes, ha="center", fontsize=7, color="0.4")
+
+
+def _log_unless_constant(ax, values) -> None:
+    """A log y axis, or the constant's own linear axis when `values` do not vary."""
+    if _constant(values):
+        _axes_style(ax, "", values)
+    else:
+        ax.set_yscale("log")
 
 
 def _untrusted(table):
@@ -92,12 +110,12 @@ def _charts(plt, table, keys, folder: Path) -> None:
     for key, col in zip(keys, columns, strict=True):
         others = [c for c in columns if c != col]
         group = others[0] if others and ok[others[0]].nunique() <= 8 else None
-        fig, axes = plt.subplots(2, 3, figsize=(7.2, 4.6), layout="constrained")
+        fig, axes = plt.subplots(2, 3, figsize=(7.2, 5.0), layout="constrained")
         for ax, metric in zip(axes.flat, SHOWN, strict=True):
             if group is not None:
                 for value, part in ok.groupby(group):
                     part = part.groupby(col, as_index=False)[metric].mean().sort_values(col)
-                    ax.plot(part[col], part[metric], "o-", ms=3, lw=1.0, label=f"{label(group)} = {value:g}")
+                    ax.plot(part[col], part[metric], "o-", ms=3, lw=1.0, label=short(group, value))
             else:
                 ax.plot(ok[col], ok[metric], "o", ms=2.5, alpha=0.6)
             if len(bad):
@@ -108,7 +126,8 @@ def _charts(plt, table, keys, folder: Path) -> None:
             _axes_style(ax, col, ok[metric])
         handles, names = axes.flat[0].get_legend_handles_labels()
         if handles:
-            fig.legend(handles, names, loc="outside lower center", ncols=min(len(names), 4), frameon=False)
+            fig.legend(handles, names, loc="outside lower center", ncols=legend_columns(names, fig.get_figwidth(), 4),
+                       frameon=False)
         fig.savefig(folder / f"metrics_vs_{key}.png", dpi=200)
         plt.close(fig)
     fig, ax = plt.subplots(figsize=(3.5, 2.8), layout="constrained")
@@ -124,7 +143,7 @@ def _charts(plt, table, keys, folder: Path) -> None:
         fig.legend(loc="outside lower center", frameon=False)
     ax.set_xlabel(label("first_slip_N"))
     ax.set_ylabel(label("stiffness_range"))
-    ax.set_yscale("log")
+    _log_unless_constant(ax, ok["stiffness_range"])
     fig.savefig(folder / "slip_map.png", dpi=200)
     plt.close(fig)
     fig, ax = plt.subplots(figsize=(3.5, 3.0), layout="constrained")
@@ -140,7 +159,7 @@ def _charts(plt, table, keys, folder: Path) -> None:
         ax.plot(bad["first_slip_N"], bad["stiffness_range"], **UNTRUSTED, label="not trusted")
     ax.set_xlabel(label("first_slip_N"))
     ax.set_ylabel(label("stiffness_range"))
-    ax.set_yscale("log")
+    _log_unless_constant(ax, ok["stiffness_range"])
     ax.set_title("Pareto front: stiffness range, first slip, mass")
     fig.legend(loc="outside lower center", ncols=2, frameon=False)
     fig.savefig(folder / "pareto.png", dpi=200)

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from ..export import slug
+from ..plot_layout import legend_outside
 
 SYMBOLS = {"youngs_modulus": "E", "friction": "μ", "pressure": "p", "height": "h", "width": "b", "length": "L",
            "arc_radius": "R"}
@@ -75,7 +76,7 @@ def fit_figure(result, curve_set):
         ax.grid(alpha=0.3)
         title = result.model.split(" (")[0]
         ax.set_title(f"{curve_set.name}: {title}" if len(result.sets) > 1 else title)
-        fig.legend(loc="outside lower center", ncols=2, frameon=False)
+        legend_outside(ax, most=2)
         if not result.adequate:
             ax.text(0.98, 0.02, "not adequate (see fit.json)", transform=ax.transAxes, ha="right", va="bottom",
                     color="C3", fontsize=7)
@@ -111,5 +112,5 @@ def residual_figure(result):
         ax.set_ylabel("model − measured (mm)")
         verdict = "adequate" if result.adequate else "not adequate"
         ax.set_title(f"RMS {result.rms:.3g} mm, max {result.max_residual:.3g} mm: {verdict}")
-        fig.legend(loc="outside lower center", ncols=3, frameon=False)
+        legend_outside(ax)
     return fig
