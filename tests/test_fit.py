@@ -120,6 +120,7 @@ def test_cli_fit_writes_files_handles_units_and_signs_and_fitted_case_runs(tmp_p
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr
     assert "finite-n continuum variant" in proc.stdout and "geometry" not in proc.stderr
+    assert "\nadequate: RMS residual" in proc.stdout
     report = json.loads((out / "fit.json").read_text())
     assert report["model"].startswith("finite-n, small geometry")
     e = report["parameters"]["youngs_modulus"]

@@ -116,3 +116,19 @@ def test_layerjams_own_cycle_curve_csv_is_read_in_path_order_and_fitted(tmp_path
     result = fit(case(BEAM, 700, 0.6), measured, model="layers", restarts=0)
     assert result.parameters["youngs_modulus"]["value"] == pytest.approx(1000, rel=1e-3)
     assert result.parameters["friction"]["value"] == pytest.approx(0.4, rel=1e-3)
+
+
+def test_the_cli_warns_of_an_inadequate_fit(issue_data, tmp_path, capsys):
+    from layerjam.cli import main
+
+    case_file = tmp_path / "case.toml"
+    case_file.write_text('[beam]\nlength = "60 mm"\nwidth = "15 mm"\nheight = "4 mm"\nlayers = 8\n'
+                         'youngs_modulus = "700 MPa"\nfriction = 0.6\n[load]\npressure = "80 kPa"\n'
+                         'tip_force = ["0 N", "-1.6 N"]\n')
+    data = tmp_path / "m.csv"
+    test = issue_data.tests[0]
+    data.write_text("force [N],deflection [mm]\n" + "".join(f"{f!r},{d!r}\n" for f, d in
+                                                              zip(test.force, test.deflection, strict=True)))
+    assert main(["fit", str(case_file), str(data), "--params", "youngs_modulus", "--out", str(tmp_path / "o"),
+                 "--no-figures"]) == 0
+    assert "warning: the fit is not adequate: RMS residual" in capsys.readouterr().out

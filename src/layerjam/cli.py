@@ -329,6 +329,8 @@ def fit(case: Path, measured: Path, params: str, out: Path, bounds, columns, mod
             click.echo(f"  {name} = {p['value']:.6g}{unit}: not identifiable ({p['note']})")
     click.echo(f"RMS residual {result.rms:.4g} mm, max {result.max_residual:.4g} mm, {result.residuals.size} points, "
                f"{result.evaluations} evaluations, {result.time_s:.3g} s")
+    click.echo(f"adequate: {result.reason}" if result.adequate else
+               f"warning: the fit is not adequate: {result.reason}")
     for note in list(result.measured.notes) + result.notes[1:]:
         click.echo(f"note: {note}")
     click.echo(f"results in {out}")

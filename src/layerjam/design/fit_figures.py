@@ -106,7 +106,7 @@ def residual_figure(result):
             ax.plot(test.force, r, "o-", ms=2.5, lw=0.6, color=f"C{j % 10}", label=test.name or "residual")
         noise = result.verdict.get("noise_mm")
         if noise:
-            ax.axhspan(-noise, noise, color="0.9", zorder=0, label=f"± noise ({noise:.2g} mm)")
+            ax.axhspan(-noise, noise, color="0.9", zorder=0, label=f"± noise (RMS {noise:.2g} mm)")
         ax.axhline(0, color="k", lw=0.6)
         ax.set_xlabel("load (N)")
         ax.set_ylabel("model − measured (mm)")
