@@ -127,7 +127,7 @@ def test_the_cli_warns_of_an_inadequate_fit(issue_data, tmp_path, capsys):
                          'tip_force = ["0 N", "-1.6 N"]\n')
     data = tmp_path / "m.csv"
     test = issue_data.tests[0]
-    data.write_text("force [N],deflection [mm]\n" + "".join(f"{f!r},{d!r}\n" for f, d in
+    data.write_text("force [N],deflection [mm]\n" + "".join(f"{f:.17g},{d:.17g}\n" for f, d in
                                                               zip(test.force, test.deflection, strict=True)))
     assert main(["fit", str(case_file), str(data), "--params", "youngs_modulus", "--out", str(tmp_path / "o"),
                  "--no-figures"]) == 0
