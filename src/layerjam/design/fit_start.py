@@ -76,7 +76,7 @@ def estimate(problem: Problem, names, measured: Measured, sets, spec) -> tuple[d
                 continue
             mu_probe, k_model, f_model = probe
             e_ratios.append(k_data / k_model)
-            if math.isfinite(f_data):
+            if math.isfinite(f_data) and math.isfinite(f_model):
                 mu_values.append(mu_probe * f_data / f_model)
             elif math.isfinite(f_model):
                 bounded.append(mu_probe * force[-1] / f_model)

@@ -93,7 +93,8 @@ def verdict(measured, residuals: np.ndarray, weights: np.ndarray, given: float |
                            "noise")
     else:
         out["rms_over_noise"], out["worst"] = None, None
-        caveat = "; the noise cannot be estimated from so few points per branch (give it: noise = … mm)"
+        caveat = ("; the noise cannot be estimated (fewer than three points with two neighbours on their branch, "
+                  "or data without noise): give it, noise = … mm")
     if p < RUNS_P:
         reasons.append(f"the residual signs change in {runs} runs where about {expected:.0f} are expected "
                        f"(runs test p = {p:.2g}): the model misses a trend in the data")
