@@ -131,8 +131,8 @@ def fit(problem: Problem, data, params=("youngs_modulus", "friction"), model: st
     `bounds`: {key: (low, high)} in core units. `loss`: least_squares' loss; `f_scale` (mm, default 2 % of the
     largest measured deflection) is where a robust loss starts to discount residuals. The global stage screens
     the data-based start, starts across the slip boundary, the case's values and `restarts` Latin-hypercube
-    points (default 6 per parameter); the best `refine` are refined and the lowest cost wins. `noise` (mm): the
-    measurement noise for the verdict (default: estimated from the data).
+    points (default 2 per parameter with a data-based start, else 6); the best `refine` are refined and the
+    lowest cost wins. `noise` (mm): the measurement noise for the verdict (default: estimated from the data).
     """
     from scipy.optimize import least_squares
 
@@ -154,7 +154,6 @@ def fit(problem: Problem, data, params=("youngs_modulus", "friction"), model: st
     if noise is not None and not (math.isfinite(noise) and noise > 0):
         raise InputError("noise", f"must be a positive deflection in mm, got {noise!r}")
     spec = _model_for(problem, model, options, geometry)
-    restarts = 6 * len(names) if restarts is None else int(restarts)
     loads = problem.loads
     if not problem.point_loads or loads.has_distributed or loads.tip_moment != 0:
         raise InputError("load", "the measured force is the machine force (a cantilever's tip force, a bending "
@@ -167,6 +166,7 @@ def fit(problem: Problem, data, params=("youngs_modulus", "friction"), model: st
                              "a nonzero start")
     lo, hi = _bounds(names, starts, bounds or {})
     estimated, notes = estimate(problem, names, measured, sets, spec[:2])
+    restarts = (2 if estimated else 6) * len(names) if restarts is None else int(restarts)
     center = np.clip(np.array([estimated.get(n, s) for n, s in zip(names, starts, strict=True)]), lo, hi)
     center = np.where(center == 0, starts, center)
     counter = {"n": 0, "failed": 0}
