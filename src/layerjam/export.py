@@ -147,8 +147,8 @@ def slug(text: str) -> str:
 def write_curve(result: Result, path: Path) -> None:
     dissipated = result.dissipated if result.dissipated is not None else np.full(result.steps, np.nan)
     load, deflection = result.load, result.deflection
-    _write_csv(path, CURVE_COLUMNS, (np.arange(result.steps), result.load_factor, load, deflection, load,
-                                     result.tip_dx, result.tip_dy, deflection, dissipated), zeros=True)
+    _write_csv(path, CURVE_COLUMNS, _tidied((np.arange(result.steps), result.load_factor, load, deflection, load,
+                                             result.tip_dx, result.tip_dy, deflection, dissipated)))
 
 
 def write_profiles(result: Result, path: Path) -> None:
@@ -157,7 +157,7 @@ def write_profiles(result: Result, path: Path) -> None:
             for name in ("step", "s", "load_factor")]
     through = [np.concatenate([np.asarray(getattr(p, name)) for p in result.profiles] or [np.zeros(0)])
                for name in ("y", "tau", "sigma")]
-    _write_csv(path, PROFILE_COLUMNS, each + through, zeros=True)
+    _write_csv(path, PROFILE_COLUMNS, _tidied(each + through))
 
 
 def write_fields(result: Result, path: Path) -> None:
@@ -166,8 +166,8 @@ def write_fields(result: Result, path: Path) -> None:
     sections = len(result.s)
     columns = [np.repeat(np.arange(result.steps), sections), np.repeat(result.load_factor, sections),
                np.tile(result.s, result.steps)]
-    _write_csv(path, header, columns + [np.asarray(result.fields[n])[:result.steps, :sections].ravel()
-                                        for n in names], zeros=True)
+    _write_csv(path, header, _tidied(columns + [np.asarray(result.fields[n])[:result.steps, :sections].ravel()
+                                                for n in names]))
 
 
 def summary(result: Result) -> dict:
@@ -262,13 +262,16 @@ def tidy(values: np.ndarray) -> np.ndarray:
     return values
 
 
-def _write_csv(path: Path, header, columns, zeros: bool = False) -> None:
+def _tidied(columns) -> list[np.ndarray]:
+    """`columns` with every float column `tidy` (round-off zeros as 0), integer columns as they are."""
+    return [np.asarray(c) if np.issubdtype(np.asarray(c).dtype, np.integer) else tidy(c) for c in columns]
+
+
+def _write_csv(path: Path, header, columns) -> None:
     """Write equal-length columns as CSV rows (the csv module's default dialect, CRLF line ends): integer columns
-    as integers, the others as '%.10g' (with `zeros`, round-off zeros as 0: `tidy`), NaN as an empty cell. Each
-    block of rows is formatted by one %-operation (the text of formatting each number alone with
-    f'{value:.10g}')."""
-    columns = [np.asarray(c) if not zeros or np.issubdtype(np.asarray(c).dtype, np.integer) else tidy(c)
-               for c in columns]
+    as integers, the others as '%.10g', NaN as an empty cell. Each block of rows is formatted by one
+    %-operation (the text of formatting each number alone with f'{value:.10g}')."""
+    columns = [np.asarray(c) for c in columns]
     with path.open("w", newline="", encoding="utf-8") as handle:
         csv.writer(handle).writerow(header)
         if not columns:

@@ -95,13 +95,12 @@ def onsets(result: Result) -> tuple[int | None, int | None]:
 def plot_curve(results: list[Result] | Result, ax=None, reference=None, deflection_limit=None):
     """Load (N; N·mm for a tip moment alone) against the deflection at the load point (mm), the first-slip
     (○) and full-slip (◆) onsets marked; `reference`: [(label, deflection, load)] drawn as points;
-    `deflection_limit` (mm) cuts the axis, e.g. where small-deflection answers stop meaning much. On a new
-    figure whose axis runs past `ZOOM` times the deflections of the slip onsets, a second panel shows the
-    first part (up to `ZOOM_MARGIN` times the largest onset deflection). Returns the (first) Axes."""
+    `deflection_limit` (mm) cuts the axis, e.g. where small-deflection answers stop meaning much; on a new
+    figure whose `deflection_limit` is past `ZOOM` times the deflections of the slip onsets, a second panel
+    shows the first part (up to `ZOOM_MARGIN` times the largest onset deflection). Returns the (first) Axes."""
     listed = _listed(results)
-    extent = deflection_limit if deflection_limit is not None else max(float(np.max(r.deflection)) for r in listed)
     informative = _informative(listed)
-    zoomed = ax is None and informative is not None and extent > ZOOM * informative
+    zoomed = ax is None and None not in (informative, deflection_limit) and deflection_limit > ZOOM * informative
     if zoomed:
         _, (ax, zoom) = _pyplot().subplots(2, 1, figsize=(COLUMN, 4.4), layout="constrained")
     ax = _axes(ax)
