@@ -199,6 +199,16 @@ def test_the_doors_agree(tmp_path, text):
     table = lj.sweep(parsed.problem, {"pressure": [parsed.problem.pressure]}, workers=1)
     assert table["deflection_mm"].iloc[0] == pytest.approx(direct, rel=1e-9)
     assert bool(table["trusted"].iloc[0])
+    # fit: the same plan (model and options), its curve landing on the measured loads too: the same deflection to
+    # the step dependence of large geometry (1e-9 where the section law is secant: small geometry)
+    from layerjam.design.fitting import _model_for
+
+    model, options, _ = _model_for(parsed.problem, None, None, None)
+    assert (model.name, options) == (parsed.plan.model, parsed.plan.options)
+    levels = dataclasses.replace(parsed.problem, profile_load_factors=(0.37, 0.81, 1.0))
+    fitted = model.solve(levels, options)
+    tolerance = 1e-9 if parsed.plan.geometry == "small" else 1e-6
+    assert fitted.deflection[fitted.step_at(1.0)] == pytest.approx(direct, rel=tolerance)
 
 
 def test_compare_marks_the_issue_four_point_case_as_not_trusted(tmp_path, capsys):

@@ -248,7 +248,7 @@ def options(model: str | None):
 @click.option("--columns", "columns", default=None,
               help="name the CSV columns: force=NAME,deflection=NAME[,test=NAME]")
 @click.option("--model", "model", default=None,
-              help="model or variant (default: the finite-n continuum variant, geometry from the case)")
+              help="model or variant (default: the case's, planned as `run` plans it; auto if none)")
 @click.option("--loss", "loss", default="linear", show_default=True,
               help="least_squares loss: linear, soft_l1, huber, cauchy, arctan")
 @click.option("--no-figures", is_flag=True, help="skip fit.png and residuals.png")
@@ -256,6 +256,7 @@ def fit(case: Path, measured: Path, params: str, out: Path, bounds, columns, mod
     """Fit case keys of CASE to the measured load-deflection curve(s) in MEASURED (CSV)."""
     import tomllib
 
+    from .app import own_keys
     from .config import load_case
     from .design.fitting import fit as run_fit
     from .design.fitting import parse_bounds
@@ -269,9 +270,9 @@ def fit(case: Path, measured: Path, params: str, out: Path, bounds, columns, mod
         if not eq:
             raise InputError("--columns", f"must be role=NAME such as force=Load [kN], got {item!r}")
         named[role.strip()] = name.strip()
-    geometry = parsed.options.geometry if hasattr(parsed.options, "geometry") else None
-    result = run_fit(parsed.problem, measured, params=params, model=model, bounds=parse_bounds(bounds),
-                     loss=loss, columns=named, geometry=geometry)
+    spec = model or parsed.plan.requested
+    result = run_fit(parsed.problem, measured, params=params, model=spec, options=own_keys(parsed.solver, spec),
+                     bounds=parse_bounds(bounds), loss=loss, columns=named)
     base = tomllib.loads(case.read_text(encoding="utf-8-sig"))
     result.save(out, base_case=base, figures=not no_figures)
     click.echo(f"model {result.model}")
@@ -285,6 +286,8 @@ def fit(case: Path, measured: Path, params: str, out: Path, bounds, columns, mod
             click.echo(f"  {name} = {p['value']:.6g}{unit}: not identifiable ({p['note']})")
     click.echo(f"RMS residual {result.rms:.4g} mm, max {result.max_residual:.4g} mm, {result.residuals.size} points, "
                f"{result.evaluations} evaluations, {result.time_s:.3g} s")
+    click.echo(f"adequate: {result.reason}" if result.adequate else
+               f"warning: the fit is not adequate: {result.reason}")
     for note in list(result.measured.notes) + result.notes[1:]:
         click.echo(f"note: {note}")
     click.echo(f"results in {out}")

@@ -147,8 +147,8 @@ def slug(text: str) -> str:
 def write_curve(result: Result, path: Path) -> None:
     dissipated = result.dissipated if result.dissipated is not None else np.full(result.steps, np.nan)
     load, deflection = result.load, result.deflection
-    _write_csv(path, CURVE_COLUMNS, (np.arange(result.steps), result.load_factor, load, deflection, load,
-                                     result.tip_dx, result.tip_dy, deflection, dissipated))
+    _write_csv(path, CURVE_COLUMNS, _tidied((np.arange(result.steps), result.load_factor, load, deflection, load,
+                                             result.tip_dx, result.tip_dy, deflection, dissipated)))
 
 
 def write_profiles(result: Result, path: Path) -> None:
@@ -157,7 +157,7 @@ def write_profiles(result: Result, path: Path) -> None:
             for name in ("step", "s", "load_factor")]
     through = [np.concatenate([np.asarray(getattr(p, name)) for p in result.profiles] or [np.zeros(0)])
                for name in ("y", "tau", "sigma")]
-    _write_csv(path, PROFILE_COLUMNS, each + through)
+    _write_csv(path, PROFILE_COLUMNS, _tidied(each + through))
 
 
 def write_fields(result: Result, path: Path) -> None:
@@ -166,8 +166,8 @@ def write_fields(result: Result, path: Path) -> None:
     sections = len(result.s)
     columns = [np.repeat(np.arange(result.steps), sections), np.repeat(result.load_factor, sections),
                np.tile(result.s, result.steps)]
-    _write_csv(path, header, columns + [np.asarray(result.fields[n])[:result.steps, :sections].ravel()
-                                        for n in names])
+    _write_csv(path, header, _tidied(columns + [np.asarray(result.fields[n])[:result.steps, :sections].ravel()
+                                                for n in names]))
 
 
 def summary(result: Result) -> dict:
@@ -260,6 +260,26 @@ def save(result: Result, target: str | Path, figures: bool = True,
 
 #: rows formatted at once by `_write_csv` (bounds the memory of the text of one block)
 CSV_BLOCK = 20000
+
+
+#: a value below this fraction of its column's largest magnitude is round-off and written as 0
+ROUND_OFF = 1e-12
+
+
+def tidy(values: np.ndarray) -> np.ndarray:
+    """A float column with round-off zeros (|x| < `ROUND_OFF` × the column's largest finite |x|) set to 0."""
+    values = np.array(values, dtype=float)
+    finite = np.isfinite(values)
+    if finite.any():
+        scale = float(np.max(np.abs(values[finite])))
+        values[finite & (np.abs(values) < ROUND_OFF * scale)] = 0.0
+    values[values == 0] = 0.0  # no '-0'
+    return values
+
+
+def _tidied(columns) -> list[np.ndarray]:
+    """`columns` with every float column `tidy` (round-off zeros as 0), integer columns as they are."""
+    return [np.asarray(c) if np.issubdtype(np.asarray(c).dtype, np.integer) else tidy(c) for c in columns]
 
 
 def _write_csv(path: Path, header, columns) -> None:
