@@ -19,6 +19,7 @@ import numpy as np
 from .. import schedule
 from ..errors import InputError
 from ..problem import Problem
+from .film import film as end_film
 from .options import FeaOptions
 
 #: brick faces (ccx numbering for C3D8 with nodes 1–4 at z = 0, 5–8 at z = t, counter-clockwise in x–y)
@@ -217,7 +218,19 @@ def write(problem: Problem, options: FeaOptions) -> Deck:
     out.extend(f"{element(n - 1, i, ny - 1)},P{FACE_TOP},{pressure_model:.12g}" for i in range(nx))
     if large:  # the bag presses the free ends too: a hydrostatic vacuum (see docs/fea.md, NLGEOM)
         free_ends = [(0, FACE_LEFT)] if 0 not in {round(c.s, 9) for c in problem.support.constraints(beam)} else []
-        free_ends += [(nx - 1, FACE_RIGHT)]
+        if options.free_end == "film":  # the film over the stepped tip (fea/film.py)
+            cover = end_film([([node(layer, nx, 0, z) for z in (0, 1)], [node(layer, nx, ny, z) for z in (0, 1)])
+                              for layer in range(n)], float(xs[-1]),
+                             [(-beam.height / 2 + layer * delta, -beam.height / 2 + (layer + 1) * delta)
+                              for layer in range(n)], delta, t, pressure_model, n * per_layer + 3, n * nx * ny + 2,
+                             (f"{element(0, nx - 1, 0)},P{FACE_RIGHT}", f"{element(n - 1, nx - 1, ny - 1)},P{FACE_RIGHT}"))
+            at = out.index("*MATERIAL,NAME=SHEET")
+            out[at:at] = cover.model
+            at = out.index("ZFACE,3,3") + 1
+            out[at:at] = cover.boundary
+            out.extend(cover.loads)
+        else:
+            free_ends += [(nx - 1, FACE_RIGHT)]
         out.extend(f"{element(layer, i, j)},P{face},{pressure_model:.12g}" for i, face in free_ends
                    for layer in range(n) for j in range(ny))
     out += _outputs(element_sets) + ["*END STEP"]

@@ -47,6 +47,10 @@ class FeaOptions:
                                       "path, mm; 0: the n free sheets' small-deflection value at the full load (at "
                                       "most 0.9 L in large geometry); the curve ends where the reaction reaches the "
                                       "load", low=0, dimension="length")
+    free_end: str = option("film", "large geometry: how the vacuum presses the stepped free end of the stack: 'film' "
+                           "(the whole stepped envelope, as the bag's film; see fea/film.py) or 'sheets' (each sheet's "
+                           "end face only, leaving the strips uncovered by slip unpressed: an artificial stiffening)",
+                           choices=("film", "sheets"))
     keep_files: bool = option(False, "keep the ccx working folder (its path goes to result.info['workdir'])",
                               kind=bool)
 
