@@ -34,7 +34,9 @@ def test_deck_is_nlgeom_at_real_scale_with_pressed_ends():
     assert text.count("*STEP,NLGEOM") == 2 and "*STEP,INC" not in text
     assert f"*ELASTIC\n{E * B / 0.5:.12g},0.3" in text  # stiffness_scale is not applied
     pressed_ends = [line for line in text.splitlines() if ",P4," in line]
-    assert len(pressed_ends) == 2  # the free end of both sheets (the clamped ends are held)
+    assert len(pressed_ends) == 4  # the film: one chord of each set and the two end faces, at half pressure
+    sheets = deck.write(problem, FeaOptions(mesh_size=4.0, geometry="large", free_end="sheets")).text
+    assert len([line for line in sheets.splitlines() if ",P4," in line]) == 2  # each sheet's free end
 
 
 def test_one_pressed_sheet_is_the_elastica():
@@ -76,14 +78,15 @@ def test_rerun_of_the_stored_paper_case_curve():
 
 @pytest.mark.slow
 def test_displacement_control_runs_the_paper_case_past_where_force_control_stops():
-    """The FEA case (n = 10, 2 mm mesh) under displacement control reaches 5.5 N (force control stops at 3.60 N);
+    """With each sheet's end pressed alone (free_end = 'sheets', the deck of the stored curves, too stiff past
+    slip: docs/fea.md) the FEA case (n = 10, 2 mm mesh) under displacement control reaches 5.5 N (force control stops at 3.60 N);
     up to there it is the force-controlled curve within 0.5 % (at 1–3.6 N within 0.05 %; the stored force curve,
     0.275 N apart, is interpolated across the slip onset), and the stored displacement-controlled curve within
     0.1 % (about 60 s)."""
     force = np.loadtxt(LARGE / "paper_fea_n10.csv", delimiter=",", skiprows=1)
     stored = np.loadtxt(LARGE / "paper_fea_n10_displacement.csv", delimiter=",", skiprows=1)
     result = solve(lj.paper_fea(layers=10, tip_force=5.5),
-                   FeaOptions(mesh_size=2.0, geometry="large", control="displacement"))
+                   FeaOptions(mesh_size=2.0, geometry="large", control="displacement", free_end="sheets"))
     assert result.load[-1] == pytest.approx(5.5)
     check = (result.load > 0.5) & (result.load < force[-1, 0])
     np.testing.assert_allclose(result.deflection[check], np.interp(result.load[check], force[:, 0], force[:, 1]),

@@ -13,7 +13,10 @@ pre-slip contact tractions, see `parse.first_slip`), fields `x`, `y` (mm, mean o
 node column), `theta` (rad, dy/dx, small rotations) and `state` (0 no interface slips at that x, 1 some, 2 all),
 profiles of σ_xx and τ_xy (MPa) at the integration-point heights of the elements at each station.
 extras: `friction_ratio` (per step, the largest |τ|/(μ·p_c) over slave nodes in contact; NaN for μ = 0),
-`slip_fraction` (steps × interfaces, share of each interface's slave nodes that slip).
+`slip_fraction` (steps × interfaces, share of each interface's slave nodes that slip), `contact_pressure`: a dict
+with `s` (mm, the node columns along the undeformed beam), `load_factor` (per step, as `result.load_factor`) and
+`pressure` (MPa, steps × interfaces × columns; interface 0 is the lowest; the contact pressure ccx prints (CSTR)
+at the slave nodes of the upper sheet's bottom face, mean over the two slab faces; 0 out of contact).
 """
 
 from __future__ import annotations
@@ -109,7 +112,9 @@ def _result(problem: Problem, options: FeaOptions, deck, parsed, output, start: 
         fields={"x": parsed.x, "y": parsed.y, "theta": parsed.theta, "state": parsed.state},
         profiles=parsed.profiles, q_slip=law.q_slip, q_max=law.q_max,
         first_slip=parsed.first_slip * float(np.hypot(*problem.total_load)),
-        extras={"friction_ratio": ratio, "slip_fraction": parsed.slip_fraction}, flags=flags,
+        extras={"friction_ratio": ratio, "slip_fraction": parsed.slip_fraction,
+                "contact_pressure": {"s": deck.x.copy(), "load_factor": parsed.load_factor.copy(),
+                                     "pressure": parsed.pressure}}, flags=flags,
         info={"run_time_s": time.perf_counter() - start, "ccx_time_s": output.seconds,
               "increments": output.increments, "options": dataclasses.asdict(options),
               "elements": (len(deck.x) - 1) * problem.beam.layers * options.elements_per_layer,

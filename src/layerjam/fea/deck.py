@@ -219,11 +219,12 @@ def write(problem: Problem, options: FeaOptions) -> Deck:
     if large:  # the bag presses the free ends too: a hydrostatic vacuum (see docs/fea.md, NLGEOM)
         free_ends = [(0, FACE_LEFT)] if 0 not in {round(c.s, 9) for c in problem.support.constraints(beam)} else []
         if options.free_end == "film":  # the film over the stepped tip (fea/film.py)
-            cover = end_film([([node(layer, nx, 0, z) for z in (0, 1)], [node(layer, nx, ny, z) for z in (0, 1)])
-                              for layer in range(n)], float(xs[-1]),
-                             [(-beam.height / 2 + layer * delta, -beam.height / 2 + (layer + 1) * delta)
-                              for layer in range(n)], delta, t, pressure_model, n * per_layer + 3, n * nx * ny + 2,
-                             (f"{element(0, nx - 1, 0)},P{FACE_RIGHT}", f"{element(n - 1, nx - 1, ny - 1)},P{FACE_RIGHT}"))
+            corners = [([node(layer, nx, 0, z) for z in (0, 1)], [node(layer, nx, ny, z) for z in (0, 1)])
+                       for layer in range(n)]
+            heights = [(-beam.height / 2 + layer * delta, -beam.height / 2 + (layer + 1) * delta) for layer in range(n)]
+            outer = (f"{element(0, nx - 1, 0)},P{FACE_RIGHT}", f"{element(n - 1, nx - 1, ny - 1)},P{FACE_RIGHT}")
+            cover = end_film(corners, float(xs[-1]), heights, delta, t, pressure_model, n * per_layer + 3,
+                             n * nx * ny + 2, outer)
             at = out.index("*MATERIAL,NAME=SHEET")
             out[at:at] = cover.model
             at = out.index("ZFACE,3,3") + 1

@@ -108,6 +108,7 @@ class Parsed:
     slip_fraction: np.ndarray
     profiles: list[Profile]
     first_slip: float = math.nan
+    pressure: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 0)))
 
 
 def parse(text: str, deck: Deck, profile_load_factors: tuple[float, ...] = ()) -> Parsed:
@@ -120,6 +121,7 @@ def parse(text: str, deck: Deck, profile_load_factors: tuple[float, ...] = ()) -
     incs = [inc for inc in increments(read_dat(text)) if deck.load_factor(inc.time) is not None]
     k = deck.length_scale
     lf, dx, dy, xs, ys, ratio, states, fractions, profiles = [], [], [], [], [], [], [], [], []
+    pressures = []
     ids_by_column = deck.column_nodes
     for step, inc in enumerate(incs):
         a = deck.load_factor(inc.time)
@@ -137,6 +139,7 @@ def parse(text: str, deck: Deck, profile_load_factors: tuple[float, ...] = ()) -
         dy.append(k * (tip[:, 1].mean() - tip0[1]))
         xs.append(deck.x + k * (columns[:, 0] - columns0[:, 0]))
         ys.append(k * (columns[:, 1] - columns0[:, 1]))
+        pressures.append(contact_pressure(inc.cstr, deck))
         r, slipping = _friction(inc.cstr, deck)
         ratio.append(r)
         fractions.append(slipping.mean(axis=1) if slipping.size else np.zeros(0))
@@ -152,7 +155,7 @@ def parse(text: str, deck: Deck, profile_load_factors: tuple[float, ...] = ()) -
     return Parsed(load_factor=np.array(lf), tip_dx=np.array(dx), tip_dy=np.array(dy), x=np.array(xs), y=y,
                   theta=theta, state=np.array(states, dtype=np.int8),
                   friction_ratio=np.array(ratio), slip_fraction=np.array(fractions), profiles=profiles,
-                  first_slip=first)
+                  first_slip=first, pressure=np.array(pressures))
 
 
 def cut(parsed: Parsed, end: float) -> Parsed:
@@ -174,7 +177,8 @@ def cut(parsed: Parsed, end: float) -> Parsed:
     return Parsed(load_factor=landed(lf), tip_dx=landed(parsed.tip_dx), tip_dy=landed(parsed.tip_dy),
                   x=landed(parsed.x), y=landed(parsed.y), theta=landed(parsed.theta), state=parsed.state[:j + 1],
                   friction_ratio=parsed.friction_ratio[:j + 1], slip_fraction=parsed.slip_fraction[:j + 1],
-                  profiles=[pr for pr in parsed.profiles if pr.step < j], first_slip=parsed.first_slip)
+                  profiles=[pr for pr in parsed.profiles if pr.step < j], first_slip=parsed.first_slip,
+                  pressure=parsed.pressure[:j + 1])
 
 
 class LoadWatch:
@@ -249,6 +253,22 @@ def first_slip(incs: list[Increment], load_factor: np.ndarray, slipped: list[boo
     active = np.concatenate([p0, p0]) > PRESSURE_FLOOR * deck.pressure_model
     roots = roots[active & np.isfinite(roots) & (roots > 0)]
     return float(load_factor[k] * roots.min()) if roots.size else math.nan
+
+
+def contact_pressure(cstr: np.ndarray | None, deck: Deck) -> np.ndarray:
+    """Contact pressure (real MPa) of every interface (from the bottom) at every node column along the beam, the
+    mean of the slave nodes on the two slab faces; a slave node that ccx does not list is out of contact (0)."""
+    interfaces = 1 + max((i for i, _ in deck.slave_nodes.values()), default=-1)
+    total = np.zeros((interfaces, len(deck.x)))
+    count = np.zeros_like(total)
+    for where in deck.slave_nodes.values():
+        count[where] += 1
+    if cstr is not None:
+        for nid, press in zip(cstr[:, 0].astype(int), cstr[:, 1], strict=True):
+            where = deck.slave_nodes.get(nid)
+            if where is not None:
+                total[where] += press
+    return total / np.maximum(count, 1) * deck.stress_scale
 
 
 def _by_id(rows: np.ndarray | None, ids: list[int]) -> np.ndarray:
