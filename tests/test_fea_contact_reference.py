@@ -70,8 +70,8 @@ def test_four_sheets_past_slip_follow_the_curvature_law():
     """The paper's FEA case with four sheets in NLGEOM under displacement control to 4.2 N (past the first slip,
     most of the interfaces slipping): the tip deflection within 2 % of the layer-wise model with the curvature law
     (measured −0.8 %) and at least 4 % below the vacuum law's (measured −6.7 %; the laws differ by 6.4 %); the
-    contact pressure along s = 4–16 mm exceeds p as the curvature law's p_k does (mean excess within 40 % of the law's; with the
-    pressure not emerging the excess would be 0). About 35 s."""
+    contact pressure along s = 4–16 mm exceeds p as the curvature law's p_k does (mean excess within 40 % of the
+    law's; with the pressure not emerging the excess would be 0). About 35 s."""
     problem = lj.paper_fea(layers=4, tip_force=4.2)
     fe = solve(problem, FeaOptions(mesh_size=2.0, geometry="large", control="displacement"))
     assert fe.load[-1] == pytest.approx(4.2)

@@ -79,10 +79,10 @@ def test_rerun_of_the_stored_paper_case_curve():
 @pytest.mark.slow
 def test_displacement_control_runs_the_paper_case_past_where_force_control_stops():
     """With each sheet's end pressed alone (free_end = 'sheets', the deck of the stored curves, too stiff past
-    slip: docs/fea.md) the FEA case (n = 10, 2 mm mesh) under displacement control reaches 5.5 N (force control stops at 3.60 N);
-    up to there it is the force-controlled curve within 0.5 % (at 1–3.6 N within 0.05 %; the stored force curve,
-    0.275 N apart, is interpolated across the slip onset), and the stored displacement-controlled curve within
-    0.1 % (about 60 s)."""
+    slip: docs/fea.md) the FEA case (n = 10, 2 mm mesh) under displacement control reaches 5.5 N (force control
+    stops at 3.60 N); up to there it is the force-controlled curve within 0.5 % (at 1–3.6 N within 0.05 %; the
+    stored force curve, 0.275 N apart, is interpolated across the slip onset), and the stored
+    displacement-controlled curve within 0.1 % (about 60 s)."""
     force = np.loadtxt(LARGE / "paper_fea_n10.csv", delimiter=",", skiprows=1)
     stored = np.loadtxt(LARGE / "paper_fea_n10_displacement.csv", delimiter=",", skiprows=1)
     result = solve(lj.paper_fea(layers=10, tip_force=5.5),
