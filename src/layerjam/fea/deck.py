@@ -222,7 +222,8 @@ def write(problem: Problem, options: FeaOptions) -> Deck:
             corners = [([node(layer, nx, 0, z) for z in (0, 1)], [node(layer, nx, ny, z) for z in (0, 1)])
                        for layer in range(n)]
             heights = [(-beam.height / 2 + layer * delta, -beam.height / 2 + (layer + 1) * delta) for layer in range(n)]
-            outer = (f"{element(0, nx - 1, 0)},P{FACE_RIGHT}", f"{element(n - 1, nx - 1, ny - 1)},P{FACE_RIGHT}")
+            outer = [f"{element(layer, nx - 1, j)},P{FACE_RIGHT}" for layer in sorted({0, n - 1}) for j in range(ny)]
+            outer += outer if n == 1 else []  # one sheet: both halves on its end face
             cover = end_film(corners, float(xs[-1]), heights, delta, t, pressure_model, n * per_layer + 3,
                              n * nx * ny + 2, outer)
             at = out.index("*MATERIAL,NAME=SHEET")

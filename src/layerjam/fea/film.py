@@ -36,12 +36,12 @@ class Film:
 
 
 def film(corners: list[tuple[list[int], list[int]]], x_tip: float, ys: list[tuple[float, float]], delta: float,
-         thickness: float, pressure: float, first_node: int, first_element: int, end_faces: tuple[str, str]) -> Film:
+         thickness: float, pressure: float, first_node: int, first_element: int, end_faces: list[str]) -> Film:
     """The film over the free end at x = `x_tip` (mm) of a stack whose sheet k has bottom-corner nodes
     `corners[k][0]` = (z = 0, z = t) and top-corner nodes `corners[k][1]` at heights `ys[k]` = (bottom, top)
     (mm); `pressure` in model MPa; `end_faces` = the *DLOAD element-face labels ("element,P4") of the bottom and
-    top sheets' end elements, pressed with half the pressure. Node and element ids start at `first_node` and
-    `first_element`."""
+    top sheets' end faces, each pressed with half the pressure (a face listed twice gets it in full). Node and
+    element ids start at `first_node` and `first_element`."""
     n = len(corners)
     chords = [(corners[k][0], corners[k + 1][0], ys[k][0], ys[k + 1][0]) for k in range(n - 1)]
     chords += [(corners[k][1], corners[k + 1][1], ys[k][1], ys[k + 1][1]) for k in range(n - 1)]
@@ -61,7 +61,7 @@ def film(corners: list[tuple[list[int], list[int]]], x_tip: float, ys: list[tupl
         elements.append(f"{eid}," + ",".join(map(str, ids)))
         loads.append(f"{eid},P{FACE_RIGHT},{pressure / 2:.12g}")
         eid += 1
-    loads += [f"{face},{pressure / 2:.12g}" for face in end_faces]
+    loads += [f"{face},{pressure * end_faces.count(face) / 2:.12g}" for face in dict.fromkeys(end_faces)]
     model = nodes + elements + ["*MATERIAL,NAME=FILM", "*ELASTIC", f"{FILM_MODULUS * pressure:.12g},0.0",
                                 "*SOLID SECTION,ELSET=FILM,MATERIAL=FILM"]
     boundary = ["*NSET,NSET=FILMZ"] + [",".join(map(str, floating[i:i + 16])) for i in range(0, len(floating), 16)]
