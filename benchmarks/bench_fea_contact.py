@@ -1,0 +1,52 @@
+"""The FE reference in large deflection past slip (issue 21): CalculiX NLGEOM under displacement control with the
+film over the stepped free end, beside the layer-wise model with the vacuum and the curvature contact laws
+(`layerjam.fea.reference.compare`).
+
+    python benchmarks/bench_fea_contact.py [case ...]      # cases: fea_n10 fea_n25 experiment outside_n4 outside_n8
+
+Prints, per case, the tip deflection (mm) along the load from the three models with the FE's share of slipping
+contact nodes, then the contact pressure p_c/p along the beam at three loads (FE: mean and range over the
+interfaces; the curvature law's p_k/p: mean), and the FE's stopping point and run time. Minutes per case (n = 25 and
+the experiment: tens of minutes on a shared core).
+"""
+
+from __future__ import annotations
+
+import sys
+
+import layerjam as lj
+from layerjam.fea.reference import compare
+
+
+def outside(layers: int) -> lj.Problem:
+    """The outside check's stack: L 60, b 15, h 4 mm, E 1000 MPa, μ 0.4, p 80 kPa, tip force to 2 N."""
+    beam = lj.Beam(length=60.0, width=15.0, height=4.0, layers=layers, youngs_modulus=1000.0, friction=0.4)
+    return lj.Problem(beam=beam, pressure=0.08, loads=lj.Loads((0.0, -2.0)))
+
+
+CASES = {  # problem, loads of the table (N), three loads of the pressure profiles (N)
+    "fea_n10": (lambda: lj.paper_fea(layers=10, tip_force=5.5), (3.0, 3.5, 4.0, 4.25, 4.5, 4.75), (4.0, 4.5, 4.75)),
+    "fea_n25": (lambda: lj.paper_fea(layers=25, tip_force=5.5), (3.0, 3.5, 4.0, 4.25, 4.5, 4.75), (4.0, 4.5, 4.75)),
+    "experiment": (lambda: lj.paper_experiment(tip_force=4.0), (1.0, 2.0, 2.2, 2.3, 2.35), (2.2, 2.3, 2.35)),
+    "outside_n4": (lambda: outside(4), (1.0, 1.2, 1.4, 1.6, 1.8, 1.9), (1.4, 1.6, 1.9)),
+    "outside_n8": (lambda: outside(8), (1.0, 1.2, 1.4, 1.6, 1.8, 1.9), (1.4, 1.6, 1.9)),
+}
+
+
+def report(name: str) -> None:
+    make, loads, profile_loads = CASES[name]
+    out = compare(make(), loads, profile_loads)
+    print(f"\n## {name}: FE stopped at {out.stopped_at:.3f} N ({out.error or 'end of path'}), {out.seconds:.0f} s")
+    print("| load (N) | FE | slipping | vacuum | curvature | FE − vac | FE − curv |")
+    print("|---|---|---|---|---|---|---|")
+    for load, fe, share, vacuum, curvature in out.rows:
+        print(f"| {load:.3f} | {fe:.4f} | {share:.0%} | {vacuum:.4f} | {curvature:.4f} | {fe / vacuum - 1:+.1%} | "
+              f"{fe / curvature - 1:+.1%} |")
+    print("\ncontact pressure p_c/p at s (mm): FE mean [min, max] over interfaces | curvature law p_k/p mean")
+    for load, s, mean, low, high, law in out.profiles:
+        print(f"  {load:.3f} N  s = {s:4.0f}: {mean:.3f} [{low:.2f}, {high:.2f}] | {law:.3f}")
+
+
+if __name__ == "__main__":
+    for case in sys.argv[1:] or list(CASES):
+        report(case)
