@@ -30,7 +30,7 @@ def synthetic(model: str, branches, path=(0.0, 1.0), noise=0.01, seed=1):
     problem = lj.Problem(beam=BEAM, pressure=0.1, loads=lj.Loads(tip_force=(0, -top)), path=path,
                          profile_load_factors=tuple(np.unique(loads / top)))
     if model == "layers":
-        result = lj.solve(problem, "layers")
+        result = lj.solve(problem, "layers", {"geometry": "small"})
     else:
         result = lj.solve(problem, "cljm", CljmOptions(formulation="consistent", discrete_layers=True,
                                                        geometry="small"))
@@ -68,7 +68,7 @@ def test_layers_data_fitted_with_finite_n_continuum():
 
 def test_finite_n_continuum_data_fitted_with_layers():
     loads = np.linspace(0.25, 4.5, 18)
-    result = fit(start_problem(), from_arrays(loads, synthetic("cljm", loads, seed=3)), model="layers")
+    result = fit(start_problem(), from_arrays(loads, synthetic("cljm", loads, seed=3)), model="layers:geometry=small")
     check_recovered(result)
 
 
@@ -119,7 +119,8 @@ def test_cli_fit_writes_files_handles_units_and_signs_and_fitted_case_runs(tmp_p
                            "youngs_modulus,friction", "--out", out, "--bounds", "friction=0.1:1.5"],
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr
-    assert "finite-n continuum variant" in proc.stdout and "geometry" not in proc.stderr
+    assert "model finite-n (layers = 10), small geometry (model = \"auto\"" in proc.stdout
+    assert "geometry" not in proc.stderr
     assert "\nadequate: RMS residual" in proc.stdout
     report = json.loads((out / "fit.json").read_text())
     assert report["model"].startswith("finite-n, small geometry")

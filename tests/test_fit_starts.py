@@ -29,7 +29,7 @@ def made(beam, pressure, branches, path, seed, noise=0.01):
     top = float(np.max(np.abs(loads)))
     problem = lj.Problem(beam=beam, pressure=pressure, loads=lj.Loads(tip_force=(0, -top)), path=path,
                          profile_load_factors=tuple(np.unique(loads / top)))
-    result = lj.solve(problem, "layers")
+    result = lj.solve(problem, "layers", {"geometry": "small"})
     out = []
     for (i, j), b in zip(result.branches(), branches, strict=True):
         for a in b / top:

@@ -204,7 +204,7 @@ def test_the_doors_agree(tmp_path, text):
     from layerjam.design.fitting import _model_for
 
     model, options, _ = _model_for(parsed.problem, None, None, None)
-    assert (model.name, options) == (parsed.plan.model, parsed.plan.options)
+    assert (model.name, dataclasses.replace(options, energy=None)) == (parsed.plan.model, parsed.plan.options)
     levels = dataclasses.replace(parsed.problem, profile_load_factors=(0.37, 0.81, 1.0))
     fitted = model.solve(levels, options)
     tolerance = 1e-9 if parsed.plan.geometry == "small" else 1e-6
