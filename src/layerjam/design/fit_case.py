@@ -47,7 +47,7 @@ def case_text(problem: Problem, model_name: str, options, base: dict | None = No
             solver_t[f.name] = value
     tables = {"beam": beam_t, "load": load_t, "solver": solver_t}
     support = problem.support
-    if support.type != "cantilever":
+    if not support.cantilevered:
         support_t = {"type": support.type}
         for key in ("span", "load_span"):
             if getattr(support, key, None) is not None:

@@ -50,7 +50,7 @@ def check_supported(problem: Problem, options: FeaOptions) -> None:
     if problem.pressure == 0:
         raise UnsupportedFeatureError(NAME, "load.pressure = 0 (unpressed sheets give the penalty contact nothing to "
                                       "start from)", "use model = \"layers\" or \"cljm\" for the unjammed stack")
-    if options.geometry == "large" and problem.support.type != "cantilever":
+    if options.geometry == "large" and not problem.support.large_geometry:
         raise UnsupportedFeatureError(NAME, f"geometry 'large' with support.type = '{problem.support.type}'",
                                       "large deflections are run for the cantilever only; bending tests use "
                                       "geometry = 'small'")

@@ -95,7 +95,7 @@ def is_symmetric(problem: Problem) -> bool:
     length = problem.beam.length
     here = sorted((p.at, p.force[1]) for p in problem.point_loads)
     mirrored = sorted((length - p.at, p.force[1]) for p in problem.point_loads)
-    return len(problem.support.ends(problem.beam)) == 2 and all(
+    return not problem.support.cantilevered and all(
         abs(a[0] - b[0]) <= 1e-9 * length and math.isclose(a[1], b[1], rel_tol=1e-12)
         for a, b in zip(here, mirrored, strict=True))
 
@@ -105,7 +105,7 @@ def stations_along(problem: Problem, mesh_size: float) -> np.ndarray:
     elements of at most `mesh_size` between them."""
     length = problem.beam.length
     marks = {0.0, length, *problem.support.ends(problem.beam), *(p.at for p in problem.point_loads)}
-    if len(problem.support.ends(problem.beam)) == 2:
+    if not problem.support.cantilevered:
         marks.add(length / 2)
     marks = sorted(marks)
     points = [marks[0]]
@@ -281,13 +281,13 @@ def write(problem: Problem, options: FeaOptions) -> Deck:
 def free_deflection(problem: Problem) -> float | None:
     """The n free sheets' small-deflection load-point deflection (mm) at the largest load of the path:
     cantilever F·L³/(3EI), three-point bending F·S³/(48EI), I = n·b·δ³/12; None for other supports."""
-    beam, kind = problem.beam, problem.support.type
+    beam, support = problem.beam, problem.support
     force = abs(problem.point_loads[0].force[1]) * max(abs(a) for a in problem.path)
     rigidity = beam.youngs_modulus * beam.layers * beam.width * beam.layer_thickness**3 / 12
-    if kind == "cantilever":
+    if support.cantilevered:
         return force * beam.length**3 / (3 * rigidity)
-    if kind == "three_point":
-        return force * problem.support.span_of(beam)**3 / (48 * rigidity)
+    if len(support.noses(beam)) == 1 and support.statically_determinate:  # three-point bending
+        return force * support.span_of(beam)**3 / (48 * rigidity)
     return None
 
 
