@@ -251,8 +251,10 @@ def options(model: str | None):
               help="model or variant (default: the case's, planned as `run` plans it; auto if none)")
 @click.option("--loss", "loss", default="linear", show_default=True,
               help="least_squares loss: linear, soft_l1, huber, cauchy, arctan")
+@click.option("--noise", "noise", default=None,
+              help="the measurement noise of the deflections for the verdict, e.g. 0.05mm (default: from the data)")
 @click.option("--no-figures", is_flag=True, help="skip fit.png and residuals.png")
-def fit(case: Path, measured: Path, params: str, out: Path, bounds, columns, model, loss, no_figures):
+def fit(case: Path, measured: Path, params: str, out: Path, bounds, columns, model, loss, noise, no_figures):
     """Fit case keys of CASE to the measured load-deflection curve(s) in MEASURED (CSV)."""
     import tomllib
 
@@ -271,8 +273,11 @@ def fit(case: Path, measured: Path, params: str, out: Path, bounds, columns, mod
             raise InputError("--columns", f"must be role=NAME such as force=Load [kN], got {item!r}")
         named[role.strip()] = name.strip()
     spec = model or parsed.plan.requested
+    from .units import to_core
+
     result = run_fit(parsed.problem, measured, params=params, model=spec, options=own_keys(parsed.solver, spec),
-                     bounds=parse_bounds(bounds), loss=loss, columns=named)
+                     bounds=parse_bounds(bounds), loss=loss, columns=named,
+                     noise=None if noise is None else to_core(noise, "length", "--noise"))
     base = tomllib.loads(case.read_text(encoding="utf-8-sig"))
     result.save(out, base_case=base, figures=not no_figures)
     click.echo(f"model {result.model}")

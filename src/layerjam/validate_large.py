@@ -155,10 +155,13 @@ def trust_rows(facts: list[dict]) -> list[str]:
         f"vacuum law within {cells[1]}, the paper's CLJM within {cells[2]} of the layer-wise model with the "
         f"curvature law |",
         f"| large deflections, past first slip | `layers`, `geometry = \"large\"`, `contact_pressure = "
-        f"\"curvature\"`; {fast} | finite-n with the curvature law within {gap:.1f} %; the vacuum law alone "
-        f"(every model's default) is softer by up to {worst(vacuum, 'after'):.0f} %. CalculiX NLGEOM (reached "
-        f"{reach}) is a check before first slip only (within {worst(FE, 'before'):.1f} %): past it its pressed "
-        "contact is too stiff (a frictionless ten-sheet stack about 14 times too stiff at 0.1 MPa, docs/fea.md) |",
+        f"\"curvature\"`; {fast} (what `model = \"auto\"` and every door use in large geometry unless "
+        f"`contact_pressure` is set) | finite-n with the curvature law within {gap:.1f} %; the vacuum law alone "
+        f"(the paper's assumption, `contact_pressure = \"vacuum\"`) is softer by up to "
+        f"{worst(vacuum, 'after'):.0f} %. CalculiX NLGEOM with the bag film over the stepped free end (reached "
+        f"{reach}; within {worst(FE, 'before'):.1f} % before first slip) follows the curvature law past it where it "
+        "converges (within about 2 % on the FEA cases, 5 % on the experiment beam, 8–25 % below the vacuum law, "
+        "docs/large-deflections.md) |",
         "| p_k ≤ 0 flagged (the sheets would separate) | none of these models: they keep the sheets in contact | "
         "the flag names the interface, the place and the load |",
     ]
