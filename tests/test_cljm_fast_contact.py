@@ -149,7 +149,7 @@ def test_other_supports_use_the_compiled_loop_too():
     problem = dataclasses.replace(cases.paper_fea(10), support=lj.SimplySupported(),
                                   loads=lj.Loads(distributed=(0.0, -0.2)))
     options = CljmOptions(geometry="small", contact_pressure="curvature")
-    compiled = lj.solve(problem, "cljm", options)
+    compiled = lj.models.get("cljm").solve(problem, options)  # the model itself, on the same steps as the run below
     run = _Run(problem, options, None)
     run.form.kernel = None
     for _, end in legs(problem):

@@ -22,14 +22,14 @@ LOADS = np.linspace(0.1, 1.6, 16)
 EXPERIMENT = lj.Beam(length=100, width=20, height=5, layers=20, youngs_modulus=755, friction=0.55)
 
 
-def made(beam, pressure, branches, path, seed, noise=0.01):
-    """Deflections (mm) by `layers` (small geometry) at the loads (N) of each branch of `path` (load factors
-    of the largest load), with `noise` relative Gaussian noise."""
+def made(beam, pressure, branches, path, seed, noise=0.01, geometry="small"):
+    """Deflections (mm) by `layers` (small geometry unless told) at the loads (N) of each branch of `path` (load
+    factors of the largest load), with `noise` relative Gaussian noise."""
     loads = np.concatenate(branches)
     top = float(np.max(np.abs(loads)))
     problem = lj.Problem(beam=beam, pressure=pressure, loads=lj.Loads(tip_force=(0, -top)), path=path,
                          profile_load_factors=tuple(np.unique(loads / top)))
-    result = lj.solve(problem, "layers", {"geometry": "small"})
+    result = lj.solve(problem, "layers", {"geometry": geometry})
     out = []
     for (i, j), b in zip(result.branches(), branches, strict=True):
         for a in b / top:
@@ -45,7 +45,8 @@ def case(beam, youngs_modulus, friction, pressure=0.08, top=1.6):
 
 @pytest.fixture(scope="module")
 def issue_data():
-    return from_arrays(LOADS, made(BEAM, 0.08, [LOADS], (0.0, 1.0), seed=1))
+    """In large geometry with the curvature law: the physics of the default model on this cantilever."""
+    return from_arrays(LOADS, made(BEAM, 0.08, [LOADS], (0.0, 1.0), seed=1, geometry="large"))
 
 
 @pytest.mark.parametrize("start", [(700, 0.3), (1400, 0.25), (700, 0.6), (1400, 0.8)])

@@ -208,9 +208,12 @@ def refined(result: Result, tolerance: float = CHORD_TOLERANCE, rounds: int = 8)
     if solver is None or solver[0] == "calculix" or result.steps < 2:
         return result
     from . import models
+    from .planner import landing_levels
 
     name, options = solver
     problem = dataclasses.replace(result.problem, stations=())
+    if "plan" in result.info:  # the steps the plan solved (layerjam.planner.landing_levels)
+        problem = with_levels(problem, landing_levels(problem))
     current = result
     for _ in range(rounds):
         d = current.deflection

@@ -328,7 +328,7 @@ def plot_contact_pressure(results: list[Result] | Result, load_factors):
         ax.set_title(f"{a * magnitude:.3g} {unit}" if unit != "-" else f"α = {a:.3g}")
         ax.set_xlabel("s (mm)")
         ax.grid(alpha=0.3)
-    axes[0][0].set_ylabel("$p_k/p$ over the interfaces")
+    axes[0][0].set_ylabel("$p_k/p$")  # largest and smallest over the interfaces: the legend
     handles, labels = axes[0][0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncols=columns(labels, fig.get_figwidth(), 2),
                frameon=False)

@@ -185,15 +185,20 @@ class Result:
             raise ValueError(f"{self.model}: no solved step at load factor {load_factor:g}, and the result does not "
                              "say how it was solved (solve with layerjam.solve to re-solve on demand)")
         from .errors import SolverError
+        from .planner import landing_levels
 
         name, options = solver
-        levels = tuple(self.problem.profile_load_factors) + (load_factor,)
+        problem = self.problem if "plan" not in self.info else \
+            dataclasses.replace(self.problem, profile_load_factors=tuple(dict.fromkeys(
+                (*self.problem.profile_load_factors, *landing_levels(self.problem)))))  # the steps the plan solved
+        levels = tuple(problem.profile_load_factors) + (load_factor,)
         try:
-            solved = models.get(name).solve(dataclasses.replace(self.problem, profile_load_factors=levels), options)
+            solved = models.get(name).solve(dataclasses.replace(problem, profile_load_factors=levels), options)
         except SolverError as exc:  # a partial result solved again stops where it stopped: its steps up to there
             if exc.partial is None:
                 raise
             solved = exc.partial
+        solved.problem = self.problem
         return finish(solved, name, options)
 
     def to_frame(self):

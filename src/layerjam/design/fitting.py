@@ -276,7 +276,7 @@ def _model_for(problem: Problem, model, options, geometry):
     opts = planned.options
     if getattr(opts, "energy", False) is None:
         opts = dataclasses.replace(opts, energy=False)  # the fit needs no friction work (seconds on cycles)
-    label = planned.label if model else f"{planned.label} (model = \"auto\": {planned.reason})"
+    label = planned.label if planned.requested != "auto" else f"{planned.label} (model = \"auto\": {planned.reason})"
     return models.get(planned.model), opts, label
 
 
