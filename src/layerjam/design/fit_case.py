@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import dataclasses
-import json
 
-from ..errors import InputError, LayerjamError
+from ..errors import InputError
 from ..problem import Problem
+from ..toml_text import toml_value
 
 
 def _quantity(value: float, unit: str) -> str | float:
@@ -61,22 +61,8 @@ def case_text(problem: Problem, model_name: str, options, base: dict | None = No
     lines = ["# written by layerjam fit: the case with the fitted values (core units N, mm, MPa)"]
     for name, table in tables.items():
         lines.append(f"[{name}]")
-        lines.extend(f"{k} = {_toml(v)}" for k, v in table.items())
+        lines.extend(f"{k} = {toml_value(v)}" for k, v in table.items())
         lines.append("")
     return "\n".join(lines)
-
-
-def _toml(value) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, int | float):
-        return repr(value) if isinstance(value, int) else repr(float(value))
-    if isinstance(value, str):
-        return json.dumps(value, ensure_ascii=False)
-    if isinstance(value, list):
-        return "[" + ", ".join(_toml(v) for v in value) + "]"
-    if isinstance(value, dict):
-        return "{ " + ", ".join(f"{k} = {_toml(v)}" for k, v in value.items()) + " }"
-    raise LayerjamError(f"cannot write {value!r} to a case file")
 
 

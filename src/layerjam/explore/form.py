@@ -7,10 +7,10 @@ A field's text is read as the case file reads a value: a TOML value where it is 
 
 from __future__ import annotations
 
-import json
-import math
 import re
 import tomllib
+
+from ..toml_text import toml_value
 
 #: tables in the order a case file lists them
 TABLES = ("beam", "support", "load", "solver", "output")
@@ -126,24 +126,6 @@ def fields_of(mapping: dict) -> dict[str, str]:
 def text_of(value) -> str:
     """A value as a field shows it: a string as it is, anything else as TOML."""
     return value if isinstance(value, str) else toml_value(value)
-
-
-def toml_value(value) -> str:
-    """A value as TOML text (inline tables and arrays)."""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, int):
-        return str(value)
-    if isinstance(value, float):
-        return repr(value) if math.isfinite(value) else ("nan" if math.isnan(value) else
-                                                         ("inf" if value > 0 else "-inf"))
-    if isinstance(value, str):
-        return json.dumps(value, ensure_ascii=False)
-    if isinstance(value, list):
-        return "[" + ", ".join(toml_value(v) for v in value) + "]"
-    if isinstance(value, dict):
-        return "{ " + ", ".join(f"{k} = {toml_value(v)}" for k, v in value.items()) + " }"
-    raise TypeError(f"cannot write {value!r} as TOML")
 
 
 def toml_text(mapping: dict) -> str:
