@@ -43,7 +43,7 @@ def test_each_input_caveat_fires_on_its_input(kwargs, words):
 
 
 def test_stress_above_strength_is_noted_with_the_result():
-    from layerjam.result import peak_stress
+    from layerjam.verdict import peak_stress
 
     weak = lj.solve(problem(strength=20.0), "cljm", CljmOptions())
     strong = lj.solve(problem(strength=500.0), "cljm", CljmOptions())
@@ -64,7 +64,7 @@ def moment_problem(turns: float):
 def test_self_intersection_of_polylines():
     """Crossings are found whatever the turning; a curve that turns through less than π never crosses (the quick
     answer), one that turns further is tested pair by pair: a spiral does not cross, a loop does."""
-    from layerjam.result import _self_intersects
+    from layerjam.verdict import _self_intersects
 
     t = np.linspace(0.0, 1.0, 401)
     for turning, crosses in ((0.9 * math.pi, False), (1.5 * math.pi, False), (2.3 * math.pi, True)):

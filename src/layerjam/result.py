@@ -302,7 +302,7 @@ def finish(result: Result, model: str, options, plan=None) -> Result:
     beam.strength, a shape through itself or its clamp, a small-geometry answer its geometry cannot hold) to its
     flags and judge whether it is trusted; every solve goes through here (layerjam.solve, every command)."""
     from .planner import plan as make_plan
-    from .verdict import assess, implausible, settle_onsets
+    from .verdict import assess, implausible, result_caveats, settle_onsets
 
     plan = plan or make_plan(result.problem, model, options)
     result.info["solver"] = (model, options)
@@ -329,78 +329,6 @@ def _solver_of(options: dict | None):
             return name, kind(**options)
     return None
 
-
-def result_caveats(result: Result) -> list[str]:
-    """Notes on what the solution shows: stresses above beam.strength, a shape that passes through itself or
-    behind its clamp."""
-    beam, notes = result.problem.beam, []
-    if beam.strength is not None:
-        stress = peak_stress(result)
-        if stress > beam.strength:
-            notes.append(f"the largest normal stress, {stress:.4g} MPa, exceeds beam.strength = {beam.strength:.4g} "
-                         "MPa: the sheets would yield or break before this load")
-    if "x" in result.fields and result.steps:
-        x, y = result.fields["x"], result.fields["y"]
-        checked = sorted({*range(0, result.steps, max(1, result.steps // 50)), result.steps - 1})
-        crossing = next((k for k in checked if _self_intersects(x[k], y[k])), None)
-        if crossing is not None:
-            notes.append(f"the deformed shape passes through itself from load {result.load[crossing]:.4g} N: the "
-                         "models do not represent contact of the beam with itself")
-        if result.problem.support.cantilevered:
-            t = beam.theta0(np.zeros(1))[0]
-            behind = (x - x[:1, :1]) * np.cos(t) + (y - y[:1, :1]) * np.sin(t) < -beam.height / 2
-            steps = np.flatnonzero((behind & ~behind[:1]).any(axis=1))
-            if steps.size:
-                notes.append(f"the deformed shape passes behind the clamp from load {result.load[steps[0]]:.4g} N: the "
-                             "models do not represent contact with the support")
-    return notes
-
-
-def peak_stress(result: Result) -> float:
-    """Largest |σ| (MPa) of the recorded profiles, and at least the bending stress of the recorded M and N on
-    the solid section, |N|/(bh) + 6|M|/(bh²), or, where a section slips fully, on n free sheets sharing M,
-    |N|/(bh) + 6|M|/(n·b·δ²) (a lower bound in half slipping)."""
-    beam = result.problem.beam
-    stress = max((float(np.nanmax(np.abs(p.sigma))) for p in result.profiles if np.any(np.isfinite(p.sigma))),
-                 default=0.0)
-    if "M" in result.fields:
-        M = np.abs(result.fields["M"])
-        N = np.abs(result.fields.get("N", np.zeros_like(M)))
-        modulus = np.full(M.shape, beam.width * beam.height**2 / 6)  # section modulus, mm³
-        if result.fields.get("state") is not None and result.fields["state"].shape == M.shape:
-            free = beam.layers * beam.width * beam.layer_thickness**2 / 6
-            modulus = np.where(result.fields["state"] == FULL_SLIPPING, free, modulus)
-        stress = max(stress, float(np.nanmax(N / beam.area + M / modulus)))
-    return stress
-
-
-def _self_intersects(x: np.ndarray, y: np.ndarray, points: int = 200) -> bool:
-    """Whether the polyline (x, y), resampled to about `points` vertices, crosses itself (non-adjacent segments).
-    A polyline whose segments turn through less than π in all cannot: its projection on the direction of the
-    middle tangent grows along it. Only the others are tested pair by pair."""
-    step = max(1, len(x) // points)
-    px, py = x[::step], y[::step]
-    ax, ay, bx, by = px[:-1], py[:-1], px[1:], py[1:]
-    if len(ax) < 3:
-        return False
-    dx, dy = bx - ax, by - ay
-    moving = (dx != 0) | (dy != 0)  # (doubled sections give zero-length segments)
-    if np.ptp(np.unwrap(np.arctan2(dy[moving], dx[moving]))) < np.pi - 1e-9:
-        return False
-
-    # orientation of three points, 0 within round-off: collinear stretches (a straight overhang) never "cross"
-    tolerance = 1e-9 * (np.ptp(px) + np.ptp(py)) ** 2
-
-    def side(ox, oy, p1x, p1y, p2x, p2y):
-        cross = (p1x - ox) * (p2y - oy) - (p1y - oy) * (p2x - ox)
-        return np.where(np.abs(cross) > tolerance, np.sign(cross), 0.0)
-
-    d1 = side(ax[:, None], ay[:, None], bx[:, None], by[:, None], ax[None, :], ay[None, :])
-    d2 = side(ax[:, None], ay[:, None], bx[:, None], by[:, None], bx[None, :], by[None, :])
-    d3 = side(ax[None, :], ay[None, :], bx[None, :], by[None, :], ax[:, None], ay[:, None])
-    d4 = side(ax[None, :], ay[None, :], bx[None, :], by[None, :], bx[:, None], by[:, None])
-    crossing = (d1 * d2 < 0) & (d3 * d4 < 0)
-    return bool(np.any(np.triu(crossing, k=2)))
 
 
 def initial_stiffness(load: np.ndarray, deflection: np.ndarray, first_slip: float) -> float:

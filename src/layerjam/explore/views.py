@@ -13,7 +13,8 @@ import numpy as np
 
 from ..compare import advice, default_levels, deflection_table, trusted
 from ..export import summary
-from ..result import STATE_NAMES, Result, peak_stress
+from ..result import STATE_NAMES, Result
+from ..verdict import peak_stress
 
 
 def clean(value):
