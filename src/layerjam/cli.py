@@ -26,33 +26,12 @@ class Terminated(BaseException):
     """SIGTERM, raised in the main thread so that a run stops as cleanly as on Ctrl-C."""
 
 
-class _Progress:
-    """A tqdm bar over the load path, with the elapsed time and an estimate of the time left, that appears only on
-    a terminal and on solves longer than a second (CalculiX reports each converged increment)."""
-
-    def __init__(self, label: str, problem):
-        from tqdm import tqdm
-
-        self.total = sum(abs(b - a) for a, b in zip(problem.path, problem.path[1:], strict=False))
-        self.done, self.last = 0.0, 0.0
-        self.bar = tqdm(total=1000, desc=label, delay=1.0, leave=False, file=sys.stderr, disable=None,
-                        bar_format="{desc}: {percentage:3.0f}%|{bar}| {elapsed}<{remaining} {postfix}")
-
-    def __call__(self, load_factor: float, message: str = "") -> None:
-        self.done += abs(load_factor - self.last)
-        self.last = load_factor
-        self.bar.set_postfix_str(f"α = {load_factor:.4g} {message}".strip(), refresh=True)
-        self.bar.update(min(1000, int(1000 * self.done / self.total)) - self.bar.n)
-
-    def close(self) -> None:
-        self.bar.close()
-
-
 def _solve(plan, label=None):
     """Solve `plan` with a progress bar (layerjam.planner.solve_plan)."""
     from .planner import solve_plan
+    from .progress import Progress
 
-    progress = _Progress(label or plan.label, plan.problem)
+    progress = Progress(label or plan.label, plan.problem)
     try:
         return solve_plan(plan, progress)
     finally:
@@ -154,8 +133,10 @@ def compare(case: Path, specs: str | None, reference: str | None, out: Path, no_
     tokens = _split_models(specs or DEFAULT_MODELS)
     check_target(out)
     levels = parsed.problem.profile_load_factors or tuple(default_levels(parsed.problem))  # solved steps
+    from .progress import Progress
+
     results, skipped = compare_case(parsed, tokens, strict=specs is not None,
-                                    progress=lambda plan: _Progress(plan.label, plan.problem))
+                                    progress=lambda plan: Progress(plan.label, plan.problem))
     base = reference_of(results, reference)
     rows = deflection_table(results, levels, base)
     table = format_table(results, rows, base)
