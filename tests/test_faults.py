@@ -189,7 +189,7 @@ def test_layers_that_stop_part_way_return_the_curve_so_far():
     problem = lj.paper_fea(10, 5.5)
     with pytest.raises(lj.SolverError) as info:
         # the curvature law: the vacuum law's event walk solves small geometry without Newton iterations
-        lj.solve(problem, "layers", LayersOptions(max_iterations=1, max_cuts=0, contact_pressure="curvature"))
+        lj.solve(problem, "layers", LayersOptions(max_iterations=3, max_cuts=0, contact_pressure="curvature"))
     partial = info.value.partial
     assert partial is not None and 2 <= partial.steps and partial.load_factor[-1] == info.value.load_factor < 1
     assert partial.deflection[-1] > 0
