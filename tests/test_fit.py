@@ -123,7 +123,7 @@ def test_cli_fit_writes_files_handles_units_and_signs_and_fitted_case_runs(tmp_p
     assert "geometry" not in proc.stderr
     assert "\nadequate: RMS residual" in proc.stdout
     report = json.loads((out / "fit.json").read_text())
-    assert report["model"].startswith("finite-n, small geometry")
+    assert report["model"].startswith("finite-n (layers = 10), small geometry")
     e = report["parameters"]["youngs_modulus"]
     assert e["unit"] == "MPa" and e["start"] == 400 and e["identifiable"] is True
     assert e["value"] == pytest.approx(300, rel=0.02) and e["ci95"][0] <= 300 <= e["ci95"][1]
