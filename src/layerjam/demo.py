@@ -100,10 +100,11 @@ def run_demo(out: Path, formats=("png",), dpi: int = 200) -> str:
                                load_factors=problem.profile_load_factors, curves=[refined(r) for r in results])
             first = results[0]
             lines.append(f"{title}: Q_slip = {first.q_slip:.4f} N, Q_max = {first.q_max:.4f} N")
-            lines.append(f"  {'model':<34}" + "".join(f"{f'd({F:g} N)':>13}" for F in loads) + f"{'time':>11}")
+            width = max(34, *(len(r.label) + 1 for r in results))
+            lines.append(f"  {'model':<{width}}" + "".join(f"{f'd({F:g} N)':>13}" for F in loads) + f"{'time':>11}")
             for r in results:  # the loads are requested levels of the problem: values at solved steps
                 cells = "".join(f"{r.deflection_at(force=F):>10.4f} mm" for F in loads)
-                lines.append(f"  {r.label:<34}{cells}{1e3 * r.info['wall_time_s']:>8.1f} ms")
+                lines.append(f"  {r.label:<{width}}{cells}{1e3 * r.info['wall_time_s']:>8.1f} ms")
             notes = {r.label: r.flags + [hint for hint in (advice(r),) if hint] for r in results}
             for label, text in notes.items():
                 if text:  # no empty notes files
