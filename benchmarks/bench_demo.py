@@ -16,9 +16,9 @@ from pathlib import Path
 
 import numpy as np
 
-from layerjam import compare, demo, export, models
+from layerjam import compare, demo, export, levels, models
 from layerjam.cases import paper_fea
-from layerjam.result import finish
+from layerjam.planner import finish
 
 TARGET_S = 20.0
 
@@ -48,7 +48,7 @@ def _halving(result, tolerance=compare.CHORD_TOLERANCE, rounds=8):
         wide = np.flatnonzero(np.abs(np.diff(d)) > tolerance * max(float(np.max(np.abs(d))), 1e-300))
         if not wide.size:
             break
-        problem = compare.with_levels(problem, 0.5 * (lf[wide] + lf[wide + 1]))
+        problem = levels.with_levels(problem, 0.5 * (lf[wide] + lf[wide + 1]))
         current, solves = models.get(name).solve(problem, options), solves + 1
     return current, solves
 

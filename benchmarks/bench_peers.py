@@ -11,7 +11,7 @@ import time
 
 import layerjam as lj
 from layerjam import models
-from layerjam.validate import caruso_case
+from layerjam.validate_cases import caruso_case
 
 TARGET_S = 0.010
 

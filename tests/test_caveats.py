@@ -129,3 +129,24 @@ def test_the_continuum_model_is_not_trusted_where_its_section_law_does_not_hold(
     assert not features(uniform).single_force and features(lj.paper_fea(10)).single_force
     spread = lj.solve(uniform, "cljm", CljmOptions(geometry="small"))
     assert spread.regime != "full jamming" and "distributed load" in advice(spread)
+
+
+def test_the_small_rotation_limit_is_where_small_geometry_leaves_the_elastica():
+    """verdict.SMALL_ROTATION (0.1 rad): up to it a jammed cantilever's small-geometry tip deflection is within
+    0.5 % of the elastica (0.46 % at 0.1 rad), at twice it 1.8 % off; the steps beyond it are the ones marked."""
+    from elastica import continued
+    from layerjam.verdict import SMALL_ROTATION, implausible_steps
+
+    beam = lj.Beam(length=100, width=20, height=2, layers=4, youngs_modulus=3000, friction=1.0)
+    bending = beam.youngs_modulus * beam.width * beam.height**3 / 12  # jammed: the monolithic section
+    peak = 2 * (2 * SMALL_ROTATION) * bending / beam.length**2  # N: a linear tip rotation of 0.2 rad
+    problem = lj.Problem(beam=beam, pressure=0.2, loads=lj.Loads(tip_force=(0.0, -peak)),
+                         profile_load_factors=(0.5,))
+    result = lj.solve(problem, "cljm", {"geometry": "small"})
+    assert result.regime == "full jamming"
+    for factor, low, high in ((0.5, 0.0, 0.005), (1.0, 0.015, 0.025)):
+        _, _, _, y, _ = continued(beam.length, bending, 1e12, (0.0, -factor * peak))
+        error = result.deflection_at(factor) / -y[-1] - 1
+        assert low <= error <= high, (factor, error)
+    marked = set(implausible_steps(result).tolist())
+    assert result.step_at(0.5) not in marked and result.steps - 1 in marked

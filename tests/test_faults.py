@@ -12,7 +12,7 @@ import pytest
 
 import layerjam as lj
 from conftest import FEA_CASE
-from layerjam import demo, export, paper_fea
+from layerjam import demo, export, files, paper_fea
 from layerjam.cli import main
 from layerjam.cljm import CljmOptions, solve
 from layerjam.errors import SolverError
@@ -115,12 +115,12 @@ def test_leftovers_of_killed_runs_are_cleaned_and_mid_swap_results_restored(tmp_
     legacy.mkdir()
     running = tmp_path / f".out.partial-{os.getppid()}-def"  # a process that still runs: left alone
     running.mkdir()
-    with export.atomic_directory(earlier) as work:
+    with files.atomic_directory(earlier) as work:
         (work / "summary.json").write_text("{}")
     assert leftovers(tmp_path) == [running.name] and snapshot(earlier) != before
     # a run killed between its two renames left the earlier results as .out.old-PID-*
     os.replace(earlier, tmp_path / f".out.old-{DEAD_PID}-0a1b")
-    with pytest.raises(RuntimeError), export.atomic_directory(earlier):
+    with pytest.raises(RuntimeError), files.atomic_directory(earlier):
         raise RuntimeError("solver blew up")
     assert (earlier / "summary.json").read_text() == "{}" and leftovers(tmp_path) == [running.name]
 

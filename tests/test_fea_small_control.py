@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import layerjam as lj
-from layerjam import models, validate
+from layerjam import models, validate, validate_cases
 from layerjam.errors import SolverError
 from layerjam.fea import FeaOptions
 
@@ -19,10 +19,10 @@ needs_ccx = pytest.mark.skipif(shutil.which("ccx") is None and shutil.which("ccx
 
 
 def test_report_runs_calculix_under_displacement_control_where_force_control_stops():
-    options = {tag: next(v for v in validate.variants(False, tag, n) if v.model == "calculix").options
-               for tag, n in (("fea_n10", 10), ("fea_n25", 25), ("experiment", 20), (validate.CARUSO, 20))}
+    options = {tag: next(v for v in validate_cases.variants(False, tag, n) if v.model == "calculix").options
+               for tag, n in (("fea_n10", 10), ("fea_n25", 25), ("experiment", 20), (validate_cases.CARUSO, 20))}
     assert options["fea_n10"].get("control", "force") == "force"  # complete, and the same curve
-    assert options[validate.CARUSO].get("control", "force") == "force"  # stops at 7.2 N under both controls
+    assert options[validate_cases.CARUSO].get("control", "force") == "force"  # stops at 7.2 N under both controls
     for tag in ("fea_n25", "experiment"):
         assert options[tag]["control"] == "displacement" and options[tag]["stick_slope"] == 1.0
     assert "prescribed up to 60 mm" in validate._control_note(options["experiment"])

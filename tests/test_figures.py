@@ -16,7 +16,8 @@ import layerjam as lj  # noqa: E402
 from layerjam.cli import main  # noqa: E402
 from layerjam.cljm import CljmOptions  # noqa: E402
 from layerjam.compare import CHORD_TOLERANCE, refined  # noqa: E402
-from layerjam.plot import comparison_figures, plot_curve, plot_profiles, shape_levels  # noqa: E402
+from layerjam.levels import shape_levels  # noqa: E402
+from layerjam.plot import comparison_figures, plot_curve, plot_profiles  # noqa: E402
 
 CASE = """
 [beam]

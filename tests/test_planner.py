@@ -102,6 +102,39 @@ def test_every_regime_is_covered_by_evidence():
     assert [n for n in models.names() if models.declared(n).auto] == ["cljm", "layers"]
 
 
+
+def test_auto_falls_back_to_the_most_trusted_model_and_marks_it():
+    """Where no auto candidate is trusted over the whole path (a curved gripper finger bent past slip: no model
+    here has a check of curved stacks through slip), auto takes the one trusted in most regimes, says why, and the
+    answer is not trusted."""
+    from pathlib import Path
+
+    from layerjam.config import load_case
+
+    problem = load_case(Path(__file__).parents[1] / "examples" / "gripper_arc.toml").problem
+    chosen = plan(problem)
+    assert not chosen.covers_path
+    assert "no model is trusted over the whole path here" in chosen.reason
+    for name in (n for n in models.names() if models.declared(n).auto):
+        try:
+            other = plan(problem, name)
+        except lj.errors.LayerjamError:
+            continue
+        assert not other.covers_path and len(other.trusted_regimes) <= len(chosen.trusted_regimes), name
+    result = lj.solve(problem)
+    assert result.regime != "full jamming" and result.trusted is False, result.regime
+
+
+@pytest.mark.parametrize("name", list(CASES))
+def test_the_planners_first_slip_is_the_models_first_slip_on_every_support(solved, name):
+    """`first_slip_factor` (elastic redundants included) decides whether a path stays jammed: it equals the
+    layer-wise model's first slip on every support (to 0.5 %: the layer-wise interfaces' finite stick stiffness
+    relieves the shear within a few sheet thicknesses of a free end, +0.34 % under the distributed load, whose
+    shear peaks there)."""
+    problem = CASES[name]
+    expected = first_slip_factor(problem) * math.hypot(*problem.total_load)
+    assert solved[name][1].first_slip == pytest.approx(expected, rel=5e-3), name
+
 # -- onsets: one meaning in every model ---------------------------------------------------------------------
 def test_first_slip_is_the_same_in_every_model_and_geometry():
     """The FEA case (n = 10) loaded to 3 N, below its first slip at 3.333 N: every model predicts it."""

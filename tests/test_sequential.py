@@ -210,12 +210,12 @@ def test_compare_on_the_command_line_lists_both_peer_models(tmp_path):
 def test_validation_report_has_peer_rows_where_they_apply_and_a_note_where_not(tmp_path, monkeypatch):
     from layerjam import validate
     from layerjam.cases import paper_fea
+    from layerjam.validate_cases import Case, Variant, caruso_case
 
-    peers = [validate.Variant("classic bounds", "classic", {}), validate.Variant("sequential (Caruso 2023)",
-                                                                                 "sequential", {})]
-    odd = validate.Case("fea_n25", "FEA case, n = 25", paper_fea(25, 5.5), (3.0, 5.5))
+    peers = [Variant("classic bounds", "classic", {}), Variant("sequential (Caruso 2023)", "sequential", {})]
+    odd = Case("fea_n25", "FEA case, n = 25", paper_fea(25, 5.5), (3.0, 5.5))
     monkeypatch.setattr(validate, "variants", lambda quick, tag="", layers=10: peers)
-    monkeypatch.setattr(validate, "cases", lambda quick: [odd, validate.caruso_case()])
+    monkeypatch.setattr(validate, "cases", lambda quick: [odd, caruso_case()])
     text = validate.run_validation(tmp_path, quick=True, log=lambda message: None).read_text()
     caruso = text.split("## Caruso")[1]
     assert "| classic bounds |" in caruso and "| sequential (Caruso 2023) |" in caruso

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from .result import STATE_NAMES
+from .states import STATE_NAMES
 
 #: every section state, in order of slip
 REGIMES = tuple(STATE_NAMES.values())

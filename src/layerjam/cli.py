@@ -86,7 +86,8 @@ def run(case: Path, out: Path, no_figures: bool, data: Path | None, formats: str
     """Solve the case file CASE and write its results into the folder OUT."""
     from .app import write_run
     from .config import load_case
-    from .export import check_target, save
+    from .export import save
+    from .files import check_target
 
     parsed = load_case(case)
     check_target(out)
@@ -124,9 +125,11 @@ def compare(case: Path, specs: str | None, reference: str | None, out: Path, no_
             formats: str, dpi: int):
     """Solve CASE with several models and compare their curves and profiles."""
     from .app import compare_case
-    from .compare import DEFAULT_MODELS, default_levels, deflection_table, format_table, reference_of
+    from .compare import DEFAULT_MODELS, deflection_table, format_table, reference_of
     from .config import load_case
-    from .export import atomic_directory, check_target, slug, write_result
+    from .export import write_result
+    from .files import atomic_directory, check_target, slug
+    from .levels import default_levels
 
     parsed = load_case(case)
     kinds = _formats(formats)
@@ -186,7 +189,7 @@ def _split_models(specs: str) -> list[str]:
 def demo(out: Path, formats: str, dpi: int):
     """Run the paper's two cases (the FEA case with n = 10 and 25, the experiment) and draw them."""
     from .demo import run_demo
-    from .export import check_target
+    from .files import check_target
 
     check_target(out)
     click.echo(run_demo(out, _formats(formats), dpi))
@@ -243,7 +246,7 @@ def fit(case: Path, measured: Path, params: str, out: Path, bounds, columns, mod
     from .config import load_case
     from .design.fitting import fit as run_fit
     from .design.fitting import parse_bounds
-    from .export import check_target
+    from .files import check_target
 
     parsed = load_case(case)
     check_target(out)
@@ -349,9 +352,9 @@ def explore(case: Path | None, host: str, port: int, no_browser: bool):
 
 def _report(result, out: Path) -> None:
     from .compare import advice
-    from .plot import applied_load
+    from .levels import applied_load
 
-    name, magnitude, unit = applied_load(result)
+    name, magnitude, unit = applied_load(result.problem)
     plan = result.info["plan"]
     click.echo(f"model {result.model} ({result.label}), geometry {plan['geometry']}, contact law "
                f"{plan['contact_pressure']}: {plan['reason']}")

@@ -5,12 +5,18 @@ from __future__ import annotations
 
 import dataclasses
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .errors import InputError
-from .result import FULL_JAMMING, STATE_NAMES, Result
+from .levels import applied_load, landing_levels, with_levels
+from .schedule import at_level
+from .states import FULL_JAMMING, STATE_NAMES
 from .verdict import reached, trusted_at, trusted_regimes
+
+if TYPE_CHECKING:
+    from .result import Result
 
 #: `layerjam compare` without --models: every model that runs in seconds (those that cannot solve the case are
 #: skipped with a note)
@@ -78,32 +84,12 @@ def _names(results: list[Result]) -> list[str]:
     return [r.label or r.model for r in results]
 
 
-def with_levels(problem, levels):
-    """`problem` asked to land on `levels` too (the load factors a table reports)."""
-    wanted = tuple(dict.fromkeys((*problem.profile_load_factors, *(float(a) for a in levels))))
-    return dataclasses.replace(problem, profile_load_factors=wanted)
-
-
-def keep_profiles(result: Result, problem) -> Result:
-    """Keep only the profiles at the load factors `problem` requests (drop those of levels added for figures)."""
-    from .schedule import is_requested
-
-    result.profiles = [p for p in result.profiles if is_requested(problem, p.load_factor)]
-    return result
-
-
-def default_levels(problem) -> np.ndarray:
-    """A quarter, half, three quarters and all of the path's largest load factor."""
-    peak = max(problem.path, key=abs)
-    return np.array([0.25, 0.5, 0.75, 1.0]) * peak
-
-
 def regime_at(result: Result, load_factor: float) -> str | None:
     """The most slipped section state of `result` at its first solved step at `load_factor`."""
     states = result.fields.get("state")
     if states is None:
         return None
-    step = result.step_at(load_factor) if np.any(np.abs(result.load_factor - load_factor) <= 1e-12) else \
+    step = result.step_at(load_factor) if at_level(result.problem, result.load_factor, load_factor).any() else \
         int(np.argmin(np.abs(result.load_factor - load_factor)))
     return STATE_NAMES[int(np.max(states[step], initial=FULL_JAMMING))]
 
@@ -112,14 +98,12 @@ def deflection_table(results: list[Result], load_factors, reference: Result | No
     """One row per load factor: the load, the regime of the reference there, each model's deflection (mm) at a
     solved step of the first branch that reaches it, its difference to the reference and whether the
     validation report trusts it in that regime."""
-    from .plot import applied_load
-
     reference = reference or results[0]
     rows = []
     for a in load_factors:
         regime = regime_at(reference, a)
         base = _deflection(reference, a)
-        row = {"load_factor": float(a), "load": float(a) * applied_load(reference)[1], "regime": regime}
+        row = {"load_factor": float(a), "load": float(a) * applied_load(reference.problem)[1], "regime": regime}
         for r in results:
             d = _deflection(r, a)
             row[r.label] = d
@@ -132,12 +116,10 @@ def deflection_table(results: list[Result], load_factors, reference: Result | No
 def format_table(results: list[Result], rows: list[dict], reference: Result | None = None) -> str:
     """Plain-text table of `deflection_table` rows: deflections in mm, differences to the reference in %, ✓ where
     the validation report trusts the model in the reference's regime at that load."""
-    from .plot import applied_load
-
     reference = reference or results[0]
     names = [r.label for r in results]
     widths = [max(len(n), 22) for n in names]
-    name, _, unit = applied_load(reference)
+    name, _, unit = applied_load(reference.problem)
     head = f"{f'{name} ({unit})':>12} {'regime':<14} " + " ".join(f"{n:>{w}}" for n, w in zip(names, widths,
                                                                                              strict=True))
     lines = [head, "-" * len(head)]
@@ -208,7 +190,6 @@ def refined(result: Result, tolerance: float = CHORD_TOLERANCE, rounds: int = 8)
     if solver is None or solver[0] == "calculix" or result.steps < 2:
         return result
     from . import models
-    from .planner import landing_levels
 
     name, options = solver
     problem = dataclasses.replace(result.problem, stations=())
@@ -222,7 +203,7 @@ def refined(result: Result, tolerance: float = CHORD_TOLERANCE, rounds: int = 8)
             break
         problem = with_levels(problem, extra)
         current = models.get(name).solve(problem, options)
-    current.model, current.label = result.model, result.label
+    current.model, current.label, current.resolver = result.model, result.label, result.resolver
     current.info["solver"], current.info["plan"] = solver, result.info.get("plan")
     return current
 

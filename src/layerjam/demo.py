@@ -8,7 +8,8 @@ from pathlib import Path
 
 from . import models
 from .cases import caruso_strip, paper_experiment, paper_fea
-from .export import atomic_directory, slug, write_result
+from .export import write_result
+from .files import atomic_directory, slug
 from .planner import plan, solve_plan
 
 FEA_LOADS = (3.0, 4.0, 5.5)

@@ -52,6 +52,25 @@ def get(name: str) -> Model:
         raise InputError("solver.model", f"'{name}' is not available in this installation ({exc})") from None
 
 
+def solved_again(result, load_factor: float):
+    """A model's own result (no `Result.resolver`) solved again by the model whose options it recorded, landing
+    on `load_factor` too (`Result.resolved_at`); ValueError where the result does not say how it was solved."""
+    from .levels import with_levels
+
+    options = result.info.get("options")
+    for name in names() if isinstance(options, dict) else ():
+        try:
+            model = get(name)
+        except InputError:
+            continue
+        if {f.name for f in dataclasses.fields(model.options_type)} == set(options):
+            solved = model.solve(with_levels(result.problem, (load_factor,)), model.options_type(**options))
+            solved.problem = result.problem
+            return solved
+    raise ValueError(f"{result.model}: no solved step at load factor {load_factor:g}, and the result does not say "
+                     "how it was solved (solve with layerjam.solve to re-solve on demand)")
+
+
 def declared(name: str) -> Capabilities:
     """The declared capabilities and trust of model `name`."""
     return get(name).capabilities

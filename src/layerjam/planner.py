@@ -24,9 +24,11 @@ from typing import Any
 
 from . import models
 from .capabilities import REGIMES, Features, features
-from .errors import InputError, UnsupportedFeatureError, shown
+from .errors import InputError, SolverError, UnsupportedFeatureError, shown
+from .levels import keep_profiles, landing_levels, with_levels
 from .options import parse_options, suggest
 from .problem import Problem
+from .verdict import assess, implausible, result_caveats, settle_onsets
 
 FULL_JAMMING = REGIMES[0]
 #: a path whose peak stays below this fraction of the elastic first-slip load counts as never slipping (the
@@ -54,8 +56,6 @@ class Plan:
     def solved_problem(self) -> Problem:
         """The problem as solved: asked to land on `landing_levels` too, so that every door (run with or without
         figures, compare's table, a sweep, lj.solve) solves the very same steps."""
-        from .compare import with_levels
-
         return with_levels(self.problem, landing_levels(self.problem))
 
     @property
@@ -259,22 +259,9 @@ def _given_fields(options) -> dict:
     return {f.name: getattr(options, f.name) for f in dataclasses.fields(options)}
 
 
-def landing_levels(problem: Problem) -> tuple[float, ...]:
-    """The load factors every door lands on besides the case's own: a quarter, half, three quarters and all of
-    the path's peak (compare's table) and the round loads the figures draw (plot.shape_levels)."""
-    from .compare import default_levels
-    from .plot import shape_levels
-
-    return tuple(dict.fromkeys((*map(float, default_levels(problem)), *shape_levels(problem))))
-
-
 def solve_plan(plan: Plan, progress=None):
-    """Solve `plan` with its model on `plan.solved_problem`; the finished Result (layerjam.result.finish:
+    """Solve `plan` with its model on `plan.solved_problem`; the finished Result (`finish`:
     onsets, caveats, verdict) of `plan.problem`, with the profiles at its requested load factors only."""
-    from .compare import keep_profiles
-    from .errors import SolverError
-    from .result import finish
-
     spec = models.get(plan.model)
     try:
         result = spec.solve(plan.solved_problem, plan.options, progress=progress)
@@ -286,3 +273,36 @@ def solve_plan(plan: Plan, progress=None):
         raise
     result.problem = plan.problem
     return finish(keep_profiles(result, plan.problem), plan.model, plan.options, plan)
+
+
+def finish(result, model: str, options, chosen: Plan | None = None):
+    """Record how `result` was solved (model name, options, the plan), settle its slip onsets by the one rule of
+    `layerjam.verdict`, add the caveats that only the solution shows (stresses above beam.strength, a shape through
+    itself or its clamp, a small-geometry answer its geometry cannot hold) to its flags, judge whether it is
+    trusted and attach `resolve_at`; every solve goes through here (layerjam.solve, every command)."""
+    chosen = chosen or plan(result.problem, model, options)
+    result.info["solver"] = (model, options)
+    result.info["plan"] = chosen.record()
+    result.model, result.label = model, chosen.label
+    settle_onsets(result)
+    for note in result_caveats(result) + implausible(result):
+        if note not in result.flags:
+            result.flags.append(note)
+    assess(result)
+    result.resolver = resolve_at
+    return result
+
+
+def resolve_at(result, load_factor: float):
+    """`result`'s problem solved again by its model and options on the steps its plan solved and on
+    `load_factor` too (`Result.resolved_at`); a solve that stops gives its steps up to the stop."""
+    name, options = result.info["solver"]
+    problem = with_levels(with_levels(result.problem, landing_levels(result.problem)), (load_factor,))
+    try:
+        solved = models.get(name).solve(problem, options)
+    except SolverError as exc:
+        if exc.partial is None:
+            raise
+        solved = exc.partial
+    solved.problem = result.problem
+    return finish(solved, name, options)

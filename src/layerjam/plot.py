@@ -12,12 +12,18 @@ from __future__ import annotations
 import functools
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .export import slug
+from .files import slug
+from .levels import applied_load, shape_steps
 from .plot_layout import columns, legend_outside
-from .result import STATE_NAMES, Result
+from .schedule import at_level
+from .states import STATE_NAMES
+
+if TYPE_CHECKING:
+    from .result import Result
 
 FORMATS = ("png", "svg", "pdf")
 COLUMN = 3.5  # in, one journal column
@@ -50,20 +56,8 @@ def _axes(ax, size=(COLUMN, 2.6)):
     return ax
 
 
-def applied_load(result: Result) -> tuple[str, float, str]:
-    """(name, magnitude at load factor 1, unit) of the load a figure or table shows: the resultant of the point
-    forces or of the distributed load (N), or the tip moment (N·mm) when that is the only load."""
-    problem = result.problem
-    magnitude = float(np.hypot(*problem.total_load))
-    if magnitude > 0:
-        return ("load" if problem.point_loads else "load (resultant of q)"), magnitude, "N"
-    if problem.loads.tip_moment:
-        return "tip moment", abs(problem.loads.tip_moment), "N·mm"
-    return "load factor", 1.0, "-"
-
-
 def _axis_label(result: Result) -> str:
-    name, _, unit = applied_load(result)
+    name, _, unit = applied_load(result.problem)
     return name if unit == "-" else f"{name} ({unit})"
 
 
@@ -81,7 +75,7 @@ def onsets(result: Result) -> tuple[tuple[float, float] | None, tuple[float, flo
     steps; None where the branch does not reach them."""
     end = result.branches()[0][1]
     load, deflection = np.abs(result.load[:end + 1]), result.deflection[:end + 1]
-    scale = applied_load(result)[1] / max(float(np.hypot(*result.problem.total_load)), 1e-300)
+    scale = applied_load(result.problem)[1] / max(float(np.hypot(*result.problem.total_load)), 1e-300)
     points = []
     for value in (result.first_slip, result.full_slip):
         inside = math.isfinite(value) and value != 0 and load.size > 1 and abs(value) <= load.max() * (1 + 1e-9)
@@ -130,7 +124,7 @@ ZOOM, ZOOM_MARGIN = 4.0, 2.5
 
 def _draw_curves(ax, listed, reference) -> None:
     for k, r in enumerate(listed):
-        load = r.load_factor * applied_load(r)[1]
+        load = r.load_factor * applied_load(r.problem)[1]
         ax.plot(r.deflection, load, label=name_of(r), color=f"C{k}", linestyle=STYLES[k % len(STYLES)])
         for point, marker in zip(onsets(r), ("o", "D"), strict=True):
             if point is not None:
@@ -155,7 +149,7 @@ def _informative(listed) -> float | None:
 
 def _zoom(ax, listed, width: float) -> None:
     """Limits of the zoom panel: deflections 0 … `width` mm and the loads reached there."""
-    loads = [r.load_factor[np.abs(r.deflection) <= width] * applied_load(r)[1] for r in listed]
+    loads = [r.load_factor[np.abs(r.deflection) <= width] * applied_load(r.problem)[1] for r in listed]
     top = max((float(np.max(np.abs(v))) for v in loads if v.size), default=1.0)
     lowest = min((float(np.min(v)) for v in loads if v.size), default=0.0)
     ax.set_xlim(min(0.0, min(float(np.min(r.deflection)) for r in listed)), width)
@@ -163,14 +157,6 @@ def _zoom(ax, listed, width: float) -> None:
 
 
 STYLES = ["-", "--", "-.", ":", (0, (5, 1)), (0, (3, 1, 1, 1))]
-
-
-def round_levels(result: Result, count: int = 5) -> np.ndarray:
-    """Round loads (in the units of `applied_load`) from 0 to the largest one reached, about `count` of them,
-    and that largest one."""
-    from .schedule import round_loads
-
-    return round_loads(float(np.max(np.abs(result.load_factor))) * applied_load(result)[1], count)
 
 
 @_styled
@@ -182,10 +168,9 @@ def plot_shapes(result: Result, ax=None, count: int = 5):
     if "x" not in result.fields:
         ax.text(0.5, 0.5, f"{name_of(result)}: no shape recorded", ha="center", transform=ax.transAxes)
         return ax
-    name, magnitude, unit = applied_load(result)
+    name, magnitude, unit = applied_load(result.problem)
     load = np.abs(result.load_factor) * magnitude
-    end = result.branches()[0][1] + 1
-    steps = list(dict.fromkeys(int(np.argmin(np.abs(load[:end] - t))) for t in round_levels(result, count)))
+    steps = shape_steps(result, count)
     shown = [k for k in steps if plausible(result, k)]
     cmap = _pyplot().get_cmap("viridis")
     for i, k in enumerate(shown):
@@ -227,15 +212,6 @@ def _supports(ax, result: Result, step: int) -> None:
                 label="loading point")
 
 
-def shape_levels(problem) -> tuple[float, ...]:
-    """Load factors of round loads (about five from 0 to the peak) that `plot_shapes` draws: request them
-    (`compare.with_levels`) so that the shapes are solved steps."""
-    stub = Result("", problem, np.zeros(1), np.array([max(problem.path, key=abs)]), np.zeros(1), np.zeros(1))
-    magnitude = applied_load(stub)[1]
-    sign = np.sign(stub.load_factor[0]) or 1.0
-    return tuple(float(sign * t / magnitude) for t in round_levels(stub) if t > 0)
-
-
 @_styled
 def plot_state_map(result: Result, ax=None):
     """Section state over arc length s (mm) and load."""
@@ -248,7 +224,7 @@ def plot_state_map(result: Result, ax=None):
 
     cmap = ListedColormap(["#9ecae1", "#fdae6b", "#e6550d"])
     monotonic = result.problem.is_monotonic
-    rows = result.load_factor * applied_load(result)[1] if monotonic else np.arange(result.steps)
+    rows = result.load_factor * applied_load(result.problem)[1] if monotonic else np.arange(result.steps)
     mesh = ax.pcolormesh(result.s, rows, result.fields["state"], cmap=cmap, vmin=-0.5, vmax=2.5, shading="nearest",
                          rasterized=True)
     bar = plt.colorbar(mesh, ax=ax, ticks=list(STATE_NAMES))
@@ -273,14 +249,14 @@ def plot_profiles(results: list[Result] | Result, quantity: str = "tau", load_fa
     rows, cols = max(len(levels), 1), max(len(stations), 1)
     fig, axes = plt.subplots(rows, cols, figsize=(1.75 * cols + 0.5, 1.5 * rows + 0.8), sharey=True,
                              squeeze=False, constrained_layout=True)
-    name, magnitude, unit = applied_load(results[0])
+    name, magnitude, unit = applied_load(results[0].problem)
     mu_p = results[0].problem.beam.friction * results[0].problem.pressure
     for i, a in enumerate(levels):
         for j, s in enumerate(stations):
             ax = axes[i][j]
             drawn = [0.0]
             for k, r in enumerate(results):
-                profile = next((p for p in r.profiles if p.s == s and abs(p.load_factor - a) < 1e-12), None)
+                profile = next((p for p in r.profiles if p.s == s and at_level(r.problem, [p.load_factor], a)[0]), None)
                 if profile is not None:
                     values = getattr(profile, quantity)
                     drawn.extend(values[np.isfinite(values)])
@@ -315,7 +291,7 @@ def plot_contact_pressure(results: list[Result] | Result, load_factors):
     levels = list(load_factors)
     fig, axes = plt.subplots(1, len(levels), figsize=(1.75 * len(levels) + 0.5, 2.3), sharey=True,
                              squeeze=False, constrained_layout=True)
-    name, magnitude, unit = applied_load(results[0])
+    name, magnitude, unit = applied_load(results[0].problem)
     for ax, a in zip(axes[0], levels, strict=True):
         for k, r in enumerate(results):
             step = int(np.argmin(np.abs(r.load_factor - a)))
@@ -383,4 +359,4 @@ def _wrapped(title: str, width: int = 48) -> str:
 
 
 def _listed(results) -> list[Result]:
-    return [results] if isinstance(results, Result) else list(results)
+    return [results] if not isinstance(results, (list, tuple)) else list(results)

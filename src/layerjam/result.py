@@ -6,22 +6,18 @@ fields it has (the continuum model all of theta, x, y, N, Q, M, y_s, state).
 
 from __future__ import annotations
 
-import dataclasses
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from .problem import Problem
-from .schedule import TOLERANCE
+from .schedule import at_level
+from .states import FULL_JAMMING, FULL_SLIPPING, HALF_SLIPPING, STATE_NAMES
 
-#: section state codes used in fields["state"]
-FULL_JAMMING, HALF_SLIPPING, FULL_SLIPPING = 0, 1, 2
-STATE_NAMES = {FULL_JAMMING: "full jamming", HALF_SLIPPING: "half slipping", FULL_SLIPPING: "full slipping"}
+__all__ = ["FULL_JAMMING", "FULL_SLIPPING", "HALF_SLIPPING", "STATE_NAMES", "Profile", "Result", "initial_stiffness"]
 REPR_LIMIT = 300  # characters
-#: a solved step this close (relative to the path's largest load factor) to a load factor is at it: CalculiX
-#: prints its times with 7 digits, so its requested levels come back within about 1e-7
-LANDED = max(TOLERANCE, 1e-6)
 
 
 @dataclass(frozen=True)
@@ -74,6 +70,9 @@ class Result:
     full_slip: float = float("nan")
     label: str = ""
     trusted: bool | None = None
+    #: solves the result's problem again landing on one more load factor (`resolved_at`): attached by
+    #: `planner.finish`; None for a model's own solve (then `models.solved_again`)
+    resolver: Callable[[Result, float], Result] | None = field(default=None, compare=False)
 
     @property
     def steps(self) -> int:
@@ -150,9 +149,10 @@ class Result:
                       resolve: bool = True) -> float:
         """Deflection (mm, `deflection`) at `load_factor`, or at the load `force` (N, in the units of `load`), on
         the first monotonic branch of the path that reaches it (or branch number `branch`): the value at a solved
-        step; where no step lands there, the problem is solved again with that load factor requested (every
-        model lands on requested load factors, `schedule.legs`; ValueError with `resolve = False`, or where the
-        new solution does not land there either, e.g. CalculiX under displacement control). Never interpolated."""
+        step (`schedule.at_level`); where no step lands there, a result of `layerjam.solve` or a command is solved
+        again with that load factor requested (every model lands on requested load factors, `schedule.legs`).
+        A model's own result is solved again by that model. ValueError with `resolve = False`, or where the new
+        solution does not land there either (CalculiX under displacement control). Never interpolated."""
         if (load_factor is None) == (force is None):
             raise ValueError("give either a load factor or force= (N)")
         if force is not None:
@@ -161,15 +161,14 @@ class Result:
                 raise ValueError("this problem has no resultant force (a tip moment only); give a load factor")
             load_factor = force / magnitude
         load_factor = float(load_factor)
-        segments = self.branches()
-        hits = [(i, j) for i, j in segments
-                if min(self.load_factor[i], self.load_factor[j]) - 1e-12 <= load_factor
-                <= max(self.load_factor[i], self.load_factor[j]) + 1e-12]
+        lf = self.load_factor
+        hits = [(i, j) for i, j in self.branches()
+                if at_level(self.problem, [lf[i], lf[j]], load_factor).any()
+                or min(lf[i], lf[j]) <= load_factor <= max(lf[i], lf[j])]
         if len(hits) <= branch:
             raise ValueError(f"load factor {load_factor:g} is not reached on branch {branch} of the path")
         i, j = hits[branch]
-        tolerance = LANDED * max(abs(v) for v in self.problem.path)
-        landed = np.flatnonzero(np.abs(self.load_factor[i:j + 1] - load_factor) <= tolerance)
+        landed = np.flatnonzero(at_level(self.problem, lf[i:j + 1], load_factor))
         if landed.size:
             return float(self.deflection[i + landed[0]])
         if not resolve:
@@ -177,29 +176,14 @@ class Result:
         return self.resolved_at(load_factor).deflection_at(load_factor, branch, resolve=False)
 
     def resolved_at(self, load_factor: float) -> Result:
-        """The same problem solved again by the same model and options, landing on `load_factor` as well."""
-        from . import models
+        """The same problem solved again by the same model and options, landing on `load_factor` as well: by the
+        `resolver` that `layerjam.solve` and every command attach (`planner.finish`), else by the model whose
+        options the result recorded (`models.solved_again`)."""
+        if self.resolver is None:
+            from .models import solved_again
 
-        solver = self.info.get("solver") or _solver_of(self.info.get("options"))
-        if solver is None:
-            raise ValueError(f"{self.model}: no solved step at load factor {load_factor:g}, and the result does not "
-                             "say how it was solved (solve with layerjam.solve to re-solve on demand)")
-        from .errors import SolverError
-        from .planner import landing_levels
-
-        name, options = solver
-        problem = self.problem if "plan" not in self.info else \
-            dataclasses.replace(self.problem, profile_load_factors=tuple(dict.fromkeys(
-                (*self.problem.profile_load_factors, *landing_levels(self.problem)))))  # the steps the plan solved
-        levels = tuple(problem.profile_load_factors) + (load_factor,)
-        try:
-            solved = models.get(name).solve(dataclasses.replace(problem, profile_load_factors=levels), options)
-        except SolverError as exc:  # a partial result solved again stops where it stopped: its steps up to there
-            if exc.partial is None:
-                raise
-            solved = exc.partial
-        solved.problem = self.problem
-        return finish(solved, name, options)
+            return solved_again(self, load_factor)
+        return self.resolver(self, load_factor)
 
     def to_frame(self):
         """The load history as a pandas DataFrame: step, load factor, load (N), deflection (mm), tip dx, dy (mm)."""
@@ -239,8 +223,8 @@ class Result:
         return list(zip(cuts[:-1], cuts[1:], strict=True))
 
     def step_at(self, load_factor: float) -> int:
-        """Index of the first solved step whose load factor equals `load_factor` (to 1e-12)."""
-        hits = np.flatnonzero(np.abs(self.load_factor - load_factor) <= 1e-12)
+        """Index of the first solved step at `load_factor` (`schedule.at_level`)."""
+        hits = np.flatnonzero(at_level(self.problem, self.load_factor, load_factor))
         if hits.size == 0:
             raise ValueError(f"no solved step at load factor {load_factor:g}")
         return int(hits[0])
@@ -248,7 +232,7 @@ class Result:
     def profile(self, s: float, load_factor: float) -> Profile:
         """The first recorded profile at station s (mm) and load factor."""
         for p in self.profiles:
-            if abs(p.s - s) <= 1e-9 and abs(p.load_factor - load_factor) <= 1e-12:
+            if abs(p.s - s) <= 1e-9 and at_level(self.problem, [p.load_factor], load_factor)[0]:
                 return p
         raise ValueError(f"no profile recorded at s = {s:g} mm and load factor {load_factor:g}")
 
@@ -294,41 +278,6 @@ class Result:
         from .export import save
 
         return save(self, folder, figures)
-
-
-def finish(result: Result, model: str, options, plan=None) -> Result:
-    """Record how `result` was solved (model name, options, the plan: `layerjam.planner`), settle its slip onsets
-    by the one rule of `layerjam.verdict`, add the caveats that only the solution shows (stresses above
-    beam.strength, a shape through itself or its clamp, a small-geometry answer its geometry cannot hold) to its
-    flags and judge whether it is trusted; every solve goes through here (layerjam.solve, every command)."""
-    from .planner import plan as make_plan
-    from .verdict import assess, implausible, result_caveats, settle_onsets
-
-    plan = plan or make_plan(result.problem, model, options)
-    result.info["solver"] = (model, options)
-    result.info["plan"] = plan.record()
-    result.model, result.label = model, plan.label
-    settle_onsets(result)
-    for note in result_caveats(result) + implausible(result):
-        if note not in result.flags:
-            result.flags.append(note)
-    assess(result)
-    return result
-
-
-def _solver_of(options: dict | None):
-    """(model name, options) of a result that recorded only its options as a mapping (a model's own solve)."""
-    from . import models
-
-    for name in models.names() if isinstance(options, dict) else ():
-        try:
-            kind = models.get(name).options_type
-        except ValueError:
-            continue
-        if {f.name for f in dataclasses.fields(kind)} == set(options):
-            return name, kind(**options)
-    return None
-
 
 
 def initial_stiffness(load: np.ndarray, deflection: np.ndarray, first_slip: float) -> float:

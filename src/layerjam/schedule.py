@@ -1,7 +1,7 @@
 """The load factors every model lands on, in one place with one tolerance: the vertices of the load path, each
 requested load factor (`Problem.profile_load_factors`) every time a path segment passes it, and within a leg the
 steps of a model and its events (a slip, a closing loop): `steps` writes a leg's points once, `lands` tells a step
-that reaches its target."""
+that reaches its target, `at_level` finds the solved steps at a level."""
 
 from __future__ import annotations
 
@@ -46,10 +46,21 @@ def lands(step: float, remaining: float) -> bool:
     return step >= remaining * (1 - TOLERANCE)
 
 
-def is_requested(problem: Problem, load_factor: float) -> bool:
-    """Whether `load_factor` is one of the requested levels (to the same tolerance)."""
+#: a solved step this close to a load factor, relative to the path's largest |load factor|, is at it: the one
+#: rule by which results, tables, figures and files find the step of a level (every model lands on its requested
+#: levels to round-off; CalculiX prints its times with 7 digits, so its levels come back within about 1e-7)
+LANDED = 1e-6
+
+
+def at_level(problem: Problem, load_factors, level: float) -> np.ndarray:
+    """Mask of the `load_factors` (solved steps) that are at `level` (`LANDED`)."""
     scale = max(abs(v) for v in problem.path)
-    return any(abs(load_factor - f) <= TOLERANCE * scale for f in problem.profile_load_factors)
+    return np.abs(np.asarray(load_factors, dtype=float) - level) <= LANDED * scale
+
+
+def is_requested(problem: Problem, load_factor: float) -> bool:
+    """Whether the step at `load_factor` is at one of the requested levels (`at_level`)."""
+    return bool(np.any(at_level(problem, problem.profile_load_factors, load_factor)))
 
 
 #: the steps of a round number, as matplotlib's MaxNLocator takes them for the figures' axes

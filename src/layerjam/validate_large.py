@@ -12,7 +12,7 @@ import numpy as np
 
 from .cases import paper_experiment, paper_fea
 from .result import Result
-from .validate import Variant, deflection_or_none
+from .validate_cases import Variant, deflection_or_none
 
 REFERENCE = "layer-wise, large, curvature contact"
 FE = "CalculiX NLGEOM"

@@ -15,14 +15,19 @@ clamp), and the verdict of the validation report's declared trust (layerjam.capa
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .capabilities import REGIMES, features
-from .result import FULL_SLIPPING, HALF_SLIPPING, STATE_NAMES, Result
+from .states import FULL_SLIPPING, HALF_SLIPPING, STATE_NAMES
 
-#: largest rotation (rad) that small geometry may take: beyond it the shortening of the span and the turning of
-#: the loads change the answer by more than about 1 % (docs/cljm.md)
+if TYPE_CHECKING:
+    from .result import Result
+
+#: largest rotation (rad) that small geometry may take: up to it a jammed cantilever's small-geometry tip
+#: deflection is within 0.5 % of the elastica (0.46 % at 0.1 rad, 1.0 % at 0.15, 1.8 % at 0.2 rad;
+#: tests/test_caveats.py)
 SMALL_ROTATION = 0.1
 #: largest small-geometry deflection, as a fraction of the beam's (or the span's) length
 SMALL_DEFLECTION = 0.5

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..design.adapter import Measures
+from ..measures import Measures
 
 
 def applies(problem, model_name: str, options) -> bool:

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..export import slug
+from ..files import slug
 from ..plot_layout import legend_outside
 
 SYMBOLS = {"youngs_modulus": "E", "friction": "μ", "pressure": "p", "height": "h", "width": "b", "length": "L",

@@ -15,9 +15,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import SolverError
+from ..measures import measures
 from ..problem import Problem
 from . import params as P
-from .adapter import measures
 from .data import Measured
 
 TURN_FRACTION = 0.02  # a reversal of the load by more than this fraction of the largest load starts a new branch

@@ -18,9 +18,9 @@ import math
 import numpy as np
 
 from ..errors import InputError, SolverError
+from ..measures import measures
 from ..problem import Problem
 from . import params as P
-from .adapter import measures
 from .data import Measured
 from .fit_path import TURN_FRACTION, scaled_loads, turns
 

@@ -103,7 +103,7 @@ class FitResult:
     def save(self, folder, base_case: dict | None = None, figures: bool = True) -> Path:
         """Write fit.json, fitted.toml, the fit figures (fit.png, or fit_<curve>.png per curve of a joint fit)
         and residuals.png to `folder`, atomically."""
-        from ..export import atomic_directory
+        from ..files import atomic_directory
 
         with atomic_directory(folder) as work:
             (work / "fit.json").write_text(json.dumps(self.to_json(), indent=2), encoding="utf-8")

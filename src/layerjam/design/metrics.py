@@ -9,7 +9,7 @@ import math
 
 import numpy as np
 
-from .adapter import Measures, measures
+from ..measures import Measures, measures
 
 METRICS = ("jammed_stiffness_N_per_mm", "unjammed_stiffness_N_per_mm", "stiffness_range", "first_slip_N",
            "full_slip_N", "deflection_mm", "secant_stiffness_N_per_mm", "load_at_deflection_N",

@@ -259,7 +259,7 @@ class _State:
     """Finished designs of an unfinished sweep: `.NAME.sweep-state/rows.jsonl` beside the output folder."""
 
     def __init__(self, out, fingerprint: str):
-        from ..export import check_target
+        from ..files import check_target
 
         target = check_target(out)
         self.folder = target.parent / f".{target.name}.sweep-state"
@@ -385,7 +385,7 @@ def write_table(table, path: Path) -> None:
 
 
 def _write(table, out: Path, requirements, keys, figures: bool) -> None:
-    from ..export import atomic_directory
+    from ..files import atomic_directory
 
     with atomic_directory(out) as work:
         write_table(table, work / "designs.csv")

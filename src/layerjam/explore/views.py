@@ -11,9 +11,11 @@ import math
 
 import numpy as np
 
-from ..compare import advice, default_levels, deflection_table, trusted
+from ..compare import advice, deflection_table, trusted
 from ..export import summary
-from ..result import STATE_NAMES, Result
+from ..levels import applied_load, default_levels, shape_steps
+from ..result import Result
+from ..states import STATE_NAMES
 from ..verdict import peak_stress
 
 
@@ -72,9 +74,9 @@ def notes(result: Result) -> dict:
 def curve(result: Result) -> dict:
     """Load (N) against the deflection at the load point (mm) at the solved steps, with the first-slip and
     full-slip onsets (`plot.onsets`)."""
-    from ..plot import applied_load, onsets
+    from ..plot import onsets
 
-    name, magnitude, unit = applied_load(result)
+    name, magnitude, unit = applied_load(result.problem)
     load = result.load_factor * magnitude
     out = {"name": result.label or result.model, "deflection": result.deflection, "load": load,
            "axis": f"{name} ({unit})"}
@@ -94,10 +96,9 @@ def states(result: Result) -> dict | None:
     field = result.fields.get("state")
     if field is None:
         return None
-    from ..plot import applied_load
 
     monotonic = result.problem.is_monotonic
-    name, magnitude, unit = applied_load(result)
+    name, magnitude, unit = applied_load(result.problem)
     rows = result.load_factor * magnitude if monotonic else np.arange(result.steps)
     return clean({"s": result.s, "rows": rows, "state": np.asarray(field)[:, :len(result.s)],
                   "axis": f"{name} ({unit})" if monotonic else "solved step", "names": list(STATE_NAMES.values())})
@@ -108,12 +109,10 @@ def shapes(result: Result) -> dict | None:
     the unloaded line."""
     if "x" not in result.fields:
         return None
-    from ..plot import applied_load, round_levels
 
-    _, magnitude, unit = applied_load(result)
+    _, magnitude, unit = applied_load(result.problem)
     load = np.abs(result.load_factor) * magnitude
-    end = result.branches()[0][1] + 1
-    steps = list(dict.fromkeys(int(np.argmin(np.abs(load[:end] - t))) for t in round_levels(result)))
+    steps = shape_steps(result)
     x, y = result.fields["x"], result.fields["y"]
     problem = result.problem
     clamp = problem.support.type in ("cantilever", "clamped")
@@ -129,9 +128,8 @@ def shapes(result: Result) -> dict | None:
 
 def profiles(result: Result) -> list[dict]:
     """τ (MPa) through the height y (mm) at each recorded station and load."""
-    from ..plot import applied_load
 
-    _, magnitude, unit = applied_load(result)
+    _, magnitude, unit = applied_load(result.problem)
     return clean([{"s": p.s, "label": f"{p.load_factor * magnitude:.3g} {unit}", "y": p.y, "tau": p.tau}
                   for p in result.profiles])
 

@@ -1,4 +1,5 @@
-"""The one place where design/ reads a Result: load, deflection, first/full slip and initial stiffness."""
+"""What sweeps and fits read from a solved curve (`Measures`), from a Result (`measures`) or straight from the
+continuum batch path (cljm/batch.py): load, deflection, first/full slip and initial stiffness."""
 
 from __future__ import annotations
 
