@@ -133,3 +133,51 @@ def test_the_cli_warns_of_an_inadequate_fit(issue_data, tmp_path, capsys):
     assert main(["fit", str(case_file), str(data), "--params", "youngs_modulus", "--out", str(tmp_path / "o"),
                  "--no-figures"]) == 0
     assert "warning: the fit is not adequate: RMS residual" in capsys.readouterr().out
+
+
+def test_the_cli_fits_three_pressures_at_once(tmp_path, capsys):
+    """`--data PATH:load.pressure=VALUE` repeated: one joint fit, one fit.json, a figure per curve."""
+    from layerjam.cli import main
+
+    case_file = tmp_path / "case.toml"
+    case_file.write_text('[beam]\nlength = "60 mm"\nwidth = "15 mm"\nheight = "4 mm"\nlayers = 8\n'
+                         'youngs_modulus = "700 MPa"\nfriction = 0.6\n[load]\npressure = "80 kPa"\n'
+                         'tip_force = ["0 N", "-1.6 N"]\n[solver]\ngeometry = "small"\n')
+    specs = []
+    for k, kpa in enumerate((40, 60, 80)):
+        path = tmp_path / f"p{kpa}.csv"
+        d = made(BEAM, kpa / 1000, [LOADS], (0.0, 1.0), seed=5 + k)
+        path.write_text("force [N],deflection [mm]\n" + "".join(f"{f:.17g},{x:.17g}\n" for f, x in
+                                                                zip(LOADS, d, strict=True)))
+        specs += ["--data", f"{path}:load.pressure={kpa}kPa"]
+    out = tmp_path / "fit"
+    assert main(["fit", str(case_file), *specs, "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "3 curves fitted at once: pressure 0.04 MPa; pressure 0.06 MPa; pressure 0.08 MPa" in printed
+    report = json.loads((out / "fit.json").read_text())
+    assert report["parameters"]["youngs_modulus"]["value"] == pytest.approx(1000, rel=0.02)
+    assert report["parameters"]["friction"]["value"] == pytest.approx(0.4, rel=0.02)
+    assert [c["case"] for c in report["curves"]] == [{"pressure": 0.04}, {"pressure": 0.06}, {"pressure": 0.08}]
+    assert sorted(p.name for p in out.glob("fit_*.png")) == [
+        "fit_pressure-0-04-MPa.png", "fit_pressure-0-06-MPa.png", "fit_pressure-0-08-MPa.png"]
+
+
+@pytest.mark.parametrize("spec, message", [
+    ("a.csv:load.pressure=fast", "--data load.pressure"),
+    ("a.csv:load.colour=red", "'colour' is not a numeric case key"),
+    ("a.csv:beam.pressure=40kPa", "beam.pressure in 'a.csv:beam.pressure=40kPa' is not a case key; write "
+                                  "load.pressure"),
+    ("a.csv:load.pressure", "must be PATH or PATH:table.key=VALUE"),
+    ("a.csv:beam.layers=8.5", "--data beam.layers must be an integer"),
+    (":load.pressure=40kPa", "must be PATH or PATH:table.key=VALUE"),
+])
+def test_a_bad_data_spec_is_one_line(tmp_path, capsys, spec, message):
+    from layerjam.cli import main
+
+    case_file = tmp_path / "case.toml"
+    case_file.write_text('[beam]\nlength = "60 mm"\nwidth = "15 mm"\nheight = "4 mm"\nlayers = 8\n'
+                         'youngs_modulus = "700 MPa"\nfriction = 0.6\n[load]\npressure = "80 kPa"\n'
+                         'tip_force = ["0 N", "-1.6 N"]\n')
+    assert main(["fit", str(case_file), "--data", spec, "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1, err

@@ -220,7 +220,10 @@ def options(model: str | None):
 
 @cli.command()
 @click.argument("case", type=click.Path(dir_okay=False, path_type=Path))
-@click.argument("measured", type=click.Path(dir_okay=False, path_type=Path))
+@click.argument("measured", type=click.Path(dir_okay=False, path_type=Path), required=False)
+@click.option("--data", "specs", multiple=True,
+              help="a measured curve and the case keys that differ for it, PATH:table.key=VALUE[,...] (e.g. "
+                   "a.csv:load.pressure=40kPa); repeated, the curves are fitted at once with shared parameters")
 @click.option("--params", "params", default="youngs_modulus,friction", show_default=True,
               help="comma-separated case keys to fit (youngs_modulus, friction, pressure, height, ...)")
 @click.option("--out", "out", type=click.Path(file_okay=False, path_type=Path), required=True,
@@ -235,16 +238,22 @@ def options(model: str | None):
 @click.option("--noise", "noise", default=None,
               help="the measurement noise of the deflections for the verdict, e.g. 0.05mm (default: from the data)")
 @click.option("--no-figures", is_flag=True, help="skip fit.png and residuals.png")
-def fit(case: Path, measured: Path, params: str, out: Path, bounds, columns, model, loss, noise, no_figures):
-    """Fit case keys of CASE to the measured load-deflection curve(s) in MEASURED (CSV)."""
+def fit(case: Path, measured: Path | None, specs, params: str, out: Path, bounds, columns, model, loss, noise,
+        no_figures):
+    """Fit case keys of CASE to the measured load-deflection curve(s) in MEASURED (CSV), or to several curves
+    (--data repeated, each with its own case keys) at once: one fit.json, a figure per curve."""
     import tomllib
 
     from .app import own_keys
     from .config import load_case
+    from .design.data import Curve, curve_spec
     from .design.fitting import fit as run_fit
     from .design.fitting import parse_bounds
     from .export import check_target
 
+    curves = ([Curve(measured)] if measured is not None else []) + [curve_spec(s) for s in specs]
+    if not curves:
+        raise InputError("fit", "needs measured data: MEASURED (a CSV file) or --data PATH[:table.key=VALUE,...]")
     parsed = load_case(case)
     check_target(out)
     named = {}
@@ -256,12 +265,14 @@ def fit(case: Path, measured: Path, params: str, out: Path, bounds, columns, mod
     spec = model or parsed.plan.requested
     from .units import to_core
 
-    result = run_fit(parsed.problem, measured, params=params, model=spec, options=own_keys(parsed.solver, spec),
+    result = run_fit(parsed.problem, curves, params=params, model=spec, options=own_keys(parsed.solver, spec),
                      bounds=parse_bounds(bounds), loss=loss, columns=named,
                      noise=None if noise is None else to_core(noise, "length", "--noise"))
     base = tomllib.loads(case.read_text(encoding="utf-8-sig"))
     result.save(out, base_case=base, figures=not no_figures)
     click.echo(f"model {result.model}")
+    if len(result.sets) > 1:
+        click.echo(f"{len(result.sets)} curves fitted at once: " + "; ".join(s.name for s in result.sets))
     for name, p in result.parameters.items():
         unit = f" {p['unit']}" if p["unit"] else ""
         if p["identifiable"]:

@@ -70,6 +70,43 @@ class Measured:
         return sum(len(t.force) for t in self.tests)
 
 
+_OVERRIDE = re.compile(r"^\s*(?:(?P<table>[a-z_]+)\.)?(?P<key>[a-z_]+)\s*=")
+
+
+def curve_spec(text: str, where: str = "--data") -> Curve:
+    """A curve of a joint fit from the command line: `PATH` or `PATH:table.key=VALUE[,table.key=VALUE...]`, the
+    keys as in the case file (`load.pressure=40kPa`, `beam.layers=12`) with units parsed by layerjam.units
+    (a bare number is in the core unit: mm, MPa, N). A bad spec raises a one-line InputError."""
+    from .params import KEYS, check_key
+
+    cut = next((m.start() for m in re.finditer(":", text) if _OVERRIDE.match(text[m.start() + 1:])), None)
+    path, overrides = (text, "") if cut is None else (text[:cut], text[cut + 1:])
+    if not path.strip() or (cut is None and ":" in text and not Path(text).exists()):
+        raise InputError(where, f"must be PATH or PATH:table.key=VALUE such as a.csv:load.pressure=40kPa, "
+                         f"got {text!r}")
+    case = {}
+    for item in filter(None, (t.strip() for t in overrides.split(","))):
+        match = _OVERRIDE.match(item)
+        if match is None:
+            raise InputError(where, f"{item!r} in {text!r} is not table.key=VALUE such as load.pressure=40kPa")
+        key = check_key(match["key"], f"{where} {text!r}")
+        table, dimension, unit, _ = KEYS[key]
+        if match["table"] not in (None, table):
+            raise InputError(where, f"{match['table']}.{key} in {text!r} is not a case key; write {table}.{key}")
+        name, value = f"{where} {table}.{key}", item[match.end():].strip()
+        if key in case:
+            raise InputError(where, f"{text!r} sets {table}.{key} twice; give each key once")
+        if dimension is not None:
+            case[key] = to_core(value, dimension, name)
+        else:
+            try:
+                case[key] = int(value) if key == "layers" else float(value)
+            except ValueError:
+                raise InputError(name, f"must be {'an integer' if key == 'layers' else 'a number'}, got "
+                                 f"{value!r}") from None
+    return Curve(Path(path), case)
+
+
 def split_header(header: str) -> tuple[str, str]:
     """'force [kN]' -> ('force', 'kN'); 'deflection_mm' -> ('deflection', 'mm'); 'load' -> ('load', '')."""
     match = _HEADER.match(header)
