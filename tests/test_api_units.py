@@ -70,3 +70,119 @@ def test_deflection_at_a_force_between_steps_is_a_solve_that_lands_there():
         assert result.deflection_at(result.load_factor[step]) == result.deflection[step]
     with pytest.raises(ValueError, match="either"):
         result.deflection_at(0.5, force=1.0)
+
+
+def _references(text: str) -> set[str]:
+    """Dotted names `layerjam.x.y` a docstring points to."""
+    import re
+
+    return {m.rstrip(".") for m in re.findall(r"layerjam(?:\.[A-Za-z_]\w*)+", text)}
+
+
+def _exists(dotted: str) -> bool:
+    import importlib
+
+    parts = dotted.split(".")
+    for cut in range(len(parts), 0, -1):
+        try:
+            obj = importlib.import_module(".".join(parts[:cut]))
+        except ImportError:
+            continue
+        try:
+            for name in parts[cut:]:
+                obj = getattr(obj, name)
+        except AttributeError:
+            return False
+        return True
+    return False
+
+
+def test_help_of_the_package_and_of_solve_is_an_entry_point():
+    import pydoc
+
+    from layerjam import models
+
+    package, solve = pydoc.render_doc(lj, renderer=pydoc.plaintext), lj.solve.__doc__
+    for name in ("solve(", "fit(", "sweep(", "load_case(", "N, mm and MPa", "docs/VALIDATION.md", "layerjam --help"):
+        assert name in lj.__doc__, name
+    for name in models.names():
+        options = models.get(name).options_type
+        dotted = f"{options.__module__.rpartition('.options')[0]}.{options.__name__}"
+        for text in (lj.__doc__, solve):
+            assert f'"{name}"' in text or f"    {name} " in text, (name, text[:80])
+            assert dotted in text, dotted
+        assert f'"{name}"' in (options.__doc__ or "") or f"`{name}`" in options.__doc__, options  # names its model
+    assert '"auto"' in solve and "valid ones" in solve
+    for dotted in _references(lj.__doc__ + solve + lj.fit.__doc__ + lj.sweep.__doc__):
+        assert _exists(dotted), dotted
+    assert "layerjam.sequential.SequentialOptions" in pydoc.render_doc(lj.solve, renderer=pydoc.plaintext)
+    assert len(package) > 3000
+
+
+def test_every_public_name_has_a_docstring_with_its_units():
+    import inspect
+    import re
+
+    for name in lj.__all__:
+        doc = inspect.getdoc(getattr(lj, name)) or ""
+        assert len(doc) >= 30, name
+    for name in ("Beam", "Loads", "PointLoad", "Problem", "Profile", "Result", "solve", "fit", "sweep", "Constraint",
+                 "FourPointBending", "SimplySupported", "ThreePointBending", "paper_fea", "paper_experiment"):
+        doc = inspect.getdoc(getattr(lj, name))
+        assert re.search(r"\b(mm|N|MPa)\b", doc), name
+
+
+def test_options_as_a_dict_are_the_models_options_class_and_unknown_keys_are_named():
+    from layerjam.layers import LayersOptions
+
+    problem = lj.paper_fea(10, 2.0)
+    result = lj.solve(problem, "layers", {"geometry": "small", "elements": 120, "steps": 10})
+    assert result.info["plan"]["model"] == "layers" and result.info["elements"] == 120
+    assert result.info["options"]["steps"] == 10
+    from layerjam.planner import plan
+
+    planned = plan(problem, "layers", {"geometry": "small", "elements": 120})
+    assert planned.options == LayersOptions(geometry="small", elements=120)
+    for model, typo, key, valid in (("layers", "elemnts", "elements", "contact_pressure, elements, geometry"),
+                                    ("auto", "elemnts", "elements", "elements"),
+                                    ("classic", "pints", "points", "points, sections"),
+                                    (None, "formulaton", "formulation", "formulation")):
+        with pytest.raises(lj.InputError) as err:
+            lj.solve(problem, model, {typo: 120})
+        text = str(err.value)
+        assert text.startswith(f"options.{typo} is not an option of model '{model or 'auto'}'") and "\n" not in text
+        assert valid in text.partition("(valid keys: ")[2] and text.endswith(f"did you mean '{key}'?"), text
+    with pytest.raises(lj.InputError, match="solver.elements must be an integer"):
+        lj.solve(problem, "layers", {"elements": 1.5})
+
+
+def test_every_public_object_has_a_short_informative_repr(tmp_path):
+    from layerjam.classic import ClassicOptions
+    from layerjam.design.data import from_arrays
+    from layerjam.design.fitting import fit
+    from layerjam.fea import FeaOptions
+    from layerjam.layers import LayersOptions
+    from layerjam.planner import plan
+    from layerjam.sequential import SequentialOptions
+
+    problem = lj.paper_fea(10, 4.0, stations=(0.0, 10.0), profile_load_factors=(0.5, 1.0))
+    result = lj.solve(problem, "cljm", {"geometry": "small"})
+    loads = np.linspace(0.2, 4.0, 12)
+    measured = from_arrays(loads, np.interp(loads, result.load, result.deflection))
+    fitted = fit(problem, measured, model="cljm:finite_n+geometry=small", restarts=0, refine=1)
+    case = lj.load_case(EXAMPLES / "fea_n10.toml")
+    objects = [problem.beam, problem.loads, problem.support, lj.ThreePointBending(span=30), lj.Clamped(),
+               lj.FourPointBending(span=30, load_span=10), lj.SimplySupported(), lj.PointLoad(at=10, force=(0, -1)),
+               problem, result, case, plan(problem), CljmOptions(), LayersOptions(), FeaOptions(), ClassicOptions(),
+               SequentialOptions(), fitted, measured, measured.tests[0], *result.profiles]
+    for obj in objects:
+        text = repr(obj)
+        assert len(text) <= 2 * REPR_LIMIT and text.count("\n") <= 3, (type(obj).__name__, len(text))
+        assert "array(" not in text and "[[" not in text, type(obj).__name__
+    profile = repr(result.profiles[-1])
+    assert profile.startswith("Profile(s = 10 mm, step") and "load factor 1," in profile and "max |τ|" in profile
+    assert "E = 300 MPa" in repr(problem) and "10 sheets" in repr(result) and "4 N" in repr(result)
+    fit_text = repr(fitted)
+    assert fit_text.startswith("FitResult('finite-n (layers = 10), small geometry': youngs_modulus = 29")
+    assert "MPa, friction = 0.5" in fit_text and "; 12 points, RMS " in fit_text and "adequate" in fit_text
+    assert repr(measured) == "Measured('<arrays>', 1 tests, 12 points, 0 notes)"

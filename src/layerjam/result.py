@@ -24,7 +24,7 @@ REPR_LIMIT = 300  # characters
 LANDED = max(TOLERANCE, 1e-6)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class Profile:
     """Through-height stress profile at arc length `s` (mm) of solved step `step` (load factor
     `load_factor`): shear τ and normal stress σ (MPa) at heights y (mm, −h/2 … h/2; NaN where a model has no
@@ -36,6 +36,15 @@ class Profile:
     y: np.ndarray
     tau: np.ndarray
     sigma: np.ndarray
+
+    def __repr__(self) -> str:
+        def peak(values) -> str:
+            finite = np.abs(np.asarray(values, dtype=float))
+            finite = finite[np.isfinite(finite)]
+            return f"{finite.max():.4g} MPa" if finite.size else "no value"
+
+        return (f"Profile(s = {self.s:.4g} mm, step {self.step}, load factor {self.load_factor:.4g}, "
+                f"{np.size(self.y)} heights, max |τ| {peak(self.tau)}, max |σ| {peak(self.sigma)})")
 
 
 @dataclass(repr=False)
@@ -51,7 +60,7 @@ class Result:
       which some section first slips through its whole height, with one rule in every model (layerjam.verdict);
     - `model` (the registry name: 'cljm', 'layers', …), `label` (for people: 'finite-n (layers = 10)', …),
       `trusted` (whether the validation report's declared trust covers every regime reached and the geometry
-      holds the answer; None until `finish` has judged it);
+      holds the answer; None until `layerjam.result.finish` has judged it);
     - `dissipated` (N·mm, per step, cumulative friction work) where the model computes it;
     - `extras`: model-specific arrays; `flags`: warnings about trustworthiness; `info`: timings, options.
     """

@@ -9,7 +9,12 @@ from ..options import check_options, option
 
 @dataclass(frozen=True)
 class ClassicOptions:
-    """Options of the classic bounds: where the deflection line is sampled and how many steps are written."""
+    """Options of model "classic", the jammed (one solid section) and unjammed (n free sheets) bounds and their
+    bilinear curve: where the deflection line is sampled (`sections` stations along s) and how many steps are
+    written between the slip events (`points`); no units.
+
+    Pass it to `layerjam.solve(problem, "classic", ClassicOptions(points=10))`, or the keys as a dict or as the
+    case file's [solver] table; `layerjam options classic` lists every field with its default and meaning."""
 
     sections: int = option(401, "number of evenly spaced stations along s for the deflection line (the supports, "
                            "loads and output stations are added); the line is integrated by the trapezoidal rule, "

@@ -14,7 +14,14 @@ LABELS = {"finite_n": "finite-n", "continuum": "continuum", "paper": "paper CLJM
 
 @dataclass(frozen=True)
 class CljmOptions:
-    """Options of the CLJM solver (the paper's Algorithm with bounded step control)."""
+    """Options of model "cljm", the paper's continuum layer jamming model solved by its Algorithm with bounded step
+    control: the formulation (finite_n, continuum, paper), the geometry (small, large, auto), the contact law,
+    the sections along s and the step control (load-factor increments, rad for rotations, layer thicknesses
+    for the slip boundary).
+
+    Pass it to `layerjam.solve(problem, "cljm", CljmOptions(formulation="continuum"))`, or the same keys as a
+    dict or as the case file's [solver] table; `layerjam options cljm` lists every field with its default and
+    meaning (each field's documentation is in its metadata, `layerjam.options.describe(CljmOptions)`)."""
 
     formulation: str = option("finite_n", "'finite_n' (default): the stack of n real sheets, slip boundary on the "
                               "real interfaces (the best validated, docs/VALIDATION.md); 'continuum': the same law for "

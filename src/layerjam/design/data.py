@@ -34,7 +34,7 @@ TEST_NAMES = ("test", "specimen")
 _HEADER = re.compile(r"^\s*(?P<name>[^\[\](/]*?)\s*(?:\[(?P<a>[^\]]*)\]|\((?P<b>[^)]*)\)|/\s*(?P<c>.+))?\s*$")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class Test:
     """One measured curve: force (N) and deflection (mm) in recorded order, and the CSV rows they came from."""
 
@@ -42,6 +42,11 @@ class Test:
     force: np.ndarray
     deflection: np.ndarray
     rows: np.ndarray
+
+    def __repr__(self) -> str:
+        peak = int(np.argmax(np.abs(self.force)))
+        return (f"Test({self.name!r}, {self.force.size} points, peak {self.force[peak]:.4g} N at "
+                f"{self.deflection[peak]:.4g} mm)")
 
 
 @dataclass(frozen=True)
@@ -55,7 +60,7 @@ class Curve:
     name: str = ""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class Measured:
     """Measured curves of one or more tests, with where they came from and what was done to their signs."""
 
@@ -68,6 +73,9 @@ class Measured:
     @property
     def points(self) -> int:
         return sum(len(t.force) for t in self.tests)
+
+    def __repr__(self) -> str:
+        return f"Measured({self.source!r}, {len(self.tests)} tests, {self.points} points, {len(self.notes)} notes)"
 
 
 _OVERRIDE = re.compile(r"^\s*(?:(?P<table>[a-z_]+)\.)?(?P<key>[a-z_]+)\s*=")

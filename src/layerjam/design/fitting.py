@@ -38,7 +38,7 @@ DRAWN = 200  # load levels per solve added to the fitted and start curves that t
 COLLINEAR = 1e-4  # singular values of the column-normalised Jacobian below this are directions the data miss
 
 
-@dataclass
+@dataclass(repr=False)
 class FitResult:
     """Fitted values and their statistics (core units); `problem` holds the fitted values, `start_problem` the
     case's; `curves` and `start_curves` are (load N, deflection mm) per test at every solved step (None where
@@ -76,6 +76,14 @@ class FitResult:
     def reason(self) -> str:
         """Why the fit is (in)adequate, one line."""
         return str(self.verdict.get("reason", ""))
+
+    def __repr__(self) -> str:
+        values = ", ".join(f"{n} = {p['value']:.5g}{' ' + p['unit'] if p['unit'] else ''}"
+                           + ("" if p["identifiable"] else " (not identifiable)") for n, p in self.parameters.items())
+        curves = f", {len(self.sets)} curves" if len(self.sets) > 1 else ""
+        return (f"FitResult({self.model!r}: {values}; {self.residuals.size} points{curves}, RMS {self.rms:.3g} mm, "
+                f"{'adequate' if self.adequate else 'NOT adequate'}, {self.evaluations} evaluations, "
+                f"{self.time_s:.3g} s)")
 
     def to_json(self) -> dict:
         """The fit.json content (values in core units; null where undefined)."""

@@ -9,7 +9,13 @@ from ..options import check_options, option
 
 @dataclass(frozen=True)
 class FeaOptions:
-    """Mesh, element, contact, scaling and run controls of the CalculiX model (lengths in mm, times in s)."""
+    """Options of model "calculix" (package layerjam.fea), CalculiX 2D FE with frictional contact between the
+    sheets: mesh, element, contact, penalty and stick slopes (multiples of E/δ), scaling, load control,
+    geometry and run controls (lengths in mm, times in s). Needs the `ccx` program.
+
+    Pass it to `layerjam.solve(problem, "calculix", FeaOptions(mesh_size=0.25))`, or the keys as a dict or as
+    the case file's [solver] table (quantities with units accepted, "0.25 mm"); `layerjam options calculix`
+    lists every field with its default and meaning."""
 
     mesh_size: float = option(0.5, "element length along the beam, mm", low=0, low_open=True, dimension="length")
     elements_per_layer: int = option(1, "elements through the thickness of each layer", low=1, integer=True)

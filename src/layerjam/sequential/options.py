@@ -9,7 +9,12 @@ from ..options import check_options, option
 
 @dataclass(frozen=True)
 class SequentialOptions:
-    """Options of the sequential-slip model of Caruso et al. 2023."""
+    """Options of model "sequential", the sequential slip of symmetric interface pairs of Caruso et al. 2023
+    (three-point bending and the tip-loaded cantilever, even n): how the overhangs act after the first slip,
+    the plane-strain modulus and its Poisson ratio, the stations along s and the written steps; no units.
+
+    Pass it to `layerjam.solve(problem, "sequential", SequentialOptions(overhangs="supports"))`, or the keys as
+    a dict or as the case file's [solver] table; `layerjam options sequential` lists every field."""
 
     overhangs: str = option("clamps", "three-point bending after the first slip: 'clamps' treats the stuck overhangs "
                             "as clamps (mid-span stiffness 192·E·I/S³, the paper's model); 'supports' keeps simple "
