@@ -186,3 +186,21 @@ def test_every_public_object_has_a_short_informative_repr(tmp_path):
     assert fit_text.startswith("FitResult('finite-n (layers = 10), small geometry': youngs_modulus = 29")
     assert "MPa, friction = 0.5" in fit_text and "; 12 points, RMS " in fit_text and "adequate" in fit_text
     assert repr(measured) == "Measured('<arrays>', 1 tests, 12 points, 0 notes)"
+
+
+@pytest.mark.parametrize("friction, noted", [(3.0, True), (1.5, False)])
+def test_friction_above_1_5_is_a_caveat_of_layerjam_run_not_an_error(tmp_path, capsys, friction, noted):
+    import json
+
+    from layerjam.cli import main
+
+    case = tmp_path / "case.toml"
+    case.write_text(f'[beam]\nlength = "40 mm"\nwidth = "20 mm"\nheight = "5 mm"\nlayers = 10\n'
+                    f'youngs_modulus = "300 MPa"\nfriction = {friction}\n[load]\npressure = "100 kPa"\n'
+                    'tip_force = ["0 N", "-2 N"]\n[solver]\nmodel = "cljm"\ngeometry = "small"\n')
+    assert main(["run", str(case), "--out", str(tmp_path / "out"), "--no-figures"]) == 0
+    printed = capsys.readouterr().out
+    flags = json.loads((tmp_path / "out" / "summary.json").read_text())["flags"]
+    words = "implausible for sheets in a vacuum bag"
+    assert (f"note: beam.friction = {friction:g} is {words}" in printed) is noted
+    assert any(words in f and "0.2–0.6 for PET" in f for f in flags) is noted

@@ -135,10 +135,18 @@ def assess(result: Result) -> None:
     result.trusted = all(trusted_at(result, regime) for regime in reached(result))
 
 
+#: friction coefficients above this are implausible for sheets in a vacuum bag (a caveat, not an error)
+PLAUSIBLE_FRICTION = 1.5
+
+
 def result_caveats(result: Result) -> list[str]:
     """Notes on what the solution shows: stresses above beam.strength, a shape that passes through itself or
-    behind its clamp."""
+    behind its clamp, and an implausible friction coefficient."""
     beam, notes = result.problem.beam, []
+    if beam.friction > PLAUSIBLE_FRICTION:
+        notes.append(f"beam.friction = {beam.friction:g} is implausible for sheets in a vacuum bag (above "
+                     f"{PLAUSIBLE_FRICTION:g}): measured values are about 0.2–0.6 for PET, 0.3–0.7 for paper and ~1 "
+                     "for sandpaper; check the value")
     if beam.strength is not None:
         stress = peak_stress(result)
         if stress > beam.strength:
