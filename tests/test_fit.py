@@ -32,8 +32,7 @@ def synthetic(model: str, branches, path=(0.0, 1.0), noise=0.01, seed=1):
     if model == "layers":
         result = lj.solve(problem, "layers", {"geometry": "small"})
     else:
-        result = lj.solve(problem, "cljm", CljmOptions(formulation="consistent", discrete_layers=True,
-                                                       geometry="small"))
+        result = lj.solve(problem, "cljm", CljmOptions(formulation="finite_n", geometry="small"))
     lf, d = result.load_factor, result.tip_deflection
     out = []
     for (i, j), b in zip(result.branches(), branches, strict=True):

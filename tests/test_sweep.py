@@ -16,14 +16,14 @@ from figure_check import problems
 from layerjam.cli import main
 from layerjam.cljm import CljmOptions
 from layerjam.design import params as P
-from layerjam.design import sweeping
+from layerjam.design import sweep_tasks, sweeping
 from layerjam.design.sweeping import parse_vary
 
 SRC = str(Path(__file__).resolve().parents[1] / "src")
 BASE = lj.Problem(beam=lj.Beam(length=40, width=20, height=5, layers=10, youngs_modulus=300, friction=0.5),
                   pressure=0.1, loads=lj.Loads(tip_force=(0, -4)))
 GRID = {"pressure": "20kPa:90kPa:4", "layers": "5,10,20"}
-FINITE_N = CljmOptions(formulation="consistent", discrete_layers=True, geometry="small")
+FINITE_N = CljmOptions(formulation="finite_n", geometry="small")
 
 
 def test_fast_rows_equal_single_runs():
@@ -43,10 +43,27 @@ def test_fast_rows_equal_single_runs():
     assert table.attrs["fast"] is True and table["model"].iloc[0].startswith("finite-n (layers = ")
 
 
+def test_one_batch_of_several_lengths_forces_and_heights_equals_single_runs():
+    """The batch path shares the geometry's integrals between designs of the same length and force only."""
+    base = lj.Problem(beam=BASE.beam, pressure=0.1, loads=lj.Loads(tip_force=(1.0, -4.0)))
+    vary = {"length": "30,40", "tip_force": "2,4", "height": "4,6"}
+    table = lj.sweep(base, vary, model="cljm:geometry=small", workers=1)
+    assert table.attrs["fast"] is True and len(table) == 8
+    for _, row in table.iterrows():
+        problem = P.apply(base, {"length": row["length_mm"], "tip_force": row["tip_force_N"],
+                                 "height": row["height_mm"]})
+        r = lj.solve(problem, "cljm", FINITE_N)
+        i = int(np.flatnonzero(r.load_factor == 1.0)[0])
+        assert row["deflection_mm"] == pytest.approx(r.deflection[i], rel=1e-12)
+        assert row["first_slip_N"] == pytest.approx(r.first_slip, rel=1e-12)  # in N of the oblique load
+        assert row["full_slip_N"] == pytest.approx(r.full_slip, rel=1e-12)
+        assert row["jammed_stiffness_N_per_mm"] == pytest.approx(r.initial_stiffness, rel=1e-12)
+
+
 def test_slow_rows_equal_single_runs_with_cycle_energy():
     cycle = lj.Problem(beam=BASE.beam, pressure=0.1, loads=BASE.loads, path=(0, 1, -1, 1))
-    options = CljmOptions(formulation="consistent", geometry="small")  # a cycle: solved design by design
-    table = lj.sweep(cycle, {"friction": "0.4,0.6"}, model="cljm:formulation=consistent+geometry=small", workers=1,
+    options = CljmOptions(formulation="finite_n", geometry="small")  # a cycle: solved design by design
+    table = lj.sweep(cycle, {"friction": "0.4,0.6"}, model="cljm:formulation=finite_n+geometry=small", workers=1,
                      at_deflection=1.0)
     for _, row in table.iterrows():
         r = lj.solve(P.apply(cycle, {"friction": row["friction"]}), "cljm", options)
@@ -123,9 +140,9 @@ def dask_scheduler():
 def test_serial_processes_localcluster_and_dask_scheduler_give_identical_tables(dask_scheduler):
     fast = {"pressure": "20kPa:90kPa:30", "layers": "log:4:40:40"}  # > 1 chunk of the vectorised path
     slow = {"friction": "0.3:0.7:6"}  # the paper's formulation, solved design by design in chunks of 4
-    for vary, model in ((fast, None), (slow, "cljm:formulation=paper+geometry=small")):
+    for vary, model in ((fast, "cljm:geometry=small"), (slow, "cljm:formulation=paper+geometry=small")):
         serial = lj.sweep(BASE, vary, model=model, workers=1)
-        assert len(serial) > sweeping.FAST_CHUNK or model
+        assert len(serial) > sweeping.FAST_CHUNK or "paper" in model
         processes = lj.sweep(BASE, vary, model=model, workers=2)
         pd.testing.assert_frame_equal(serial, processes, check_exact=True)
         remote = lj.sweep(BASE, vary, model=model, scheduler=dask_scheduler)
@@ -139,7 +156,7 @@ def test_interrupted_and_resumed_equals_uninterrupted(tmp_path, monkeypatch):
     model = "cljm:formulation=paper+geometry=small"
     whole = lj.sweep(BASE, vary, model=model, workers=1, out=tmp_path / "whole", figures=False)
     calls = {"n": 0}
-    real = sweeping.run_chunk
+    real = sweep_tasks.run_chunk
 
     def interrupted(payload):
         calls["n"] += 1
@@ -147,13 +164,13 @@ def test_interrupted_and_resumed_equals_uninterrupted(tmp_path, monkeypatch):
             raise KeyboardInterrupt
         return real(payload)
 
-    monkeypatch.setattr(sweeping, "run_chunk", interrupted)
+    monkeypatch.setattr(sweep_tasks, "run_chunk", interrupted)
     with pytest.raises(KeyboardInterrupt):
         lj.sweep(BASE, vary, model=model, workers=1, out=tmp_path / "cut", figures=False)
     assert not (tmp_path / "cut").exists()
     state = tmp_path / ".cut.sweep-state" / "rows.jsonl"
     assert len(state.read_text().splitlines()) == sweeping.SLOW_CHUNK
-    monkeypatch.setattr(sweeping, "run_chunk", real)
+    monkeypatch.setattr(sweep_tasks, "run_chunk", real)
     resumed = lj.sweep(BASE, vary, model=model, workers=1, out=tmp_path / "cut", resume=True, figures=False)
     assert resumed.attrs["solved"] == 10 - sweeping.SLOW_CHUNK
     pd.testing.assert_frame_equal(whole, resumed, check_exact=True)

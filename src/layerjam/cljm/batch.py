@@ -25,35 +25,46 @@ def applies(problem, model_name: str, options) -> bool:
 def curve(problem, options, load_factors: np.ndarray) -> Measures:
     """The solver's curve at `load_factors` (the load factors it lands on, which in small geometry with a
     secant law do not depend on the design), all steps at once with the solver's own operations."""
+    return curves([(problem, options)], load_factors)[0]
+
+
+def curves(designs, load_factors: np.ndarray) -> list[Measures]:
+    """`curve` of every (problem, options) of `designs` at the same `load_factors`: the section law's secant
+    compliance S(α|Q|) per design, the geometry's integrals once per length, sections and force. On a straight
+    cantilever under a tip force |Q| is the same at every section, so κ(α, s) = α·M(s)·S(α|Q|) and the tip
+    rotation-weighted integrals are α·S times those of M (the solver's trapezoid sums, factored)."""
     from ..result import initial_stiffness
-    from ..statics import centre_line, internal_forces
     from . import formulations
 
-    beam, loads = problem.beam, problem.loads
-    form = formulations.make(problem, options)
-    s = np.linspace(0.0, beam.length, options.sections)
-    ds = np.diff(s)
-    theta0 = beam.theta0(s)
-    x0, y0 = centre_line(s, theta0)
-    _, Q, M = internal_forces(s, theta0, x0, y0, loads, 1.0, None)
-    alpha = load_factors[:, None]
-    q_eff = np.abs(alpha * Q[None, :] - 0.0) / 1.0
-    kappa = 0.0 + (alpha * M[None, :] - 0.0) * form.secant_compliance(q_eff)
-    theta = theta0 + _cumulative_rows(kappa, ds)
-    rot = theta - theta0
-    tip_dy = y0[-1] + _cumulative_rows(np.cos(theta0) * rot, ds)[:, -1] - y0[-1]
-    tip_dx = x0[-1] - _cumulative_rows(np.sin(theta0) * rot, ds)[:, -1] - x0[-1]
-    fx, fy = loads.tip_force
-    deflection = (tip_dx * fx + tip_dy * fy) / np.hypot(fx, fy)
-    load = load_factors * loads.tip_force_magnitude
-    first, full = form.first_onset, form.extras["q_full"]  # |Q| = the tip force all along a cantilever
-    return Measures(load_factors, load, deflection, float(first), float(full),
-                    initial_stiffness(load, deflection, first))
-
-
-def _cumulative_rows(f: np.ndarray, ds: np.ndarray) -> np.ndarray:
-    """layerjam.statics.cumulative applied to every row of a 2-D array (the same sums in the same order)."""
-    out = np.empty_like(f, dtype=float)
-    out[:, 0] = 0.0
-    np.cumsum((f[:, 1:] + f[:, :-1]) * (0.5 * ds), axis=1, out=out[:, 1:])
+    alpha = np.asarray(load_factors, dtype=float)
+    shared, out = {}, []
+    for problem, options in designs:
+        beam, loads = problem.beam, problem.loads
+        key = (beam.length, options.sections, loads.tip_force)
+        if key not in shared:
+            shared[key] = _geometry(problem, options.sections)
+        q, unit_dx, unit_dy = shared[key]
+        form = formulations.make(problem, options)
+        scale = alpha * form.secant_compliance(np.abs(alpha * q))
+        fx, fy = loads.tip_force
+        deflection = (scale * unit_dx * fx + scale * unit_dy * fy) / np.hypot(fx, fy)
+        load = alpha * loads.tip_force_magnitude
+        per_shear = loads.tip_force_magnitude / q  # load per |Q|: 1 for a transverse tip force
+        first, full = form.first_onset * per_shear, form.extras["q_full"] * per_shear
+        out.append(Measures(alpha, load, deflection, float(first), float(full),
+                            initial_stiffness(load, deflection, first)))
     return out
+
+
+def _geometry(problem, sections: int) -> tuple[float, float, float]:
+    """|Q| (N) at load factor 1, the same at every section, and the tip displacements (mm) per unit α·S:
+    ∫ −sin θ0 ∫M and ∫ cos θ0 ∫M by the trapezoid rule (layerjam.statics.cumulative)."""
+    from ..statics import centre_line, cumulative, internal_forces
+
+    s = np.linspace(0.0, problem.beam.length, sections)
+    theta0 = problem.beam.theta0(s)
+    x0, y0 = centre_line(s, theta0)
+    _, Q, M = internal_forces(s, theta0, x0, y0, problem.loads, 1.0, None)
+    rot = cumulative(M, s)
+    return float(np.abs(Q[0])), float(-cumulative(np.sin(theta0) * rot, s)[-1]), float(
+        cumulative(np.cos(theta0) * rot, s)[-1])

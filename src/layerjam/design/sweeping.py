@@ -24,11 +24,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError, LayerjamError
+from ..errors import InputError
 from ..units import to_core
 from . import params as P
-from .metrics import METRICS, metrics, result_row
 from .ranking import pareto, rank
+from .sweep_tasks import execute
 
 DEFAULT_DENSITY = 1380.0  # kg/m³, rigid PVC sheets (the paper's experiment)
 FAST_CHUNK, SLOW_CHUNK = 500, 4  # designs per task; fixed so that results never depend on the workers
@@ -142,44 +142,6 @@ def parse_require(texts) -> list[tuple[str, str, float]]:
     return out
 
 
-# -- one task: a chunk of designs ---------------------------------------------------------------------------
-def run_chunk(payload) -> list[dict]:
-    """Rows of a chunk of designs: payload = (problem, model spec, [solver] keys, at_deflection, density,
-    [(design id, values), ...]) or its cloudpickle bytes. Every design is planned as `layerjam run` plans its
-    case (layerjam.planner) and solved by that plan; `trusted` and `model` say what the plan and its verdict are."""
-    if isinstance(payload, bytes):
-        import cloudpickle
-
-        payload = cloudpickle.loads(payload)
-    problem, spec, solver, at_deflection, density, chunk = payload
-    from ..cljm.batch import applies, curve
-    from ..planner import plan, solve_plan
-
-    rows, steps = [], {}
-    for design_id, values in chunk:
-        row = {"design": design_id, **{P.column(k): v for k, v in values.items()}}
-        try:
-            trial = P.apply(problem, values)
-            planned = plan(trial, spec, solver)
-            if applies(trial, planned.model, planned.options):
-                key = repr(planned.options)
-                if key not in steps:  # the landed load factors: the same for every design of this kind
-                    steps[key] = solve_plan(dataclasses.replace(planned, problem=problem)).load_factor
-                row.update(metrics(curve(trial, planned.options, steps[key]), trial, None, at_deflection, density))
-                row["trusted"] = planned.covers_path
-            else:
-                result = solve_plan(planned)
-                row.update(result_row(result, trial, at_deflection, density))
-                row["trusted"] = bool(result.trusted)
-            row["model"] = planned.label
-            row["error"] = ""
-        except LayerjamError as exc:
-            row.update({k: math.nan for k in METRICS})
-            row.update(trusted=False, model="", error=str(exc))
-        rows.append(row)
-    return rows
-
-
 # -- the sweep ----------------------------------------------------------------------------------------------
 def sweep(problem, vary, model: str | None = None, options=None, samples: int | None = None, seed: int = 0,
           require=(), workers: int | None = None, scheduler: str | None = None, resume: bool = False,
@@ -224,7 +186,7 @@ def sweep(problem, vary, model: str | None = None, options=None, samples: int | 
     started = time.perf_counter()
     bar = _bar(len(todo), len(done), progress)
     try:
-        for rows in _execute(payloads, workers, scheduler):
+        for rows in execute(payloads, workers, scheduler):
             if state:
                 state.append(rows)
             for r in rows:
@@ -302,57 +264,6 @@ def _plain(v):
     if isinstance(v, np.floating):
         return float(v)
     return v
-
-
-def _execute(payloads, workers, scheduler):
-    """Yield the rows of each payload as they finish: serially, on local processes or on Dask."""
-    if not payloads:
-        return
-    if scheduler:
-        yield from _dask(payloads, workers, scheduler)
-        return
-    workers = (os.cpu_count() or 1) if workers is None else int(workers)
-    if workers <= 1 or len(payloads) == 1:
-        for p in payloads:
-            yield run_chunk(p)
-        return
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-
-    import cloudpickle
-
-    with ProcessPoolExecutor(max_workers=min(workers, len(payloads)),
-                             mp_context=multiprocessing.get_context("spawn")) as pool:
-        futures = [pool.submit(run_chunk, cloudpickle.dumps(p)) for p in payloads]
-        try:
-            for f in as_completed(futures):
-                yield f.result()
-        finally:
-            for f in futures:
-                f.cancel()
-
-
-def _dask(payloads, workers, scheduler):
-    from distributed import Client, LocalCluster, as_completed
-
-    cluster = None
-    if scheduler == "local":
-        cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
-                               dashboard_address=":0")
-        client = Client(cluster)
-    else:
-        try:
-            client = Client(scheduler, timeout="20s")
-        except OSError as exc:
-            raise InputError("--scheduler", f"cannot reach the Dask scheduler at {scheduler!r} ({exc})") from None
-    try:
-        futures = client.map(run_chunk, payloads, pure=False)
-        for f in as_completed(futures):
-            yield f.result()
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
 
 
 def _bar(total: int, initial: int, show: bool):
