@@ -1,74 +1,190 @@
-"""Benchmarks of layerjam fit and sweep, printed side by side (run with OPENBLAS_NUM_THREADS=1).
+"""Benchmarks of layerjam sweep and fit: this checkout against another one (default: the `main` worktree of this
+repository), side by side in one run, each measurement in a fresh process with one BLAS thread.
 
-- a two-parameter fit (E, μ) of the paper's FEA case (n = 10, to 4.6 N) with the finite-n continuum variant and
-  with `layers` (n = 25 for the layer-wise fit), data from the other model with 1 % noise;
-- a sweep of 10⁴ designs (finite-n continuum, small geometry, curve to the case's load): designs per minute with
-  1 and 2 local worker processes.
+- sweep, continuum model: `cljm` in small geometry on the paper's FEA cantilever (n = 10 base), a grid of
+  pressure × height × layers (`--designs`, default 2·10⁴), with 1 and 2 local worker processes;
+- sweep, layer-wise model: `layers` in small geometry, n ≤ 20 (`--layers-designs`, default 40), 1 and 2 workers;
+- fit, layer-wise model: E and μ of the FEA case with n = 25 from 23 points to 4.6 N made by the finite-n
+  continuum variant with 1 % noise, `layers` in small geometry.
+
+Printed: time, designs per minute, the 2-worker / 1-worker ratio, this / other ratio, and whether the tables
+agree (2 workers against 1 exactly; this checkout against the other to a relative 1e-9).
+Run: python benchmarks/bench_design.py [--against OTHER/src] [--designs N] [--layers-designs N] [--only sweep|fit]
 """
 
 from __future__ import annotations
 
-import dataclasses
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
 import time
+from pathlib import Path
 
-import numpy as np
-
-import layerjam as lj
-from layerjam.design.data import from_arrays
-from layerjam.design.fitting import fit
+HERE = Path(__file__).resolve().parents[1] / "src"
 
 
-def synthetic(beam, loads, model, seed=1):
-    top = float(loads.max())
-    problem = lj.Problem(beam=beam, pressure=0.1, loads=lj.Loads(tip_force=(0, -top)),
-                         profile_load_factors=tuple(loads / top))
-    r = lj.solve(problem, "layers") if model == "layers" else lj.solve(problem, "cljm", _finite_n())
-    d = np.array([r.tip_deflection[np.flatnonzero(r.load_factor == a)[0]] for a in loads / top])
-    return d * (1 + 0.01 * np.random.default_rng(seed).standard_normal(d.size))
+def base_problem(layers=10):
+    import layerjam as lj
+
+    return lj.Problem(beam=lj.Beam(length=40, width=20, height=5, layers=layers, youngs_modulus=300, friction=0.5),
+                      pressure=0.1, loads=lj.Loads(tip_force=(0, -4)))
 
 
-def _finite_n():
-    from layerjam.cljm import CljmOptions
-
-    return CljmOptions(formulation="consistent", discrete_layers=True, geometry="small")
-
-
-def bench_fit():
-    rows = []
-    for n, data_model, fit_model in ((10, "layers", "cljm:consistent+discrete_layers=true+geometry=small"),
-                                     (25, "cljm", "layers")):
-        beam = lj.Beam(length=40, width=20, height=5, layers=n, youngs_modulus=300, friction=0.5)
-        loads = np.linspace(0.2, 4.6, 23)
-        d = synthetic(beam, loads, data_model)
-        start = lj.Problem(beam=dataclasses.replace(beam, youngs_modulus=400, friction=0.7), pressure=0.1,
-                           loads=lj.Loads(tip_force=(0, -4)))
-        t = time.perf_counter()
-        res = fit(start, from_arrays(loads, d), model=fit_model)
-        elapsed = time.perf_counter() - t
-        e, mu = res.parameters["youngs_modulus"]["value"], res.parameters["friction"]["value"]
-        rows.append((fit_model, n, elapsed, res.evaluations, e, mu))
-    print(f"{'fit model':<52} {'n':>3} {'time s':>8} {'evals':>6} {'E MPa':>8} {'mu':>7}")
-    for model, n, t, ev, e, mu in rows:
-        print(f"{model:<52} {n:>3} {t:>8.3f} {ev:>6} {e:>8.2f} {mu:>7.4f}")
+def grid(count: int) -> dict:
+    """pressure × height × layers with about `count` designs."""
+    layers = 20
+    side = max(1, round((count / layers) ** 0.5))
+    return {"pressure": f"20kPa:90kPa:{side}", "height": f"2mm:8mm:{max(1, count // (layers * side))}",
+            "layers": ",".join(str(n) for n in range(4, 4 + 2 * layers, 2))}
 
 
-def bench_sweep(count=10_000):
-    problem = lj.Problem(beam=lj.Beam(length=40, width=20, height=5, layers=10, youngs_modulus=300,
-                                      friction=0.5), pressure=0.1, loads=lj.Loads(tip_force=(0, -4)))
-    side = int(round(count ** 0.5))
-    vary = {"pressure": f"20kPa:90kPa:{side}", "height": f"2mm:8mm:{count // side}"}
-    out = {}
-    for workers in (1, 2):
-        t = time.perf_counter()
-        table = lj.sweep(problem, vary, workers=workers)
-        out[workers] = (len(table), time.perf_counter() - t, table)
-    base = out[1][2]
-    print(f"{'sweep workers':<14} {'designs':>8} {'time s':>8} {'designs/min':>12} {'speed-up':>9} {'same table':>11}")
-    for w, (n, t, table) in out.items():
-        same = table.equals(base)
-        print(f"{w:<14} {n:>8} {t:>8.2f} {n / t * 60:>12.3g} {out[1][1] / t:>9.2f} {str(same):>11}")
+def measure_sweep(kind: str, count: int, workers: int, table_path: str) -> dict:
+    import layerjam as lj
+
+    if kind == "cljm":
+        vary = grid(count)
+    else:
+        per = max(1, count // 5)
+        vary = {"layers": "4,8,12,16,20", "pressure": f"40kPa:100kPa:{per}"}
+    problem = base_problem()
+    started = time.perf_counter()
+    table = lj.sweep(problem, vary, model=kind, options={"geometry": "small"}, workers=workers)
+    elapsed = time.perf_counter() - started
+    table.to_pickle(table_path)
+    return {"designs": len(table), "time_s": elapsed, "errors": int((table["error"] != "").sum())}
+
+
+def measure_fit() -> dict:
+    import dataclasses
+
+    import numpy as np
+
+    import layerjam as lj
+    from layerjam.design.data import from_arrays
+    from layerjam.design.fitting import fit
+
+    beam = lj.Beam(length=40, width=20, height=5, layers=25, youngs_modulus=300, friction=0.5)
+    loads = np.linspace(0.2, 4.6, 23)
+    truth = lj.Problem(beam=beam, pressure=0.1, loads=lj.Loads(tip_force=(0, -4.6)),
+                       profile_load_factors=tuple(loads / 4.6))
+    r = lj.solve(truth, "cljm", {"geometry": "small"})
+    d = np.array([r.deflection[np.flatnonzero(r.load_factor == a)[0]] for a in loads / 4.6])
+    d = d * (1 + 0.01 * np.random.default_rng(1).standard_normal(d.size))
+    start = lj.Problem(beam=dataclasses.replace(beam, youngs_modulus=400, friction=0.7), pressure=0.1,
+                       loads=lj.Loads(tip_force=(0, -4)))
+    started = time.perf_counter()
+    res = fit(start, from_arrays(loads, d), model="layers:geometry=small")
+    return {"time_s": time.perf_counter() - started, "evaluations": res.evaluations,
+            "E": res.parameters["youngs_modulus"]["value"], "mu": res.parameters["friction"]["value"]}
+
+
+def run(src: Path, *args) -> dict:
+    """One measurement in a fresh process importing layerjam from `src`."""
+    env = {**os.environ, "PYTHONPATH": str(src), "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1",
+           "MKL_NUM_THREADS": "1"}
+    proc = subprocess.run([sys.executable, __file__, "--measure", *map(str, args)], env=env, capture_output=True,
+                          text=True, check=False)
+    if proc.returncode != 0:
+        raise SystemExit(f"measurement {args} with {src} failed:\n{proc.stderr}")
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def same_tables(a_path: str, b_path: str, rtol: float) -> str:
+    """'exact', 'within 1e-9' or what differs."""
+    import numpy as np
+    import pandas as pd
+
+    a, b = pd.read_pickle(a_path), pd.read_pickle(b_path)
+    if list(a.columns) != list(b.columns) or len(a) != len(b):
+        return f"columns or rows differ ({len(a)} × {len(a.columns)} against {len(b)} × {len(b.columns)})"
+    if a.equals(b):
+        return "exact"
+    worst = 0.0
+    for c in a.columns:
+        if a[c].dtype.kind in "fi" and b[c].dtype.kind in "fi":
+            x, y = a[c].to_numpy(dtype=float), b[c].to_numpy(dtype=float)
+            both = np.isnan(x) & np.isnan(y)
+            diff = np.abs(x - y) / np.maximum(np.maximum(np.abs(x), np.abs(y)), 1e-300)
+            worst = max(worst, float(np.max(np.where(both, 0.0, diff), initial=0.0)))
+        elif not a[c].equals(b[c]):
+            return f"column {c} differs"
+    return f"within {rtol:g} (max {worst:.1e})" if worst <= rtol else f"differs by {worst:.1e} relative"
+
+
+def other_checkout() -> Path | None:
+    """src of the worktree of branch main of this repository, if there is one."""
+    try:
+        text = subprocess.run(["git", "-C", str(HERE), "worktree", "list", "--porcelain"], capture_output=True,
+                              text=True, check=True).stdout
+    except (OSError, subprocess.CalledProcessError):
+        return None
+    for block in text.split("\n\n"):
+        lines = dict(line.split(" ", 1) for line in block.splitlines() if " " in line)
+        if lines.get("branch") == "refs/heads/main":
+            return Path(lines["worktree"]) / "src"
+    return None
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--against", type=Path, default=None, help="src folder of the other checkout")
+    parser.add_argument("--designs", type=int, default=20_000)
+    parser.add_argument("--layers-designs", type=int, default=40)
+    parser.add_argument("--only", choices=("sweep", "fit"), default=None)
+    parser.add_argument("--measure", nargs="+", default=None, help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.measure:
+        kind, *rest = args.measure
+        out = measure_fit() if kind == "fit" else measure_sweep(kind, int(rest[0]), int(rest[1]), rest[2])
+        print(json.dumps(out))
+        return
+    other = args.against or other_checkout()
+    codes = [("this", HERE)] + ([("other", other)] if other and other.resolve() != HERE else [])
+    print(f"this: {HERE}\nother: {other if len(codes) > 1 else 'none'}\n")
+    if args.only != "fit":
+        _sweeps(codes, args)
+    if args.only != "sweep":
+        _fit(codes)
+
+
+def _sweeps(codes, args) -> None:
+    print(f"{'sweep':<8} {'code':<6} {'workers':>7} {'designs':>8} {'time s':>8} {'designs/min':>12} "
+          f"{'2w/1w':>6} {'this/other':>10}  tables")
+    with tempfile.TemporaryDirectory() as tmp:
+        for kind, count in (("cljm", args.designs), ("layers", args.layers_designs)):
+            rows = {}
+            for workers in (1, 2):
+                for name, src in codes:
+                    path = f"{tmp}/{kind}-{name}-{workers}.pkl"
+                    rows[name, workers] = (run(src, kind, count, workers, path), path)
+            for name, _ in codes:
+                for workers in (1, 2):
+                    m, path = rows[name, workers]
+                    rate = m["designs"] / m["time_s"] * 60
+                    scaling = rows[name, 1][0]["time_s"] / m["time_s"] if workers == 2 else float("nan")
+                    versus = (rows["other", workers][0]["time_s"] / m["time_s"]
+                              if name == "this" and ("other", workers) in rows else float("nan"))
+                    check = (same_tables(rows[name, 1][1], path, 0.0) + " vs 1 worker" if workers == 2 else
+                             same_tables(rows["other", 1][1], path, 1e-9) + " vs other" if name == "this" and
+                             ("other", 1) in rows else "")
+                    print(f"{kind:<8} {name:<6} {workers:>7} {m['designs']:>8} {m['time_s']:>8.2f} {rate:>12.4g} "
+                          f"{scaling:>6.2f} {versus:>10.2f}  {check}" + (f" ({m['errors']} errors)" if m["errors"]
+                                                                          else ""))
+    print()
+
+
+def _fit(codes) -> None:
+    print(f"{'fit (layers, n = 25, small geometry)':<38} {'code':<6} {'time s':>8} {'evaluations':>11} "
+          f"{'E MPa':>8} {'mu':>7} {'this/other':>10}")
+    out = {name: run(src, "fit") for name, src in codes}
+    for name, m in out.items():
+        versus = out["other"]["time_s"] / m["time_s"] if name == "this" and "other" in out else float("nan")
+        print(f"{'':<38} {name:<6} {m['time_s']:>8.2f} {m['evaluations']:>11} {m['E']:>8.2f} {m['mu']:>7.4f} "
+              f"{versus:>10.2f}")
 
 
 if __name__ == "__main__":
-    bench_fit()
-    bench_sweep()
+    main()

@@ -138,8 +138,11 @@ def fit(problem: Problem, data, params=("youngs_modulus", "friction"), model: st
     `bounds`: {key: (low, high)} in core units. `loss`: least_squares' loss; `f_scale` (mm, default 2 % of the
     largest measured deflection) is where a robust loss starts to discount residuals. The global stage screens
     the data-based start, starts across the slip boundary, the case's values and `restarts` Latin-hypercube
-    points (default 2 per parameter with a data-based start, else 6); the best `refine` are refined and the
-    lowest cost wins. `noise` (mm): the measurement noise for the verdict (default: estimated from the data).
+    points (default 2 per parameter with a data-based start, else 6). The data-based start is refined first; if
+    the verdict finds it not adequate, every start is screened and the best `refine` (the data-based one
+    included) are refined in order of their cost until one is adequate; the lowest cost wins. Each point is
+    solved once.
+    `noise` (mm): the measurement noise for the verdict (default: estimated from the data).
     """
     from scipy.optimize import least_squares
 
@@ -182,29 +185,49 @@ def fit(problem: Problem, data, params=("youngs_modulus", "friction"), model: st
     weights = 1.0 / (np.maximum(np.abs(measured_d), RELATIVE_FLOOR * scale) if weighting == "relative"
                      else np.full(measured_d.size, scale))
 
+    solved = {}  # x (bytes) -> model − measured (mm), or None where the model could not solve it
+
     def evaluate(x):
-        counter["n"] += 1
-        try:
-            trial = P.apply(problem, dict(zip(names, x * center, strict=True)))
-            return model_residuals(trial, sets, measured, spec, False) * weights
-        except (SolverError, InputError) as exc:
-            counter["failed"] += 1
-            counter["last"] = str(exc)
-            # outside what the model can solve: a large, smooth penalty pushes the fit back
-            return np.full(measured.points, 10.0)
+        key = x.tobytes()
+        if key not in solved:  # least_squares starts where the screen has been: one model call per point
+            counter["n"] += 1
+            try:
+                trial = P.apply(problem, dict(zip(names, x * center, strict=True)))
+                solved[key] = model_residuals(trial, sets, measured, spec, False)
+            except (SolverError, InputError) as exc:
+                counter["failed"] += 1
+                counter["last"] = str(exc)
+                solved[key] = None
+        # outside what the model can solve: a large, smooth penalty pushes the fit back
+        return np.full(measured.points, 10.0) if solved[key] is None else solved[key] * weights
+
+    def refined(x0):
+        return least_squares(evaluate, x0, bounds=(lo / center, hi / center), loss=loss,
+                             f_scale=f_scale / scale if f_scale is not None else 0.02, diff_step=1e-4,
+                             x_scale=1.0, max_nfev=100 * len(names))
+
+    def adequate(fit) -> bool:
+        best = solved.get(fit.x.tobytes())
+        return best is not None and bool(verdict(measured, best, weights, noise)["adequate"])
 
     starts_x = candidates(names, center, starts, lo, hi, restarts)
-    costs = [float(np.sum(evaluate(c) ** 2)) for c in starts_x]
-    res = None
-    for i in np.argsort(costs, kind="stable")[:max(refine, 1)]:
-        trial = least_squares(evaluate, starts_x[i], bounds=(lo / center, hi / center), loss=loss,
-                              f_scale=f_scale / scale if f_scale is not None else 0.02, diff_step=1e-4,
-                              x_scale=1.0, max_nfev=100 * len(names))
-        if res is None or trial.cost < res.cost * (1 - 1e-9):
-            res = trial
+    res = refined(starts_x[0])  # from the data-based start: where that is adequate, no global stage is needed
+    screened, tried = 1, 1
+    if not adequate(res):
+        screened = len(starts_x)
+        costs = [float(np.sum(evaluate(c) ** 2)) for c in starts_x]
+        for i in [i for i in np.argsort(costs, kind="stable") if i != 0][:max(refine, 1) - 1]:
+            trial = refined(starts_x[i])
+            tried += 1
+            if trial.cost < res.cost * (1 - 1e-9):
+                res = trial
+            if adequate(res):
+                break  # the model describes the data to within their noise: the other starts are not needed
     values = res.x * center
     fitted = P.apply(problem, dict(zip(names, values, strict=True)))
-    r = model_residuals(fitted, sets, measured, spec, False)
+    r = solved.get(res.x.tobytes())
+    if r is None:  # not solved at the solution: the model's own error says why
+        r = model_residuals(fitted, sets, measured, spec, False)
     curves = model_residuals(fitted, sets, measured, spec, True, DRAWN)[1]
     try:
         start_curves = model_residuals(problem, sets, measured, spec, True, DRAWN)[1]
@@ -215,8 +238,8 @@ def fit(problem: Problem, data, params=("youngs_modulus", "friction"), model: st
         stats[n]["start"] = float(case_value)
         stats[n]["bounds"] = [lo_n if math.isfinite(lo_n) else None, hi_n if math.isfinite(hi_n) else None]
         stats[n]["estimated_start"] = float(s0) if n in estimated else None
-    notes = [f"model: {spec[2]}"] + notes + [f"{len(starts_x)} starts screened, {min(max(refine, 1), len(starts_x))} "
-                                             "refined"]
+    notes = [f"model: {spec[2]}"] + notes + [f"{tried} start{'s' if tried > 1 else ''} refined" + (
+        f" of {screened} screened" if screened > 1 else " (the data-based start was adequate)")]
     if counter["failed"]:
         notes.append(f"{counter['failed']} trial evaluations could not be solved (last: {counter['last']})")
     judged = verdict(measured, r, weights, noise)

@@ -18,18 +18,20 @@ from .metrics import METRICS, metrics, result_row
 
 
 def run_chunk(payload) -> list[dict]:
-    """Rows of a chunk of designs: payload = (problem, model spec, [solver] keys, at_deflection, density,
-    [(design id, values), ...]) or its cloudpickle bytes. Every design is planned as `layerjam run` plans its
-    case (layerjam.planner) and solved by that plan; `trusted` and `model` say what the plan and its verdict are."""
+    """Rows of a chunk of designs: payload = (problem, model spec, [solver] keys, at_deflection, density, landed,
+    [(design id, values), ...]) or its cloudpickle bytes; `landed` maps the repr of a plan's options to the load
+    factors the continuum solver lands on with them (the same for every design the batch path covers). Every
+    design is planned as `layerjam run` plans its case (layerjam.planner) and solved by that plan; `trusted` and
+    `model` say what the plan and its verdict are."""
     if isinstance(payload, bytes):
         import cloudpickle
 
         payload = cloudpickle.loads(payload)
-    problem, spec, solver, at_deflection, density, chunk = payload
+    problem, spec, solver, at_deflection, density, landed, chunk = payload
     from ..cljm.batch import applies
     from ..planner import plan, solve_plan
 
-    rows, batched, steps = [], {}, {}
+    rows, batched, steps = [], {}, dict(landed)
     for design_id, values in chunk:
         row = {"design": design_id, **{P.column(k): v for k, v in values.items()}}
         rows.append(row)

@@ -162,7 +162,7 @@ def sweep(problem, vary, model: str | None = None, options=None, samples: int | 
     import pandas as pd
 
     from ..cljm.batch import applies
-    from ..planner import plan
+    from ..planner import plan, solve_plan
 
     axes = [v if isinstance(v, Axis) else parse_vary(f"{k}={_spec_text(v)}") for k, v in dict(vary).items()]
     if not axes:
@@ -179,10 +179,11 @@ def sweep(problem, vary, model: str | None = None, options=None, samples: int | 
     state = _State(out, _fingerprint(base, spec, solver, todo, at_deflection, density)) if out else None
     done = state.load(resume) if state else {}
     pending = [(i, d) for i, d in enumerate(todo) if i not in done]
-    fast = applies(base, planned.model, planned.options)  # sets the chunk size only; each design is planned again
+    fast = applies(base, planned.model, planned.options)  # the chunk size; each design is planned again
     size = FAST_CHUNK if fast else SLOW_CHUNK
     chunks = [pending[k:k + size] for k in range(0, len(pending), size)]
-    payloads = [(base, spec, solver, at_deflection, density, c) for c in chunks]
+    landed = {repr(planned.options): solve_plan(planned).load_factor} if fast and chunks else {}
+    payloads = [(base, spec, solver, at_deflection, density, landed, c) for c in chunks]
     started = time.perf_counter()
     bar = _bar(len(todo), len(done), progress)
     try:
