@@ -62,8 +62,8 @@ def test_one_batch_of_several_lengths_forces_and_heights_equals_single_runs():
 
 def test_slow_rows_equal_single_runs_with_cycle_energy():
     cycle = lj.Problem(beam=BASE.beam, pressure=0.1, loads=BASE.loads, path=(0, 1, -1, 1))
-    options = CljmOptions(formulation="finite_n", geometry="small")  # a cycle: solved design by design
-    table = lj.sweep(cycle, {"friction": "0.4,0.6"}, model="cljm:formulation=finite_n+geometry=small", workers=1,
+    options = CljmOptions(formulation="continuum", geometry="small")  # a cycle: solved design by design
+    table = lj.sweep(cycle, {"friction": "0.4,0.6"}, model="cljm:formulation=continuum+geometry=small", workers=1,
                      at_deflection=1.0)
     for _, row in table.iterrows():
         r = lj.solve(P.apply(cycle, {"friction": row["friction"]}), "cljm", options)
