@@ -13,6 +13,8 @@ from collections.abc import Callable
 RUNNING_AT_ONCE = 2
 #: finished jobs kept for the page to collect
 KEPT = 64
+#: seconds `Jobs.cancel_all` waits for the cancelled jobs to stop
+STOP_WAIT = 5.0
 
 
 class Cancelled(Exception):
@@ -94,9 +96,15 @@ class Jobs:
     def get(self, job_id: str) -> Job | None:
         return self.jobs.get(job_id)
 
-    def cancel_all(self) -> None:
-        for job in list(self.jobs.values()):
+    def cancel_all(self, wait: float = STOP_WAIT) -> None:
+        """Cancel every job and wait up to `wait` s for the running ones to stop (a CalculiX solve ends its ccx at
+        its next progress report, within about a second: the server's daemon threads would not get to it)."""
+        jobs = list(self.jobs.values())
+        for job in jobs:
             job.cancel()
+        deadline = time.perf_counter() + wait
+        for job in jobs:
+            job.finished.wait(max(0.0, deadline - time.perf_counter()))
 
 
 class PathProgress:
