@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import stat
 from pathlib import Path
 
@@ -157,3 +158,32 @@ def test_stopped_run_carries_its_curve(tmp_path, monkeypatch):
     with pytest.raises(SolverError, match="increment size smaller than minimum") as caught:
         solve(fixture_problem(), FIXTURE_OPTIONS)
     np.testing.assert_allclose(caught.value.partial.load_factor, [0, 0.25, 0.5, 0.75])
+
+
+def test_whole_increments_of_a_run_stopped_at_any_moment():
+    """The .dat of a killed ccx cut before the increment it was writing: at any cut inside the last increment
+    (load factor 1.0, its stress table last) the curve ends at 0.75; the whole file is kept whole."""
+    text = (DATA / "two_layers.dat").read_text()
+    d = deck.write(fixture_problem(), FIXTURE_OPTIONS)
+    last = text.rindex("\n", 0, text.index("and time  0.2000000E+01")) + 1
+    assert runner.whole_increments(text) == text
+    for cut in (last, last + 1, last + 500, len(text) - 40, len(text.rstrip()) - 1):
+        kept = runner.whole_increments(text[:cut])
+        assert kept == text[:last], cut
+        np.testing.assert_allclose(parse.parse(kept, d).load_factor, [0, 0.25, 0.5, 0.75])
+    contact_last = text[:text.index(" stresses", last)]  # the contact table of 2.0 may be cut anywhere: dropped
+    assert runner.whole_increments(contact_last) == text[:last]
+    assert runner.whole_increments(text[:text.index("and time  0.5000000E+00")]) == ""  # nothing to compare
+
+
+def test_time_limit_keeps_the_curve_written_so_far(tmp_path, monkeypatch):
+    """A ccx stopped by `solver.time_limit` after writing three load increments and part of the fourth: a
+    SolverError naming the limit whose partial result is the curve to load factor 0.75."""
+    text = (DATA / "two_layers.dat").read_text()
+    (tmp_path / "partial.dat").write_text(text[:text.index("and time  0.2000000E+01") + 300])
+    fake = _script(tmp_path, f'cp {tmp_path / "partial.dat"} layerjam.dat\nsleep 30\n')
+    monkeypatch.setenv("LAYERJAM_CCX", str(fake))
+    with pytest.raises(SolverError, match="time limit of 1 s") as caught:
+        solve(fixture_problem(), dataclasses.replace(FIXTURE_OPTIONS, time_limit=1.0))
+    np.testing.assert_allclose(caught.value.partial.load_factor, [0, 0.25, 0.5, 0.75])
+    assert caught.value.load_factor == 0.75

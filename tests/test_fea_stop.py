@@ -3,6 +3,7 @@ that raises, the explorer's cancel) and on the time limit, and its work folder i
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import signal
@@ -13,6 +14,7 @@ import textwrap
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import layerjam as lj
@@ -151,3 +153,42 @@ def test_end_kills_what_ignores_sigterm():
     done.wait()
     runner.end(done)
     assert done.returncode == 0
+
+
+TIME_LIMITED = """
+[beam]
+length = "40 mm"
+width = "20 mm"
+height = "2 mm"
+layers = 4
+youngs_modulus = "300 MPa"
+friction = 0.5
+[load]
+pressure = "0.1 MPa"
+tip_force = ["0 N", "-2 N"]
+[solver]
+model = "calculix"
+mesh_size = "2 mm"
+max_increment = 0.005
+time_limit = 4
+[output]
+figures = false
+"""
+
+
+def test_run_stopped_by_the_time_limit_writes_its_curve(tmp_path, capsys):
+    """`layerjam run` of a ccx run of 200 increments (about 20 s) under a 4 s limit: exit code 3, the curve up to
+    the stop in curve.csv (the stuck branch: deflection proportional to the load), summary.json partial with the
+    reason."""
+    from layerjam.cli import main
+
+    case = tmp_path / "case.toml"
+    case.write_text(TIME_LIMITED, encoding="utf-8")
+    code = main(["run", str(case), "--out", str(tmp_path / "out")])
+    assert code == 3 and "time limit of 4 s" in capsys.readouterr().err
+    curve = np.genfromtxt(tmp_path / "out" / "curve.csv", delimiter=",", names=True)
+    load, deflection = curve["load_N"], curve["deflection_mm"]
+    assert len(load) >= 3 and load[0] == 0 and np.all(np.diff(load) > 0) and load[-1] < 2.0
+    np.testing.assert_allclose(deflection[1:] / load[1:], deflection[1] / load[1], rtol=1e-3)
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert summary["partial"] is True and any("time limit" in flag for flag in summary["flags"])
