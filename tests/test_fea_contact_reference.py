@@ -1,6 +1,7 @@
 """CalculiX as a reference in which the contact pressure emerges (issue 21): two-sheet stacks against closed forms
-in small deflection and against the elastica in NLGEOM, the bag's film over the stepped free end, and the contact
-pressure output against the curvature law where the stack bends most (needs ccx)."""
+in small deflection and against the elastica in NLGEOM, the bag's film over the stepped free end, the contact
+pressure output against the curvature law where the stack bends most and the report's contact-law verdict (needs
+ccx)."""
 
 from __future__ import annotations
 
@@ -11,8 +12,8 @@ import pytest
 
 import layerjam as lj
 from elastica import continued
+from layerjam import validate_contact
 from layerjam.fea import FeaOptions, deck, solve
-from layerjam.layers import LayersOptions
 
 pytestmark = [pytest.mark.ccx, pytest.mark.skipif(
     shutil.which("ccx") is None and shutil.which("ccx_2.20") is None,
@@ -66,24 +67,44 @@ def test_jammed_pair_is_the_solid_elastica():
     np.testing.assert_allclose(cp["pressure"][0, 0, 1:-1], problem.pressure, rtol=1e-3)
 
 
-def test_four_sheets_past_slip_follow_the_curvature_law():
-    """The paper's FEA case with four sheets in NLGEOM under displacement control to 4.2 N (past the first slip,
-    most of the interfaces slipping): the tip deflection within 2 % of the layer-wise model with the curvature law
-    (measured −0.8 %) and at least 4 % below the vacuum law's (measured −6.7 %; the laws differ by 6.4 %); the
-    contact pressure along s = 4–16 mm exceeds p as the curvature law's p_k does (mean excess within 40 % of the
-    law's; with the pressure not emerging the excess would be 0). About 35 s."""
-    problem = lj.paper_fea(layers=4, tip_force=4.2)
-    fe = solve(problem, FeaOptions(mesh_size=2.0, geometry="large", control="displacement"))
+@pytest.fixture(scope="module")
+def four_sheets():
+    """The contact-law verdict's CI case (`validate_contact`, quick): the paper's FEA case with four sheets in NLGEOM
+    under displacement control to 4.2 N on a 4 mm mesh (about 10 s of ccx), both laws beside it."""
+    return validate_contact.verdict(validate_contact.contact_cases(quick=True)[0])
+
+
+def test_four_sheets_past_slip_follow_the_curvature_law(four_sheets):
+    """Past the first slip, most of the interfaces slipping at 4.2 N: the tip deflection within 2 % of the
+    layer-wise model with the curvature law (measured +0.04 %; −0.8 % on a 2 mm mesh) and at least 4 % below the
+    vacuum law's (measured −6.0 %; −6.7 % on 2 mm; the laws differ by 6.4 %); the contact pressure along s = 4–16 mm
+    exceeds p as the curvature law's p_k does (mean excess within 40 % of the law's; with the pressure not emerging
+    the excess would be 0)."""
+    problem, fe, laws = four_sheets.case.problem, four_sheets.comparison.fe, four_sheets.comparison.laws
     assert fe.load[-1] == pytest.approx(4.2)
-    laws = {law: lj.solve(problem, "layers", LayersOptions(geometry="large", contact_pressure=law))
-            for law in ("vacuum", "curvature")}
     assert fe.deflection[-1] == pytest.approx(laws["curvature"].deflection[-1], rel=0.02)
     assert fe.deflection[-1] < 0.96 * laws["vacuum"].deflection[-1]
     cp = fe.extras["contact_pressure"]
     near = (cp["s"] >= 4) & (cp["s"] <= 16)
     curvature = laws["curvature"]
-    law = np.array([np.interp(cp["s"][near], curvature.s, pk) for pk in curvature.extras["pressure"][-1]])
+    k = int(np.argmin(abs(curvature.load - fe.load[-1])))
+    law = np.array([np.interp(cp["s"][near], curvature.s, pk) for pk in curvature.extras["pressure"][k]])
     excess_fe = cp["pressure"][-1][:, near].mean() - problem.pressure
     excess_law = law.mean() - problem.pressure
     assert excess_law > 0.03 * problem.pressure
     assert excess_fe == pytest.approx(excess_law, rel=0.4)
+
+
+def test_contact_law_verdict_of_the_report(four_sheets):
+    """`layerjam validate`'s contact-law section on its CI case: the FE supports the curvature law past slip (within
+    2 %, the vacuum law off by more than 4 %), through first slip, half and full slipping of the FE's contact nodes,
+    with the pressure profiles."""
+    v = four_sheets
+    shares = [row[2] for row in v.comparison.rows]
+    assert shares[0] == 0 and 0 < min(s for s in shares if s) < 0.5 < shares[-1]
+    assert v.law == "curvature" and v.worst["curvature"] < 0.02 < 0.04 < v.worst["vacuum"]
+    stations = {row[1] for row in v.comparison.profiles}
+    assert len(v.comparison.profiles) == 3 * len(stations) and 0 not in stations
+    text = validate_contact.section_of([v])
+    assert "**Verdict: the FE reference supports the curvature law.**" in text
+    assert text.count("| 4.2 |") == 1 + len(stations)

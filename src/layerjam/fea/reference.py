@@ -18,12 +18,13 @@ import numpy as np
 from ..errors import SolverError
 from ..layers import LayersOptions
 from ..problem import Problem
+from ..result import Result
 from .options import FeaOptions
 
 #: the FE settings of the reference (2 mm elements, the film is the default free end in large geometry)
 OPTIONS = FeaOptions(mesh_size=2.0, geometry="large", control="displacement", time_limit=3600)
-#: stations (mm) of the contact-pressure profiles
-STATIONS = (2.0, 10.0, 20.0, 30.0)
+#: stations (mm) of the contact-pressure profiles (node columns of 2 and 4 mm meshes of the FEA case, off the clamp)
+STATIONS = (4.0, 12.0, 20.0, 32.0)
 
 
 @dataclass
@@ -31,13 +32,15 @@ class Comparison:
     """`rows`: (load N, FE tip deflection mm, FE share of slipping contact nodes, layers vacuum mm, layers curvature
     mm); `profiles`: (load N, station s mm, FE p_c/p mean, min, max over the interfaces, curvature law's p_k/p mean
     over the interfaces); `stopped_at` (N, the FE's last load), `error` (ccx's message, "" if the path was
-    completed), `seconds` (FE run time)."""
+    completed), `seconds` (FE run time); `fe` and `laws` (law -> Result): the solves compared."""
 
     rows: list[tuple[float, float, float, float, float]] = field(default_factory=list)
     profiles: list[tuple[float, float, float, float, float, float]] = field(default_factory=list)
     stopped_at: float = 0.0
     error: str = ""
     seconds: float = 0.0
+    fe: Result | None = None
+    laws: dict[str, Result] = field(default_factory=dict)
 
 
 def fe_reference(problem: Problem, options: FeaOptions = OPTIONS):
@@ -68,7 +71,7 @@ def compare(problem: Problem, loads: tuple[float, ...], profile_loads: tuple[flo
                                                                             for i in index})))
     laws = {law: solve(profiled, "layers", LayersOptions(geometry="large", contact_pressure=law))
             for law in ("vacuum", "curvature")}
-    out = Comparison(stopped_at=float(fe.load[-1]), error=error, seconds=seconds)
+    out = Comparison(stopped_at=float(fe.load[-1]), error=error, seconds=seconds, fe=fe, laws=laws)
     slip = fe.extras["slip_fraction"].mean(axis=1)
     for a in [a for a in loads if a < fe.load[-1] - 1e-9] + [float(fe.load[-1])]:
         share = float(slip[int(np.argmin(abs(fe.load - a)))])
