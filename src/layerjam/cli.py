@@ -16,6 +16,15 @@ from pathlib import Path
 
 import click
 
+from .cli_output import (
+    figure_options,
+    measured_overlay,
+    parse_formats,
+    print_report,
+    solve_with_progress,
+    split_models,
+    verdict_text,
+)
 from .errors import InputError, LayerjamError, SolverError
 
 EXIT_OUTPUT, EXIT_INPUT, EXIT_SOLVER, EXIT_INTERRUPTED, EXIT_TERMINATED = 1, 2, 3, 130, 143
@@ -24,48 +33,6 @@ INTERRUPTED = "layerjam: interrupted; no results were written (earlier results a
 
 class Terminated(BaseException):
     """SIGTERM, raised in the main thread so that a run stops as cleanly as on Ctrl-C."""
-
-
-def _solve(plan, label=None):
-    """Solve `plan` with a progress bar (layerjam.planner.solve_plan)."""
-    from .planner import solve_plan
-    from .progress import Progress
-
-    progress = Progress(label or plan.label, plan.problem)
-    try:
-        return solve_plan(plan, progress)
-    finally:
-        progress.close()
-
-
-def _figure_options(function):
-    """--format and --dpi of the figures."""
-    function = click.option("--dpi", type=click.IntRange(30, 1200), default=200, show_default=True,
-                            help="resolution of PNG figures")(function)
-    return click.option("--format", "formats", default="png", show_default=True,
-                        help="figure formats, comma-separated: png, svg, pdf")(function)
-
-
-def _formats(text: str) -> tuple[str, ...]:
-    from .plot import FORMATS
-
-    formats = tuple(dict.fromkeys(t.strip().lower() for t in text.split(",")))
-    if not formats or any(f not in FORMATS for f in formats):
-        raise InputError("--format", f"must list formats among {', '.join(FORMATS)} such as png,pdf, got {text!r}")
-    return formats
-
-
-def _measured(path: Path | None, results) -> tuple | None:
-    """The measured curve of --data, with the RMS difference of each result printed."""
-    if path is None:
-        return None
-    from .compare import read_measured, rms_difference
-
-    deflection, load = read_measured(path)
-    for r in results:
-        click.echo(f"{r.label or r.model}: RMS difference to {path.name} {rms_difference(r, deflection, load):.4g} mm "
-                   f"({len(load)} measured points; deflection at the measured loads)")
-    return [(f"measured ({path.name})", deflection, load)]
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
@@ -81,7 +48,7 @@ def cli():
 @click.option("--no-figures", is_flag=True, help="skip the figures")
 @click.option("--data", "data", type=click.Path(dir_okay=False, path_type=Path), default=None,
               help="a measured curve (CSV with deflection_mm and load_N columns) to overlay, with the RMS difference")
-@_figure_options
+@figure_options
 def run(case: Path, out: Path, no_figures: bool, data: Path | None, formats: str, dpi: int):
     """Solve the case file CASE and write its results into the folder OUT."""
     from .app import write_run
@@ -91,10 +58,10 @@ def run(case: Path, out: Path, no_figures: bool, data: Path | None, formats: str
 
     parsed = load_case(case)
     check_target(out)
-    kinds = _formats(formats)
+    kinds = parse_formats(formats)
     figures = parsed.output.figures and not no_figures
     try:
-        result = _solve(parsed.plan)
+        result = solve_with_progress(parsed.plan)
     except SolverError as exc:
         if exc.partial is None:
             raise
@@ -102,8 +69,8 @@ def run(case: Path, out: Path, no_figures: bool, data: Path | None, formats: str
         save(exc.partial, out, figures=False)
         click.echo(f"partial results (up to load factor {exc.load_factor:.4g}, marked partial) in {out}")
         raise
-    write_run(result, out, parsed, figures=figures, measured=_measured(data, [result]), formats=kinds, dpi=dpi)
-    _report(result, out)
+    write_run(result, out, parsed, figures=figures, measured=measured_overlay(data, [result]), formats=kinds, dpi=dpi)
+    print_report(result, out)
 
 
 @cli.command()
@@ -120,7 +87,7 @@ def run(case: Path, out: Path, no_figures: bool, data: Path | None, formats: str
 @click.option("--no-figures", is_flag=True, help="skip the figures")
 @click.option("--data", "data", type=click.Path(dir_okay=False, path_type=Path), default=None,
               help="a measured curve (CSV with deflection_mm and load_N columns) to overlay, with the RMS difference")
-@_figure_options
+@figure_options
 def compare(case: Path, specs: str | None, reference: str | None, out: Path, no_figures: bool, data: Path | None,
             formats: str, dpi: int):
     """Solve CASE with several models and compare their curves and profiles."""
@@ -132,8 +99,8 @@ def compare(case: Path, specs: str | None, reference: str | None, out: Path, no_
     from .levels import default_levels
 
     parsed = load_case(case)
-    kinds = _formats(formats)
-    tokens = _split_models(specs or DEFAULT_MODELS)
+    kinds = parse_formats(formats)
+    tokens = split_models(specs or DEFAULT_MODELS)
     check_target(out)
     levels = parsed.problem.profile_load_factors or tuple(default_levels(parsed.problem))  # solved steps
     from .progress import Progress
@@ -143,7 +110,7 @@ def compare(case: Path, specs: str | None, reference: str | None, out: Path, no_
     base = reference_of(results, reference)
     rows = deflection_table(results, levels, base)
     table = format_table(results, rows, base)
-    measured = _measured(data, results)
+    measured = measured_overlay(data, results)
     with atomic_directory(out) as work:
         for r in results:
             write_result(r, work, figures=False, prefix=f"{slug(r.label)}_")
@@ -160,39 +127,22 @@ def compare(case: Path, specs: str | None, reference: str | None, out: Path, no_
     for note in skipped + parsed.problem.caveats:
         click.echo(f"note: {note}")
     for r in results:
-        click.echo(f"{r.label}: {r.info.get('run_time_s', float('nan')):.3g} s, {_verdict(r)}" +
+        click.echo(f"{r.label}: {r.info.get('run_time_s', float('nan')):.3g} s, {verdict_text(r)}" +
                    "".join(f"\n  note: {f}" for f in r.flags))
     click.echo(f"results in {out}")
-
-
-def _verdict(result) -> str:
-    """'trusted' or 'not trusted' with the plan's reason."""
-    return ("trusted" if result.trusted else "NOT trusted") + f" ({result.info['plan']['reason']})"
-
-
-def _split_models(specs: str) -> list[str]:
-    from . import models
-
-    tokens = [t.strip() for t in specs.split(",")]
-    if not tokens or any(not t for t in tokens):
-        raise InputError("--models", f"must list models such as auto,cljm,layers,cljm:continuum, got {specs!r}")
-    for token in tokens:
-        if token != "auto":
-            models.variant_keys(token)  # an unknown model or variant is an error before anything is solved
-    return tokens
 
 
 @cli.command()
 @click.option("--out", "out", type=click.Path(file_okay=False, path_type=Path), default=Path("layerjam-demo"),
               show_default=True, help="folder for the demo's figures and tables")
-@_figure_options
+@figure_options
 def demo(out: Path, formats: str, dpi: int):
     """Run the paper's two cases (the FEA case with n = 10 and 25, the experiment) and draw them."""
     from .demo import run_demo
     from .files import check_target
 
     check_target(out)
-    click.echo(run_demo(out, _formats(formats), dpi))
+    click.echo(run_demo(out, parse_formats(formats), dpi))
 
 
 @cli.command()
@@ -359,35 +309,6 @@ def explore(case: Path | None, host: str, port: int, no_browser: bool):
     except KeyboardInterrupt:  # Ctrl-C before the server took over the signal
         pass
     click.echo("layerjam explore: stopped")
-
-
-def _report(result, out: Path) -> None:
-    from .compare import advice
-    from .levels import applied_load
-
-    name, magnitude, unit = applied_load(result.problem)
-    plan = result.info["plan"]
-    click.echo(f"model {result.model} ({result.label}), geometry {plan['geometry']}, contact law "
-               f"{plan['contact_pressure']}: {plan['reason']}")
-    click.echo(f"first slip {_load(result.first_slip)}, full slip {_load(result.full_slip)}; section law (Eq. 5-6): "
-               f"Q_slip = {result.q_slip:.4g} N, Q_max = {result.q_max:.4g} N")
-    click.echo(f"final load factor {result.load_factor[-1]:.4g}: {name} {result.load_factor[-1] * magnitude:.4g} "
-               f"{unit}, deflection at the load point {result.deflection[-1]:.5g} mm, tip displacement "
-               f"({result.tip_dx[-1]:.5g}, {result.tip_dy[-1]:.5g}) mm; {result.steps} solved steps (the "
-               f"unloaded state included), {result.info.get('run_time_s', float('nan')):.3g} s")
-    click.echo(f"regime reached: {result.regime or 'not recorded by this model'}; "
-               f"{'trusted' if result.trusted else 'NOT trusted'} by docs/VALIDATION.md")
-    hint = advice(result)
-    for note in result.problem.caveats + result.flags + ([hint] if hint else []):
-        click.echo(f"note: {note}")
-    click.echo(f"results in {out}")
-
-
-def _load(value: float) -> str:
-    """A slip load for the terminal: '3.333 N', 'never (no shear force)' or 'not reached'."""
-    if value == float("inf"):
-        return "never (no load makes a shear force)"
-    return f"{value:.4g} N" if value == value else "not reached"
 
 
 def main(argv=None) -> int:
