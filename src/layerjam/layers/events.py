@@ -146,7 +146,7 @@ def rates(run, state: np.ndarray, held: np.ndarray | None, refine: bool = False)
     if refine and not run.rate_cache[3]:
         v = run.rate_cache[1]
         stiffness = run.weight * run.kt * (state == 0)  # the tangent without FLOATING_TANGENT
-        residual = rhs - run.bulk @ v - run.slip_op_t @ (stiffness * (run.slip_op @ v))
+        residual = rhs - run.bulk_product(v) - run.slip_op_t @ (stiffness * (run.slip_op @ v))
         if norm(residual) > run.options.tolerance * norm(rhs):
             v = v + run.solve_tangent(state, residual)
         run.rate_cache = (key, v, run.slip_op @ v, True)

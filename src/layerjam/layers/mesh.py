@@ -144,21 +144,64 @@ class Mesh:
         slots = np.arange(self.m)[None, :]
         return np.hstack([self.dof(e, slots), self.dof(e + 1, slots)])
 
-    def bending_matrices(self) -> np.ndarray:
-        """(elements, 4, 4) stiffness of the shared w (all layers' own bending, n·E·b·δ³/12) on the element
-        dofs (w_a, θ_a, w_b, θ_b)."""
+    def bending_matrices(self, chord: bool = True) -> np.ndarray:
+        """(elements, 4, 4) stiffness of the shared w on the element dofs (w_a, θ_a, w_b, θ_b): the layers' own
+        bending n·E·b·δ³/12 (Hermite cubic), plus (`chord`) the stack's share of the chord mode
+        (`chord_vectors`)."""
         le = self.le[:, None, None]
         ei = self.n * self.E * self.layer_inertia
         one, two = np.ones_like(le), le
-        return ei / le**3 * np.block([[12 * one, 6 * two, -12 * one, 6 * two],
-                                      [6 * two, 4 * two**2, -6 * two, 2 * two**2],
-                                      [-12 * one, -6 * two, 12 * one, -6 * two],
-                                      [6 * two, 2 * two**2, -6 * two, 4 * two**2]])
+        own = ei / le**3 * np.block([[12 * one, 6 * two, -12 * one, 6 * two],
+                                     [6 * two, 4 * two**2, -6 * two, 2 * two**2],
+                                     [-12 * one, -6 * two, 12 * one, -6 * two],
+                                     [6 * two, 2 * two**2, -6 * two, 4 * two**2]])
+        if not chord:
+            return own
+        v = self.chord_vectors()
+        return own + 12 * self.stack_inertia_e / le**3 * v[:, :, None] * v[:, None, :]
 
-    def bulk_matrix(self) -> tuple[np.ndarray, sp.csr_matrix]:
-        """Stiffness of the layers alone (axial E·b·δ per layer, bending n·E·b·δ³/12 of the shared w):
-        (upper band, full CSR), condensed. Only the nonzero entries are assembled: 16 of the shared bending and
-        4 per sheet of its bar, per element."""
+    def chord_dofs(self) -> np.ndarray:
+        """(elements, 4) condensed dofs (w_a, θ_a, w_b, θ_b) of each element, −1 where held."""
+        e = np.arange(self.elements)
+        return np.stack([self.dof(e, self.slot_w), self.dof(e, self.slot_t), self.dof(e + 1, self.slot_w),
+                         self.dof(e + 1, self.slot_t)], axis=1)
+
+    def chord_operator(self) -> tuple[sp.csr_matrix, np.ndarray]:
+        """(V, C): V (elements × dofs) maps u to each element's v·w_e (`chord_vectors`), C = 12·E·Σb·δ·y_i²/l_e³
+        (N/mm), so that the stack's share of the chord mode is Vᵀ·C·V (condensed dofs)."""
+        cols = self.chord_dofs()
+        rows = np.repeat(np.arange(self.elements)[:, None], 4, axis=1)
+        keep = cols >= 0
+        op = sp.csr_matrix((self.chord_vectors()[keep], (rows[keep], cols[keep])), shape=(self.elements, self.ndof))
+        return op, 12 * self.stack_inertia_e / self.le**3
+
+    @property
+    def stack_inertia_e(self) -> float:
+        """E·Σ b·δ·y_i² (N·mm²): the stack's bending stiffness beyond the sheets' own, E·b·(h³ − n·δ³)/12."""
+        return self.E * self.b * self.delta * float(np.sum(self.layer_y**2))
+
+    def chord_vectors(self) -> np.ndarray:
+        """(elements, 4) v with v·(w_a, θ_a, w_b, θ_b) = −(2·l_e/3)·β, β the chord mode of the element: w′ =
+        θ_a·(1 − t) + θ_b·t + 4·β·t·(1 − t), β = (3/(2·l_e))·(w_b − w_a − l_e·(θ_a + θ_b)/2).
+
+        The chord-free interpolation: the slip g_k of every interface is linear inside an element (between the
+        nodal values the interface rule sees), so each sheet's axial displacement is linear plus the bubble
+        −y_i·4·β·t·(1 − t) slaved to w. Its axial energy ½·E·Σ b·δ·y_i²·(16/(3·l_e))·β² is the stack's share of
+        the chord mode, 12·E·Σ b·δ·y_i²/l_e³·(v·w_e)²/2: a jammed stack is the monolithic Hermite beam of
+        E·b·h³/12 (docs/layers.md, "The chord mode")."""
+        le = self.le
+        return np.stack([np.ones_like(le), le / 2, -np.ones_like(le), le / 2], axis=1)
+
+    def chord_forces(self, w_e: np.ndarray) -> np.ndarray:
+        """4·E·b·δ·β/l_e (N/mm) per element for element dofs w_e (..., elements, 4): the bubble's axial force
+        in sheet i is −y_i times this at end a and +y_i times it at end b."""
+        beta = -1.5 / self.le * np.einsum("ei,...ei->...e", self.chord_vectors(), w_e)
+        return 4 * self.E * self.b * self.delta * beta / self.le
+
+    def bulk_matrix(self, chord: bool = True) -> tuple[np.ndarray, sp.csr_matrix]:
+        """Stiffness of the layers alone (axial E·b·δ per layer, bending n·E·b·δ³/12 of the shared w and, with
+        `chord`, the stack's share of the chord mode): (upper band, full CSR), condensed. Only the nonzero entries
+        are assembled: 16 of the shared bending and 4 per sheet of its bar, per element."""
         n = self.n
         e = np.arange(self.elements)
         wt = np.stack([self.dof(e, self.slot_w), self.dof(e, self.slot_t), self.dof(e + 1, self.slot_w),
@@ -169,7 +212,8 @@ class Mesh:
         bar = ea[:, None, None, None] * np.array([[1.0, -1.0], [-1.0, 1.0]])  # (elements, 1, 2, 2)
         rows = np.concatenate([np.repeat(wt, 4, axis=1).ravel(), np.repeat(bars, 2, axis=2).ravel()])
         cols = np.concatenate([np.tile(wt, (1, 4)).ravel(), np.tile(bars, (1, 1, 2)).ravel()])
-        vals = np.concatenate([self.bending_matrices().ravel(), np.broadcast_to(bar, (self.elements, n, 2, 2)).ravel()])
+        vals = np.concatenate([self.bending_matrices(chord).ravel(),
+                               np.broadcast_to(bar, (self.elements, n, 2, 2)).ravel()])
         keep = (rows >= 0) & (cols >= 0)
         full = sp.csr_matrix((vals[keep], (rows[keep], cols[keep])), shape=(self.ndof, self.ndof))
         return self.to_band(full), full

@@ -91,6 +91,10 @@ class Solver:
         self.mu_p = self.mu * self.pressure
         self.contact_state = Contact(problem, options)  # p_k of the contact law (layers/pressure.py)
         self.bulk_band, self.bulk = mesh.bulk_matrix()
+        self.bulk_own = mesh.bulk_matrix(chord=False)[1]
+        chord_op, self.chord_stiffness = mesh.chord_operator()
+        self.chord_op_t = chord_op.T.tocsr()
+        self.chord_dofs = mesh.chord_dofs().T
         self.slip_op, self.weight, self.band_map = mesh.interface_operator()
         self.contact = self.contact_forces(problem)
         self.cap = self.capacity(0.0)
@@ -169,7 +173,25 @@ class Solver:
         return g, tau, gp, np.where(stick, 0, np.sign(trial)).astype(np.int8)
 
     def residual(self, u: np.ndarray, tau: np.ndarray, load_factor: float) -> np.ndarray:
-        return self.bulk @ u + self.slip_op_t @ (self.weight * tau) - load_factor * self.force
+        return self.bulk_product(u) + self.slip_op_t @ (self.weight * tau) - load_factor * self.force
+
+    def bulk_product(self, u: np.ndarray) -> np.ndarray:
+        """K_bulk·u, with the stack's share of the chord mode as Vᵀ·(C·(V·u)) (`Mesh.chord_operator`): formed
+        from each element's chord amplitude first, its round-off is ε·C·|l_e·θ| instead of ε·C·|w|, which in a
+        slipped stack (C is n² times the sheets' own bending) would exceed the Newton tolerance."""
+        padded = np.append(u, 0.0)  # index −1: a held dof
+        wa, ta, wb, tb = (padded[d] for d in self.chord_dofs)
+        amplitude = (wa - wb) + 0.5 * self.mesh.le * (ta + tb)  # v·w_e, w_a − w_b first (`Mesh.chord_vectors`)
+        return self.bulk_own @ u + self.chord_op_t @ (self.chord_stiffness * amplitude)
+
+    def roundoff(self, u: np.ndarray, limit: float) -> float:
+        """Largest residual norm of an exactly solved piecewise linear step at u: ROUNDOFF_MARGIN·`limit`, or the
+        chord mode's representation floor if larger: w is known to ε·|w| only, so each element's chord force
+        C·(v·w_e) (`bulk_product`) to 4·ε·C·(|w_a| + |w_b|) (a slipped stack far from its jammed stiffness)."""
+        padded = np.abs(np.append(u, 0.0))
+        floor = self.chord_op_t @ (4 * np.finfo(float).eps * self.chord_stiffness
+                                   * (padded[self.chord_dofs[0]] + padded[self.chord_dofs[2]]))
+        return max(ROUNDOFF_MARGIN * limit, norm(floor))
 
     def solve_tangent(self, state: np.ndarray, rhs: np.ndarray) -> np.ndarray:
         """Solve K_t·x = rhs with the consistent tangent of the signed interface `state` (`banded.Factor`): the
@@ -218,7 +240,7 @@ class Solver:
         iteration from cycling between stick sets. The step has converged when the residual is below
         `tolerance` (relative to the load vector), or when a full Newton step left every interface point in
         the state its tangent assumed (the piecewise linear equations are then solved exactly) and the residual
-        is within ROUNDOFF_MARGIN of that tolerance. With the curvature contact law the friction capacity is
+        is within its round-off (`roundoff`). With the curvature contact law the friction capacity is
         re-evaluated from every iterate (`Contact.update`, explicit in the return mapping) and the step has
         converged only once it has stopped moving."""
         self.load_factor = load_factor
@@ -230,7 +252,7 @@ class Solver:
         limit = self.options.tolerance * self.force_norm
         walked, self.walked = self.walked, None
         exact = walked is not None and walked[0] is start and np.array_equal(walked[1], current[4]) \
-            and norm(current[-1]) <= ROUNDOFF_MARGIN * limit  # the walk solved the piecewise linear path exactly
+            and norm(current[-1]) <= self.roundoff(current[0], limit)  # the walk solved the piecewise linear path
         ahead = None
         for iteration in range(self.options.max_iterations):
             if contact.update(self, current[0], load_factor):
@@ -243,7 +265,7 @@ class Solver:
             du = -self.solve_tangent(assumed, current[-1])
             following, full = self.line_search(current, du, load_factor)
             exact = full and ahead is None and np.array_equal(following[4], current[4]) \
-                and norm(following[-1]) <= ROUNDOFF_MARGIN * limit
+                and norm(following[-1]) <= self.roundoff(following[0], limit)
             ahead = slip_ahead(assumed, following[4], self.kt * (following[3] - self.gp), following[1], self.cap,
                                self.weight, self.mesh.n - 1) if iteration < AHEAD_ITERATIONS else None
             ahead = ahead if ahead is not None and ahead.any() else None
@@ -266,7 +288,7 @@ class Solver:
         dg = self.slip_op @ du
         weighted = self.weight * dg
         fixed = slope0 - dot(tau0, weighted)
-        curvature = dot(du, self.bulk @ du)
+        curvature = dot(du, self.bulk_product(du))
 
         def slope(alpha: float) -> float:
             trial = self.kt * (g0 + alpha * dg - self.gp)
