@@ -192,12 +192,6 @@ class Mesh:
         le = self.le
         return np.stack([np.ones_like(le), le / 2, -np.ones_like(le), le / 2], axis=1)
 
-    def chord_forces(self, w_e: np.ndarray) -> np.ndarray:
-        """4·E·b·δ·β/l_e (N/mm) per element for element dofs w_e (..., elements, 4): the bubble's axial force
-        in sheet i is −y_i times this at end a and +y_i times it at end b."""
-        beta = -1.5 / self.le * np.einsum("ei,...ei->...e", self.chord_vectors(), w_e)
-        return 4 * self.E * self.b * self.delta * beta / self.le
-
     def bulk_matrix(self, chord: bool = True) -> tuple[np.ndarray, sp.csr_matrix]:
         """Stiffness of the layers alone (axial E·b·δ per layer, bending n·E·b·δ³/12 of the shared w and, with
         `chord`, the stack's share of the chord mode): (upper band, full CSR), condensed. Only the nonzero entries

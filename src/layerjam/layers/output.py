@@ -142,8 +142,7 @@ class History:
         r_w = np.einsum("eij,sej->sei", self.bending, wt) - lam * self.qy_h  # (steps, elements, 4)
         y = mesh.layer_y
         # just beyond node j (element j, end a) for j < ne; just before the last node (last element, end b)
-        bubble = y[None, :, None] * mesh.chord_forces(wt)[:, None, :]  # the chord bubble's axial force, N
-        sheet = np.concatenate([-r_a - bubble, (r_b + bubble)[:, :, -1:]], axis=2)  # (steps, n, nodes)
+        sheet = np.concatenate([-r_a, r_b[:, :, -1:]], axis=2)  # (steps, n, nodes)
         normal = sheet.sum(axis=1)
         shear = np.concatenate([r_w[:, :, 0], -r_w[:, -1:, 2]], axis=1)
         moment = np.concatenate([-(r_w[:, :, 1] - np.einsum("i,sie->se", y, r_a)),

@@ -149,7 +149,12 @@ class Solver:
         the response is linear, τ = λ·τ₁ with τ₁ of the all-stick solution at λ = 1, and a point slips when
         λ·|τ₁| reaches μp + λ·μT₁/(b·l). inf if no point ever slips."""
         sign = 1 if self.problem.path[1] > 0 else -1
-        tau1 = np.abs(self.kt * (self.slip_op @ self.solve_tangent(np.zeros(len(self.gp), np.int8), self.force)))
+        stuck = np.zeros(len(self.gp), np.int8)
+        u1 = self.solve_tangent(stuck, self.force)
+        # one step of iterative refinement: the stack's chord stiffness makes K_t's condition n² times larger
+        u1 = u1 + self.solve_tangent(stuck, self.force - self.bulk_product(u1)
+                                     - self.slip_op_t @ (self.weight * self.kt * (self.slip_op @ u1)))
+        tau1 = np.abs(self.kt * (self.slip_op @ u1))
         margin = tau1 - self.mu * self.contact[sign] / self.weight
         reached = margin > 0
         return float(np.min(self.mu_p / margin[reached])) if reached.any() else float("inf")
