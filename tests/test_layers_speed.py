@@ -58,15 +58,14 @@ def test_unloading_reuses_the_all_stick_factor():
 
 
 def test_default_mesh_of_a_clamped_span_meets_the_closed_form():
-    """Clamped at both ends, central force, full jamming (μ = 1e4): the default mesh within 0.25 % of F·L³/(192·EI),
-    EI = E·b·h³/12, and above it (the chord mode and the stick law are compliances; the stick law alone is about
-    0.012 %). The arm of the estimate is half the shear span there: with the whole of it (224 elements for n = 10)
-    the error is 0.80 %."""
+    """Clamped at both ends, central force, full jamming (μ = 1e4): the default mesh (200 elements) within 0.03 % of
+    F·L³/(192·EI), EI = E·b·h³/12, and above it (the stick law's compliance, about 0.012 %; the chord-free element
+    adds none: the old one was 0.80 % off with 224 elements, 0.21 % with 448)."""
     problem = lj.load_case("examples/clamped.toml").problem
     beam = lj.Beam(length=100.0, width=20.0, height=5.0, layers=10, youngs_modulus=755.0, friction=1e4)
     problem = lj.Problem(beam=beam, pressure=problem.pressure, loads=problem.loads, support=problem.support)
     options = LayersOptions(geometry="small", steps=2)
-    assert options.element_count(problem) == 448
+    assert options.element_count(problem) == 200
     stiffness = 5.0 / abs(lj.solve(problem, "layers", options).deflection[-1])
     closed = 192 * 755.0 * 20.0 * 5.0**3 / 12 / 100.0**3
-    assert 0 < closed / stiffness - 1 <= 2.5e-3
+    assert 0 < closed / stiffness - 1 <= 3e-4

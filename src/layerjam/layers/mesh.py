@@ -285,9 +285,7 @@ class Mesh:
 def shear_span(problem: Problem) -> float:
     """The lever arm a of `mesh_error` (mm): the shortest distance between two consecutive supports or point forces,
     or the beam length if there is one of them only (a cantilever's clamp); half of it between two clamps (support
-    `clamped`), whose span deflects 4 times less than a simply supported one under the same shear while the chord
-    mode's compliance stays (measured, central point load, n = 10 and 20: 0.80 % with the arm L/2 whose estimate
-    is 0.20 %)."""
+    `clamped`), whose span deflects 4 times less than a simply supported one under the same shear."""
     points = sorted({*problem.support.ends(problem.beam), *(p.at for p in problem.point_loads)})
     gaps = np.diff(points)
     gaps = gaps[gaps > MERGE * problem.beam.length]
@@ -295,17 +293,17 @@ def shear_span(problem: Problem) -> float:
     return arm / 2 if "theta" in problem.support.holds and not problem.support.cantilevered else arm
 
 
-def mesh_error(layers: int, element: float, arm: float) -> float:
-    """Relative deflection error of the stuck stack on elements of `element` mm over a shear span `arm` (mm):
-    (n·l_e/(2a))². Each element's chord mode w_b − w_a − l_e·(θ_a + θ_b)/2 is resisted by the sheets' own
-    bending n·EI_l only (linear u_i cannot follow the stack's quadratic axial displacement), a shear compliance
-    Q·a·l_e²/(12·n·EI_l) against the stuck deflection Q·a³/(3·n²·EI_l) (docs/layers.md, "Mesh convergence")."""
-    return (layers * element / (2 * arm)) ** 2
+def mesh_error(element: float, arm: float) -> float:
+    """Bound of the relative deflection error of elements of `element` mm over a shear span `arm` (mm):
+    (l_e/(2a))². A jammed stack has none (`Mesh.chord_vectors`: it is the monolithic Hermite beam); where
+    interfaces slip, the slip that the element keeps linear stiffens the sheets' chord mode, whose share of their
+    compliance is (l_e/(2a))², by (1 − 1/n²) of it (docs/layers.md, "Mesh convergence")."""
+    return (element / (2 * arm)) ** 2
 
 
 def automatic_elements(problem: Problem, error: float, least: int) -> int:
-    """The element count (at least `least`) whose `mesh_error` in full jamming is at most `error`."""
-    element = 2 * shear_span(problem) * error**0.5 / problem.beam.layers
+    """The element count (at least `least`) whose `mesh_error` is at most `error`."""
+    element = 2 * shear_span(problem) * error**0.5
     return max(least, int(np.ceil(problem.beam.length / element)))
 
 

@@ -11,8 +11,9 @@ from .mesh import automatic_elements
 
 #: default stick stiffness k_t = AUTO_STICK_FACTOR·E/δ (N/mm³) when `stick_stiffness` is 0
 AUTO_STICK_FACTOR = 100.0
-#: `elements = 0` (automatic): the fewest elements, at least AUTO_ELEMENTS, whose mesh error in full jamming
-#: (n·l_e/(2a))² is at most AUTO_MESH_ERROR (`mesh.automatic_elements`; docs/layers.md, "Mesh convergence")
+#: `elements = 0` (automatic): the fewest elements, at least AUTO_ELEMENTS, whose mesh error bound (l_e/(2a))² is at
+#: most AUTO_MESH_ERROR (`mesh.automatic_elements`; docs/layers.md, "Mesh convergence"); the floor resolves the slip
+#: fronts (Caruso's strip at 9 N: 100 / 200 / 400 elements −0.33 / +0.42 / +0.25 % from 1600)
 AUTO_ELEMENTS, AUTO_MESH_ERROR = 200, 2e-3
 
 
@@ -32,7 +33,7 @@ class LayersOptions:
                                     f"0 = automatic, {AUTO_STICK_FACTOR:g}·E/δ", low=0.0,
                                     dimension="stiffness_per_area")
     elements: int = option(0, "number of beam elements along s; 0 = automatic: in small geometry the fewest "
-                           f"(at least {AUTO_ELEMENTS}) whose full-jamming mesh error (n·l_e/(2a))² is at most "
+                           f"(at least {AUTO_ELEMENTS}) whose mesh error bound (l_e/(2a))² is at most "
                            f"{AUTO_MESH_ERROR:g}, a the shortest shear span; {AUTO_ELEMENTS} in large geometry",
                            integer=True, low=0, high=100000)
     steps: int = option(50, "initial number of load steps per segment of load.path", integer=True, low=1)
@@ -47,8 +48,8 @@ class LayersOptions:
         check_options(self)
 
     def element_count(self, problem: Problem) -> int:
-        """Elements along s: `elements`, or the automatic count of `problem` when it is 0 (the co-rotational mesh
-        has no chord mode: its error is 6e-6 with 200 elements whatever n, docs/layers.md)."""
+        """Elements along s: `elements`, or the automatic count of `problem` when it is 0 (neither mesh has a chord
+        mode: the co-rotational one's error is 6e-6 with 200 elements whatever n, docs/layers.md)."""
         if self.elements or self.resolved(problem).geometry == "large":
             return self.elements or AUTO_ELEMENTS
         return automatic_elements(problem, AUTO_MESH_ERROR, AUTO_ELEMENTS)
