@@ -37,6 +37,8 @@ NAME = "layers"
 LINE_SEARCH_SLOPE = 0.01  # accept a step length once the slope of the potential has dropped to this fraction
 LINE_SEARCH_EVALUATIONS = 30
 ROUNDOFF_MARGIN = 1e3  # an exactly solved linear system may sit this far above `tolerance` by round-off
+#: multiple of ε·C·(|w_a| + |w_b|), the round-off of an element's chord force, allowed to an exactly solved step
+CHORD_ROUNDOFF = 16.0
 #: tangent stiffness of a slipping point, relative to k_t, where sheets can float (two supports holding only w, an
 #: asymmetric load, μ > 0): it keeps Newton's matrix regular in an iteration where a whole interface slips; the
 #: residual, and so the converged answer, does not contain it
@@ -192,9 +194,11 @@ class Solver:
     def roundoff(self, u: np.ndarray, limit: float) -> float:
         """Largest residual norm of an exactly solved piecewise linear step at u: ROUNDOFF_MARGIN·`limit`, or the
         chord mode's representation floor if larger: w is known to ε·|w| only, so each element's chord force
-        C·(v·w_e) (`bulk_product`) to 4·ε·C·(|w_a| + |w_b|) (a slipped stack far from its jammed stiffness)."""
+        C·(v·w_e) (`bulk_product`) to about ε·C·(|w_a| + |w_b|) (a slipped stack far from its jammed stiffness);
+        CHORD_ROUNDOFF times that (measured on the FEA cycle, n = 25, 400 elements, 149 mm: residuals of exact
+        steps up to 4.4 times it)."""
         padded = np.abs(np.append(u, 0.0))
-        floor = self.chord_op_t @ (4 * np.finfo(float).eps * self.chord_stiffness
+        floor = self.chord_op_t @ (CHORD_ROUNDOFF * np.finfo(float).eps * self.chord_stiffness
                                    * (padded[self.chord_dofs[0]] + padded[self.chord_dofs[2]]))
         return max(ROUNDOFF_MARGIN * limit, norm(floor))
 
