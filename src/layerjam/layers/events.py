@@ -40,9 +40,9 @@ def walk(run, previous, start: float, target: float) -> np.ndarray | None:
         return extrapolate(run.u, previous, start, target)
     direction = 1.0 if target > start else -1.0
     side = 1 if (start if start != 0 else direction) > 0 else -1
-    cap_rate = side * run.mu * run.contact[side] / run.weight  # dτ_c/dλ, MPa
+    surface = run.transfers
+    cap_rate = side * run.mu * run.contact[side] / run.weight if surface else None  # dτ_c/dλ, MPa
     kt = run.kt
-    surface = bool(np.any(cap_rate))
     u = run.u.copy()
     tau, lam = run.tau, start
     cap = run.capacity(lam)

@@ -99,6 +99,8 @@ class Solver:
         self.chord_dofs = mesh.chord_dofs().T
         self.slip_op, self.weight, self.band_map = mesh.interface_operator()
         self.contact = self.contact_forces(problem)
+        self.transfers = any(np.any(value) for value in self.contact.values())
+        self._constant_cap = (None, None)  # (p_k, its capacity) of `capacity` without surface transfer
         self.cap = self.capacity(0.0)
         floating = rigid_mode_constraint(problem)
         self.slip_tangent = FLOATING_TANGENT if floating is not None and floating.sheets != "all" else 0.0
@@ -131,8 +133,13 @@ class Solver:
     def capacity(self, load_factor: float) -> np.ndarray:
         """Friction capacity τ_c (MPa) of every interface point at `load_factor`: μ·p plus the point capacity
         μ·T (N) of the normal force T a surface passes through it, per its area b·l."""
+        pk = self.contact_state.pk
+        if not self.transfers:  # no point capacity: the same array while p_k stays (`_constant_cap`)
+            if self._constant_cap[0] is not pk:
+                self._constant_cap = (pk, np.broadcast_to(self.mu * pk, self.weight.shape).copy())
+            return self._constant_cap[1]
         extra = self.contact[1 if load_factor >= 0 else -1]
-        return self.mu * (self.contact_state.pk + abs(load_factor) * extra / self.weight)
+        return self.mu * (pk + abs(load_factor) * extra / self.weight)
 
     def dissipation(self, start_cap: np.ndarray, gp: np.ndarray) -> float:
         """Friction work of a step to the plastic slip gp, Σ τ_c·c·|Δg_p| with the step's final capacity (N·mm)."""
@@ -190,6 +197,11 @@ class Solver:
         wa, ta, wb, tb = (padded[d] for d in self.chord_dofs)
         amplitude = (wa - wb) + 0.5 * self.mesh.le * (ta + tb)  # v·w_e, w_a − w_b first (`Mesh.chord_vectors`)
         return self.bulk_own @ u + self.chord_op_t @ (self.chord_stiffness * amplitude)
+
+    def within_roundoff(self, u: np.ndarray, residual: np.ndarray, limit: float) -> bool:
+        """Whether `residual` at u is no larger than that of an exactly solved step (`roundoff`)."""
+        size = norm(residual)
+        return size <= ROUNDOFF_MARGIN * limit or size <= self.roundoff(u, limit)
 
     def roundoff(self, u: np.ndarray, limit: float) -> float:
         """Largest residual norm of an exactly solved piecewise linear step at u: ROUNDOFF_MARGIN·`limit`, or the
@@ -261,7 +273,7 @@ class Solver:
         limit = self.options.tolerance * self.force_norm
         walked, self.walked = self.walked, None
         exact = walked is not None and walked[0] is start and np.array_equal(walked[1], current[4]) \
-            and norm(current[-1]) <= self.roundoff(current[0], limit)  # the walk solved the piecewise linear path
+            and self.within_roundoff(current[0], current[-1], limit)  # the walk solved the piecewise linear path
         ahead = None
         for iteration in range(self.options.max_iterations):
             if contact.update(self, current[0], load_factor):
@@ -274,7 +286,7 @@ class Solver:
             du = -self.solve_tangent(assumed, current[-1])
             following, full = self.line_search(current, du, load_factor)
             exact = full and ahead is None and np.array_equal(following[4], current[4]) \
-                and norm(following[-1]) <= self.roundoff(following[0], limit)
+                and self.within_roundoff(following[0], following[-1], limit)
             ahead = slip_ahead(assumed, following[4], self.kt * (following[3] - self.gp), following[1], self.cap,
                                self.weight, self.mesh.n - 1) if iteration < AHEAD_ITERATIONS else None
             ahead = ahead if ahead is not None and ahead.any() else None
