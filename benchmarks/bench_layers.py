@@ -4,6 +4,11 @@ Cases (issue 18): the paper's FEA cantilever with n = 25 (400 elements, 0 → 5.
 its cycle 0 → 1 → 0 → −1 → 0 (100 steps per segment), large geometry with both contact laws (50 steps), and
 Caruso's strip (examples/three_point_caruso.toml) with the default mesh, to 9 N and to 2 N.
 
+Targets (issue 18), each printed as PASS or MISS at the end: small geometry ≤ 20 factorisations, large geometry
+≤ 60, large geometry with the curvature law ≤ 100, the cycle ≤ 3× its monotonic curve (CPU time), Caruso's strip
+to 2 N ≤ 15 factorisations. (The element without the chord mode, ≤ 0.2 % at the default mesh in full jamming on
+every support and example, is checked by tests/test_layers_mesh.py, not here.)
+
 Run: python benchmarks/bench_layers.py [--repeats R] [--ref main]. Each case runs in a fresh subprocess for this
 worktree's `src` and for a copy of `git archive <ref> src` (alternating, best CPU time of R runs). Every child also
 times one scipy banded Cholesky (`cholesky_banded`, median of 30) of its own system's size (dofs, half-bandwidth),
@@ -28,6 +33,10 @@ from pathlib import Path  # noqa: E402
 
 HERE = Path(__file__).resolve().parent.parent
 CASES = ("small", "cycle", "large", "large_curvature", "caruso", "caruso_2N")
+#: the issue's targets: case → largest CPU time in factorisations of the same size (`factorisation_cpu`)
+TARGETS = {"small": 20.0, "large": 60.0, "large_curvature": 100.0, "caruso_2N": 15.0}
+#: largest CPU time of the cycle as a multiple of its monotonic curve ("small")
+CYCLE_TARGET = 3.0
 
 
 def problem_of(case: str):
@@ -130,6 +139,20 @@ def main() -> None:
                 for code in codes:
                     print(f"{'':<16s} {code}: cycle / monotonic = "
                           f"{best[code]['cpu'] / monotonic['small'][code]['cpu']:5.2f}")
+        verdicts(monotonic)
+
+
+def verdicts(best: dict) -> None:
+    """PASS or MISS of this code on every target of issue 18 that the run measured."""
+    for case, target in TARGETS.items():
+        if case in best:
+            row = best[case]["this"]
+            value = row["cpu"] / row["factor"]
+            print(f"{'PASS' if value <= target else 'MISS'} {case}: {value:.1f} factorisations (target ≤ {target:g})")
+    if "cycle" in best and "small" in best:
+        value = best["cycle"]["this"]["cpu"] / best["small"]["this"]["cpu"]
+        print(f"{'PASS' if value <= CYCLE_TARGET else 'MISS'} cycle: {value:.2f} × its monotonic curve "
+              f"(target ≤ {CYCLE_TARGET:g})")
 
 
 if __name__ == "__main__":
