@@ -348,13 +348,15 @@ def test_large_geometry_tip_moment_bends_any_stack_into_the_solid_arc(friction):
 @pytest.mark.parametrize("geometry", ["small", "large"])
 def test_uniform_load_on_a_frictionless_stack_is_n_free_cantilevers(geometry):
     """A frictionless stack under a small uniform load q bends as n free sheets: w_tip = q·L⁴/(8E·n·b·δ³/12), in
-    both geometries (the large one at a tip rotation of 3e-4 rad)."""
+    both geometries (the large one at a tip rotation of 3e-4 rad). Small geometry within 1e-5: its element keeps
+    each slip linear inside an element, which stiffens free sheets by about (l_e/(2L))² (measured 7.9e-6)."""
     beam = lj.Beam(layers=4, friction=0.0, length=40.0, width=B, height=H, youngs_modulus=E)
     q = -1e-4
     problem = lj.Problem(beam=beam, pressure=P, loads=lj.Loads(distributed=(0.0, q)))
     result = lj.solve(problem, "layers", LayersOptions(geometry=geometry, elements=200, steps=2))
     free = 4 * B * (H / 4) ** 3 / 12
-    assert result.tip_dy[-1] == pytest.approx(q * 40.0**4 / (8 * E * free), rel=1e-6)
+    rel = 1e-5 if geometry == "small" else 1e-6
+    assert result.tip_dy[-1] == pytest.approx(q * 40.0**4 / (8 * E * free), rel=rel)
 
 
 # ---- two sheets: closed forms of the interface law (PEERS.md) -------------------------------------------------
