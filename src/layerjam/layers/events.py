@@ -40,9 +40,9 @@ def walk(run, previous, start: float, target: float) -> np.ndarray | None:
         return extrapolate(run.u, previous, start, target)
     direction = 1.0 if target > start else -1.0
     side = 1 if (start if start != 0 else direction) > 0 else -1
-    cap_rate = side * run.mu * run.contact[side] / run.weight  # dτ_c/dλ, MPa
+    surface = run.transfers
+    cap_rate = side * run.mu * run.contact[side] / run.weight if surface else None  # dτ_c/dλ, MPa
     kt = run.kt
-    surface = bool(np.any(cap_rate))
     u = run.u.copy()
     tau, lam = run.tau, start
     cap = run.capacity(lam)
@@ -146,7 +146,7 @@ def rates(run, state: np.ndarray, held: np.ndarray | None, refine: bool = False)
     if refine and not run.rate_cache[3]:
         v = run.rate_cache[1]
         stiffness = run.weight * run.kt * (state == 0)  # the tangent without FLOATING_TANGENT
-        residual = rhs - run.bulk @ v - run.slip_op_t @ (stiffness * (run.slip_op @ v))
+        residual = rhs - run.bulk_product(v) - run.slip_op_t @ (stiffness * (run.slip_op @ v))
         if norm(residual) > run.options.tolerance * norm(rhs):
             v = v + run.solve_tangent(state, residual)
         run.rate_cache = (key, v, run.slip_op @ v, True)

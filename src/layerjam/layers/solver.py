@@ -37,6 +37,8 @@ NAME = "layers"
 LINE_SEARCH_SLOPE = 0.01  # accept a step length once the slope of the potential has dropped to this fraction
 LINE_SEARCH_EVALUATIONS = 30
 ROUNDOFF_MARGIN = 1e3  # an exactly solved linear system may sit this far above `tolerance` by round-off
+#: multiple of ε·C·(|w_a| + |w_b|), the round-off of an element's chord force, allowed to an exactly solved step
+CHORD_ROUNDOFF = 16.0
 #: tangent stiffness of a slipping point, relative to k_t, where sheets can float (two supports holding only w, an
 #: asymmetric load, μ > 0): it keeps Newton's matrix regular in an iteration where a whole interface slips; the
 #: residual, and so the converged answer, does not contain it
@@ -91,8 +93,14 @@ class Solver:
         self.mu_p = self.mu * self.pressure
         self.contact_state = Contact(problem, options)  # p_k of the contact law (layers/pressure.py)
         self.bulk_band, self.bulk = mesh.bulk_matrix()
+        self.bulk_own = mesh.bulk_matrix(chord=False)[1]
+        chord_op, self.chord_stiffness = mesh.chord_operator()
+        self.chord_op_t = chord_op.T.tocsr()
+        self.chord_dofs = mesh.chord_dofs().T
         self.slip_op, self.weight, self.band_map = mesh.interface_operator()
         self.contact = self.contact_forces(problem)
+        self.transfers = any(np.any(value) for value in self.contact.values())
+        self._constant_cap = (None, None)  # (p_k, its capacity) of `capacity` without surface transfer
         self.cap = self.capacity(0.0)
         floating = rigid_mode_constraint(problem)
         self.slip_tangent = FLOATING_TANGENT if floating is not None and floating.sheets != "all" else 0.0
@@ -125,8 +133,13 @@ class Solver:
     def capacity(self, load_factor: float) -> np.ndarray:
         """Friction capacity τ_c (MPa) of every interface point at `load_factor`: μ·p plus the point capacity
         μ·T (N) of the normal force T a surface passes through it, per its area b·l."""
+        pk = self.contact_state.pk
+        if not self.transfers:  # no point capacity: the same array while p_k stays (`_constant_cap`)
+            if self._constant_cap[0] is not pk:
+                self._constant_cap = (pk, np.broadcast_to(self.mu * pk, self.weight.shape).copy())
+            return self._constant_cap[1]
         extra = self.contact[1 if load_factor >= 0 else -1]
-        return self.mu * (self.contact_state.pk + abs(load_factor) * extra / self.weight)
+        return self.mu * (pk + abs(load_factor) * extra / self.weight)
 
     def dissipation(self, start_cap: np.ndarray, gp: np.ndarray) -> float:
         """Friction work of a step to the plastic slip gp, Σ τ_c·c·|Δg_p| with the step's final capacity (N·mm)."""
@@ -145,7 +158,12 @@ class Solver:
         the response is linear, τ = λ·τ₁ with τ₁ of the all-stick solution at λ = 1, and a point slips when
         λ·|τ₁| reaches μp + λ·μT₁/(b·l). inf if no point ever slips."""
         sign = 1 if self.problem.path[1] > 0 else -1
-        tau1 = np.abs(self.kt * (self.slip_op @ self.solve_tangent(np.zeros(len(self.gp), np.int8), self.force)))
+        stuck = np.zeros(len(self.gp), np.int8)
+        u1 = self.solve_tangent(stuck, self.force)
+        # one step of iterative refinement: the stack's chord stiffness makes K_t's condition n² times larger
+        u1 = u1 + self.solve_tangent(stuck, self.force - self.bulk_product(u1)
+                                     - self.slip_op_t @ (self.weight * self.kt * (self.slip_op @ u1)))
+        tau1 = np.abs(self.kt * (self.slip_op @ u1))
         margin = tau1 - self.mu * self.contact[sign] / self.weight
         reached = margin > 0
         return float(np.min(self.mu_p / margin[reached])) if reached.any() else float("inf")
@@ -169,7 +187,32 @@ class Solver:
         return g, tau, gp, np.where(stick, 0, np.sign(trial)).astype(np.int8)
 
     def residual(self, u: np.ndarray, tau: np.ndarray, load_factor: float) -> np.ndarray:
-        return self.bulk @ u + self.slip_op_t @ (self.weight * tau) - load_factor * self.force
+        return self.bulk_product(u) + self.slip_op_t @ (self.weight * tau) - load_factor * self.force
+
+    def bulk_product(self, u: np.ndarray) -> np.ndarray:
+        """K_bulk·u, with the stack's share of the chord mode as Vᵀ·(C·(V·u)) (`Mesh.chord_operator`): formed
+        from each element's chord amplitude first, its round-off is ε·C·|l_e·θ| instead of ε·C·|w|, which in a
+        slipped stack (C is n² times the sheets' own bending) would exceed the Newton tolerance."""
+        padded = np.append(u, 0.0)  # index −1: a held dof
+        wa, ta, wb, tb = (padded[d] for d in self.chord_dofs)
+        amplitude = (wa - wb) + 0.5 * self.mesh.le * (ta + tb)  # v·w_e, w_a − w_b first (`Mesh.chord_vectors`)
+        return self.bulk_own @ u + self.chord_op_t @ (self.chord_stiffness * amplitude)
+
+    def within_roundoff(self, u: np.ndarray, residual: np.ndarray, limit: float) -> bool:
+        """Whether `residual` at u is no larger than that of an exactly solved step (`roundoff`)."""
+        size = norm(residual)
+        return size <= ROUNDOFF_MARGIN * limit or size <= self.roundoff(u, limit)
+
+    def roundoff(self, u: np.ndarray, limit: float) -> float:
+        """Largest residual norm of an exactly solved piecewise linear step at u: ROUNDOFF_MARGIN·`limit`, or the
+        chord mode's representation floor if larger: w is known to ε·|w| only, so each element's chord force
+        C·(v·w_e) (`bulk_product`) to about ε·C·(|w_a| + |w_b|) (a slipped stack far from its jammed stiffness);
+        CHORD_ROUNDOFF times that (measured on the FEA cycle, n = 25, 400 elements, 149 mm: residuals of exact
+        steps up to 4.4 times it)."""
+        padded = np.abs(np.append(u, 0.0))
+        floor = self.chord_op_t @ (CHORD_ROUNDOFF * np.finfo(float).eps * self.chord_stiffness
+                                   * (padded[self.chord_dofs[0]] + padded[self.chord_dofs[2]]))
+        return max(ROUNDOFF_MARGIN * limit, norm(floor))
 
     def solve_tangent(self, state: np.ndarray, rhs: np.ndarray) -> np.ndarray:
         """Solve K_t·x = rhs with the consistent tangent of the signed interface `state` (`banded.Factor`): the
@@ -218,7 +261,7 @@ class Solver:
         iteration from cycling between stick sets. The step has converged when the residual is below
         `tolerance` (relative to the load vector), or when a full Newton step left every interface point in
         the state its tangent assumed (the piecewise linear equations are then solved exactly) and the residual
-        is within ROUNDOFF_MARGIN of that tolerance. With the curvature contact law the friction capacity is
+        is within its round-off (`roundoff`). With the curvature contact law the friction capacity is
         re-evaluated from every iterate (`Contact.update`, explicit in the return mapping) and the step has
         converged only once it has stopped moving."""
         self.load_factor = load_factor
@@ -230,7 +273,7 @@ class Solver:
         limit = self.options.tolerance * self.force_norm
         walked, self.walked = self.walked, None
         exact = walked is not None and walked[0] is start and np.array_equal(walked[1], current[4]) \
-            and norm(current[-1]) <= ROUNDOFF_MARGIN * limit  # the walk solved the piecewise linear path exactly
+            and self.within_roundoff(current[0], current[-1], limit)  # the walk solved the piecewise linear path
         ahead = None
         for iteration in range(self.options.max_iterations):
             if contact.update(self, current[0], load_factor):
@@ -243,7 +286,7 @@ class Solver:
             du = -self.solve_tangent(assumed, current[-1])
             following, full = self.line_search(current, du, load_factor)
             exact = full and ahead is None and np.array_equal(following[4], current[4]) \
-                and norm(following[-1]) <= ROUNDOFF_MARGIN * limit
+                and self.within_roundoff(following[0], following[-1], limit)
             ahead = slip_ahead(assumed, following[4], self.kt * (following[3] - self.gp), following[1], self.cap,
                                self.weight, self.mesh.n - 1) if iteration < AHEAD_ITERATIONS else None
             ahead = ahead if ahead is not None and ahead.any() else None
@@ -266,7 +309,7 @@ class Solver:
         dg = self.slip_op @ du
         weighted = self.weight * dg
         fixed = slope0 - dot(tau0, weighted)
-        curvature = dot(du, self.bulk @ du)
+        curvature = dot(du, self.bulk_product(du))
 
         def slope(alpha: float) -> float:
             trial = self.kt * (g0 + alpha * dg - self.gp)
