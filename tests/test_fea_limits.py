@@ -83,11 +83,15 @@ def test_unloading_path_and_profiles():
 
 @pytest.mark.slow
 def test_paper_case_n10_against_reference_curve():
-    """The paper FEA case, n = 10, coarse mesh (1 mm), against the independent CalculiX curve at 1–4 N."""
+    """The paper FEA case, n = 10, coarse mesh (2 mm, one element per 4 of the reference's 0.5 mm), against the
+    independent CalculiX curve at 1–4 N, before and through slip: within 0.6 % (measured −0.31 to −0.37 %; the
+    1 mm mesh before; about 30 s alone on this machine)."""
     path = REFERENCE / "calculix_paper_fea_n10.csv"
     ref = np.loadtxt(path, delimiter=",", skiprows=1)
-    result = solve(lj.paper_fea(layers=10, tip_force=4.0), FeaOptions(mesh_size=1.0))
+    forces = (1.0, 3.0, 3.5, 3.8, 4.0)
+    problem = lj.paper_fea(layers=10, tip_force=4.0, profile_load_factors=tuple(f / 4.0 for f in forces))
+    result = solve(problem, FeaOptions(mesh_size=2.0))  # lands on every force: one run
     assert not result.flags
-    for force in (1.0, 3.0, 3.5, 3.8, 4.0):
+    for force in forces:
         expected = np.interp(force, ref[:, 0], ref[:, 1])
-        assert result.deflection_at(force / 4.0) == pytest.approx(expected, rel=0.01), force
+        assert result.deflection_at(force / 4.0, resolve=False) == pytest.approx(expected, rel=0.006), force

@@ -145,17 +145,18 @@ def test_symmetric_three_point_is_the_half_span_cantilever():
     0.4 % (FE three-point vs FE cantilever: the nose spreads F over its column where the clamp holds it) and
     0.3 % (FE cantilever vs layers)."""
     stack = dict(width=B, height=4.0, layers=4, youngs_modulus=E, friction=0.5)
-    path = (0.0, 1.0, 0.5)
+    path, levels = (0.0, 1.0, 0.5), (0.25, 0.5, 0.7, 0.8, 0.9)  # every model lands on the levels: one solve each
     three = lj.Problem(beam=lj.Beam(length=80.0, **stack), pressure=0.1, loads=lj.Loads(force=-8.0),
-                       support=lj.ThreePointBending(), path=path)
-    half = lj.Problem(beam=lj.Beam(length=40.0, **stack), pressure=0.1, loads=lj.Loads((0.0, -4.0)), path=path)
+                       support=lj.ThreePointBending(), path=path, profile_load_factors=levels)
+    half = lj.Problem(beam=lj.Beam(length=40.0, **stack), pressure=0.1, loads=lj.Loads((0.0, -4.0)), path=path,
+                      profile_load_factors=levels)
     options = FeaOptions(mesh_size=2.0, max_increment=0.05)
     fe3, fe1, lay = solve(three, options), solve(half, options), lj.solve(half, "layers", {"geometry": "small"})
     for branch, levels in ((0, (0.25, 0.5, 0.7, 0.8, 0.9, 1.0)), (1, (0.9, 0.7, 0.5))):
         for a in levels:
-            d3, d1 = fe3.deflection_at(a, branch), fe1.deflection_at(a, branch)
+            d3, d1 = (r.deflection_at(a, branch, resolve=False) for r in (fe3, fe1))
             assert d3 == pytest.approx(d1, rel=0.005), (branch, a)
-            assert d1 == pytest.approx(lay.deflection_at(a, branch), rel=0.004), (branch, a)
+            assert d1 == pytest.approx(lay.deflection_at(a, branch, resolve=False), rel=0.004), (branch, a)
     assert fe3.deflection_at(1.0) > 3 * fe3.deflection_at(0.5)  # well past first slip
     assert fe3.first_slip == pytest.approx(2 * fe1.first_slip, rel=0.2)  # cantilever: clamp concentration
     assert not fe3.flags and not fe1.flags
