@@ -3,7 +3,7 @@ repository), side by side in one run, each measurement in a fresh process with o
 
 - sweep, continuum model: `cljm` in small geometry on the paper's FEA cantilever (n = 10 base), a grid of
   pressure × height × layers (`--designs`, default 2·10⁴), with 1 and 2 local worker processes;
-- sweep, layer-wise model: `layers` in small geometry, n ≤ 20 (`--layers-designs`, default 40), 1 and 2 workers;
+- sweep, layer-wise model: `layers` in small geometry, n ≤ 20 (`--layers-designs`, default 100), 1 and 2 workers;
 - fit, layer-wise model: E and μ of the FEA case with n = 25 from 23 points to 4.6 N made by the finite-n
   continuum variant with 1 % noise, `layers` in small geometry.
 
@@ -132,7 +132,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--against", type=Path, default=None, help="src folder of the other checkout")
     parser.add_argument("--designs", type=int, default=20_000)
-    parser.add_argument("--layers-designs", type=int, default=40)
+    parser.add_argument("--layers-designs", type=int, default=100)
     parser.add_argument("--only", choices=("sweep", "fit"), default=None)
     parser.add_argument("--measure", nargs="+", default=None, help=argparse.SUPPRESS)
     args = parser.parse_args()

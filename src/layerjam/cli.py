@@ -227,7 +227,8 @@ def options(model: str | None):
 @click.option("--params", "params", default="youngs_modulus,friction", show_default=True,
               help="comma-separated case keys to fit (youngs_modulus, friction, pressure, height, ...)")
 @click.option("--out", "out", type=click.Path(file_okay=False, path_type=Path), required=True,
-              help="folder for fit.json, fitted.toml, fit.png and residuals.png")
+              help="folder for fit.json, fitted.toml, fit.png (fit_CURVE.png per curve of a joint fit) and "
+                   "residuals.png")
 @click.option("--bounds", "bounds", multiple=True, help="key=low:high, e.g. friction=0.1:1.5 (units allowed)")
 @click.option("--columns", "columns", default=None,
               help="name the CSV columns: force=NAME,deflection=NAME[,test=NAME]")

@@ -16,6 +16,10 @@ from ..errors import InputError, LayerjamError
 from . import params as P
 from .metrics import METRICS, metrics, result_row
 
+#: what a worker imports before its first task (optional ones that fail to import are skipped)
+PRELOAD = ("cloudpickle", "layerjam.design.sweep_tasks", "layerjam.planner", "layerjam.cljm.solver",
+           "layerjam.cljm.batch", "layerjam.layers.solver", "layerjam.classic", "layerjam.sequential")
+
 
 def run_chunk(payload) -> list[dict]:
     """Rows of a chunk of designs: payload = (problem, model spec, [solver] keys, at_deflection, density, landed,
@@ -87,13 +91,11 @@ def execute(payloads, workers, scheduler):
         for p in payloads:
             yield run_chunk(p)
         return
-    import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
     import cloudpickle
 
-    with ProcessPoolExecutor(max_workers=min(workers, len(payloads)),
-                             mp_context=multiprocessing.get_context("spawn")) as pool:
+    with ProcessPoolExecutor(max_workers=min(workers, len(payloads)), mp_context=_context()) as pool:
         futures = [pool.submit(run_chunk, cloudpickle.dumps(p)) for p in payloads]
         try:
             for f in as_completed(futures):
@@ -101,6 +103,18 @@ def execute(payloads, workers, scheduler):
         finally:
             for f in futures:
                 f.cancel()
+
+
+def _context():
+    """Worker processes forked from a server that has imported the models once (started once per session, so
+    later sweeps start their workers in milliseconds), or spawned where the platform has no fork server."""
+    import multiprocessing
+
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        return multiprocessing.get_context("spawn")
+    context = multiprocessing.get_context("forkserver")
+    context.set_forkserver_preload(list(PRELOAD))
+    return context
 
 
 def _dask(payloads, workers, scheduler):
