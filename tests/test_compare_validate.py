@@ -82,6 +82,9 @@ def test_reduced_validation_report(tmp_path):
                    and "/" in line)
     assert float(pressed.split("|")[-2].split("/")[0]) > 1.2
     assert "| large deflections, past first slip |" in text
+    # the contact-law verdict of the FE reference (validate_contact.py): four sheets, the curvature law closest
+    contact = text[text.index("## Contact law in large deflection: the FE reference"):]
+    assert "**Verdict: the FE reference supports the curvature law.**" in contact
     # the numbers behind the verdict: FE and the finite-n variant agree with the stack, the paper's CLJM does not
     row = next(line for line in text.splitlines() if line.startswith("| CalculiX |"))
     differences = [float(cell.split("(")[1].split("%")[0]) for cell in row.split("|")[2:-2]]

@@ -27,6 +27,7 @@ from .validate_cases import (
     solve_variants,
     variants,
 )
+from .validate_contact import section as contact_section
 from .validate_large import REFERENCE as LARGE_REFERENCE
 from .validate_large import large_cases, large_section, large_variants, trust_rows
 
@@ -53,7 +54,8 @@ def run_validation(out: Path, quick: bool = False, log=print) -> Path:
     with atomic_directory(images) as work:
         sections = [_case_section(case, *runs, work) for case, runs in small]
         written = [large_section(case, *runs, work) for case, runs in large]
-    text = _report(sections, [text for text, _ in written], [facts for _, facts in written], quick)
+    contact = contact_section(quick, log)
+    text = _report(sections, [text for text, _ in written], [facts for _, facts in written], quick) + "\n" + contact
     _write_atomic(out / "VALIDATION.md", text)
     return out / "VALIDATION.md"
 
