@@ -134,6 +134,10 @@ def _auto(problem: Problem, facts: Features, given: dict) -> Plan:
     if not plans and given and all("has no option" in r for r in refusals):
         key = sorted(given)[0]
         owner = models.owner_of(key)
+        if owner is None:
+            known = sorted({f.name for n in models.names() for f in dataclasses.fields(models.get(n).options_type)})
+            raise InputError(f"solver.{key}", f"is not an option of any model{suggest(key, known)}; "
+                             "`layerjam options` lists them")
         raise InputError(f"solver.{key}", f"is an option of model '{owner}', which model = \"auto\" does not choose; "
                          f"set solver.model = \"{owner}\"")
     if not plans:

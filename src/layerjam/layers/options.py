@@ -19,7 +19,11 @@ AUTO_ELEMENTS, AUTO_MESH_ERROR = 200, 2e-3
 
 @dataclass(frozen=True)
 class LayersOptions:
-    """Options of the `layers` model: n Euler–Bernoulli layers with elastic–perfectly-plastic interfaces."""
+    """Options of model "layers", the layer-wise stick–slip model: n Euler–Bernoulli sheets joined by
+    elastic–perfectly-plastic friction interfaces, any load path: the geometry (small, large, auto), the contact
+    law, the interface stick stiffness (N/mm³), the mesh (elements along s), the load steps and the Newton
+    controls. Pass it to `layerjam.solve(problem, "layers", LayersOptions(elements=400))`, or the keys as a dict or
+    as the case file's [solver] table; `layerjam options layers` lists every field with its default and meaning."""
 
     geometry: str = option("small", "'small' (the default of this options object): linear kinematics, loads on "
                            "the initial shape; 'large': finite rotations of the shared centre line (cantilever); "
