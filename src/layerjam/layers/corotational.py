@@ -11,7 +11,9 @@ potential −λ·Σ_e F_e·Δr_e, F_e the resultant of all loads outboard of ele
 distributed load lumped at the nodes beyond it), and the tip moment as the small model applies it (the solid
 section's linear end stress: axial end forces on the sheets, the rest on θ).
 
-Dofs: the clamped node 0 is removed; node j > 0 holds [θ, u_0 … u_{n−1}] (m = n + 1 dofs), half-bandwidth m.
+Dofs: node j holds [θ, u_0 … u_{n−1}] (m = n + 1 dofs), numbered node by node; the reference node's θ and the
+`held` sheets' u there are removed (a cantilever: node 0, the clamp, all sheets; on rollers the node at mid-length,
+layers/rollers.py), which keeps the half-bandwidth at m.
 """
 
 from __future__ import annotations
@@ -24,34 +26,58 @@ from .mesh import BandMap, interface_matrices
 
 
 class Mesh:
-    """Uniform mesh of `elements` elements on a cantilever of `problem.beam`, its operators and loads."""
+    """Mesh of the nodes `s` (mm) on `problem.beam`, its operators and loads, with θ and the u of the sheets
+    `held` removed at node `reference` (`cantilever`: the clamp at node 0)."""
 
-    def __init__(self, problem: Problem, elements: int):
+    def __init__(self, problem: Problem, s: np.ndarray, reference: int = 0, held=None):
         beam = problem.beam
         self.n = n = beam.layers
-        self.elements = ne = elements
-        self.le = beam.length / elements
-        self.s = np.linspace(0.0, beam.length, ne + 1)
+        self.s = np.asarray(s, dtype=float)
+        self.le = np.diff(self.s)
+        self.elements = ne = self.le.size
         self.b, self.h, self.delta, self.E = beam.width, beam.height, beam.layer_thickness, beam.youngs_modulus
         self.layer_y = -self.h / 2 + (np.arange(n) + 0.5) * self.delta
         self.interface_y = -self.h / 2 + np.arange(1, n) * self.delta
         self.layer_inertia = self.b * self.delta**3 / 12
-        self.m = n + 1
-        self.kd = self.m
-        self.ndof = ne * self.m
+        self.m = m = n + 1
+        self.kd = m
+        self.reference = reference
+        keep = np.ones((ne + 1) * m, dtype=bool)
+        keep[reference * m + np.concatenate([[0], 1 + np.arange(n)[held if held is not None else slice(None)]])] = False
+        self.keep = keep
+        self.index = np.where(keep, np.cumsum(keep) - 1, -1)  # full dof → dof, −1 where held
+        self.ndof = int(keep.sum())
         node = np.arange(ne + 1)
         self.theta_dof = self.dof(node, 0)  # (nodes,)
         self.u_dof = self.dof(node[None, :], 1 + np.arange(n)[:, None])  # (n, nodes)
+        self.tributary = np.zeros(ne + 1)  # length of s each node's interface point stands for, mm
+        self.tributary[:-1] += self.le / 2
+        self.tributary[1:] += self.le / 2
+
+    @classmethod
+    def cantilever(cls, problem: Problem, elements: int) -> Mesh:
+        """`elements` equal elements, clamped at node 0."""
+        return cls(problem, np.linspace(0.0, problem.beam.length, elements + 1))
 
     def dof(self, node, slot):
-        """Global dof of `slot` (0 θ, 1 + i sheet i) at `node`; −1 at the clamped node 0."""
-        node = np.asarray(node)
-        return np.where(node == 0, -1, (node - 1) * self.m + np.asarray(slot))
+        """Global dof of `slot` (0 θ, 1 + i sheet i) at `node`; −1 where held."""
+        return self.index[np.asarray(node) * self.m + np.asarray(slot)]
+
+    def condense(self, full: np.ndarray) -> np.ndarray:
+        """The dof vector of a vector over every node and slot ((nodes, m), or flattened)."""
+        return np.asarray(full).ravel()[self.keep]
 
     def nodal(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(θ at the nodes, u (n, nodes)) of the dof vector x (zeros at the clamp)."""
+        """(θ at the nodes, u (n, nodes)) of the dof vector x (zeros where held)."""
         xe = np.append(x, 0.0)
         return xe[self.theta_dof], xe[self.u_dof]
+
+    def add_theta_pairs(self, band: np.ndarray, k: np.ndarray) -> None:
+        """Add k_e·(½, ½)ᵀ(½, ½)·4 per element, k_e on (θ_a, θ_a), (θ_b, θ_b) and (θ_a, θ_b), to the upper band."""
+        a, b = self.theta_dof[:-1], self.theta_dof[1:]
+        for i, j in ((a, a), (b, b), (a, b)):
+            ok = (i >= 0) & (j >= 0)
+            np.add.at(band, (self.kd + i[ok] - j[ok], j[ok]), k[ok])
 
     def to_band(self, matrix: sp.spmatrix) -> np.ndarray:
         """Upper banded storage ab[kd + i − j, j] = A[i, j] (i ≤ j) of a symmetric sparse matrix."""
@@ -66,11 +92,11 @@ class Mesh:
         e = np.arange(ne)[:, None]
         slots = np.arange(m)[None, :]
         a, b = self.dof(e, slots), self.dof(e + 1, slots)  # (ne, m)
-        stiff = np.full(m, self.E * self.b * self.delta / le)
-        stiff[0] = self.n * self.E * self.layer_inertia / le
+        stiff = np.repeat(self.E * self.b * self.delta / le[:, None], m, axis=1)  # (ne, m)
+        stiff[:, 0] = self.n * self.E * self.layer_inertia / le
         rows = np.concatenate([a, b, a, b], axis=1).ravel()
         cols = np.concatenate([a, b, b, a], axis=1).ravel()
-        vals = np.tile(np.concatenate([stiff, stiff, -stiff, -stiff]), ne)
+        vals = np.concatenate([stiff, stiff, -stiff, -stiff], axis=1).ravel()
         keep = (rows >= 0) & (cols >= 0)
         full = sp.csr_matrix((vals[keep], (rows[keep], cols[keep])), shape=(self.ndof, self.ndof))
         return self.to_band(full), full
@@ -81,10 +107,8 @@ class Mesh:
         nodes = self.elements + 1
         j = np.arange(nodes)[:, None]
         k = np.arange(self.n - 1)[None, :]
-        tributary = np.full(nodes, self.le)
-        tributary[[0, -1]] = self.le / 2
         return interface_matrices([self.dof(j, 0), self.dof(j, k + 2), self.dof(j, k + 1)], self.delta,
-                                  self.b * tributary, self.kd, self.ndof)
+                                  self.b * self.tributary, self.kd, self.ndof)
 
     def outboard_forces(self, problem: Problem) -> np.ndarray:
         """(elements, 2) dead resultant (N, global x, y) at load factor 1 of the loads outboard of each element:
@@ -93,9 +117,7 @@ class Mesh:
         out = np.broadcast_to(np.asarray(loads.tip_force, dtype=float), (self.elements, 2)).copy()
         if loads.has_distributed:
             qx, qy = loads.distributed_at(self.s)
-            w = np.full(self.s.size, self.le)
-            w[[0, -1]] = self.le / 2
-            nodal = np.stack([qx * w, qy * w], axis=1)[1:]  # nodes 1 … ne
+            nodal = np.stack([qx * self.tributary, qy * self.tributary], axis=1)[1:]  # nodes 1 … ne
             out += np.cumsum(nodal[::-1], axis=0)[::-1]  # element e: nodes e + 1 … ne
         return out
 
@@ -109,8 +131,3 @@ class Mesh:
         f[self.u_dof[:, tip]] -= moment * self.layer_y * self.b * self.delta / solid
         f[self.theta_dof[tip]] += moment * self.n * self.layer_inertia / solid
         return f
-
-    def tip_axial(self, problem: Problem) -> np.ndarray:
-        """Axial end force of each sheet from the tip moment at load factor 1, N."""
-        solid = self.b * self.h**3 / 12
-        return -problem.loads.tip_moment * self.layer_y * self.b * self.delta / solid

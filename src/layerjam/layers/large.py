@@ -63,12 +63,13 @@ class LargeSolver(Solver):
 
     def __init__(self, problem: Problem, options: LayersOptions, law: ContactLaw, progress=None):
         self.problem, self.options, self.law, self.progress = problem, options, law, progress
-        self.mesh = mesh = Mesh(problem, options.element_count(problem))
+        self.mesh = mesh = self.make_mesh(problem, options.element_count(problem))
         self.kt = stick_stiffness(problem, options)
+        self.slip_tangent = 0.0  # tangent of a slipping point relative to k_t (rollers: `rollers.FLOATING_TANGENT`)
         self.bulk_band, self.bulk = mesh.bulk_matrix()
         self.slip_op, self.weight, self.band_map = mesh.interface_operator()
         self.slip_op_t = self.slip_op.T.tocsr()
-        self.outboard = mesh.outboard_forces(problem)  # (ne, 2) at load factor 1
+        self.outboard = mesh.outboard_forces(problem) if problem.support.cantilevered else None  # (ne, 2), λ = 1
         self.moment = mesh.moment_vector(problem)
         self.cap = np.full(self.slip_op.shape[0], law.friction_limit())
         self.u = np.zeros(mesh.ndof)
@@ -82,13 +83,22 @@ class LargeSolver(Solver):
         """Newton's start: the last increment scaled (`solver.extrapolate`)."""
         return extrapolate(self.u, previous, current, target)
 
+    def make_mesh(self, problem: Problem, elements: int) -> Mesh:
+        """The mesh: `elements` equal elements clamped at s = 0."""
+        return Mesh.cantilever(problem, elements)
+
     # ---- geometry of the loads -----------------------------------------------------------------------
+    def frame(self, x: np.ndarray, load_factor: float) -> tuple[float, np.ndarray]:
+        """(rigid rotation φ added to θ of x, rad; (elements, 2) resultant F_e of the forces outboard of each
+        element, N): the clamp's frame and the dead loads at `load_factor`."""
+        return 0.0, load_factor * self.outboard
+
     def _element_terms(self, x: np.ndarray, load_factor: float):
         mesh = self.mesh
         theta, u = mesh.nodal(x)
-        mid = 0.5 * (theta[1:] + theta[:-1])
+        phi, g = self.frame(x, load_factor)
+        mid = 0.5 * (theta[1:] + theta[:-1]) + phi
         stretch = (u[:, 1:] - u[:, :-1]).mean(axis=0) / mesh.le
-        g = load_factor * self.outboard
         c, sn = np.cos(mid), np.sin(mid)
         axial = g[:, 0] * c + g[:, 1] * sn  # F_out·t (Eq. 2)
         shear = g[:, 0] * sn - g[:, 1] * c  # −F_out·n (Eq. 2)
@@ -100,18 +110,18 @@ class LargeSolver(Solver):
         _, stretch, axial, shear = self._element_terms(x, load_factor)
         half = 0.5 * mesh.le * (1 + stretch) * shear  # on θ at both nodes of the element
         share = axial / mesh.n  # on every sheet: +share at the element's end node, −share at its start
-        out = np.empty((mesh.elements, mesh.m))  # rows: nodes 1 … ne
-        out[:, 0] = -half
-        out[:-1, 0] -= half[1:]
-        out[:, 1:] = share[:, None]
-        out[:-1, 1:] -= share[1:, None]
-        return out.ravel() + load_factor * self.moment
+        out = np.zeros((mesh.elements + 1, mesh.m))  # rows: the nodes
+        out[1:, 0] -= half
+        out[:-1, 0] -= half
+        out[1:, 1:] += share[:, None]
+        out[:-1, 1:] -= share[:, None]
+        return mesh.condense(out) + load_factor * self.moment
 
     def load_potential(self, x: np.ndarray) -> float:
         """Work conjugate of the loads at load factor 1: Σ F_e·(Δr_e − Δr_e,0) + f_M·x, N·mm."""
         mid, stretch, _, _ = self._element_terms(x, 1.0)
         le = self.mesh.le
-        chord = np.stack([(1 + stretch) * np.cos(mid) - 1, (1 + stretch) * np.sin(mid)], axis=1) * le
+        chord = np.stack([(1 + stretch) * np.cos(mid) - 1, (1 + stretch) * np.sin(mid)], axis=1) * le[:, None]
         return float(np.sum(self.outboard * chord)) + dot(self.moment, x)
 
     def positions(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -135,14 +145,12 @@ class LargeSolver(Solver):
         mesh = self.mesh
         stick = state == 0
         if fresh or self.factor is None or self.factor.stale(stick, LOW_RANK, NEW_COLUMNS):
-            band = self.bulk_band + (self.band_map @ (self.kt * stick)).reshape(self.bulk_band.shape)
+            tangent = self.kt * np.where(stick, 1.0, self.slip_tangent)
+            band = self.bulk_band + (self.band_map @ tangent).reshape(self.bulk_band.shape)
             _, stretch, axial, _ = self._element_terms(x, self.load_factor)
-            k = 0.25 * mesh.le * (1 + stretch) * axial  # ∂²(−λF·Δr)/∂θ̄² · (½)²
-            band[mesh.kd, mesh.theta_dof[1:-1]] += k[1:] + k[:-1]
-            band[mesh.kd, mesh.theta_dof[-1]] += k[-1]
-            band[mesh.kd - mesh.m, mesh.theta_dof[2:]] += k[1:]
+            mesh.add_theta_pairs(band, 0.25 * mesh.le * (1 + stretch) * axial)  # ∂²(−λF·Δr)/∂θ̄² · (½)²
             self.factor = self.factorise(band, stick)
-        return self.factor.solve(stick, rhs, self.slip_op, self.kt * self.weight)
+        return self.factor.solve(stick, rhs, self.slip_op, self.kt * (1.0 - self.slip_tangent) * self.weight)
 
     def state(self, x: np.ndarray, load_factor: float):
         g, tau, gp, state = self.interface(x)
@@ -205,6 +213,17 @@ class LargeSolver(Solver):
 
     def info(self, started: float) -> dict:
         return {**super().info(started), "contact_pressure": self.options.contact_pressure}
+
+    def section_forces(self, x: np.ndarray, load_factor: float, theta, px, py):
+        """(N, Q, M) of the stack at the nodes (N, N, N·mm; Eq. 1–2) at equilibrium state x on the shape
+        (θ, x, y): statics of the loads outboard of each section."""
+        loads = self.problem.loads
+        q = loads.distributed_at(self.mesh.s) if loads.has_distributed else None
+        return internal_forces(self.mesh.s, theta, px, py, loads, load_factor, q)
+
+    def step_extras(self, x: np.ndarray, load_factor: float) -> dict:
+        """Per-step result extras of this kind of support (none for the cantilever)."""
+        return {}
 
     # ---- contact pressure -----------------------------------------------------------------------------
     def sections(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -278,8 +297,10 @@ class LargeHistory:
         state = np.where(count == 0, FULL_JAMMING, np.where(count == n - 1, FULL_SLIPPING, HALF_SLIPPING))
         for key, value in (("load_factor", load_factor), ("theta", theta), ("x", px), ("y", py), ("tau", -t),
                            ("slip", g), ("layer_N", forces), ("pressure", run.pressure(x).reshape(nodes, n - 1).T),
-                           ("limit", cap), ("y_s", y_s), ("state", state.astype(np.int8))):
-            self.rows[key].append(value)
+                           ("limit", cap), ("y_s", y_s), ("state", state.astype(np.int8)),
+                           *zip(("N", "Q", "M"), run.section_forces(x, load_factor, theta, px, py), strict=True),
+                           *run.step_extras(x, load_factor).items()):
+            self.rows.setdefault(key, []).append(value)
         potential = run.load_potential(x)
         if self.steps > 1:
             stored = 0.5 * dot(x, run.bulk @ x) + float(np.sum(run.weight * tau_xy**2)) / (2 * run.kt)
@@ -326,18 +347,14 @@ class LargeHistory:
         problem = run.problem
         lf = np.array(rows["load_factor"])
         theta, px, py = (np.array(rows[k]) for k in ("theta", "x", "y"))
-        q = problem.loads.distributed_at(mesh.s) if problem.loads.has_distributed else None
-        nqm = [internal_forces(mesh.s, th, xx, yy, problem.loads, a, q)
-               for th, xx, yy, a in zip(theta, px, py, lf, strict=True)]
-        fields = {"theta": theta, "x": px, "y": py, "N": np.array([f[0] for f in nqm]),
-                  "Q": np.array([f[1] for f in nqm]), "M": np.array([f[2] for f in nqm]),
-                  "y_s": np.array(rows["y_s"]), "state": np.array(rows["state"])}
+        fields = {key: np.array(rows[key]) for key in ("theta", "x", "y", "N", "Q", "M", "y_s", "state")}
         law = SectionLaw.of(problem)
         tau, limit, pressure = np.array(rows["tau"]), np.array(rows["limit"]), np.array(rows["pressure"])
         extras = {"interface_y": mesh.interface_y, "layer_y": mesh.layer_y, "slip": np.array(rows["slip"]),
                   "tau": tau, "layer_N": np.array(rows["layer_N"]), "pressure": pressure,
                   "friction_limit": limit, "elastic_energy": np.array(self.energy),
-                  "external_work": np.array(self.work)}
+                  "external_work": np.array(self.work),
+                  **{key: np.array(rows[key]) for key in rows if key not in self.KEYS + ("N", "Q", "M")}}
         flags = self.flags(lf, pressure)
         result = Result(model="layers", problem=problem, s=mesh.s.copy(), load_factor=lf, tip_dx=px[:, -1] - mesh.s[-1],
                         tip_dy=py[:, -1], fields=fields, profiles=self.profiles, q_slip=law.q_slip, q_max=law.q_max,
