@@ -39,3 +39,46 @@ def continued(length, bending, axial, force, moment=0.0, stages=12):
         out = elastica(length, bending, axial, (a * force[0], a * force[1]), a * moment, guess=guess)
         guess = out[-1]
     return out[:-1]
+
+
+def simply_supported(span: float, bending: float, axial: float, force: float, offset: float = 0.0, guess=None):
+    """The elastica of a strip on two frictionless rollers `span` mm apart that it slides over, under a dead
+    downward force `force` (N, > 0) at mid-length; the rollers touch the strip's face `offset` mm below the centre
+    line (h/2: the bottom surface; 0: the centre line), the reaction normal to it there.
+
+    By symmetry, the half from mid-length (θ = 0, r = 0) to the contact point at arc length ℓ, loaded there by
+    F = V·(−tan θ_ℓ, 1) (V = force/2: the normal reaction); shooting on s/ℓ ∈ [0, 1] with the unknown parameters
+    (θ_ℓ, ℓ) and the conditions M(ℓ) = 0, θ(ℓ) = θ_ℓ and x(ℓ) + offset·sin θ_ℓ = span/2 (solve_bvp).
+    Returns (deflection of mid-length against the rollers (mm), ℓ (mm), θ_ℓ (rad), z for continuation)."""
+    v = force / 2
+    t = np.linspace(0.0, 1.0, 201)
+
+    def rhs(_, z, p):
+        theta, m = z[0], z[1]
+        fx, fy = -v * np.tan(p[0]), v
+        stretch = 1 + (fx * np.cos(theta) + fy * np.sin(theta)) / axial
+        return p[1] * np.vstack([m / bending, stretch * (fx * np.sin(theta) - fy * np.cos(theta)),
+                                 stretch * np.cos(theta), stretch * np.sin(theta)])
+
+    def bc(za, zb, p):
+        return np.array([za[0], za[2], za[3], zb[1], zb[0] - p[0], zb[2] + offset * np.sin(p[0]) - span / 2])
+
+    if guess is None:
+        z0, p0 = np.vstack([np.zeros_like(t), np.zeros_like(t), span / 2 * t, np.zeros_like(t)]), [0.0, span / 2]
+    else:
+        z0, p0 = guess
+    sol = solve_bvp(rhs, bc, t, z0, p=p0, tol=1e-10, max_nodes=200000)
+    if not sol.success:
+        raise RuntimeError(sol.message)
+    z = sol.sol(t)
+    theta_l, ell = sol.p
+    return z[3, -1] + offset * (1 - np.cos(theta_l)), ell, theta_l, (z, sol.p)
+
+
+def simply_supported_continued(span, bending, axial, force, offset=0.0, stages=12):
+    """`simply_supported` at the full force, reached through `stages` proportional levels (continuation)."""
+    guess = None
+    for a in np.linspace(0, 1, stages + 1)[1:]:
+        out = simply_supported(span, bending, axial, a * force, offset, guess)
+        guess = out[-1]
+    return out[:-1]

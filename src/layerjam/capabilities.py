@@ -96,6 +96,8 @@ class Claim:
 class Capabilities:
     """What a model solves at all: `supports`; `large_geometry`, the supports it has large geometry for,
     `large_loads`, the load kinds it takes there, and whether it takes pressure 0 there (`large_unpressed`);
+    `large_rollers`, the supports of `large_geometry` over whose rollers the stack slides (it needs overhangs there,
+    and shared load transfer);
     `loads`, the load kinds; `curved`, the supports on which it takes an initially curved beam; `contact_laws`,
     and whether the curvature law follows reversals
     (`curvature_cycles`); whether it follows load paths with reversals (`cycles`), pressure 0 (`unpressed`),
@@ -108,6 +110,7 @@ class Capabilities:
     large_geometry: frozenset[str] = frozenset()
     large_loads: frozenset[str] = ALL_LOADS
     large_unpressed: bool = True
+    large_rollers: frozenset[str] = frozenset()
     loads: frozenset[str] = ALL_LOADS
     curved: frozenset[str] = frozenset()
     contact_laws: frozenset[str] = frozenset({"vacuum"})
@@ -129,6 +132,10 @@ class Capabilities:
             return f"support.type = '{facts.support}'"
         if geometry == "large" and facts.support not in self.large_geometry:
             return f"geometry = 'large' with support.type = '{facts.support}'"
+        if geometry == "large" and facts.support in self.large_rollers and not facts.overhangs:
+            return "geometry = 'large' on two supports without overhangs (the stack would slide off its rollers)"
+        if geometry == "large" and facts.support in self.large_rollers and facts.surface:
+            return "geometry = 'large' with support.load_transfer = 'surface'"
         extra = sorted(facts.loads - self.loads)
         if extra:
             return f"load.{extra[0]}"

@@ -132,12 +132,13 @@ class Result:
 
     def _relative_displacements(self) -> tuple[np.ndarray, np.ndarray]:
         """Displacements (steps, len(s)) of the centre line minus those of the supports (interpolated
-        linearly between two supports), mm."""
+        linearly between two supports; rollers that the stack slides over, extras `contact_s`, are fixed
+        points: the displacements are already relative to them), mm."""
         if "x" not in self.fields:
             raise ValueError(f"{self.model}: no centre-line positions recorded")
         x, y = self.fields["x"], self.fields["y"]
         dx, dy = x - x[:1], y - y[:1]
-        if not self.problem.support.cantilevered:
+        if not self.problem.support.cantilevered and "contact_s" not in self.extras:
             a, b = self.problem.support.ends(self.problem.beam)
             weight = (self.s - a) / (b - a)
             for d in (dx, dy):

@@ -18,8 +18,11 @@ from ..models import Model
 from .options import LayersOptions
 from .solver import solve
 
+#: the supports on whose rollers the stack slides in large geometry (layers/rollers.py)
+ROLLERS = frozenset({"three_point", "four_point", "simply_supported"})
 CAPABILITIES = Capabilities(
-    large_geometry=frozenset({"cantilever"}), large_loads=frozenset({"tip_force", "tip_moment", "distributed"}),
+    large_geometry=frozenset({"cantilever", *ROLLERS}),
+    large_loads=frozenset({"tip_force", "tip_moment", "distributed", "force", "point_forces"}), large_rollers=ROLLERS,
     large_unpressed=False,  # free sheets in large geometry: its Newton does not converge (tests/test_caveats.py)
     contact_laws=frozenset({"vacuum", "curvature"}), surface=True, speed=1, auto=True, reference=True,
     trust=(

@@ -49,9 +49,20 @@ SLOW = 0.1  # refactorise the tangent after an iteration that reduced the residu
 
 def check_supported(problem: Problem) -> None:
     """Reject what the large-geometry model does not do, naming the feature."""
-    if not problem.support.large_geometry or problem.loads.points:
-        raise UnsupportedFeatureError(NAME, f"geometry = 'large' with support.type = '{problem.support.type}' "
-                                      "or load.point_forces", "use the cantilever, or geometry = 'small'")
+    from .rollers import on_rollers  # noqa: PLC0415 (rollers imports this module)
+
+    support, beam = problem.support, problem.beam
+    if on_rollers(support):
+        if not support.has_overhangs(beam):
+            raise UnsupportedFeatureError(NAME, "geometry = 'large' on two supports without overhangs (the stack "
+                                          "slides over its rollers and would leave them)",
+                                          "give support.span shorter than beam.length, or geometry = 'small'")
+        if support.load_transfer == "surface":
+            raise UnsupportedFeatureError(NAME, "geometry = 'large' with support.load_transfer = 'surface'",
+                                          "give load_transfer = 'shared', or geometry = 'small'")
+    elif not support.large_geometry or problem.loads.points:
+        raise UnsupportedFeatureError(NAME, f"geometry = 'large' with support.type = '{support.type}' "
+                                      "or load.point_forces on a cantilever", "use geometry = 'small'")
     if not problem.beam.is_straight:
         raise UnsupportedFeatureError(NAME, "an initially curved beam (beam.arc_radius or beam.initial_angle)",
                                       "give a straight beam")
@@ -225,6 +236,10 @@ class LargeSolver(Solver):
         """Per-step result extras of this kind of support (none for the cantilever)."""
         return {}
 
+    def notes(self) -> list[str]:
+        """Flags of this kind of support on the whole run (none for the cantilever)."""
+        return []
+
     # ---- contact pressure -----------------------------------------------------------------------------
     def sections(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(κ at the nodes, sheet axial forces (n, nodes)): element values averaged to the nodes."""
@@ -260,7 +275,10 @@ def solve(problem: Problem, options: LayersOptions, progress=None) -> Result:
     """Solve `problem` with the layer-wise model in large geometry (contact law `options.contact_pressure`)."""
     check_supported(problem)
     started = time.perf_counter()
-    run = LargeSolver(problem, options, ContactLaw.of(problem, options.contact_pressure), progress)
+    from .rollers import RollerSolver, on_rollers  # noqa: PLC0415 (rollers imports this module)
+
+    kind = RollerSolver if on_rollers(problem.support) else LargeSolver
+    run = kind(problem, options, ContactLaw.of(problem, options.contact_pressure), progress)
     history = LargeHistory(run)
     return follow(run, history, history.result, started)
 
@@ -364,7 +382,7 @@ class LargeHistory:
 
     def flags(self, lf: np.ndarray, pressure: np.ndarray) -> list[str]:
         run, mesh = self.run, self.run.mesh
-        flags = []
+        flags = run.notes()
         reference = mesh.E / mesh.delta
         if run.kt < 100 * reference:
             flags.append(f"stick stiffness k_t = {run.kt:.4g} N/mm³ is below 100·E/δ = {100 * reference:.4g} N/mm³: "

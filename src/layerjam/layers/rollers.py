@@ -1,0 +1,256 @@
+"""The layer-wise model in large geometry on two rollers (`geometry = "large"`, three- and four-point bending and
+simply supported beams; docs/large-deflections.md, "On two rollers").
+
+Each roller is a fixed point C_c in space that the stack's bottom surface touches at a material point s_c, which
+moves along the beam as it bends; the reaction F_c is normal to the stack there (frictionless). The loads are
+dead forces at their material points (the small model's point forces: a nose's vertical force), distributed loads
+lumped at the nodes. The rigid horizontal motion is removed by holding x of the material point at mid-length (a
+pin there; by symmetry it carries no force on a symmetric case, else `pin_force` records what it carries).
+
+Kinematics: the mesh of `corotational.Mesh` with its reference node at mid-length (θ = φ + ψ, ψ = 0 there, and
+the sheets' u_i = v_i − y_i·φ, so that the interface slip does not see φ); given the deformation x = (ψ, v),
+the rigid rotation φ, the height Y of the mid-length point and the contact points s_1, s_2 solve the four contact
+conditions
+
+    r_ref + R(φ)·q(s_c) = C_c,   q(s) = ρ(s) − d·n(ψ(s))   (c = 1, 2; d = h/2, the bottom surface),
+
+ρ the centre line of x in the frame of the reference node. The reactions follow from ∂/∂(φ, Y, s_c) of the
+Lagrangian (moment and vertical balance, F_c·∂q/∂s_c = 0: normal to the stack), and the residual is the gradient
+of the potential reduced to x (the rollers do no work): the large model's with the resultant outboard of each
+element (from the reference node) of the loads and the reactions. Newton's tangent keeps the reactions of the
+iterate (their change with x is left out: a few more iterations, not accuracy).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import SolverError
+from ..problem import Problem
+from .corotational import Mesh
+from .large import NAME, LargeSolver
+
+#: tangent stiffness of a slipping point relative to k_t where the sheets other than the bottom one can float (an
+#: asymmetric case, μ > 0): it keeps Newton's matrix regular when a whole interface slips; the residual does not
+#: contain it
+FLOATING_TANGENT = 1e-10
+CONTACT_TOLERANCE = 1e-12  # of the contact conditions, relative to the span
+CONTACT_ITERATIONS = 50
+
+
+def on_rollers(support) -> bool:
+    """Whether the support is two rollers that hold only the deflection (the stack slides over them)."""
+    return not support.cantilevered and tuple(support.holds) == ("w",)
+
+
+def roller_nodes(problem: Problem, elements: int) -> np.ndarray:
+    """About `elements` elements, with nodes at the ends, mid-length and every point force; each piece between
+    two of them divided equally (mm)."""
+    length = problem.beam.length
+    marks = np.unique(np.round([0.0, length, length / 2, *(p.at for p in problem.point_loads)], 9))
+    counts = np.maximum(np.round(np.diff(marks) * elements / length), 1).astype(int)
+    parts = [np.linspace(a, b, c + 1)[:-1] for a, b, c in zip(marks[:-1], marks[1:], counts, strict=True)]
+    return np.append(np.concatenate(parts), length)
+
+
+def _rotation(phi: float) -> np.ndarray:
+    c, s = np.cos(phi), np.sin(phi)
+    return np.array([[c, -s], [s, c]])
+
+
+def _cross(a: np.ndarray, f: np.ndarray) -> np.ndarray:
+    """z-component of a × f (moment of f at lever a)."""
+    return a[..., 0] * f[..., 1] - a[..., 1] * f[..., 0]
+
+
+class RollerSolver(LargeSolver):
+    """`LargeSolver` of a stack on two rollers (see the module docstring)."""
+
+    def make_mesh(self, problem: Problem, elements: int) -> Mesh:
+        """Nodes of `roller_nodes`, reference at mid-length; also sets the nodal loads, the rollers and the
+        contact state."""
+        beam = problem.beam
+        s = roller_nodes(problem, elements)
+        self.ref = int(np.argmin(np.abs(s - beam.length / 2)))
+        tributary = np.zeros(s.size)
+        tributary[:-1] += np.diff(s) / 2
+        tributary[1:] += np.diff(s) / 2
+        forces = np.zeros((s.size, 2))  # (nodes, 2) at load factor 1, N
+        for p in problem.point_loads:
+            forces[int(np.argmin(np.abs(s - p.at)))] += p.force
+        if problem.loads.has_distributed:
+            forces += np.stack(problem.loads.distributed_at(s), axis=1) * tributary[:, None]
+        self.forces = forces
+        self.offset = beam.height / 2  # d: the rollers touch the bottom surface
+        ends = np.asarray(problem.support.ends(beam), dtype=float)
+        self.rollers = np.stack([ends, np.full(2, -self.offset)], axis=1)  # C_c, the centre line at y = 0
+        self.symmetric = bool(np.allclose(s + s[::-1], beam.length, rtol=0, atol=1e-9 * beam.length)
+                              and np.all(forces[:, 0] == 0) and np.allclose(forces, forces[::-1], rtol=1e-12, atol=0)
+                              and abs(ends.sum() - beam.length) <= 1e-9 * beam.length)
+        floating = not self.symmetric and beam.friction > 0
+        self.contact = np.array([0.0, 0.0, *ends])  # (φ, Y, s_1, s_2)
+        self.cache: tuple | None = None
+        self.pin_peak = self.pull = 0.0
+        mesh = Mesh(problem, s, self.ref, [0] if floating else None)
+        self.floating = floating
+        return mesh
+
+    def __init__(self, problem, options, law, progress=None):
+        super().__init__(problem, options, law, progress)
+        self.slip_tangent = FLOATING_TANGENT if self.floating else 0.0
+
+    # ---- the contact of the rollers -------------------------------------------------------------------
+    def body(self, x: np.ndarray):
+        """(ψ at the nodes, chords (elements, 2) and nodes ρ (nodes, 2) in the reference node's frame)."""
+        mesh = self.mesh
+        psi, u = mesh.nodal(x)
+        mid = 0.5 * (psi[1:] + psi[:-1])
+        stretch = (u[:, 1:] - u[:, :-1]).mean(axis=0) / mesh.le
+        chords = (mesh.le * (1 + stretch))[:, None] * np.stack([np.cos(mid), np.sin(mid)], axis=1)
+        rho = np.concatenate([[[0.0, 0.0]], np.cumsum(chords, axis=0)])
+        return psi, chords, rho - rho[self.ref]
+
+    def surface(self, body, s: float):
+        """(element, fraction t, q(s), ∂q/∂s, θ of x there) of the bottom-surface point at material s."""
+        psi, chords, rho = body
+        mesh = self.mesh
+        e = int(np.clip(np.searchsorted(mesh.s, s, side="right") - 1, 0, mesh.elements - 1))
+        t = (s - mesh.s[e]) / mesh.le[e]
+        angle = psi[e] + t * (psi[e + 1] - psi[e])
+        tangent = np.array([np.cos(angle), np.sin(angle)])
+        q = rho[e] + t * chords[e] + self.offset * np.array([tangent[1], -tangent[0]])  # − d·n
+        dq = chords[e] / mesh.le[e] + self.offset * (psi[e + 1] - psi[e]) / mesh.le[e] * tangent
+        return e, t, q, dq, angle
+
+    def geometry(self, x: np.ndarray):
+        """The contact state of x: (φ, Y, s_c, body, surface points), by Newton on the contact conditions from
+        the last one (cached for the last x)."""
+        key = x.tobytes()
+        if self.cache is not None and self.cache[0] == key:
+            return self.cache[1]
+        body = self.body(x)
+        z = self.contact.copy()
+        length, span = self.problem.beam.length, float(np.ptp(self.rollers[:, 0]))
+        x_ref = self.mesh.s[self.ref]
+        for _ in range(CONTACT_ITERATIONS):
+            rot = _rotation(z[0])
+            points = [self.surface(body, z[2 + c]) for c in range(2)]
+            h = np.concatenate([np.array([x_ref, z[1]]) + rot @ p[2] - self.rollers[c] for c, p in enumerate(points)])
+            if np.max(np.abs(h)) <= CONTACT_TOLERANCE * span:
+                break
+            jac = np.zeros((4, 4))
+            for c, p in enumerate(points):
+                jac[2 * c:2 * c + 2, 0] = rot @ np.array([-p[2][1], p[2][0]])
+                jac[2 * c + 1, 1] = 1.0
+                jac[2 * c:2 * c + 2, 2 + c] = rot @ p[3]
+            z = z - np.linalg.solve(jac, h)
+            z[2:] = np.clip(z[2:], 0.0, length)
+        else:
+            raise SolverError(NAME, self.load_factor, "the contact with the rollers has no solution (the stack "
+                              "slid off a roller)", "give longer overhangs (support.span shorter than beam.length)")
+        if np.any(z[2:] <= 0.0) or np.any(z[2:] >= length):
+            raise SolverError(NAME, self.load_factor, f"the stack slid off a roller (contact at s = {z[2]:.4g}, "
+                              f"{z[3]:.4g} mm)", "give longer overhangs (support.span shorter than beam.length)")
+        self.contact = z
+        out = (z[0], z[1], z[2:], body, points)
+        self.cache = (key, out)
+        return out
+
+    def reactions(self, x: np.ndarray, load_factor: float):
+        """(F_c (2, 2) on the stack, N; nodal positions (nodes, 2); contact points P_c (2, 2)) at x: moment and
+        vertical balance and F_c normal to the stack."""
+        phi, y_ref, _, body, points = self.geometry(x)
+        rot = _rotation(phi)
+        ref = np.array([self.mesh.s[self.ref], y_ref])
+        nodes = ref + body[2] @ rot.T
+        contacts = np.array([ref + rot @ p[2] for p in points])
+        f = load_factor * self.forces
+        a = np.zeros((4, 4))
+        lever = contacts - ref
+        a[0] = [-lever[0, 1], lever[0, 0], -lever[1, 1], lever[1, 0]]  # Σ (P_c − r_ref) × F_c
+        a[1] = [0.0, 1.0, 0.0, 1.0]
+        for c, p in enumerate(points):
+            a[2 + c, 2 * c:2 * c + 2] = rot @ p[3]
+        rhs = np.array([-np.sum(_cross(nodes - ref, f)), -np.sum(f[:, 1]), 0.0, 0.0])
+        return np.linalg.solve(a, rhs).reshape(2, 2), nodes, contacts
+
+    def frame(self, x: np.ndarray, load_factor: float) -> tuple[float, np.ndarray]:
+        """(φ, resultant outboard of each element from the reference node: the loads and the reactions)."""
+        phi, _, _, _, points = self.geometry(x)
+        mesh, ref = self.mesh, self.ref
+        f = load_factor * self.forces
+        out = np.zeros((mesh.elements, 2))
+        if load_factor == 0:
+            return phi, out
+        reaction = self.reactions(x, load_factor)[0]
+        out[ref:] = np.cumsum(f[::-1], axis=0)[::-1][ref + 1:]  # e ≥ ref: the nodes beyond e
+        out[:ref] = -np.cumsum(f, axis=0)[:ref]  # e < ref: minus the nodes up to e
+        for (e, t, *_), force in zip(points, reaction, strict=True):
+            if e >= ref:
+                out[ref:e] += force
+                out[e] += t * force
+            else:
+                out[e + 1:ref] -= force
+                out[e] -= (1 - t) * force
+        return phi, out
+
+    def residual_loads(self, x: np.ndarray, load_factor: float) -> np.ndarray:
+        """The large model's, plus the work of the reactions on θ through the offset −d·n of the surface."""
+        out = super().residual_loads(x, load_factor)
+        if load_factor == 0:
+            return out
+        phi, _, _, _, points = self.geometry(x)
+        reaction = self.reactions(x, load_factor)[0]
+        extra = np.zeros((self.mesh.elements + 1, self.mesh.m))
+        for (e, t, _, _, angle), force in zip(points, reaction, strict=True):
+            along = self.offset * (force[0] * np.cos(angle + phi) + force[1] * np.sin(angle + phi))  # d·F·t
+            extra[e, 0] += (1 - t) * along
+            extra[e + 1, 0] += t * along
+        return out + self.mesh.condense(extra)
+
+    def load_potential(self, x: np.ndarray) -> float:
+        """Work conjugate of the loads at load factor 1: Σ f_k·(r_k − r_k,0), N·mm (the rollers do no work)."""
+        nodes = self.positions(x)[1:]
+        moved = np.stack(nodes, axis=1) - np.stack([self.mesh.s, np.zeros_like(self.mesh.s)], axis=1)
+        return float(np.sum(self.forces * moved))
+
+    def positions(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(θ, x, y) of the centre line at the nodes; the rollers at (s_c,0, −h/2), the straight stack on y = 0."""
+        phi, y_ref, _, body, _ = self.geometry(x)
+        nodes = np.array([self.mesh.s[self.ref], y_ref]) + body[2] @ _rotation(phi).T
+        return body[0] + phi, nodes[:, 0], nodes[:, 1]
+
+    # ---- results --------------------------------------------------------------------------------------
+    def section_forces(self, x: np.ndarray, load_factor: float, theta, px, py):
+        """(N, Q, M) at the nodes from the forces beyond each section (Eq. 1–2): loads, reactions and the pin."""
+        reaction, nodes, contacts = self.reactions(x, load_factor)
+        f = load_factor * self.forces
+        pin = -(reaction.sum(axis=0) + f.sum(axis=0))  # x only: the vertical balance holds
+        s = self.mesh.s
+        at = np.concatenate([s, self.geometry(x)[2], [s[self.ref]]])
+        where = np.concatenate([nodes, contacts, nodes[self.ref:self.ref + 1]])
+        force = np.concatenate([f, reaction, [[pin[0], 0.0]]])
+        beyond = (at[None, :] > s[:, None] + 1e-12 * s[-1]).astype(float)
+        gx, gy = beyond @ force[:, 0], beyond @ force[:, 1]
+        moment = beyond @ _cross(where, force) - (px * gy - py * gx)
+        c, sn = np.cos(theta), np.sin(theta)
+        return gx * c + gy * sn, gx * sn - gy * c, moment  # Eq. 2: N = F_out·t, Q = −F_out·n
+
+    def step_extras(self, x: np.ndarray, load_factor: float) -> dict:
+        """`contact_s` (2,) material points on the rollers (mm), `reactions` (2, 2) on the stack (N),
+        `pin_force` the horizontal force of the mid-length pin (N)."""
+        reaction = self.reactions(x, load_factor)[0]
+        pin = -float(reaction[:, 0].sum() + load_factor * self.forces[:, 0].sum())
+        self.pin_peak = max(self.pin_peak, abs(pin))
+        self.pull = min(self.pull, float(reaction[:, 1].min()))
+        return {"contact_s": self.geometry(x)[2].copy(), "reactions": reaction, "pin_force": pin}
+
+    def info(self, started: float) -> dict:
+        return {**super().info(started), "pin_force_N": self.pin_peak}
+
+    def notes(self) -> list[str]:
+        out = []
+        if self.pull < 0:
+            out.append(f"a roller pulls on the stack (reaction {self.pull:.4g} N, against the load's sense): the "
+                       "stack would lift off it, which the model does not represent")
+        return out
