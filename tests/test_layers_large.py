@@ -1,6 +1,6 @@
-"""The layer-wise model in large geometry: elastica limits (stuck and frictionless, past 90°), the small-geometry
-model at small rotations, energy balance on a load cycle, convergence with mesh and steps, equilibrium on the
-current shape, unsupported features."""
+"""The layer-wise model in large geometry on the cantilever: elastica limits (stuck and frictionless, past 90°, a
+point force inside), the small-geometry model at small rotations, energy balance on a load cycle, convergence with
+mesh and steps, equilibrium on the current shape, unsupported features (two rollers: tests/test_layers_rollers.py)."""
 
 import numpy as np
 import pytest
@@ -103,12 +103,23 @@ def test_profiles_and_first_slip_are_recorded():
     assert 10 / 3 <= result.first_slip <= 10 / 3 + 4.0 / 40
 
 
-@pytest.mark.parametrize("support, loads", [
-    (lj.ThreePointBending(span=30.0), lj.Loads(force=1.0)),
-    (lj.Cantilever(), lj.Loads(points=(lj.PointLoad(20.0, (0.0, -1.0)),))),
-])
-def test_other_supports_and_point_forces_are_rejected(support, loads):
-    p = lj.Problem(beam=cases.paper_fea().beam, pressure=0.1, support=support, loads=loads)
+def test_a_point_force_inside_the_cantilever_bends_the_elastica_of_the_part_it_loads():
+    """Stuck stack, a dead force at 3/4 of the length: the elastica of a 30 mm cantilever, the rest straight."""
+    at, force = 0.75 * L, (0.0, -80.0)
+    p = lj.Problem(beam=problem(friction=1e4).beam, pressure=0.1, loads=lj.Loads(points=(lj.PointLoad(at, force),)))
+    result = large(p, elements=200, steps=20)
+    _, theta, x, y, _ = continued(at, E * B * H**3 / 12, E * B * H, force)
+    tip = np.array([x[-1], y[-1]]) + (L - at) * np.array([np.cos(theta[-1]), np.sin(theta[-1])])
+    assert np.hypot(result.tip_dx[-1] + L - tip[0], result.tip_dy[-1] - tip[1]) < 5e-3 * abs(tip[1])
+    assert abs(theta[-1]) > 0.5 and np.allclose(result.fields["M"][-1][result.s > at + 1e-9], 0.0, atol=1e-9)
+
+
+@pytest.mark.parametrize("support", [lj.ThreePointBending(), lj.Clamped(span=30.0)])
+def test_other_supports_are_rejected(support):
+    """Rollers without overhangs (the sliding stack would leave them) and clamps on two supports."""
+    p = lj.Problem(beam=cases.paper_fea().beam, pressure=0.1, support=support,
+                   loads=lj.Loads(force=1.0) if support.type == "three_point" else
+                   lj.Loads(points=(lj.PointLoad(20.0, (0.0, -1.0)),)))
     with pytest.raises(lj.UnsupportedFeatureError, match="geometry = 'large'"):
         large(p)
 

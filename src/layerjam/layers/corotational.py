@@ -56,8 +56,8 @@ class Mesh:
 
     @classmethod
     def cantilever(cls, problem: Problem, elements: int) -> Mesh:
-        """`elements` equal elements, clamped at node 0."""
-        return cls(problem, np.linspace(0.0, problem.beam.length, elements + 1))
+        """About `elements` elements with nodes at the point forces (`marked_nodes`), clamped at node 0."""
+        return cls(problem, marked_nodes(problem.beam.length, [p.at for p in problem.loads.points], elements))
 
     def dof(self, node, slot):
         """Global dof of `slot` (0 θ, 1 + i sheet i) at `node`; −1 where held."""
@@ -112,9 +112,12 @@ class Mesh:
 
     def outboard_forces(self, problem: Problem) -> np.ndarray:
         """(elements, 2) dead resultant (N, global x, y) at load factor 1 of the loads outboard of each element:
-        the tip force plus the distributed load lumped at the nodes beyond it (trapezoidal weights)."""
+        the tip force, the point forces beyond it and the distributed load lumped at the nodes beyond it
+        (trapezoidal weights)."""
         loads = problem.loads
         out = np.broadcast_to(np.asarray(loads.tip_force, dtype=float), (self.elements, 2)).copy()
+        for point in loads.points:
+            out[:int(np.argmin(np.abs(self.s - point.at)))] += point.force
         if loads.has_distributed:
             qx, qy = loads.distributed_at(self.s)
             nodal = np.stack([qx * self.tributary, qy * self.tributary], axis=1)[1:]  # nodes 1 … ne
@@ -131,3 +134,12 @@ class Mesh:
         f[self.u_dof[:, tip]] -= moment * self.layer_y * self.b * self.delta / solid
         f[self.theta_dof[tip]] += moment * self.n * self.layer_inertia / solid
         return f
+
+
+def marked_nodes(length: float, marks, elements: int) -> np.ndarray:
+    """Nodes (mm) of about `elements` elements on [0, length] with a node at every mark: each piece between two
+    marks divided equally."""
+    marks = np.unique(np.round([0.0, length, *marks], 9))
+    counts = np.maximum(np.round(np.diff(marks) * elements / length), 1).astype(int)
+    parts = [np.linspace(a, b, c + 1)[:-1] for a, b, c in zip(marks[:-1], marks[1:], counts, strict=True)]
+    return np.append(np.concatenate(parts), length)

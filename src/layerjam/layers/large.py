@@ -60,9 +60,9 @@ def check_supported(problem: Problem) -> None:
         if support.load_transfer == "surface":
             raise UnsupportedFeatureError(NAME, "geometry = 'large' with support.load_transfer = 'surface'",
                                           "give load_transfer = 'shared', or geometry = 'small'")
-    elif not support.large_geometry or problem.loads.points:
-        raise UnsupportedFeatureError(NAME, f"geometry = 'large' with support.type = '{support.type}' "
-                                      "or load.point_forces on a cantilever", "use geometry = 'small'")
+    elif not support.large_geometry:
+        raise UnsupportedFeatureError(NAME, f"geometry = 'large' with support.type = '{support.type}'",
+                                      "use geometry = 'small'")
     if not problem.beam.is_straight:
         raise UnsupportedFeatureError(NAME, "an initially curved beam (beam.arc_radius or beam.initial_angle)",
                                       "give a straight beam")
@@ -230,7 +230,7 @@ class LargeSolver(Solver):
         (θ, x, y): statics of the loads outboard of each section."""
         loads = self.problem.loads
         q = loads.distributed_at(self.mesh.s) if loads.has_distributed else None
-        return internal_forces(self.mesh.s, theta, px, py, loads, load_factor, q)
+        return internal_forces(self.mesh.s, theta, px, py, loads, load_factor, q, points=loads.points)
 
     def step_extras(self, x: np.ndarray, load_factor: float) -> dict:
         """Per-step result extras of this kind of support (none for the cantilever)."""

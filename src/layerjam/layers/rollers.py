@@ -25,10 +25,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import SolverError
 from ..problem import Problem
-from .corotational import Mesh
-from .large import NAME, LargeSolver
+from .corotational import Mesh, marked_nodes
+from .large import LargeSolver
 
 #: tangent stiffness of a slipping point relative to k_t where the sheets other than the bottom one can float (an
 #: asymmetric case, μ > 0): it keeps Newton's matrix regular when a whole interface slips; the residual does not
@@ -38,19 +37,13 @@ CONTACT_TOLERANCE = 1e-12  # of the contact conditions, relative to the span
 CONTACT_ITERATIONS = 50
 
 
+class ContactLost(Exception):
+    """The contact conditions of an iterate have no solution on the stack (it would leave a roller)."""
+
+
 def on_rollers(support) -> bool:
     """Whether the support is two rollers that hold only the deflection (the stack slides over them)."""
     return not support.cantilevered and tuple(support.holds) == ("w",)
-
-
-def roller_nodes(problem: Problem, elements: int) -> np.ndarray:
-    """About `elements` elements, with nodes at the ends, mid-length and every point force; each piece between
-    two of them divided equally (mm)."""
-    length = problem.beam.length
-    marks = np.unique(np.round([0.0, length, length / 2, *(p.at for p in problem.point_loads)], 9))
-    counts = np.maximum(np.round(np.diff(marks) * elements / length), 1).astype(int)
-    parts = [np.linspace(a, b, c + 1)[:-1] for a, b, c in zip(marks[:-1], marks[1:], counts, strict=True)]
-    return np.append(np.concatenate(parts), length)
 
 
 def _rotation(phi: float) -> np.ndarray:
@@ -67,10 +60,10 @@ class RollerSolver(LargeSolver):
     """`LargeSolver` of a stack on two rollers (see the module docstring)."""
 
     def make_mesh(self, problem: Problem, elements: int) -> Mesh:
-        """Nodes of `roller_nodes`, reference at mid-length; also sets the nodal loads, the rollers and the
-        contact state."""
+        """Nodes at mid-length (the reference) and the point forces (`marked_nodes`); also sets the nodal loads,
+        the rollers and the contact state."""
         beam = problem.beam
-        s = roller_nodes(problem, elements)
+        s = marked_nodes(beam.length, [beam.length / 2, *(p.at for p in problem.point_loads)], elements)
         self.ref = int(np.argmin(np.abs(s - beam.length / 2)))
         tributary = np.zeros(s.size)
         tributary[:-1] += np.diff(s) / 2
@@ -90,7 +83,7 @@ class RollerSolver(LargeSolver):
         floating = not self.symmetric and beam.friction > 0
         self.contact = np.array([0.0, 0.0, *ends])  # (φ, Y, s_1, s_2)
         self.cache: tuple | None = None
-        self.pin_peak = self.pull = 0.0
+        self.pin_peak = self.pull = self.lost = 0.0
         mesh = Mesh(problem, s, self.ref, [0] if floating else None)
         self.floating = floating
         return mesh
@@ -98,6 +91,16 @@ class RollerSolver(LargeSolver):
     def __init__(self, problem, options, law, progress=None):
         super().__init__(problem, options, law, progress)
         self.slip_tangent = FLOATING_TANGENT if self.floating else 0.0
+
+    def step(self, load_factor: float, start: np.ndarray | None = None):
+        """`LargeSolver.step`; None (the step is cut) if an iterate leaves a roller."""
+        kept = self.contact.copy()
+        try:
+            return super().step(load_factor, start)
+        except ContactLost:
+            self.contact, self.cache = kept, None
+            self.lost = max(self.lost, abs(load_factor))
+            return None
 
     # ---- the contact of the rollers -------------------------------------------------------------------
     def body(self, x: np.ndarray):
@@ -146,11 +149,9 @@ class RollerSolver(LargeSolver):
             z = z - np.linalg.solve(jac, h)
             z[2:] = np.clip(z[2:], 0.0, length)
         else:
-            raise SolverError(NAME, self.load_factor, "the contact with the rollers has no solution (the stack "
-                              "slid off a roller)", "give longer overhangs (support.span shorter than beam.length)")
+            raise ContactLost
         if np.any(z[2:] <= 0.0) or np.any(z[2:] >= length):
-            raise SolverError(NAME, self.load_factor, f"the stack slid off a roller (contact at s = {z[2]:.4g}, "
-                              f"{z[3]:.4g} mm)", "give longer overhangs (support.span shorter than beam.length)")
+            raise ContactLost
         self.contact = z
         out = (z[0], z[1], z[2:], body, points)
         self.cache = (key, out)
@@ -250,6 +251,10 @@ class RollerSolver(LargeSolver):
 
     def notes(self) -> list[str]:
         out = []
+        if self.lost:
+            out.append(f"an iterate at load factor {self.lost:.4g} left a roller (the contact conditions had no "
+                       "solution on the stack): the step was cut; if the run stopped there, the stack slides off "
+                       "(longer overhangs) or the load passed its peak (the stack is pulled through the rollers)")
         if self.pull < 0:
             out.append(f"a roller pulls on the stack (reaction {self.pull:.4g} N, against the load's sense): the "
                        "stack would lift off it, which the model does not represent")
