@@ -189,5 +189,5 @@ def test_surface_load_transfer_pins_slip_under_the_noses():
 
 def test_large_geometry_on_two_supports_is_rejected():
     problem = lj.Problem(beam=beam(0.5), pressure=0.1, loads=lj.Loads(force=-1.0), support=lj.ThreePointBending())
-    with pytest.raises(lj.UnsupportedFeatureError, match="geometry = 'large' with support.type = 'three_point'"):
+    with pytest.raises(lj.UnsupportedFeatureError, match="geometry = 'large' on two supports without overhangs"):
         solve(problem, geometry="large")

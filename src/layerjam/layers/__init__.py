@@ -35,6 +35,15 @@ CAPABILITIES = Capabilities(
               "law (an outside contact FE check agrees within 1 % past slip, issue 21)",
               supports=frozenset({"cantilever"}), geometries=frozenset({"large"}),
               variant=(("contact_pressure", "curvature"),)),
+        Claim(frozenset({"full jamming"}), "tests/test_layers_rollers.py::test_jammed_and_frictionless_stacks_are_"
+              "the_elastica_of_a_strip_sliding_over_rollers: the elastica of a strip sliding over frictionless "
+              "rollers in the stuck and frictionless limits (≤ 0.5 %)", supports=ROLLERS,
+              geometries=frozenset({"large"})),
+        Claim(frozenset(REGIMES), "tests/test_layers_rollers.py::test_small_rotations_equal_the_small_geometry_model_"
+              "through_slip (three-, four-point bending, an off-centre force, ≤ 0.5 % of the small-deflection "
+              "reference) and ::test_caruso_strips_match_small_geometry_at_small_loads_and_soften_past_slip; the "
+              "curvature law as on the cantilever", supports=ROLLERS, geometries=frozenset({"large"}),
+              variant=(("contact_pressure", "curvature"),)),
     ))
 MODEL = Model("layers", LayersOptions, solve,
               "layer-wise stick–slip FE model: n real layers, friction interfaces, any load path", CAPABILITIES)
