@@ -104,7 +104,7 @@ def test_bending_tests_with_overhangs_trust_only_layers_past_first_slip_and_rais
 
     problem = caruso_strip(9.0)
     finite_n = lj.solve(problem, "cljm", CljmOptions(geometry="small"))
-    stack = lj.solve(problem, "layers", {"geometry": "small"})  # large: the curvature law stalls at 8.46 N
+    stack = lj.solve(problem, "layers")
     assert trusted(finite_n, "full jamming", 0.3) and not trusted(finite_n, "half slipping", 0.6)
     assert trusted(stack, "half slipping", 0.6) and 'model = "layers"' in advice(finite_n)
     paper = lj.solve(problem, "cljm", CljmOptions(geometry="small", formulation="paper"))

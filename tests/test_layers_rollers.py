@@ -83,17 +83,19 @@ def test_small_rotations_equal_the_small_geometry_model_through_slip(support, lo
 
 
 def test_caruso_strips_match_small_geometry_at_small_loads_and_soften_past_slip():
-    """Caruso et al.'s 20 paper strips (examples/three_point_caruso.toml) to 8.1 N: within 0.3 % of the small
-    model at 0.9 N, slipping from the same load, and softer past slip as the rotations grow (0.18 rad)."""
-    p = dataclasses.replace(load_case(EXAMPLES / "three_point_caruso.toml").problem, path=(0.0, 0.9),
-                            profile_load_factors=())
-    small = lj.solve(p, "layers", LayersOptions(steps=18))
-    big = large(p, elements=200, steps=18)
+    """Caruso et al.'s 20 paper strips (examples/three_point_caruso.toml) to 9 N: within 0.3 % of the small
+    model at 0.9 N, slipping from the same load, softer past slip as the rotations grow (0.18 rad at 8.1 N), and
+    at 9 N (0.48 rad) without a step cut (the reaction's direction is continuous where the contact crosses a node:
+    normal to the chord, Newton cycled at 8.80 N)."""
+    p = dataclasses.replace(load_case(EXAMPLES / "three_point_caruso.toml").problem, profile_load_factors=())
+    small = lj.solve(p, "layers", LayersOptions(steps=20))
+    big = large(p, elements=200, steps=20)
+    assert big.load[-1] == pytest.approx(9.0) and big.info["step_cuts"] == 0
     assert big.deflection_at(0.1) == pytest.approx(small.deflection_at(0.1), rel=3e-3)
     assert big.first_slip == pytest.approx(small.first_slip, rel=5e-3)
     ratio = [big.deflection_at(f) / small.deflection_at(f) for f in (0.7, 0.8, 0.9)]
     assert 1.0 < ratio[0] < ratio[1] < ratio[2] and ratio[2] > 1.03
-    assert np.abs(big.fields["theta"][-1]).max() > 0.15
+    assert np.abs(big.fields["theta"][big.step_at(0.9)]).max() > 0.15
     assert not big.flags
 
 

@@ -14,11 +14,12 @@ conditions
 
     r_ref + R(φ)·q(s_c) = C_c,   q(s) = ρ(s) − d·n(ψ(s))   (c = 1, 2; d = h/2, the bottom surface),
 
-ρ the centre line of x in the frame of the reference node. The reactions follow from ∂/∂(φ, Y, s_c) of the
-Lagrangian (moment and vertical balance, F_c·∂q/∂s_c = 0: normal to the stack), and the residual is the gradient
-of the potential reduced to x (the rollers do no work): the large model's with the resultant outboard of each
-element (from the reference node) of the loads and the reactions. Newton's tangent keeps the reactions of the
-iterate (their change with x is left out: a few more iterations, not accuracy).
+ρ the centre line of x in the frame of the reference node. The reactions follow from moment and vertical balance
+and F_c normal to the stack at s_c (to θ(s_c) interpolated, not to the chord: `reactions`), and the residual is the
+gradient of the potential reduced to x (the rollers do no work; up to F_c·(chord − tangent) of order F·κ·l): the
+large model's with the resultant outboard of each element (from the reference node) of the loads and the
+reactions. Newton's tangent keeps the reactions of the iterate (their change with x is left out: a few more
+iterations, not accuracy).
 """
 
 from __future__ import annotations
@@ -159,7 +160,8 @@ class RollerSolver(LargeSolver):
 
     def reactions(self, x: np.ndarray, load_factor: float):
         """(F_c (2, 2) on the stack, N; nodal positions (nodes, 2); contact points P_c (2, 2)) at x: moment and
-        vertical balance and F_c normal to the stack."""
+        vertical balance and F_c normal to θ(s_c), the stack's tangent interpolated linearly (continuous along s;
+        the normal of the chord ∂q/∂s jumps where s_c crosses a node, and Newton cycled there)."""
         phi, y_ref, _, body, points = self.geometry(x)
         rot = _rotation(phi)
         ref = np.array([self.mesh.s[self.ref], y_ref])
@@ -171,7 +173,7 @@ class RollerSolver(LargeSolver):
         a[0] = [-lever[0, 1], lever[0, 0], -lever[1, 1], lever[1, 0]]  # Σ (P_c − r_ref) × F_c
         a[1] = [0.0, 1.0, 0.0, 1.0]
         for c, p in enumerate(points):
-            a[2 + c, 2 * c:2 * c + 2] = rot @ p[3]
+            a[2 + c, 2 * c:2 * c + 2] = rot @ np.array([np.cos(p[4]), np.sin(p[4])])  # F_c·t(θ(s_c)) = 0
         rhs = np.array([-np.sum(_cross(nodes - ref, f)), -np.sum(f[:, 1]), 0.0, 0.0])
         return np.linalg.solve(a, rhs).reshape(2, 2), nodes, contacts
 
