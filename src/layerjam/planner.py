@@ -155,10 +155,10 @@ def _resolve(problem: Problem, facts: Features, spec: models.Model, given: dict,
     values = dict(given)
     notes = []
     if "geometry" in fields and values.get("geometry", _missing_geometry(spec.options_type)) == "auto":
-        values["geometry"] = "large" if caps.refusal(facts, "large") is None else "small"
+        no_large = caps.refusal(facts, "large")
+        values["geometry"] = "large" if no_large is None else "small"
         notes.append(f"geometry '{values['geometry']}' (auto: " + (
-            "the model has large geometry here)" if values["geometry"] == "large" else
-            f"this model has no large geometry for support.type = '{facts.support}' with these loads)"))
+            "the model has large geometry here)" if no_large is None else f"this model does not solve {no_large})"))
     geometry = values.get("geometry", "small")
     if "contact_pressure" in fields and "contact_pressure" not in values:
         law = "curvature" if geometry == "large" and _curvature_allowed(caps, facts, values) else "vacuum"

@@ -14,8 +14,6 @@ has moved by less than `CAP_TOLERANCE`·μp in the last iteration.
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 
 from ..cljm.section import SectionLaw
@@ -37,11 +35,11 @@ from .solver import (
     NAME,
     NEW_COLUMNS,
     Solver,
-    follow,
     illinois,
     slip_ahead,
     stick_stiffness,
 )
+from .supports import on_rollers
 
 CAP_TOLERANCE = 1e-6  # fixed point of the curvature friction limit, relative to μp
 SLOW = 0.1  # refactorise the tangent after an iteration that reduced the residual by less than this factor
@@ -49,8 +47,6 @@ SLOW = 0.1  # refactorise the tangent after an iteration that reduced the residu
 
 def check_supported(problem: Problem) -> None:
     """Reject what the large-geometry model does not do, naming the feature."""
-    from .rollers import on_rollers  # noqa: PLC0415 (rollers imports this module)
-
     support, beam = problem.support, problem.beam
     if on_rollers(support):
         if not support.has_overhangs(beam):
@@ -271,16 +267,6 @@ def _to_nodes(values: np.ndarray) -> np.ndarray:
     return out
 
 
-def solve(problem: Problem, options: LayersOptions, progress=None) -> Result:
-    """Solve `problem` with the layer-wise model in large geometry (contact law `options.contact_pressure`)."""
-    check_supported(problem)
-    started = time.perf_counter()
-    from .rollers import RollerSolver, on_rollers  # noqa: PLC0415 (rollers imports this module)
-
-    kind = RollerSolver if on_rollers(problem.support) else LargeSolver
-    run = kind(problem, options, ContactLaw.of(problem, options.contact_pressure), progress)
-    history = LargeHistory(run)
-    return follow(run, history, history.result, started)
 
 
 class LargeHistory:

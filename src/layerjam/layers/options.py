@@ -64,7 +64,7 @@ class LayersOptions:
         if self.geometry != "auto":
             return self
         from ..capabilities import features
-        from . import CAPABILITIES
+        from .capabilities import CAPABILITIES
 
         large = CAPABILITIES.refusal(features(problem), "large") is None
         return dataclasses.replace(self, geometry="large" if large else "small")

@@ -42,11 +42,6 @@ class ContactLost(Exception):
     """The contact conditions of an iterate have no solution on the stack (it would leave a roller)."""
 
 
-def on_rollers(support) -> bool:
-    """Whether the support is two rollers that hold only the deflection (the stack slides over them)."""
-    return not support.cantilevered and tuple(support.holds) == ("w",)
-
-
 def _rotation(phi: float) -> np.ndarray:
     c, s = np.cos(phi), np.sin(phi)
     return np.array([[c, -s], [s, c]])

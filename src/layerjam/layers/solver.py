@@ -29,8 +29,7 @@ from .banded import LOW_RANK, NEW_COLUMNS, Factor
 from .events import extrapolate, walk
 from .mesh import Mesh, dot, norm
 from .options import AUTO_STICK_FACTOR, LayersOptions
-from .output import History
-from .pressure import Contact, separation_flags
+from .pressure import Contact
 from .supports import pressing_forces, rigid_mode_constraint, transmitted
 
 NAME = "layers"
@@ -379,19 +378,6 @@ def illinois(slope, slope0: float, slope1: float) -> float:
     return alpha
 
 
-def solve(problem: Problem, options: LayersOptions | None = None, progress=None):
-    """Solve `problem` with the layer-wise stick–slip model (see the package docstring)."""
-    options = (options or LayersOptions()).resolved(problem)
-    if options.geometry == "large":
-        from .large import solve as solve_large  # noqa: PLC0415 (large imports this module)
-        return solve_large(problem, options, progress)
-    check_supported(problem, options)
-    started = time.perf_counter()
-    run = Solver(problem, options, progress)
-    first_slip = run.first_slip_factor()
-    history = History(run)
-    result = follow(run, history, lambda info: history.result(info, first_slip), started)
-    return separation_flags(run, result)
 
 
 def follow(run: Solver, history, result, started: float):

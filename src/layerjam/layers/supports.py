@@ -99,3 +99,8 @@ def transmitted(force: float, layers: int) -> np.ndarray:
     j = np.arange(layers - 1)
     below = (j + 1) / layers
     return abs(force) * (below if force < 0 else 1 - below)
+
+
+def on_rollers(support) -> bool:
+    """Whether the support is two rollers that hold only the deflection (the stack slides over them)."""
+    return not support.cantilevered and tuple(support.holds) == ("w",)
