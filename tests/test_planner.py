@@ -169,6 +169,18 @@ def test_full_slip_is_the_marker_and_the_summary():
     assert result.full_slip != pytest.approx(result.q_max)  # Q_max is the section law's shear, not a load
 
 
+def test_the_drawn_curve_marks_the_onsets_of_the_result():
+    """The figures draw `compare.refined` curves, solved again with more steps: their ○ and ◆ are the result's
+    onsets (a layer-wise solve alone records no full-slip load; layerjam.verdict settles it)."""
+    from layerjam.compare import refined
+    from layerjam.plot import onsets
+
+    result = lj.solve(lj.paper_fea(10, 5.5), "layers", {"geometry": "small"})
+    first, full = onsets(refined(result))
+    assert full is not None and full[1] == pytest.approx(abs(result.full_slip))
+    assert first[1] == pytest.approx(result.first_slip)
+
+
 # -- plausibility ----------------------------------------------------------------------------------------------
 def test_a_small_geometry_answer_beyond_half_the_beam_is_not_trusted():
     problem = lj.paper_experiment(4.0)

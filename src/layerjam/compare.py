@@ -204,6 +204,7 @@ def refined(result: Result, tolerance: float = CHORD_TOLERANCE, rounds: int = 8)
         problem = with_levels(problem, extra)
         current = models.get(name).solve(problem, options)
     current.model, current.label, current.resolver = result.model, result.label, result.resolver
+    current.first_slip, current.full_slip = result.first_slip, result.full_slip  # settled once (layerjam.verdict)
     current.info["solver"], current.info["plan"] = solver, result.info.get("plan")
     return current
 
