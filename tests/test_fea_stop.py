@@ -78,7 +78,8 @@ def test_ctrl_c_ends_ccx(tmp_path, keep):
     scratch = tmp_path / "tmp"
     scratch.mkdir()
     script = textwrap.dedent(f"""
-        import tempfile
+        import signal, tempfile
+        signal.signal(signal.SIGINT, signal.default_int_handler)  # pytest-xdist's workers ignore SIGINT
         tempfile.tempdir = {str(scratch)!r}
         import layerjam as lj
         from layerjam.fea import FeaOptions, deck, runner
