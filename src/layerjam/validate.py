@@ -243,8 +243,10 @@ under the vacuum law (friction limit μ·p) and the curvature law (`contact_pres
 pressure that equilibrium of the curved sheets gives, p_k = p − κ·(S_k − f_k·N)/b). The reference here is the
 {LARGE_REFERENCE} model (co-rotational, every sheet its own axial displacement, tested against elasticas in its
 stuck and frictionless limits). CalculiX with NLGEOM (displacement control) has neither model's contact
-assumption, but under NLGEOM its pressed contact stiffens the stack in proportion to p (docs/fea.md): it checks
-full jamming, not the slipped stack. The small-geometry layer-wise curve is shown for scale.
+assumption, but without the bag's film its pressed contact stiffens the stack in proportion to p (docs/fea.md): in
+this part it checks full jamming, not the slipped stack. The last section, "Contact law in large deflection", runs
+it with the film over the stepped free end, in which the contact pressure emerges from contact, through slip. The
+small-geometry layer-wise curve is shown for scale.
 """
     return intro + "\n" + "\n".join(sections) + "\n" + part + "\n" + "\n".join(large)
 
