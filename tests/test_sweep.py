@@ -267,3 +267,15 @@ def test_curve_csv_writes_round_off_as_zero(tmp_path):
     write_curve(result, tmp_path / "curve.csv")
     row = (tmp_path / "curve.csv").read_text().splitlines()[2].split(",")
     assert row[6] == "0"
+
+
+def test_curve_csv_writes_a_still_tip_as_zero_beside_the_deflection(tmp_path):
+    """A column that is round-off throughout (CalculiX's tip_dx of 1e-18 mm in small geometry) is 0: the
+    displacement columns share the scale of the largest displacement."""
+    from layerjam.export import write_curve
+
+    result = lj.solve(BASE, "cljm", FINITE_N)
+    result.tip_dx[:] = 1.06e-18
+    write_curve(result, tmp_path / "curve.csv")
+    rows = [line.split(",") for line in (tmp_path / "curve.csv").read_text().splitlines()[1:]]
+    assert {row[5] for row in rows} == {"0"} and float(rows[-1][6]) != 0

@@ -27,10 +27,20 @@ FIELD_UNITS = {"theta": "rad", "x": "mm", "y": "mm", "N": "N", "Q": "N", "M": "N
 
 
 def write_curve(result: Result, path: Path) -> None:
+    """curve.csv: one row per solved step; the displacement columns share one round-off scale (a tip that does
+    not move along x is written as 0 beside a deflection of millimetres)."""
     dissipated = result.dissipated if result.dissipated is not None else np.full(result.steps, np.nan)
-    load, deflection = result.load, result.deflection
-    _write_csv(path, CURVE_COLUMNS, _tidied((np.arange(result.steps), result.load_factor, load, deflection, load,
-                                             result.tip_dx, result.tip_dy, deflection, dissipated)))
+    load = result.load
+    moves = [tidy(d, _largest(result.deflection, result.tip_dx, result.tip_dy))
+             for d in (result.deflection, result.tip_dx, result.tip_dy)]
+    _write_csv(path, CURVE_COLUMNS, _tidied((np.arange(result.steps), result.load_factor, load, moves[0], load,
+                                             moves[1], moves[2], moves[0], dissipated)))
+
+
+def _largest(*columns) -> float:
+    """The largest finite magnitude of `columns` (0 if none)."""
+    finite = [np.abs(c[np.isfinite(c)]) for c in map(np.asarray, columns)]
+    return max((float(c.max()) for c in finite if c.size), default=0.0)
 
 
 def write_profiles(result: Result, path: Path) -> None:
@@ -148,12 +158,13 @@ CSV_BLOCK = 20000
 ROUND_OFF = 1e-12
 
 
-def tidy(values: np.ndarray) -> np.ndarray:
-    """A float column with round-off zeros (|x| < `ROUND_OFF` × the column's largest finite |x|) set to 0."""
+def tidy(values: np.ndarray, scale: float | None = None) -> np.ndarray:
+    """A float column with round-off zeros (|x| < `ROUND_OFF` × `scale`, by default the column's largest finite
+    |x|) set to 0."""
     values = np.array(values, dtype=float)
     finite = np.isfinite(values)
     if finite.any():
-        scale = float(np.max(np.abs(values[finite])))
+        scale = _largest(values) if scale is None else scale
         values[finite & (np.abs(values) < ROUND_OFF * scale)] = 0.0
     values[values == 0] = 0.0  # no '-0'
     return values
