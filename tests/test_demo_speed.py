@@ -114,12 +114,9 @@ def test_each_case_says_what_is_physical_beyond_half_the_length(tmp_path, monkey
     printed = demo.run_demo(tmp_path / "demo").splitlines()
     notes = [line for line in printed if line.startswith("  notes:")]
     assert len(notes) == 4
-    for note in notes[:3]:  # the cantilever cases have large-geometry rows
+    for note in notes:  # the cantilevers' large rows; three-point: the default, layers on rollers
         assert "read the large-geometry rows" in note and "no row" not in note
-    assert "L/2 = 20 mm" in notes[0] and "L/2 = 50 mm" in notes[2]
-    bending = notes[3]
-    assert "read the large-geometry rows" not in bending and "no model here has large geometry" in bending
-    assert "three_point" in bending and "beyond L/2 = 90 mm" in bending
+    assert "L/2 = 20 mm" in notes[0] and "L/2 = 50 mm" in notes[2] and "L/2 = 90 mm" in notes[3]
     assert limits == {"fea_n10": 20.0, "fea_n25": 20.0, "experiment": 50.0, "three_point": 90.0}
 
 
@@ -127,3 +124,17 @@ def test_a_cantilever_case_without_large_rows_says_how_to_get_them():
     result = lj.solve(lj.paper_fea(10, 5.5), "cljm", CljmOptions(geometry="small", sections=41))
     note = demo.limit_note([result], 20.0)
     assert note.startswith("no row is in large geometry (solve with geometry = \"large\"") and "20 mm" in note
+
+
+def test_the_note_without_large_rows_names_the_models_that_have_large_geometry():
+    """Rows all in small geometry: the note names the models with large geometry for the case, or says none has."""
+    import layerjam as lj
+
+    beam = lj.Beam(length=100, width=20, height=3, layers=6, youngs_modulus=2000, friction=0.35)
+    tip = lj.Loads(tip_force=(0.0, -1.0))
+    for support, loads, words in ((lj.Cantilever(), tip, "geometry = \"large\" (cljm, layers, calculix)"),
+                                  (lj.Clamped(), lj.Loads(points=(lj.PointLoad(50, (0, -1.0)),)),
+                                   "no model here has large geometry for support.type = \"clamped\"")):
+        small = lj.solve(lj.Problem(beam=beam, pressure=0.06, loads=loads, support=support), "cljm",
+                         {"geometry": "small"})
+        assert words in demo.limit_note([small], 50.0), support

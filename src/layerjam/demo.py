@@ -7,6 +7,7 @@ import time
 from pathlib import Path
 
 from . import models
+from .capabilities import features
 from .cases import caruso_strip, paper_experiment, paper_fea
 from .export import write_result
 from .files import atomic_directory, slug
@@ -53,9 +54,10 @@ def limit_note(results, limit: float) -> str:
     if any((r.info.get("options") or {}).get("geometry") == "large" for r in results):
         return (f"small-geometry deflections beyond L/2 = {limit:g} mm are not physical: read the large-geometry "
                 "rows (docs/VALIDATION.md)")
-    support = results[0].problem.support.type
-    why = ("solve with geometry = \"large\" for them" if support == "cantilever" else
-           f"no model here has large geometry for support.type = \"{support}\"")
+    facts = features(results[0].problem)
+    able = [n for n in models.names() if models.declared(n).refusal(facts, "large") is None]
+    why = (f"solve with geometry = \"large\" ({', '.join(able)}) for them" if able else
+           f"no model here has large geometry for support.type = \"{facts.support}\"")
     return (f"no row is in large geometry ({why}): deflections beyond L/2 = {limit:g} mm (where the curve figure "
             "stops) are not physical")
 
