@@ -137,7 +137,8 @@ def compare(case: Path, specs: str | None, reference: str | None, out: Path, no_
               show_default=True, help="folder for the demo's figures and tables")
 @figure_options
 def demo(out: Path, formats: str, dpi: int):
-    """Run the paper's two cases (the FEA case with n = 10 and 25, the experiment) and draw them."""
+    """Run the paper's two cases (the FEA case with n = 10 and 25, the experiment) and Caruso et al.'s
+    three-point strip, and draw them."""
     from .demo import run_demo
     from .files import check_target
 
