@@ -193,3 +193,19 @@ def test_a_three_point_bending_test_is_fitted_and_its_case_written(tmp_path):
     fitted.save(tmp_path / "fit")
     case = load_case(tmp_path / "fit" / "fitted.toml")
     assert case.problem.support == truth.support and case.problem.loads.force == pytest.approx(-3.0)
+
+
+def test_the_models_own_curve_is_fitted_adequately(tmp_path, capsys):
+    """Noise-free data (a curve.csv the model wrote): residuals at the data's round-off are adequate, not a
+    misfit 10⁶ times the (zero) noise (design/fit_verdict.RESOLUTION)."""
+    problem = lj.paper_fea(10, 5.5)
+    lj.solve(problem, "cljm", {"geometry": "small"}).save(tmp_path / "truth", figures=False)
+    case = tmp_path / "start.toml"
+    case.write_text('[beam]\nlength = "40 mm"\nwidth = "20 mm"\nheight = "5 mm"\nlayers = 10\n'
+                    'youngs_modulus = "200 MPa"\nfriction = 0.3\n[load]\npressure = "0.1 MPa"\n'
+                    'tip_force = ["0 N", "-5.5 N"]\n[solver]\nmodel = "cljm"\ngeometry = "small"\n')
+    assert main(["fit", str(case), str(tmp_path / "truth" / "curve.csv"), "--out", str(tmp_path / "fit"),
+                 "--no-figures"]) == 0
+    report = json.loads((tmp_path / "fit" / "fit.json").read_text())
+    assert report["adequate"] is True and "not adequate" not in capsys.readouterr().out
+    assert report["parameters"]["youngs_modulus"]["value"] == pytest.approx(300, rel=1e-6)

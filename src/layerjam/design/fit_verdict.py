@@ -6,7 +6,9 @@ every point is compared with the straight line through its two neighbours (in lo
 curve's own bending adds little where it is sampled densely, and the median ignores a knee of a few points.
 A fit is adequate when the RMS of the standardised residuals is at most `RATIO`, a runs test on the residual
 signs does not find fewer runs than chance would (one-sided p ≥ `RUNS_P`: no trend left in the residuals) and
-no point is beyond `WORST` noise levels (without a noise, the runs test alone decides). Units: mm.
+no point is beyond `WORST` noise levels (without a noise, the runs test alone decides). Residuals within
+`RESOLUTION` of the largest measured deflection are adequate whatever their pattern: the model reproduces the data
+to its printed digits (a curve the model wrote itself). Units: mm.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from .fit_path import TURN_FRACTION, turns
 RATIO = 2.0  # RMS residual over the noise above which a fit misses the data
 RUNS_P = 0.01  # one-sided p of the runs test below which the residuals trend
 WORST = 4.0  # a point farther than this many noise levels from the model is an outlier or a misfit
+RESOLUTION = 1e-6  # of the largest |deflection|: residuals below it are the data's round-off, not a misfit
 
 
 def noise(measured, weights: np.ndarray) -> float:
@@ -65,6 +68,14 @@ def runs_test(r: np.ndarray) -> tuple[int, float, float]:
 def verdict(measured, residuals: np.ndarray, weights: np.ndarray, given: float | None = None) -> dict:
     """{'adequate', 'reason', 'noise_mm', 'noise_source', 'rms_over_noise', 'runs', 'runs_expected', 'runs_p',
     'worst': {'test', 'load_N', 'residual_mm', 'over_noise'}} of a fit's residuals (mm, model − measured)."""
+    deflections = np.concatenate([t.deflection for t in measured.tests])
+    rms = float(np.sqrt(np.mean(residuals ** 2)))
+    floor = RESOLUTION * float(np.max(np.abs(deflections)))
+    if rms <= floor:
+        return {"adequate": True, "reason": f"RMS residual {rms:.2g} mm, within {RESOLUTION:g} of the largest "
+                "deflection: the model reproduces the data to its digits", "noise_mm": given, "noise_source":
+                "given" if given is not None else "not needed", "rms_over_noise": None, "runs": None,
+                "runs_expected": None, "runs_p": None, "worst": None}
     if given is not None:
         scale = np.full(residuals.size, float(given))
         source = "given"
@@ -85,7 +96,6 @@ def verdict(measured, residuals: np.ndarray, weights: np.ndarray, given: float |
         out["rms_over_noise"] = ratio
         out["worst"] = {"test": str(names[k]), "load_N": float(loads[k]), "residual_mm": float(residuals[k]),
                         "over_noise": float(abs(z[k]))}
-        rms = float(np.sqrt(np.mean(residuals ** 2)))
         if ratio > RATIO:
             reasons.append(f"RMS residual {rms:.3g} mm is {ratio:.1f}× the noise ({noise_mm:.2g} mm, {source})")
         if abs(z[k]) > WORST:
