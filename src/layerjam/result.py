@@ -56,7 +56,7 @@ class Result:
       which some section first slips through its whole height, with one rule in every model (layerjam.verdict);
     - `model` (the registry name: 'cljm', 'layers', …), `label` (for people: 'finite-n (layers = 10)', …),
       `trusted` (whether the validation report's declared trust covers every regime reached and the geometry
-      holds the answer; None until `layerjam.result.finish` has judged it);
+      holds the answer; None until `layerjam.planner.finish` has judged it);
     - `dissipated` (N·mm, per step, cumulative friction work) where the model computes it;
     - `extras`: model-specific arrays; `flags`: warnings about trustworthiness; `info`: timings, options.
     """
