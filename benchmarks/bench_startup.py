@@ -2,9 +2,9 @@
 
 Run: python benchmarks/bench_startup.py [--repeats R] [--ref main]. Each measurement is a fresh process whose CPU
 time (user + system, interpreter start included) is read from its own resource usage at exit; for `layerjam run`
-(examples/fea_n10.toml, `--no-figures` and with figures) the CPU time of the solve (`cli._solve`) is subtracted.
-Prints the best of R runs for this worktree's `src` and for a copy of `git archive <ref> src`, and the ratio of
-each start-up to that of numpy and scipy.linalg. OPENBLAS_NUM_THREADS etc. are 1 in every child.
+(examples/fea_n10.toml, `--no-figures` and with figures) the CPU time of the solve (`cli.solve_with_progress`) is
+subtracted. Prints the best of R runs for this worktree's `src` and for a copy of `git archive <ref> src`, and
+the ratio of each start-up to that of numpy and scipy.linalg. OPENBLAS_NUM_THREADS etc. are 1 in every child.
 """
 
 from __future__ import annotations
@@ -24,14 +24,14 @@ BASELINE = "import numpy, scipy.linalg\nSOLVE = [0.0]\n" + REPORT
 RUN = """import time
 import layerjam.cli as cli
 SOLVE = [0.0]
-solve = cli._solve
-def timed(*args):
+solve = cli.solve_with_progress
+def timed(*args, **kwargs):
     clock = time.process_time()
     try:
-        return solve(*args)
+        return solve(*args, **kwargs)
     finally:
         SOLVE[0] += time.process_time() - clock
-cli._solve = timed
+cli.solve_with_progress = timed
 try:
     cli.cli.main(ARGS, standalone_mode=False)
 finally:
