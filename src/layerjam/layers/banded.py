@@ -10,15 +10,18 @@ Z = K⁻¹·Bᵀ, whose columns are kept until the next factorisation.
 Why these LAPACK routines: the Cholesky with the upper band (pbtrf 'U', also behind scipy's cholesky_banded)
 runs 15 to 200 times slower under OpenBLAS's threads on a busy multi-core machine; the lower band and gbtrf do
 not (measured: n = 25, 400 elements, 10 400 dofs, half-bandwidth 26: lower pbtrf 2.7 ms, gbtrf 4.8 ms, upper
-pbtrf 42 ms and cholesky_banded 555 ms with threads; 2.6, 6.0, 2.6 and 3.0 ms with one thread). The solves
-L·y = b (lower band) and Lᵀ·x = y (Lᵀ copied to the upper band) both sweep by columns (LAPACK tbtrs 'N'); the
-transposed sweep of pbtrs on the lower band takes 2.5 times as long.
+pbtrf 42 ms and cholesky_banded 555 ms with threads; 2.6, 6.0, 2.6 and 3.0 ms with one thread). Of the solves
+L·y = b and Lᵀ·x = y on the lower band, LAPACK's transposed sweep (pbtrs) takes 2.5 times as long as the
+other, so with numba both sweep the lower band's columns in one compiled pass (`kernels.solve`, no transposed
+copy); pbtrs is the numpy path.
 """
 
 from __future__ import annotations
 
 import numpy as np
 from scipy.linalg import lapack
+
+from . import kernels
 
 #: largest number of interface points whose state may differ from the factorised tangent before it is refactorised
 LOW_RANK = 24
@@ -28,25 +31,6 @@ NEW_COLUMNS = 6
 KEPT_COLUMNS = 4
 
 
-def lower_band(band: np.ndarray, kd: int) -> np.ndarray:
-    """The lower band L[d, j] = A[j + d, j] (Fortran order, for LAPACK) of the symmetric matrix with the upper
-    band ab[kd + i − j, j] = A[i, j], one diagonal at a time; places beyond the matrix are 0."""
-    n = band.shape[1]
-    out = np.zeros((n, kd + 1))
-    for d in range(kd + 1):
-        out[:n - d, d] = band[kd - d, d:]
-    return out.T
-
-
-def transposed_band(lower: np.ndarray, kd: int) -> np.ndarray:
-    """The upper band of Lᵀ (Fortran order) from the lower band of L: Lᵀ[j − d, j] = L[j, j − d]."""
-    n = lower.shape[1]
-    out = np.zeros((n, kd + 1))
-    for d in range(kd + 1):
-        out[d:, kd - d] = lower[d, :n - d]
-    return out.T
-
-
 class Factor:
     """The factors of the symmetric banded matrix given by its upper band `band` (half-bandwidth kd), for the
     stick set `stick`; raises `singular(info)` (an exception) if it is singular."""
@@ -54,12 +38,12 @@ class Factor:
     def __init__(self, band: np.ndarray, kd: int, stick: np.ndarray, singular):
         self.kd, self.stick = kd, stick
         self.columns: dict[int, np.ndarray] = {}  # point -> K⁻¹·b_pᵀ
+        self.fixed: tuple[np.ndarray, np.ndarray] | None = None  # (rhs, K⁻¹·rhs) of the last `solve(fixed=True)`
+        self.kernels = kernels.active()
         n = band.shape[1]
-        self.cholesky, info = lapack.dpbtrf(lower_band(band, kd), lower=1, overwrite_ab=True)
+        self.cholesky, info = lapack.dpbtrf(self.kernels.lower_band(band, kd), lower=1, overwrite_ab=True)
         self.lu = None
-        if info == 0:  # Lᵀ in upper storage: both triangular solves then run column by column (2.5 times faster)
-            self.transposed = transposed_band(self.cholesky, kd)
-        else:  # not positive definite: LU with partial pivoting
+        if info != 0:  # not positive definite: LU with partial pivoting
             full = np.zeros((3 * kd + 1, n))
             full[kd:2 * kd + 1] = band  # A[i, j] at row 2kd + i − j for i ≤ j
             for d in range(1, kd + 1):
@@ -72,28 +56,40 @@ class Factor:
     def base(self, rhs: np.ndarray) -> np.ndarray:
         """K⁻¹·rhs (one or several right-hand sides)."""
         if self.lu is None:
-            return lapack.dtbtrs(self.transposed, lapack.dtbtrs(self.cholesky, rhs, uplo="L")[0], uplo="U")[0]
+            return self.kernels.solve(self.cholesky, rhs)
         lu, piv = self.lu
         return lapack.dgbtrs(lu, self.kd, self.kd, rhs, piv)[0]
 
-    def solve(self, stick: np.ndarray, rhs: np.ndarray, slip_op, stiffness: np.ndarray) -> np.ndarray:
+    def solve(self, stick: np.ndarray, rhs: np.ndarray, slip_op, stiffness: np.ndarray,
+              fixed: bool = False) -> np.ndarray:
         """Solve the tangent of the stick set `stick` for `rhs`, where the factorised stick set differs at the
-        points `changed`; `stiffness` is c·(k_stick − k_slip) per point (N/mm), `slip_op` the slip operator B."""
+        points `changed`; `stiffness` is c·(k_stick − k_slip) per point (N/mm), `slip_op` the slip operator B (a
+        CSR matrix, or its rows (cols, vals) of `kernels.slip_rows`). With `fixed`, rhs is an array that is never
+        changed (the load vector): K⁻¹·rhs is kept for the next call with the same array, so that the rates of
+        stick sets near the factorised one cost no sweep over the factor."""
         changed = np.flatnonzero(stick != self.stick)
-        x = self.base(rhs)
+        if fixed and self.fixed is not None and self.fixed[0] is rhs:
+            x = self.fixed[1]
+        else:
+            x = self.base(rhs)
+            if fixed:
+                self.fixed = rhs, x
         if changed.size == 0:
             return x
+        cols, vals = kernels.slip_rows(slip_op) if hasattr(slip_op, "indptr") else slip_op
         missing = [p for p in changed if p not in self.columns]
         if missing:
             if len(self.columns) + len(missing) > KEPT_COLUMNS * max(changed.size, 8):
                 self.columns = {p: self.columns[p] for p in changed if p in self.columns}
-            solved = self.base(np.asfortranarray(slip_op[missing].T.toarray()))
+            rows = np.zeros((x.size, len(missing)))  # Bᵀ of the missing points
+            np.add.at(rows, (cols[missing], np.arange(len(missing))[:, None]), vals[missing])
+            solved = self.base(rows)
             self.columns.update(zip(missing, solved.T, strict=True))
         z = np.stack([self.columns[p] for p in changed], axis=1)
-        rows = slip_op[changed]
+        c, v = cols[changed], vals[changed]
         d = np.where(stick[changed], 1.0, -1.0) * stiffness[changed]
-        capacitance = np.diag(1.0 / d) + rows @ z
-        return x - z @ np.linalg.solve(capacitance, rows @ x)
+        capacitance = np.diag(1.0 / d) + np.einsum("rk,rkc->rc", v, z[c])
+        return x - z @ np.linalg.solve(capacitance, np.einsum("rk,rk->r", v, x[c]))
 
     def stale(self, stick: np.ndarray, most: int, new: int) -> bool:
         """Whether solving for `stick` would take more than `most` changed points or `new` columns Z not yet

@@ -141,7 +141,7 @@ def rates(run, state: np.ndarray, held: np.ndarray | None, refine: bool = False)
     key = key_of(state, held)
     rhs = run.force if held is None else run.force - run.slip_op_t @ (run.weight * held)
     if getattr(run, "rate_cache", (None,))[0] != key:
-        v = run.solve_tangent(state, rhs)
+        v = run.solve_tangent(state, rhs, fixed=held is None)
         run.rate_cache = (key, v, run.slip_op @ v, False)
     if refine and not run.rate_cache[3]:
         v = run.rate_cache[1]

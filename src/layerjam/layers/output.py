@@ -23,6 +23,7 @@ from ..cljm.section import SectionLaw
 from ..result import FULL_JAMMING, FULL_SLIPPING, HALF_SLIPPING, Profile, Result
 from ..schedule import is_requested
 from ..statics import statics
+from . import kernels
 from .supports import rigid_mode_constraint
 
 #: a Gauss point counts as slipping when |τ| ≥ (1 − SLIP_TOLERANCE)·μp
@@ -43,7 +44,13 @@ class History:
         self.w_dof = mesh.full_dof(nodes, mesh.slot_w)
         self.t_dof = mesh.full_dof(nodes, mesh.slot_t)
         self.u_dof = mesh.full_dof(nodes[None, :], mesh.slot_u[:, None])  # (n, nodes)
-        self.bending = mesh.bending_matrices()
+        # an element's bending forces (`Mesh.bending_matrices`) as k_v·(v·w_e)·v + k_d·(θ_a − θ_b)·d, with
+        # v = (1, l_e/2, −1, l_e/2) (`Mesh.chord_vectors`) and d = (0, 1, 0, −1): from the amplitudes first, their
+        # round-off is that of v·w_e, not ε·k·|w| (`Solver.bulk_product`)
+        ei = mesh.n * mesh.E * mesh.layer_inertia
+        self.k_v = run.chord_stiffness + 12 * ei / mesh.le**3  # N/mm
+        self.k_d = ei / mesh.le  # N·mm
+        self.chord = mesh.chord_vectors()
         self.axial_stiffness = mesh.E * mesh.b * mesh.delta / mesh.le  # (elements,)
         if problem.loads.has_distributed:
             qx_e, self.qy_h = mesh.distributed_moments(problem)
@@ -82,6 +89,36 @@ class History:
         a few steps at a time (`CHUNK` values per field), so that the temporaries stay small."""
         rows = self.rows
         lf = np.array(rows["load_factor"])
+        compiled = kernels.compiled()
+        out = self.compiled_fields(compiled, lf) if compiled is not None else self.numpy_fields(lf)
+        out["load_factor"] = lf
+        work = 0.5 * (lf[1:] + lf[:-1]) * np.diff(out.pop("load_work"))  # trapezoidal ∫λ f·du
+        out["energy"][0] = 0.0
+        out["work"] = np.concatenate([[0.0], np.cumsum(work)])
+        out["dissipated"] = np.cumsum(rows["dissipated"])
+        return out
+
+    def compiled_fields(self, compiled, lf) -> dict[str, np.ndarray]:
+        """The fields of every step by the compiled kernel (`kernels.fields_loops`, the same as `chunk`)."""
+        run, mesh, rows = self.run, self.mesh, self.rows
+        bulk = run.bulk_own
+        dofs = mesh.index[np.concatenate([self.w_dof[None, :], self.t_dof[None, :], self.u_dof])]
+        rigid = (-1, 0) if self.rigid_node is None else (self.rigid_node, mesh.n if self.rigid_sheets.stop is None
+                                                         else self.rigid_sheets.stop)
+        values, reaction = compiled.fields(
+            lf, np.array(rows["u"]), dofs, np.array(rows["tau"]), np.array(rows["slipping"]), mesh.le,
+            self.axial_stiffness, self.k_v, self.k_d, run.chord_stiffness, self.qx_e, self.qy_h, mesh.layer_y,
+            mesh.interface_y, run.weight, (bulk.indptr, bulk.indices, bulk.data), run.force, run.kt,
+            (mesh.b, mesh.delta, mesh.layer_inertia), rigid, self.point_x, (FULL_JAMMING, HALF_SLIPPING, FULL_SLIPPING))
+        out = dict(zip(kernels.FIELDS, values, strict=True))
+        if self.rigid_node is not None:
+            self.rigid_reaction = max(self.rigid_reaction, reaction)
+        self._checks(lf, out["N"], out["Q"], out["M"])
+        return out
+
+    def numpy_fields(self, lf) -> dict[str, np.ndarray]:
+        """The fields of every step by `chunk`, a few steps at a time."""
+        rows = self.rows
         chunk = max(1, CHUNK // rows["tau"][0].size)
         out: dict[str, np.ndarray] = {}
         for lo in range(0, lf.size, chunk):
@@ -91,11 +128,6 @@ class History:
                 if key not in out:
                     out[key] = np.empty((lf.size, *value.shape[1:]), value.dtype)
                 out[key][lo:lo + chunk] = value
-        out["load_factor"] = lf
-        work = 0.5 * (lf[1:] + lf[:-1]) * np.diff(out.pop("load_work"))  # trapezoidal ∫λ f·du
-        out["energy"][0] = 0.0
-        out["work"] = np.concatenate([[0.0], np.cumsum(work)])
-        out["dissipated"] = np.cumsum(rows["dissipated"])
         return out
 
     def chunk(self, lf, u, tau_xy, slipping) -> dict[str, np.ndarray]:
@@ -121,7 +153,9 @@ class History:
         y_s = np.where(slipping, np.abs(mesh.interface_y)[None, :, None], 0.0).max(axis=1)
         count = slipping.sum(axis=1)
         state = np.where(count == 0, FULL_JAMMING, np.where(count == n - 1, FULL_SLIPPING, HALF_SLIPPING))
-        stored = 0.5 * np.einsum("si,si->s", u, (run.bulk @ u.T).T) + (tau_xy**2 @ run.weight) / (2 * run.kt)
+        amplitude = (w[:, :-1] - w[:, 1:]) + 0.5 * mesh.le * (theta[:, :-1] + theta[:, 1:])  # v·w_e
+        stored = 0.5 * (np.einsum("si,si->s", u, (run.bulk_own @ u.T).T) + amplitude**2 @ run.chord_stiffness) \
+            + (tau_xy**2 @ run.weight) / (2 * run.kt)
         self._checks(lf, normal, shear, moment)
         return {"u": layer_u.mean(axis=1), "theta": theta, "w": w, "tau": tau,
                 "slip": layer_u[:, 1:] - layer_u[:, :-1] + mesh.delta * theta[:, None, :], "slipping": slipping,
@@ -138,8 +172,10 @@ class History:
         axial = self.axial_stiffness * np.diff(layer_u, axis=2)  # (steps, n, elements) EA·Δu/l
         r_a = -axial - lam * self.qx_e[:, 0]  # r_e at the u_i of node a
         r_b = axial - lam * self.qx_e[:, 1]
-        wt = np.stack([w[:, :-1], theta[:, :-1], w[:, 1:], theta[:, 1:]], axis=2)  # (steps, elements, 4)
-        r_w = np.einsum("eij,sej->sei", self.bending, wt) - lam * self.qy_h  # (steps, elements, 4)
+        amplitude = self.k_v * ((w[:, :-1] - w[:, 1:]) + 0.5 * mesh.le * (theta[:, :-1] + theta[:, 1:]))
+        rotation = self.k_d * (theta[:, :-1] - theta[:, 1:])
+        r_w = amplitude[:, :, None] * self.chord + rotation[:, :, None] * np.array([0.0, 1.0, 0.0, -1.0]) \
+            - lam * self.qy_h  # (steps, elements, 4)
         y = mesh.layer_y
         # just beyond node j (element j, end a) for j < ne; just before the last node (last element, end b)
         sheet = np.concatenate([-r_a, r_b[:, :, -1:]], axis=2)  # (steps, n, nodes)

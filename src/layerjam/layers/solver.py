@@ -19,12 +19,14 @@ from __future__ import annotations
 
 import dataclasses
 import time
+from functools import cached_property
 
 import numpy as np
 
 from ..errors import SolverError, UnsupportedFeatureError
 from ..problem import Problem
 from ..schedule import TOLERANCE, legs
+from . import kernels
 from .banded import LOW_RANK, NEW_COLUMNS, Factor
 from .events import extrapolate, walk
 from .mesh import Mesh, dot, norm
@@ -92,10 +94,11 @@ class Solver:
         self.mu_p = self.mu * self.pressure
         self.contact_state = Contact(problem, options)  # p_k of the contact law (layers/pressure.py)
         self.bulk_band, self.bulk = mesh.bulk_matrix()
-        self.bulk_own = mesh.bulk_matrix(chord=False)[1]
+        self.bulk_own = mesh.bulk_matrix(chord=False)[1]  # the sheets' own stiffness, without the chord mode
         chord_op, self.chord_stiffness = mesh.chord_operator()
         self.chord_op_t = chord_op.T.tocsr()
-        self.chord_dofs = mesh.chord_dofs().T
+        self.chord_elements = mesh.chord_dofs()  # (elements, 4)
+        self.chord_dofs = self.chord_elements.T
         self.slip_op, self.weight, self.band_map = mesh.interface_operator()
         self.contact = self.contact_forces(problem)
         self.transfers = any(np.any(value) for value in self.contact.values())
@@ -158,7 +161,7 @@ class Solver:
         λ·|τ₁| reaches μp + λ·μT₁/(b·l). inf if no point ever slips."""
         sign = 1 if self.problem.path[1] > 0 else -1
         stuck = np.zeros(len(self.gp), np.int8)
-        u1 = self.solve_tangent(stuck, self.force)
+        u1 = self.solve_tangent(stuck, self.force, fixed=True)
         # one step of iterative refinement: the stack's chord stiffness makes K_t's condition n² times larger
         u1 = u1 + self.solve_tangent(stuck, self.force - self.bulk_product(u1)
                                      - self.slip_op_t @ (self.weight * self.kt * (self.slip_op @ u1)))
@@ -177,13 +180,22 @@ class Solver:
     def interface(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Return mapping at every interface point: slip g, traction τ_xy (MPa), new plastic slip, and the
         signed state (0 stick, ±1 slipping in the sense of ±g)."""
-        g = self.slip_op @ u
-        trial = self.kt * (g - self.gp)
-        cap = self.cap
-        stick = np.abs(trial) <= cap
-        tau = np.where(stick, trial, cap * np.sign(trial))
-        gp = np.where(stick, self.gp, g - tau / self.kt)
-        return g, tau, gp, np.where(stick, 0, np.sign(trial)).astype(np.int8)
+        return self.mapped(u)[:4]
+
+    def mapped(self, u: np.ndarray):
+        """`interface` at u and the interface forces Bᵀ·(c·τ) on the dofs (`kernels.interface`)."""
+        cols, vals = self.slip_rows
+        return self.kernels.interface(u, cols, vals, self.gp, self.kt, self.cap, self.weight, u.size)
+
+    @cached_property
+    def slip_rows(self) -> tuple[np.ndarray, np.ndarray]:
+        """The slip operator's rows (cols, vals) of `kernels.slip_rows`."""
+        return kernels.slip_rows(self.slip_op)
+
+    @cached_property
+    def kernels(self):
+        """The compiled kernels, or their numpy twins without numba (`kernels.active`)."""
+        return kernels.active()
 
     def residual(self, u: np.ndarray, tau: np.ndarray, load_factor: float) -> np.ndarray:
         return self.bulk_product(u) + self.slip_op_t @ (self.weight * tau) - load_factor * self.force
@@ -192,10 +204,9 @@ class Solver:
         """K_bulk·u, with the stack's share of the chord mode as Vᵀ·(C·(V·u)) (`Mesh.chord_operator`): formed
         from each element's chord amplitude first, its round-off is ε·C·|l_e·θ| instead of ε·C·|w|, which in a
         slipped stack (C is n² times the sheets' own bending) would exceed the Newton tolerance."""
-        padded = np.append(u, 0.0)  # index −1: a held dof
-        wa, ta, wb, tb = (padded[d] for d in self.chord_dofs)
-        amplitude = (wa - wb) + 0.5 * self.mesh.le * (ta + tb)  # v·w_e, w_a − w_b first (`Mesh.chord_vectors`)
-        return self.bulk_own @ u + self.chord_op_t @ (self.chord_stiffness * amplitude)
+        own = self.bulk_own
+        return self.kernels.bulk_product(u, own.indptr, own.indices, own.data, self.chord_elements, self.mesh.le,
+                                         self.chord_stiffness)  # v·w_e with w_a − w_b first (`Mesh.chord_vectors`)
 
     def within_roundoff(self, u: np.ndarray, residual: np.ndarray, limit: float) -> bool:
         """Whether `residual` at u is no larger than that of an exactly solved step (`roundoff`)."""
@@ -213,10 +224,11 @@ class Solver:
                                    * (padded[self.chord_dofs[0]] + padded[self.chord_dofs[2]]))
         return max(ROUNDOFF_MARGIN * limit, norm(floor))
 
-    def solve_tangent(self, state: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    def solve_tangent(self, state: np.ndarray, rhs: np.ndarray, fixed: bool = False) -> np.ndarray:
         """Solve K_t·x = rhs with the consistent tangent of the signed interface `state` (`banded.Factor`): the
         factors of a recent stick set (the all-stick one and the last `KEPT_FACTORS` others) are reused by the
-        Woodbury identity where at most `LOW_RANK` points changed state, otherwise K_t is factorised afresh."""
+        Woodbury identity where at most `LOW_RANK` points changed state, otherwise K_t is factorised afresh.
+        `fixed`: rhs is an array never changed (`Factor.solve`)."""
         stick = state == 0
         if self.needs_factorisation(stick):
             tangent = self.kt * np.where(stick, 1.0, self.slip_tangent)
@@ -226,7 +238,8 @@ class Solver:
                 self.stuck = self.factor
             else:
                 self.factors = [self.factor, *self.factors[:KEPT_FACTORS - 1]]
-        return self.factor.solve(stick, rhs, self.slip_op, self.kt * (1.0 - self.slip_tangent) * self.weight)
+        return self.factor.solve(stick, rhs, self.slip_rows, self.kt * (1.0 - self.slip_tangent) * self.weight,
+                                 fixed)
 
     def needs_factorisation(self, stick: np.ndarray) -> bool:
         """Whether no kept factor serves the stick set `stick` (else the first that does becomes `factor`)."""
@@ -248,8 +261,8 @@ class Solver:
 
     def state(self, u: np.ndarray, load_factor: float):
         """(u, τ, g_p, g, signed interface state, residual) of displacement u at `load_factor`."""
-        g, tau, gp, state = self.interface(u)
-        return u, tau, gp, g, state, self.residual(u, tau, load_factor)
+        g, tau, gp, state, forces = self.mapped(u)
+        return u, tau, gp, g, state, self.bulk_product(u) + forces - load_factor * self.force
 
     def step(self, load_factor: float, start: np.ndarray | None = None):
         """Newton iterations at `load_factor` from the last converged state: the converged (u, τ, g_p, g,
