@@ -111,28 +111,28 @@ def solve_vector(lower, rhs):
 
 
 def solve_columns(lower, rhs):
-    """`solve_numpy` for the columns of rhs (n, m)."""
+    """`solve_numpy` for the columns of rhs (n, m), all in one pass over the factor."""
     kd, n = lower.shape[0] - 1, lower.shape[1]
     m = rhs.shape[1]
-    x = np.empty((n, m))
-    x[:] = rhs
+    x = np.empty((m, n))  # each column contiguous
+    for c in range(m):
+        for j in range(n):
+            x[c, j] = rhs[j, c]
     for j in range(n):
-        pivot = lower[0, j]
+        pivot, last = lower[0, j], min(kd, n - 1 - j)
         for c in range(m):
-            x[j, c] /= pivot
-        for d in range(1, min(kd, n - 1 - j) + 1):
-            factor = lower[d, j]
-            for c in range(m):
-                x[j + d, c] -= factor * x[j, c]
+            xj = x[c, j] / pivot
+            x[c, j] = xj
+            for d in range(1, last + 1):
+                x[c, j + d] -= lower[d, j] * xj
     for j in range(n - 1, -1, -1):
-        for d in range(1, min(kd, n - 1 - j) + 1):
-            factor = lower[d, j]
-            for c in range(m):
-                x[j, c] -= factor * x[j + d, c]
-        pivot = lower[0, j]
+        pivot, last = lower[0, j], min(kd, n - 1 - j)
         for c in range(m):
-            x[j, c] /= pivot
-    return x
+            total = x[c, j]
+            for d in range(1, last + 1):
+                total -= lower[d, j] * x[c, j + d]
+            x[c, j] = total / pivot
+    return x.T
 
 
 def lower_band_loops(band, kd):
@@ -194,27 +194,21 @@ def bulk_product_loops(u, indptr, indices, data, chord_dofs, le, chord_stiffness
     return out
 
 
-def fields_loops(lf, u, dofs, tau_xy, slipping, le, ea, k_v, k_d, chord, qx, qy, y, y_int, weight, bulk, force, kt,
-                 geometry, rigid, point_x, states):
-    """`output.History.chunk` for every step at once: `dofs` (n + 2, nodes) condensed dofs of w, θ, u_i (−1 held);
+def fields_loops(out, lf, u, dofs, tau_xy, slipping, le, ea, k_v, k_d, chord, qx, qy, y, y_int, weight, bulk, force,
+                 kt, geometry, rigid, point_x, states):
+    """`output.History.chunk` for every step at once, into the arrays `out` (`FIELDS`, of `field_shapes`; numpy
+    allocates them: it asks the kernel for huge pages): `dofs` (n + 2, nodes) condensed dofs of w, θ, u_i (−1 held);
     `k_v`, `k_d` the bending forces' factors (`History`) and `chord` C of each element; `geometry` = (b, δ,
     sheet inertia b·δ³/12); `bulk` = (indptr, indices, data) of the sheets' own stiffness; `rigid` = (node or −1,
-    sheets held there); `states` = (full jamming, half slipping, full slipping). Returns the fields in the order
-    of `FIELDS` and the largest rigid-mode reaction (N)."""
+    sheets held there); `states` = (full jamming, half slipping, full slipping). Returns the largest rigid-mode
+    reaction (N)."""
     steps, ndof = u.shape
     n, nodes = dofs.shape[0] - 2, dofs.shape[1]
     ne, ni = nodes - 1, n - 1
     b, delta, inertia = geometry
     indptr, indices, data = bulk
-    u_mean, theta, w = np.empty((steps, nodes)), np.empty((steps, nodes)), np.empty((steps, nodes))
-    tau, slip = np.empty((steps, ni, nodes)), np.empty((steps, ni, nodes))
-    slips = np.empty((steps, ni, nodes), np.bool_)
-    layer_n, q_layer = np.empty((steps, n, nodes)), np.empty((steps, n, nodes))
-    m_layer, y_s = np.empty((steps, nodes)), np.empty((steps, nodes))
-    sigma = np.empty((steps, n, 2, nodes))
-    state = np.empty((steps, nodes), np.int8)
-    normal, shear, moment = np.empty((steps, nodes)), np.empty((steps, nodes)), np.empty((steps, nodes))
-    energy, work = np.empty(steps), np.empty(steps)
+    u_mean, theta, w, tau, slip, slips, layer_n, m_layer, q_layer, sigma, y_s, state, normal, shear, moment, \
+        energy, work = out
     sheets = np.empty((n, nodes))
     r_a, r_b, r_w = np.empty((n, ne)), np.empty((n, ne)), np.empty((ne, 4))
     total, arm, faces, count = np.empty(nodes), np.empty(nodes), np.empty(nodes), np.empty(nodes, np.int64)
@@ -307,13 +301,20 @@ def fields_loops(lf, u, dofs, tau_xy, slipping, le, ea, k_v, k_d, chord, qx, qy,
         for p in range(tau_xy.shape[1]):
             interface += tau_xy[s, p] ** 2 * weight[p]
         energy[s], work[s] = 0.5 * stored + interface / (2 * kt), loads
-    return (u_mean, theta, w, tau, slip, slips, layer_n, m_layer, q_layer, sigma, y_s, state, normal, shear, moment,
-            energy, work), reaction
+    return reaction
 
 
 #: the fields of `fields_loops`, in order
 FIELDS = ("u", "theta", "w", "tau", "slip", "slipping", "N_layer", "M_layer", "Q_layer", "sigma", "y_s", "state",
           "N", "Q", "M", "energy", "load_work")
+
+
+def field_shapes(steps: int, n: int, nodes: int) -> list[tuple[tuple[int, ...], type]]:
+    """(shape, dtype) of each of `FIELDS` for `steps` steps of n sheets on `nodes` nodes."""
+    nodal, sheets, faces = (steps, nodes), (steps, n, nodes), (steps, n - 1, nodes)
+    return [(nodal, float), (nodal, float), (nodal, float), (faces, float), (faces, float), (faces, np.bool_),
+            (sheets, float), (nodal, float), (sheets, float), ((steps, n, 2, nodes), float), (nodal, float),
+            (nodal, np.int8), (nodal, float), (nodal, float), (nodal, float), ((steps,), float), ((steps,), float)]
 
 
 @cache
@@ -328,7 +329,7 @@ def compiled() -> SimpleNamespace | None:
     vector, columns = sweep(solve_vector), sweep(solve_columns)
 
     def solve(lower, rhs):
-        return vector(lower, rhs) if rhs.ndim == 1 else columns(lower, np.ascontiguousarray(rhs))
+        return vector(lower, rhs) if rhs.ndim == 1 else columns(lower, rhs)
 
     return SimpleNamespace(solve=solve, lower_band=jit(lower_band_loops), interface=jit(interface_loops),
                            bulk_product=jit(bulk_product_loops), fields=jit(fields_loops))

@@ -105,8 +105,9 @@ class History:
         dofs = mesh.index[np.concatenate([self.w_dof[None, :], self.t_dof[None, :], self.u_dof])]
         rigid = (-1, 0) if self.rigid_node is None else (self.rigid_node, mesh.n if self.rigid_sheets.stop is None
                                                          else self.rigid_sheets.stop)
-        values, reaction = compiled.fields(
-            lf, np.array(rows["u"]), dofs, np.array(rows["tau"]), np.array(rows["slipping"]), mesh.le,
+        values = tuple(np.empty(shape, dtype) for shape, dtype in kernels.field_shapes(lf.size, mesh.n, mesh.s.size))
+        reaction = compiled.fields(
+            values, lf, np.array(rows["u"]), dofs, np.array(rows["tau"]), np.array(rows["slipping"]), mesh.le,
             self.axial_stiffness, self.k_v, self.k_d, run.chord_stiffness, self.qx_e, self.qy_h, mesh.layer_y,
             mesh.interface_y, run.weight, (bulk.indptr, bulk.indices, bulk.data), run.force, run.kt,
             (mesh.b, mesh.delta, mesh.layer_inertia), rigid, self.point_x, (FULL_JAMMING, HALF_SLIPPING, FULL_SLIPPING))
