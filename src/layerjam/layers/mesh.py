@@ -214,10 +214,10 @@ class Mesh:
 
     def to_band(self, matrix: sp.spmatrix) -> np.ndarray:
         """Upper banded storage ab[kd + i − j, j] = A[i, j] (i ≤ j) of a symmetric sparse matrix."""
-        coo = sp.triu(matrix).tocoo()
-        band = np.zeros((self.kd + 1, self.ndof))
-        np.add.at(band, (self.kd + coo.row - coo.col, coo.col), coo.data)
-        return band
+        coo = matrix.tocoo()
+        upper = coo.row <= coo.col
+        flat = (self.kd + coo.row[upper] - coo.col[upper]) * self.ndof + coo.col[upper]
+        return np.bincount(flat, coo.data[upper], minlength=(self.kd + 1) * self.ndof).reshape(self.kd + 1, self.ndof)
 
     def interface_operator(self) -> tuple[sp.csr_matrix, np.ndarray, BandMap]:
         """Slip operator B (g = B·u at every interface point, rows ordered (node, interface)), the

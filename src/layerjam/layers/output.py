@@ -24,6 +24,7 @@ from ..result import FULL_JAMMING, FULL_SLIPPING, HALF_SLIPPING, Profile, Result
 from ..schedule import is_requested
 from ..statics import statics
 from . import kernels
+from .solver import load_targets
 from .supports import rigid_mode_constraint
 
 #: a Gauss point counts as slipping when |τ| ≥ (1 − SLIP_TOLERANCE)·μp
@@ -68,8 +69,13 @@ class History:
         self.load_scale = float(np.hypot(*problem.total_load))
         self.statics_error = 0.0 if determinate else float("nan")
         self.rigid_reaction = 0.0
-        self.rows: dict[str, list] = {"load_factor": [], "u": [], "tau": [], "slipping": [], "dissipated": []}
-        self.record(0.0, np.zeros(mesh.ndof), np.zeros(run.slip_op.shape[0]), 0.0)
+        self.rows: dict[str, list] = {"load_factor": [], "dissipated": []}
+        # u, τ_xy and the slipping flags of every step, rows of arrays that double when full (`record`)
+        capacity = len(load_targets(problem, run.options.steps)) + 1
+        points = run.slip_op.shape[0]
+        self.stored = {"u": np.empty((capacity, mesh.ndof)), "tau": np.empty((capacity, points)),
+                       "slipping": np.empty((capacity, points), bool)}
+        self.record(0.0, np.zeros(mesh.ndof), np.zeros(points), 0.0)
 
     @property
     def steps(self) -> int:
@@ -78,10 +84,19 @@ class History:
     def record(self, load_factor: float, u: np.ndarray, tau_xy: np.ndarray, dissipated: float) -> None:
         """Store the converged state at `load_factor`; `dissipated` is the friction work of this step. Everything
         else is recovered for all steps at once in `fields`."""
-        rows = self.rows
-        for key, value in (("load_factor", load_factor), ("u", u), ("tau", tau_xy), ("dissipated", dissipated),
-                           ("slipping", np.abs(tau_xy) >= (1 - SLIP_TOLERANCE) * self.run.cap)):
-            rows[key].append(value)
+        step = self.steps
+        self.rows["load_factor"].append(load_factor)
+        self.rows["dissipated"].append(dissipated)
+        stored = self.stored
+        if step == stored["u"].shape[0]:
+            for key, value in stored.items():
+                stored[key] = np.concatenate([value, np.empty_like(value)])
+        stored["u"][step], stored["tau"][step] = u, tau_xy
+        np.greater_equal(np.abs(tau_xy), (1 - SLIP_TOLERANCE) * self.run.cap, out=stored["slipping"][step])
+
+    def recorded(self, key: str) -> np.ndarray:
+        """The stored rows of `key` ('u', 'tau', 'slipping') of the steps recorded so far."""
+        return self.stored[key][:self.steps]
 
     def fields(self) -> dict[str, np.ndarray]:
         """Every recorded field, stacked over the steps (leading axis): nodal values, section forces, the sheets'
@@ -100,14 +115,14 @@ class History:
 
     def compiled_fields(self, compiled, lf) -> dict[str, np.ndarray]:
         """The fields of every step by the compiled kernel (`kernels.fields_loops`, the same as `chunk`)."""
-        run, mesh, rows = self.run, self.mesh, self.rows
+        run, mesh = self.run, self.mesh
         bulk = run.bulk_own
         dofs = mesh.index[np.concatenate([self.w_dof[None, :], self.t_dof[None, :], self.u_dof])]
         rigid = (-1, 0) if self.rigid_node is None else (self.rigid_node, mesh.n if self.rigid_sheets.stop is None
                                                          else self.rigid_sheets.stop)
         values = tuple(np.empty(shape, dtype) for shape, dtype in kernels.field_shapes(lf.size, mesh.n, mesh.s.size))
         reaction = compiled.fields(
-            values, lf, np.array(rows["u"]), dofs, np.array(rows["tau"]), np.array(rows["slipping"]), mesh.le,
+            values, lf, self.recorded("u"), dofs, self.recorded("tau"), self.recorded("slipping"), mesh.le,
             self.axial_stiffness, self.k_v, self.k_d, run.chord_stiffness, self.qx_e, self.qy_h, mesh.layer_y,
             mesh.interface_y, run.weight, (bulk.indptr, bulk.indices, bulk.data), run.force, run.kt,
             (mesh.b, mesh.delta, mesh.layer_inertia), rigid, self.point_x, (FULL_JAMMING, HALF_SLIPPING, FULL_SLIPPING))
@@ -119,12 +134,11 @@ class History:
 
     def numpy_fields(self, lf) -> dict[str, np.ndarray]:
         """The fields of every step by `chunk`, a few steps at a time."""
-        rows = self.rows
-        chunk = max(1, CHUNK // rows["tau"][0].size)
+        u, tau, slipping = self.recorded("u"), self.recorded("tau"), self.recorded("slipping")
+        chunk = max(1, CHUNK // tau.shape[1])
         out: dict[str, np.ndarray] = {}
         for lo in range(0, lf.size, chunk):
-            part = self.chunk(lf[lo:lo + chunk], np.array(rows["u"][lo:lo + chunk]),
-                              np.array(rows["tau"][lo:lo + chunk]), np.array(rows["slipping"][lo:lo + chunk]))
+            part = self.chunk(lf[lo:lo + chunk], u[lo:lo + chunk], tau[lo:lo + chunk], slipping[lo:lo + chunk])
             for key, value in part.items():
                 if key not in out:
                     out[key] = np.empty((lf.size, *value.shape[1:]), value.dtype)
