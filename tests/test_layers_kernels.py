@@ -53,6 +53,29 @@ def test_interface_and_bulk_product_equal_their_numpy_twins():
 
 
 @needs_numba
+def test_the_walks_quiet_step_test_equals_its_numpy_twin():
+    rng = np.random.default_rng(7)
+    cap = np.full(500, 0.05)
+    tau = cap * rng.uniform(-1.2, 1.2, cap.size).clip(-1, 1)  # some at ±τ_c
+    tau[:3] = 0.0
+    rate = rng.standard_normal(cap.size)
+    assert np.array_equal(COMPILED.stick_state(tau, cap, 1e-9), kernels.NUMPY.stick_state(tau, cap, 1e-9))
+    state = kernels.NUMPY.stick_state(tau, cap, 1e-9)
+    assert 0 < np.count_nonzero(state) < state.size
+    for direction in (1.0, -1.0):
+        compiled = COMPILED.first_hit(tau, cap, rate, 1e4, direction, 1e-9)
+        twin = kernels.NUMPY.first_hit(tau, cap, rate, 1e4, direction, 1e-9)
+        assert compiled[0] == twin[0] and compiled[1] == pytest.approx(twin[1], rel=1e-12)
+    slipping = state != 0
+    calm = np.where(slipping, np.sign(tau) * np.abs(rate), rate)  # no slipping point unloads
+    assert kernels.NUMPY.first_hit(tau, cap, calm, 1e4, 1.0, 1e-9)[0] is False
+    assert COMPILED.first_hit(tau, cap, calm, 1e4, 1.0, 1e-9)[0] is False
+    stuck = ~slipping
+    expected = np.min(np.maximum((cap - np.sign(calm) * tau) / np.abs(1e4 * calm), 0.0)[stuck])
+    assert COMPILED.first_hit(tau, cap, calm, 1e4, 1.0, 1e-9)[1] == pytest.approx(expected, rel=1e-12)
+
+
+@needs_numba
 def test_band_kernels_equal_lapack():
     run, _ = solver_with_slip()
     kd = run.mesh.kd

@@ -43,9 +43,13 @@ def walk(run, previous, start: float, target: float) -> np.ndarray | None:
     surface = run.transfers
     cap_rate = side * run.mu * run.contact[side] / run.weight if surface else None  # dτ_c/dλ, MPa
     kt = run.kt
-    u = run.u.copy()
     tau, lam = run.tau, start
     cap = run.capacity(lam)
+    if not surface:  # most steps: no point changes state, the rate is known and refined (`quiet`)
+        u = quiet(run, tau, cap, direction, abs(target - start))
+        if u is not None:
+            return u
+    u = run.u.copy()
     sense = np.sign(tau)
     slipping = np.abs(tau) >= (1 - AT_CAP) * cap
     factorisations = run.factorisations
@@ -105,6 +109,21 @@ def walk(run, previous, start: float, target: float) -> np.ndarray | None:
         tau = np.where(switch, sense * cap, tau)
         slipping |= switch
     return u + direction * abs(target - lam) * v
+
+
+def quiet(run, tau: np.ndarray, cap: np.ndarray, direction: float, remaining: float) -> np.ndarray | None:
+    """`walk`'s answer, in two compiled passes (`kernels.stick_state`, `kernels.first_hit`), for a step with
+    constant capacities in which no point changes state and whose rate `rates` has at hand, refined; else None."""
+    state = run.kernels.stick_state(tau, cap, AT_CAP)
+    if not (cached(run, state, None) and run.rate_cache[3]):
+        return None
+    v, rate = run.rate_cache[1], run.rate_cache[2]
+    unloading, first = run.kernels.first_hit(tau, cap, rate, run.kt, direction, AT_CAP)
+    if unloading or first < remaining:
+        return None
+    u = run.u + direction * remaining * v
+    run.walked = (u, state)
+    return u
 
 
 def hits(tau, cap, a, e, slipping) -> tuple[np.ndarray, np.ndarray]:

@@ -12,6 +12,7 @@ core runs with numpy and scipy alone. tests/test_layers_kernels.py holds every p
   and Bᵀ·(c·τ), the interface forces on the dofs.
 - `bulk_product`: K_bulk·u as the sheets' own stiffness (CSR) times u plus the chord mode Vᵀ·(C·(V·u))
   (`Solver.bulk_product`).
+- `stick_state`, `first_hit`: the event walk's test of a load step in which nothing changes state (`events.walk`).
 - `fields` (compiled only): the output fields of every step in one pass (`output.History.fields`, whose vectorised
   `chunk` is its numpy twin).
 
@@ -88,8 +89,26 @@ def bulk_product_numpy(u, indptr, indices, data, chord_dofs, le, chord_stiffness
     return own + chord[:n]
 
 
+def stick_state_numpy(tau, cap, tolerance: float):
+    """Signed interface state (int8: 0 stick, ±1 slipping in the sense of τ) of tractions τ with capacities τ_c: a
+    point slips where |τ| ≥ (1 − tolerance)·τ_c (`events.walk`)."""
+    return (np.sign(tau) * (np.abs(tau) >= (1 - tolerance) * cap)).astype(np.int8)
+
+
+def first_hit_numpy(tau, cap, rate, kt: float, direction: float, tolerance: float):
+    """(whether a slipping point would unload, the least |Δλ| at which a stuck point reaches ±τ_c) under the slip
+    rate `rate` per unit λ and constant capacities (`events.walk` and `events.hits` at the walk's first event)."""
+    slipping = np.abs(tau) >= (1 - tolerance) * cap
+    unloading = bool(np.any(slipping & (np.sign(tau) * rate * direction < 0)))
+    a = kt * rate * direction
+    towards = np.sign(a)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        hit = np.where(slipping | (a == 0), np.inf, np.maximum((cap - towards * tau) / np.abs(a), 0.0))
+    return unloading, float(hit.min()) if hit.size else np.inf
+
+
 NUMPY = SimpleNamespace(solve=solve_numpy, lower_band=lower_band_numpy, interface=interface_numpy,
-                        bulk_product=bulk_product_numpy)
+                        bulk_product=bulk_product_numpy, stick_state=stick_state_numpy, first_hit=first_hit_numpy)
 
 
 # ---- loops compiled by numba ----------------------------------------------------------------------------------
@@ -192,6 +211,28 @@ def bulk_product_loops(u, indptr, indices, data, chord_dofs, le, chord_stiffness
         if tb >= 0:
             out[tb] += 0.5 * le[e] * force
     return out
+
+
+def stick_state_loops(tau, cap, tolerance):
+    state = np.zeros(tau.size, np.int8)
+    for p in range(tau.size):
+        if abs(tau[p]) >= (1 - tolerance) * cap[p]:
+            state[p] = 1 if tau[p] > 0 else -1 if tau[p] < 0 else 0
+    return state
+
+
+def first_hit_loops(tau, cap, rate, kt, direction, tolerance):
+    unloading, first = False, np.inf
+    for p in range(tau.size):
+        sense = 1.0 if tau[p] > 0 else -1.0 if tau[p] < 0 else 0.0
+        if abs(tau[p]) >= (1 - tolerance) * cap[p]:
+            unloading = unloading or sense * rate[p] * direction < 0
+            continue
+        a = kt * rate[p] * direction
+        if a != 0:
+            towards = 1.0 if a > 0 else -1.0
+            first = min(first, max((cap[p] - towards * tau[p]) / abs(a), 0.0))
+    return unloading, first
 
 
 def fields_loops(out, lf, u, dofs, tau_xy, slipping, le, ea, k_v, k_d, chord, qx, qy, y, y_int, weight, bulk, force,
@@ -332,7 +373,8 @@ def compiled() -> SimpleNamespace | None:
         return vector(lower, rhs) if rhs.ndim == 1 else columns(lower, rhs)
 
     return SimpleNamespace(solve=solve, lower_band=jit(lower_band_loops), interface=jit(interface_loops),
-                           bulk_product=jit(bulk_product_loops), fields=jit(fields_loops))
+                           bulk_product=jit(bulk_product_loops), stick_state=jit(stick_state_loops),
+                           first_hit=jit(first_hit_loops), fields=jit(fields_loops))
 
 
 def active() -> SimpleNamespace:
