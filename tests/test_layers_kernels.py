@@ -88,6 +88,19 @@ def test_band_kernels_equal_lapack():
         assert close(COMPILED.solve(factor.cholesky, rhs), kernels.NUMPY.solve(factor.cholesky, rhs))
 
 
+@needs_numba
+def test_the_tangents_lower_band_equals_the_upper_assembly():
+    """`kernels.tangent_lower` (both twins) is the lower band of K_bulk + Σ c·k·bᵀ·b assembled on the upper band."""
+    run, _ = solver_with_slip()
+    rng = np.random.default_rng(11)
+    tangent = run.kt * np.where(rng.uniform(size=run.gp.size) < 0.3, 0.0, 1.0)
+    upper = run.bulk_band + (run.band_map @ tangent).reshape(run.bulk_band.shape)
+    expected = kernels.NUMPY.lower_band(upper, run.mesh.kd)
+    for twin in (COMPILED, kernels.NUMPY):
+        lower = twin.tangent_lower(*run.lower_map, tangent)
+        assert close(lower, expected) and lower.flags.f_contiguous
+
+
 def test_woodbury_with_the_kept_load_solve_is_exact():
     """`Factor.solve(fixed=True)` keeps K⁻¹·f for the next stick set: the rate of a changed stick set still
     equals the dense solve of its own tangent."""

@@ -32,22 +32,25 @@ KEPT_COLUMNS = 4
 
 
 class Factor:
-    """The factors of the symmetric banded matrix given by its upper band `band` (half-bandwidth kd), for the
-    stick set `stick`; raises `singular(info)` (an exception) if it is singular."""
+    """The factors of the symmetric banded matrix given by its upper band `band` (half-bandwidth kd), or with
+    `lower` by its lower band (Fortran order, `kernels.lower_band`), for the stick set `stick`; raises
+    `singular(info)` (an exception) if it is singular."""
 
-    def __init__(self, band: np.ndarray, kd: int, stick: np.ndarray, singular):
+    def __init__(self, band: np.ndarray, kd: int, stick: np.ndarray, singular, lower: bool = False):
         self.kd, self.stick = kd, stick
         self.columns: dict[int, np.ndarray] = {}  # point -> K⁻¹·b_pᵀ
         self.fixed: tuple[np.ndarray, np.ndarray] | None = None  # (rhs, K⁻¹·rhs) of the last `solve(fixed=True)`
         self.kernels = kernels.active()
         n = band.shape[1]
-        self.cholesky, info = lapack.dpbtrf(self.kernels.lower_band(band, kd), lower=1, overwrite_ab=True)
+        self.cholesky, info = lapack.dpbtrf(band if lower else self.kernels.lower_band(band, kd), lower=1,
+                                            overwrite_ab=not lower)
         self.lu = None
         if info != 0:  # not positive definite: LU with partial pivoting
             full = np.zeros((3 * kd + 1, n))
-            full[kd:2 * kd + 1] = band  # A[i, j] at row 2kd + i − j for i ≤ j
-            for d in range(1, kd + 1):
-                full[2 * kd + d, :n - d] = band[kd - d, d:]
+            for d in range(kd + 1):  # A[i, j] at row 2kd + i − j
+                column = band[d, :n - d] if lower else band[kd - d, d:]  # A[j + d, j] = A[j, j + d]
+                full[2 * kd + d, :n - d] = column
+                full[2 * kd - d, d:] = column
             lu, piv, info = lapack.dgbtrf(full, kd, kd, overwrite_ab=True)
             if info != 0:
                 raise singular(info)

@@ -7,7 +7,8 @@ core runs with numpy and scipy alone. tests/test_layers_kernels.py holds every p
 - `solve`: K⁻¹·rhs from the lower band of the Cholesky factor L (LAPACK pbtrf, Fortran order L[d, j] = L[j + d, j]):
   L·y = rhs and Lᵀ·x = y, both sweeping down the columns of the lower band (no transposed copy); one or several
   right-hand sides (columns of a 2-d rhs).
-- `lower_band`: the lower band of a symmetric matrix from its upper band (scipy's `cholesky_banded` layout).
+- `lower_band`: the lower band of a symmetric matrix from its upper band (scipy's `cholesky_banded` layout);
+  `tangent_lower`: the lower band of the small model's tangent, assembled there directly.
 - `interface`: the return mapping of the elastic–perfectly plastic interface law at every point (`Solver.interface`)
   and Bᵀ·(c·τ), the interface forces on the dofs.
 - `bulk_product`: K_bulk·u as the sheets' own stiffness (CSR) times u plus the chord mode Vᵀ·(C·(V·u))
@@ -107,8 +108,17 @@ def first_hit_numpy(tau, cap, rate, kt: float, direction: float, tolerance: floa
     return unloading, float(hit.min()) if hit.size else np.inf
 
 
+def tangent_lower_numpy(bulk, flat, coefficient, point, stiffness):
+    """The lower band (Fortran order, `lower_band`) of K_bulk + Σ c·k·bᵀ·b: `bulk` the lower band of K_bulk as
+    rows (n, kd + 1), `flat` the places in it of the pairs of `mesh.BandMap` with their `coefficient` and `point`,
+    `stiffness` k per point (N/mm³)."""
+    out = bulk + np.bincount(flat, coefficient * stiffness[point], minlength=bulk.size).reshape(bulk.shape)
+    return out.T
+
+
 NUMPY = SimpleNamespace(solve=solve_numpy, lower_band=lower_band_numpy, interface=interface_numpy,
-                        bulk_product=bulk_product_numpy, stick_state=stick_state_numpy, first_hit=first_hit_numpy)
+                        bulk_product=bulk_product_numpy, stick_state=stick_state_numpy, first_hit=first_hit_numpy,
+                        tangent_lower=tangent_lower_numpy)
 
 
 # ---- loops compiled by numba ----------------------------------------------------------------------------------
@@ -213,6 +223,18 @@ def bulk_product_loops(u, indptr, indices, data, chord_dofs, le, chord_stiffness
     return out
 
 
+def tangent_lower_loops(bulk, flat, coefficient, point, stiffness):
+    add = np.zeros(bulk.size)
+    for k in range(flat.size):
+        add[flat[k]] += coefficient[k] * stiffness[point[k]]
+    out = np.empty(bulk.shape)
+    rows, width = bulk.shape
+    for j in range(rows):
+        for d in range(width):
+            out[j, d] = bulk[j, d] + add[j * width + d]
+    return out.T
+
+
 def stick_state_loops(tau, cap, tolerance):
     state = np.zeros(tau.size, np.int8)
     for p in range(tau.size):
@@ -253,6 +275,7 @@ def fields_loops(out, lf, u, dofs, tau_xy, slipping, le, ea, k_v, k_d, chord, qx
     sheets = np.empty((n, nodes))
     r_a, r_b, r_w = np.empty((n, ne)), np.empty((n, ne)), np.empty((ne, 4))
     total, arm, faces, count = np.empty(nodes), np.empty(nodes), np.empty(nodes), np.empty(nodes, np.int64)
+    pushed, lumped = np.empty((ni, nodes)), np.empty(nodes)
     share = np.full(nodes, 0.5)
     share[0], share[ne] = 1.0, -1.0
     reaction = 0.0
@@ -299,19 +322,24 @@ def fields_loops(out, lf, u, dofs, tau_xy, slipping, le, ea, k_v, k_d, chord, qx
             r_w[e, 3] = bend * half - rotation - lam * qy[e, 3]
         for j in range(nodes):
             total[j], arm[j] = 0.0, 0.0
+        for k in range(ni):  # the interface force lumped at each node, N
+            for j in range(nodes):
+                pushed[k, j] = weight[j * ni + k] * tau_xy[s, j * ni + k]
         for i in range(n):
             for j in range(nodes):
-                end = r_a[i, j] if j < ne else r_b[i, ne - 1]
-                sheet = -end if j < ne else end
-                total[j] += sheet
-                arm[j] += y[i] * end
-                lumped = (weight[j * ni + i] * tau_xy[s, j * ni + i] if i < ni else 0.0) \
-                    - (weight[j * ni + i - 1] * tau_xy[s, j * ni + i - 1] if i > 0 else 0.0)
-                layer_n[s, i, j] = sheet + share[j] * lumped
-                if j == rigid[0] and i < rigid[1]:
-                    before = r_b[i, j - 1] if j > 0 else 0.0
-                    after = -r_a[i, j] if j < ne else 0.0
-                    reaction = max(reaction, abs(before - after - lumped - lam * point_x[j]))
+                lumped[j] = (pushed[i, j] if i < ni else 0.0) - (pushed[i - 1, j] if i > 0 else 0.0)
+            for j in range(ne):
+                total[j] -= r_a[i, j]
+                arm[j] += y[i] * r_a[i, j]
+                layer_n[s, i, j] = -r_a[i, j] + share[j] * lumped[j]
+            total[ne] += r_b[i, ne - 1]
+            arm[ne] += y[i] * r_b[i, ne - 1]
+            layer_n[s, i, ne] = r_b[i, ne - 1] + share[ne] * lumped[ne]
+            j = rigid[0]
+            if j >= 0 and i < rigid[1]:
+                before = r_b[i, j - 1] if j > 0 else 0.0
+                after = -r_a[i, j] if j < ne else 0.0
+                reaction = max(reaction, abs(before - after - lumped[j] - lam * point_x[j]))
         for j in range(nodes):
             normal[s, j] = total[j]
             shear[s, j] = r_w[j, 0] if j < ne else -r_w[ne - 1, 2]
@@ -326,9 +354,9 @@ def fields_loops(out, lf, u, dofs, tau_xy, slipping, le, ea, k_v, k_d, chord, qx
             total[j] = 0.5 * delta * m_layer[s, j] / inertia
         for i in range(n):
             for j in range(nodes):
-                below = tau[s, i - 1, j] if i > 0 else 0.0
-                above = tau[s, i, j] if i < ni else 0.0
-                q_layer[s, i, j] = arm[j] + 0.5 * delta * b * (above + below)
+                lumped[j] = (tau[s, i, j] if i < ni else 0.0) + (tau[s, i - 1, j] if i > 0 else 0.0)  # the faces
+            for j in range(nodes):
+                q_layer[s, i, j] = arm[j] + 0.5 * delta * b * lumped[j]
                 mean = layer_n[s, i, j] / (b * delta)
                 sigma[s, i, 0, j] = mean + total[j]
                 sigma[s, i, 1, j] = mean - total[j]
@@ -374,7 +402,8 @@ def compiled() -> SimpleNamespace | None:
 
     return SimpleNamespace(solve=solve, lower_band=jit(lower_band_loops), interface=jit(interface_loops),
                            bulk_product=jit(bulk_product_loops), stick_state=jit(stick_state_loops),
-                           first_hit=jit(first_hit_loops), fields=jit(fields_loops))
+                           first_hit=jit(first_hit_loops), tangent_lower=jit(tangent_lower_loops),
+                           fields=jit(fields_loops))
 
 
 def active() -> SimpleNamespace:

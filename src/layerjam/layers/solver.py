@@ -232,8 +232,7 @@ class Solver:
         stick = state == 0
         if self.needs_factorisation(stick):
             tangent = self.kt * np.where(stick, 1.0, self.slip_tangent)
-            self.factor = self.factorise(self.bulk_band + (self.band_map @ tangent).reshape(self.bulk_band.shape),
-                                         stick)
+            self.factor = self.factorise(self.kernels.tangent_lower(*self.lower_map, tangent), stick, lower=True)
             if stick.all():  # kept for good: every unloading returns to it
                 self.stuck = self.factor
             else:
@@ -249,15 +248,25 @@ class Solver:
                 return False
         return True
 
-    def factorise(self, band: np.ndarray, stick: np.ndarray) -> Factor:
-        """`banded.Factor` of the tangent with upper band `band` for the stick set `stick`."""
+    @cached_property
+    def lower_map(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(K_bulk's lower band as rows (dofs, kd + 1), and of each pair of `band_map` its place there, coefficient
+        and point): `kernels.tangent_lower` assembles the tangent's lower band from these."""
+        kd, ndof, pairs = self.mesh.kd, self.mesh.ndof, self.band_map
+        cj = pairs.flat % ndof
+        ci = pairs.flat // ndof - kd + cj  # A[ci, cj], ci ≤ cj, at lower[cj − ci, ci]
+        return (np.ascontiguousarray(self.kernels.lower_band(self.bulk_band, kd).T), ci * (kd + 1) + cj - ci,
+                pairs.coefficient, pairs.point)
+
+    def factorise(self, band: np.ndarray, stick: np.ndarray, lower: bool = False) -> Factor:
+        """`banded.Factor` of the tangent with upper band `band` (or lower, `Factor`) for the stick set `stick`."""
         self.factorisations += 1
 
         def singular(info):
             return SolverError(NAME, self.load_factor, f"the tangent stiffness is singular (LAPACK gbtrf info "
                                f"{info})", "check the beam data and the supports")
 
-        return Factor(band, self.mesh.kd, stick, singular)
+        return Factor(band, self.mesh.kd, stick, singular, lower)
 
     def state(self, u: np.ndarray, load_factor: float):
         """(u, τ, g_p, g, signed interface state, residual) of displacement u at `load_factor`."""
