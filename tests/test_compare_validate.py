@@ -45,22 +45,6 @@ def test_unknown_variant_is_a_one_line_error(tmp_path, capsys):
     assert not (tmp_path / "o").exists()
 
 
-def test_demo_runs_the_paper_cases(tmp_path, capsys):
-    assert main(["demo", "--out", str(tmp_path / "demo")]) == 0
-    printed = capsys.readouterr().out
-    assert "Q_slip = 3.3333 N" in printed and "Q_max = 4.5185 N" in printed and "Q_max = 4.8028 N" in printed
-    assert "Q_slip = 2.2000 N" in printed and "layers" in printed
-    for tag in ("fea_n10", "fea_n25", "experiment"):
-        assert (tmp_path / "demo" / tag / "curve.png").stat().st_size > 1000
-    # in large geometry the finite-n variant (outboard shear measure) meets the layer-wise model past slip
-    block = printed[printed.index("FEA case, n = 10"):printed.index("FEA case, n = 25")]
-    at_peak = {line[2:36].strip(): float(line[36:].split()[4]) for line in block.splitlines()[2:]
-               if line.startswith("  ") and "mm" in line and not line.startswith("  notes:")}  # d(5.5 N)
-    for continuum, stack in (("finite-n, large", "layers, large"),
-                             ("finite-n, large, curvature contact", "layers, large, curvature contact")):
-        assert at_peak[continuum] == pytest.approx(at_peak[stack], rel=0.01)
-
-
 def test_reduced_validation_report(tmp_path):
     """What CI runs so that the report cannot rot: n = 10, coarse FE mesh, every model."""
     path = run_validation(tmp_path, quick=True, log=lambda message: None)

@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 import layerjam as lj
-from layerjam import demo
 from layerjam.cli import main
 from layerjam.cljm import CljmOptions
 from layerjam.errors import InputError
@@ -120,16 +119,6 @@ def test_a_stopped_solver_writes_the_partial_curve(tmp_path, capsys):
     assert summary["partial"] is True and any(f.startswith("partial:") for f in summary["flags"])
     rows = (tmp_path / "res" / "curve.csv").read_text().splitlines()
     assert len(rows) - 1 == summary["steps"] >= 2 and 0 < summary["final"]["load_factor"] < 1
-
-
-def test_demo_writes_its_tables_to_summary_md(tmp_path, monkeypatch):
-    cljm = demo.models.get("cljm")
-    monkeypatch.setattr(demo, "_variants", lambda: [("finite-n, small", cljm, CljmOptions(geometry="small",
-                                                                                           sections=41))])
-    printed = demo.run_demo(tmp_path / "demo")
-    text = (tmp_path / "demo" / "summary.md").read_text()
-    assert "Q_slip = 3.3333 N" in text and "d(5.5 N)" in text and text.count("\n  finite-n, small   ") >= 3
-    assert "summary.md" in printed
 
 
 def test_gitignore_matches_the_folders_the_readme_writes():

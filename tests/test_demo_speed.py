@@ -94,32 +94,6 @@ def test_refined_curve_is_within_the_chord_tolerance_after_one_re_solve(monkeypa
     assert np.max(jumps) <= compare.CHORD_TOLERANCE and len(solves) == 1  # halving took 4 re-solves here
 
 
-def _quick_variants(monkeypatch):
-    cljm = demo.models.get("cljm")
-    monkeypatch.setattr(demo, "_variants", lambda: [
-        ("finite-n, small", cljm, CljmOptions(geometry="small", sections=41)),
-        ("finite-n, large", cljm, CljmOptions(geometry="large", sections=41))])
-    monkeypatch.setattr(demo, "_bending_variants", lambda: [
-        ("finite-n, small", cljm, CljmOptions(geometry="small", sections=41))])
-
-
-def test_each_case_says_what_is_physical_beyond_half_the_length(tmp_path, monkeypatch):
-    _quick_variants(monkeypatch)
-    limits = {}
-
-    def draw(results, folder, **kwargs):  # the figures' limit is the one the note names
-        limits[folder.name] = kwargs["deflection_limit"]
-
-    monkeypatch.setattr("layerjam.plot.comparison_figures", draw)
-    printed = demo.run_demo(tmp_path / "demo").splitlines()
-    notes = [line for line in printed if line.startswith("  notes:")]
-    assert len(notes) == 4
-    for note in notes:  # the cantilevers' large rows; three-point: the default, layers on rollers
-        assert "read the large-geometry rows" in note and "no row" not in note
-    assert "L/2 = 20 mm" in notes[0] and "L/2 = 50 mm" in notes[2] and "L/2 = 90 mm" in notes[3]
-    assert limits == {"fea_n10": 20.0, "fea_n25": 20.0, "experiment": 50.0, "three_point": 90.0}
-
-
 def test_a_cantilever_case_without_large_rows_says_how_to_get_them():
     result = lj.solve(lj.paper_fea(10, 5.5), "cljm", CljmOptions(geometry="small", sections=41))
     note = demo.limit_note([result], 20.0)

@@ -1,14 +1,10 @@
 """Every figure layerjam writes passes the overlap checker (tests/figure_check.py), which is shown to catch a
-legend over data, text over text and text cut at the figure's edge."""
+legend over data, text over text and text cut at the figure's edge (the demo's figures: tests/test_demo_run.py)."""
 
-from pathlib import Path
 
-import matplotlib.figure
 import numpy as np
-import pytest
 
 from figure_check import problems
-from layerjam import demo
 from layerjam.plot import _pyplot
 
 
@@ -37,31 +33,6 @@ def test_the_checker_passes_a_clean_figure():
     ax.set_xlabel("x (mm)")
     assert problems(fig) == []
     plt.close(fig)
-
-
-@pytest.fixture(scope="module")
-def demo_figures(tmp_path_factory):
-    """{file name: problems} of every figure `layerjam demo` writes (checked as it is saved)."""
-    found = {}
-    original = matplotlib.figure.Figure.savefig
-
-    def checked(fig, path, *args, **kwargs):
-        found[f"{Path(path).parent.name}/{Path(path).name}"] = problems(fig)
-        return original(fig, path, *args, **kwargs)
-
-    patch = pytest.MonkeyPatch()
-    patch.setattr(matplotlib.figure.Figure, "savefig", checked)
-    try:
-        demo.run_demo(tmp_path_factory.mktemp("fig") / "demo")
-    finally:
-        patch.undo()
-    return found
-
-
-def test_every_demo_figure_is_clean(demo_figures):
-    assert len(demo_figures) >= 20
-    bad = {name: p for name, p in demo_figures.items() if p}
-    assert not bad, "\n".join(f"{name}: {'; '.join(p[:3])}" for name, p in sorted(bad.items()))
 
 
 def test_fit_figures_are_clean_smooth_and_on_the_data():
