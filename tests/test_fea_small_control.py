@@ -33,14 +33,15 @@ def test_report_runs_calculix_under_displacement_control_where_force_control_sto
 @pytest.mark.slow
 @needs_ccx
 def test_experiment_cantilever_runs_past_q_slip_with_a_soft_stick():
-    """The experiment case (n = 20, 2 mm mesh), prescribed to 8 mm: with stick slope 10·E/δ ccx stops at
+    """The experiment case (n = 20, 4 mm mesh), prescribed to 8 mm: with stick slope 10·E/δ ccx stops at
     2.2003 N = Q_slip (measured on a 1 mm mesh, 118 s); with 1·E/δ it reaches the prescribed deflection (about
-    2.5 N) and is within 0.5 % of the layer-wise model at 2.0–2.4 N (measured +0.06 % at 2 N, +0.29 % at 2.2 N,
-    −0.08 % at 2.4 N; on a 1 mm mesh, 2–3 times as long, +0.13 %, +0.16 %, 0.00 %)."""
+    2.5 N) and is within 0.5 % of the layer-wise model at 2.0–2.4 N (measured −0.10 % at 2 N, +0.11 % at 2.2 N,
+    −0.24 % at 2.4 N; on a 2 mm mesh, 3 times as long, +0.06 %, +0.29 %, −0.08 %; on a 1 mm mesh +0.13 %, +0.16 %,
+    0.00 %)."""
     forces = (2.0, 2.2, 2.4)
     problem = lj.paper_experiment(4.0)
     with pytest.raises(SolverError, match="prescribed deflection was reached first") as stop:
-        lj.solve(problem, "calculix", FeaOptions(mesh_size=2.0, control="displacement", stick_slope=1.0,
+        lj.solve(problem, "calculix", FeaOptions(mesh_size=4.0, control="displacement", stick_slope=1.0,
                                                  max_increment=0.5, target_deflection=8.0))
     fe = stop.value.partial
     assert fe.load[-1] > 2.4 and fe.deflection[-1] == pytest.approx(8.0, rel=0.02)
