@@ -75,10 +75,13 @@ def measure_fit() -> dict:
     d = d * (1 + 0.01 * np.random.default_rng(1).standard_normal(d.size))
     start = lj.Problem(beam=dataclasses.replace(beam, youngs_modulus=400, friction=0.7), pressure=0.1,
                        loads=lj.Loads(tip_force=(0, -4)))
-    started = time.perf_counter()
+    started, cpu = time.perf_counter(), time.process_time()
     res = fit(start, from_arrays(loads, d), model="layers:geometry=small")
-    return {"time_s": time.perf_counter() - started, "evaluations": res.evaluations,
-            "E": res.parameters["youngs_modulus"]["value"], "mu": res.parameters["friction"]["value"]}
+    out = {"time_s": time.perf_counter() - started, "cpu_s": time.process_time() - cpu, "evaluations": res.evaluations,
+           "E": res.parameters["youngs_modulus"]["value"], "mu": res.parameters["friction"]["value"]}
+    started = time.perf_counter()
+    res.curves, res.start_curves  # noqa: B018 - the curves the figures draw (solved inside fit() before)
+    return {**out, "curves_s": time.perf_counter() - started}
 
 
 def run(src: Path, *args) -> dict:
@@ -177,13 +180,18 @@ def _sweeps(codes, args) -> None:
 
 
 def _fit(codes) -> None:
-    print(f"{'fit (layers, n = 25, small geometry)':<38} {'code':<6} {'time s':>8} {'evaluations':>11} "
-          f"{'E MPa':>8} {'mu':>7} {'this/other':>10}")
+    """time: wall time of fit(); cpu: its CPU time (the honest number on a loaded machine); curves: the drawn
+    curves of the figures after it (solved inside fit() by checkouts without lazy curves, so near 0 there)."""
+    print(f"{'fit (layers, n = 25, small geometry)':<38} {'code':<6} {'time s':>8} {'cpu s':>7} {'curves s':>8} "
+          f"{'evaluations':>11} {'E MPa':>12} {'mu':>12} {'this/other':>10} {'cpu t/o':>7}")
     out = {name: run(src, "fit") for name, src in codes}
     for name, m in out.items():
-        versus = out["other"]["time_s"] / m["time_s"] if name == "this" and "other" in out else float("nan")
-        print(f"{'':<38} {name:<6} {m['time_s']:>8.2f} {m['evaluations']:>11} {m['E']:>8.2f} {m['mu']:>7.4f} "
-              f"{versus:>10.2f}")
+        other = out.get("other") if name == "this" else None
+        versus = other["time_s"] / m["time_s"] if other else float("nan")
+        cpu = other.get("cpu_s", float("nan")) / m["cpu_s"] if other and "cpu_s" in m else float("nan")
+        print(f"{'':<38} {name:<6} {m['time_s']:>8.2f} {m.get('cpu_s', float('nan')):>7.2f} "
+              f"{m.get('curves_s', float('nan')):>8.2f} {m['evaluations']:>11} {m['E']:>12.8g} {m['mu']:>12.8g} "
+              f"{versus:>10.2f} {cpu:>7.2f}")
 
 
 if __name__ == "__main__":

@@ -51,7 +51,7 @@ def noise(measured, weights: np.ndarray) -> float:
 
 def runs_test(r: np.ndarray) -> tuple[int, float, float]:
     """(runs of equal sign in `r`, the number expected by chance, one-sided p of so few runs)."""
-    from scipy.stats import norm
+    from scipy.special import ndtr  # the normal distribution's CDF (scipy.stats.norm.cdf) without scipy.stats
 
     s = np.sign(r[r != 0])
     n1, n2 = int(np.sum(s > 0)), int(np.sum(s < 0))
@@ -61,7 +61,7 @@ def runs_test(r: np.ndarray) -> tuple[int, float, float]:
     n = n1 + n2
     expected = 2 * n1 * n2 / n + 1
     variance = (expected - 1) * (expected - 2) / (n - 1)
-    p = float(norm.cdf((runs - expected) / math.sqrt(variance))) if variance > 0 else 1.0
+    p = float(ndtr((runs - expected) / math.sqrt(variance))) if variance > 0 else 1.0
     return runs, expected, p
 
 

@@ -42,8 +42,9 @@ COLLINEAR = 1e-4  # singular values of the column-normalised Jacobian below this
 class FitResult:
     """Fitted values and their statistics (core units); `problem` holds the fitted values, `start_problem` the
     case's; `curves` and `start_curves` are (load N, deflection mm) per test at every solved step (None where
-    the model could not solve the case's values); `sets` the curve sets (one per case); `adequate` and `reason`
-    the verdict (`verdict` its numbers)."""
+    the model could not solve the case's values), solved with `DRAWN` levels more on first use (the figures):
+    the fit itself needs neither; `sets` the curve sets (one per case); `adequate` and `reason` the verdict
+    (`verdict` its numbers)."""
 
     model: str
     parameters: dict
@@ -59,13 +60,31 @@ class FitResult:
     time_s: float
     success: bool
     message: str
-    curves: list = field(default_factory=list)
-    start_curves: list = field(default_factory=list)
     notes: list = field(default_factory=list)
     loss: str = "linear"
     weighting: str = "relative"
     sets: tuple = ()
     verdict: dict = field(default_factory=dict)
+    drawn: dict = field(default_factory=dict)  # the curves, once solved: {"fitted": [...], "start": [...]}
+
+    @property
+    def curves(self) -> list:
+        """(load N, deflection mm) per test of the fitted model at every solved step."""
+        if "fitted" not in self.drawn:
+            self.drawn["fitted"] = model_residuals(self.problem, self.sets, self.measured, self.model_spec, True,
+                                                   DRAWN)[1]
+        return self.drawn["fitted"]
+
+    @property
+    def start_curves(self) -> list:
+        """(load N, deflection mm) per test of the model at the case's values (None where it cannot solve them)."""
+        if "start" not in self.drawn:
+            try:
+                self.drawn["start"] = model_residuals(self.start_problem, self.sets, self.measured, self.model_spec,
+                                                      True, DRAWN)[1]
+            except (SolverError, InputError):
+                self.drawn["start"] = [None] * len(self.measured.tests)
+        return self.drawn["start"]
 
     @property
     def adequate(self) -> bool:
@@ -210,10 +229,10 @@ def fit(problem: Problem, data, params=("youngs_modulus", "friction"), model: st
         best = solved.get(fit.x.tobytes())
         return best is not None and bool(verdict(measured, best, weights, noise)["adequate"])
 
-    starts_x = candidates(names, center, starts, lo, hi, restarts)
-    res = refined(starts_x[0])  # from the data-based start: where that is adequate, no global stage is needed
-    screened, tried = 1, 1
+    res = refined(candidates(names, center, starts, lo, hi, 0)[0])  # from the data-based start: where that is
+    screened, tried = 1, 1  # adequate, no global stage is needed
     if not adequate(res):
+        starts_x = candidates(names, center, starts, lo, hi, restarts)
         screened = len(starts_x)
         costs = [float(np.sum(evaluate(c) ** 2)) for c in starts_x]
         for i in [i for i in np.argsort(costs, kind="stable") if i != 0][:max(refine, 1) - 1]:
@@ -228,11 +247,6 @@ def fit(problem: Problem, data, params=("youngs_modulus", "friction"), model: st
     r = solved.get(res.x.tobytes())
     if r is None:  # not solved at the solution: the model's own error says why
         r = model_residuals(fitted, sets, measured, spec, False)
-    curves = model_residuals(fitted, sets, measured, spec, True, DRAWN)[1]
-    try:
-        start_curves = model_residuals(problem, sets, measured, spec, True, DRAWN)[1]
-    except (SolverError, InputError):
-        start_curves = [None] * len(measured.tests)
     stats, correlation = _statistics(names, center, values, res.jac, r * weights)
     for n, lo_n, hi_n, s0, case_value in zip(names, lo, hi, center, starts, strict=True):
         stats[n]["start"] = float(case_value)
@@ -245,8 +259,8 @@ def fit(problem: Problem, data, params=("youngs_modulus", "friction"), model: st
     judged = verdict(measured, r, weights, noise)
     return FitResult(spec[2], stats, fitted, problem, (spec[0], spec[1]), measured, r, correlation,
                      float(np.sqrt(np.mean(r**2))), float(np.max(np.abs(r))), counter["n"],
-                     time.perf_counter() - started, bool(res.success), str(res.message), curves, start_curves,
-                     notes, loss, weighting, sets, judged)
+                     time.perf_counter() - started, bool(res.success), str(res.message), notes, loss, weighting,
+                     sets, judged)
 
 
 def _listed(params) -> list[str]:
@@ -357,7 +371,7 @@ def _number(text: str, where: str) -> float:
 # -- statistics --------------------------------------------------------------------------------------------
 def _statistics(names, starts, values, jac, residuals):
     """Per-parameter value, stderr, 95 % interval and identifiability; the correlation matrix."""
-    from scipy import stats
+    from scipy.special import stdtrit
 
     m, p = jac.shape
     J = np.asarray(jac, dtype=float) * 1.0
@@ -387,7 +401,7 @@ def _statistics(names, starts, values, jac, residuals):
         for a, i in enumerate(keep):
             for b, j in enumerate(keep):
                 cov[i, j] = scaled[a, b]
-    t = float(stats.t.ppf(0.975, dof)) if dof > 0 else math.nan
+    t = float(stdtrit(dof, 0.975)) if dof > 0 else math.nan  # Student's t quantile (scipy.stats.t.ppf)
     out = {}
     for i, n in enumerate(names):
         stderr = math.sqrt(cov[i, i]) if math.isfinite(cov[i, i]) and cov[i, i] >= 0 else math.nan
