@@ -289,3 +289,38 @@ def test_a_geometry_is_advised_only_where_a_model_has_it():
     for n in models.names():
         assert models.declared(n).refusal(features(bent.problem), "large") is not None
     assert np.isfinite(bent.deflection[-1])
+
+
+def _same_plan(a, b) -> bool:
+    first = a.first_slip_factor == b.first_slip_factor or (math.isnan(a.first_slip_factor)
+                                                           and math.isnan(b.first_slip_factor))
+    return first and (a.problem, a.model, a.options, a.label, a.reason, a.trusted_regimes, a.requested) == (
+        b.problem, b.model, b.options, b.label, b.reason, b.trusted_regimes, b.requested)
+
+
+@pytest.mark.parametrize("model, options", [("auto", None), ("auto", {"geometry": "small"}), ("cljm", {}),
+                                            ("layers", {"steps": 20}), ("cljm:continuum", {"geometry": "auto"})])
+def test_a_memo_gives_the_plans_of_the_planner(model, options):
+    """A sweep's chunk plans its designs with one memo (what a plan resolves from the Features is resolved once):
+    every plan equals the planner's own, where the Features change from design to design too (p = 0, μ = 0, a
+    point force, a cycle, a curved beam, several supports)."""
+    base = _problem(lj.Cantilever(), lj.Loads(tip_force=(0, -2.0)))
+    designs = [base, dataclasses.replace(base, pressure=0.03), dataclasses.replace(base, pressure=0.0),
+               dataclasses.replace(base, beam=dataclasses.replace(STACK, friction=0.0)),
+               dataclasses.replace(base, beam=dataclasses.replace(STACK, layers=12, height=6)),
+               dataclasses.replace(base, loads=lj.Loads(tip_force=(0, -200.0))),
+               dataclasses.replace(base, loads=lj.Loads(points=(lj.PointLoad(60, (0, -2.0)),))),
+               dataclasses.replace(base, path=(0.0, 1.0, -1.0)),
+               dataclasses.replace(base, beam=dataclasses.replace(STACK, arc_radius=300.0)),
+               *CASES.values(), base]
+    memo = {}
+    for problem in designs:
+        try:
+            alone = plan(problem, model, options)
+        except lj.LayerjamError as exc:
+            with pytest.raises(type(exc), match=None) as caught:
+                plan(problem, model, options, memo)
+            assert str(caught.value) == str(exc)
+            continue
+        assert _same_plan(plan(problem, model, options, memo), alone), problem
+    assert 1 < len(memo) < len(designs)  # designs shared resolutions, and different Features got their own

@@ -82,9 +82,11 @@ class Plan:
         return f"Plan({self.model!r}, {self.label!r}: {self.reason})"
 
 
-def plan(problem: Problem, model: str = "auto", options=None) -> Plan:
+def plan(problem: Problem, model: str = "auto", options=None, memo: dict | None = None) -> Plan:
     """Resolve `problem` with `model` ('auto' or a registry name, variants as 'cljm:continuum') and `options`
-    (None, a mapping of [solver] keys, or a model's options dataclass, taken as given)."""
+    (None, a mapping of [solver] keys, or a model's options dataclass, taken as given). `memo`: a dict kept across
+    the plans of a batch (a sweep's chunk): what a plan resolves from the case's `Features`, the model and the
+    keys (options, contact law, trust) is resolved once per distinct key there; the plans are the same."""
     if not isinstance(problem, Problem):
         raise InputError("problem", f"must be a layerjam.Problem, got {shown(problem)}")
     if model is None:
@@ -92,8 +94,30 @@ def plan(problem: Problem, model: str = "auto", options=None) -> Plan:
     if not isinstance(model, str):
         raise InputError("solver.model", f"must be a model name such as \"auto\" or \"layers\", got {shown(model)}")
     facts = features(problem)
+    if memo is None or not (options is None or isinstance(options, dict)):
+        return _plan_of(problem, _choices(facts, model, options))
+    key = (facts, model, repr(options))
+    if key not in memo:  # an error is not kept: it is raised again from scratch
+        memo[key] = _choices(facts, model, options)
+    return _plan_of(problem, memo[key])
+
+
+@dataclass(frozen=True)
+class _Resolved:
+    """What a plan resolves from a problem's Features alone: the model `spec`, its `options`, the notes on the
+    automatic choices and the `trusted` regimes."""
+
+    spec: models.Model
+    options: Any
+    notes: tuple[str, ...]
+    trusted: frozenset[str]
+    requested: str
+
+
+def _choices(facts: Features, model: str, options) -> _Resolved | _Auto:
+    """The resolution of `model` with `options` on a problem with `facts` (for 'auto', its candidates)."""
     if model == "auto":
-        return _auto(problem, facts, _mapping(options, "auto"))
+        return _Auto(facts, _mapping(options, "auto"))
     name = model.partition(":")[0]
     spec = models.get(name)
     if dataclasses.is_dataclass(options) and not isinstance(options, type):
@@ -109,47 +133,74 @@ def plan(problem: Problem, model: str = "auto", options=None) -> Plan:
                                  f"{suggest(key, sorted(_fields(spec.options_type)))}")
         _, given = models.variant_keys(model, given)
         resolved = None
-    return _resolve(problem, facts, spec, given, resolved, requested=model)
+    return _resolve(facts, spec, given, resolved, requested=model)
 
 
-def _auto(problem: Problem, facts: Features, given: dict) -> Plan:
-    """The fastest auto candidate whose trust covers the path (see the module's rules)."""
-    candidates = sorted((models.get(n) for n in models.names() if models.declared(n).auto),
-                        key=lambda spec: spec.capabilities.speed)
-    plans, refusals = [], []
-    for spec in candidates:
-        foreign = sorted(set(given) - _fields(spec.options_type))
-        if foreign:
-            refusals.append(f"{spec.name}: has no option {', '.join(foreign)}")
+class _Auto:
+    """The auto candidates of a problem with `facts` and the keys `given`, fastest first, each resolved when first
+    needed (`resolution`): a plan stops at the first candidate whose trust covers its path, so later candidates
+    are resolved (and their errors raised) only where a plan gets to them, as without a memo."""
+
+    def __init__(self, facts: Features, given: dict):
+        self.facts, self.given = facts, given
+        self.candidates = sorted((models.get(n) for n in models.names() if models.declared(n).auto),
+                                 key=lambda spec: spec.capabilities.speed)
+        self.resolved: list[_Resolved | str] = []
+
+    def resolution(self, i: int) -> _Resolved | str:
+        """Candidate i resolved, or why it cannot solve the problem."""
+        while len(self.resolved) <= i:
+            spec = self.candidates[len(self.resolved)]
+            foreign = sorted(set(self.given) - _fields(spec.options_type))
+            if foreign:
+                self.resolved.append(f"{spec.name}: has no option {', '.join(foreign)}")
+                continue
+            try:
+                self.resolved.append(_resolve(self.facts, spec, self.given, None, requested="auto"))
+            except UnsupportedFeatureError as exc:
+                self.resolved.append(f"{spec.name}: {exc}")
+        return self.resolved[i]
+
+    def refused(self) -> Exception:
+        """The error of a problem that no candidate can solve."""
+        refusals, given = self.resolved, self.given
+        if given and all("has no option" in r for r in refusals):
+            key = sorted(given)[0]
+            owner = models.owner_of(key)
+            if owner is None:
+                known = sorted({f.name for n in models.names()
+                                for f in dataclasses.fields(models.get(n).options_type)})
+                return InputError(f"solver.{key}", f"is not an option of any model{suggest(key, known)}; "
+                                  "`layerjam options` lists them")
+            return InputError(f"solver.{key}", f"is an option of model '{owner}', which model = \"auto\" does not "
+                              f"choose; set solver.model = \"{owner}\"")
+        return UnsupportedFeatureError("auto", "this case with any model that auto may choose",
+                                       "; ".join(refusals) or "no model is registered for auto")
+
+
+def _plan_of(problem: Problem, choices: _Resolved | _Auto) -> Plan:
+    """The plan of `problem` from its resolution; for 'auto' the fastest candidate whose trust covers the path
+    (see the module's rules), else the most trusted, marked untrusted."""
+    if isinstance(choices, _Resolved):
+        return _planned(problem, choices)
+    plans = []
+    for i in range(len(choices.candidates)):
+        resolved = choices.resolution(i)
+        if isinstance(resolved, str):
             continue
-        own = given
-        try:
-            candidate = _resolve(problem, facts, spec, own, None, requested="auto")
-        except UnsupportedFeatureError as exc:
-            refusals.append(f"{spec.name}: {exc}")
-            continue
+        candidate = _planned(problem, resolved)
         if candidate.covers_path:
             return candidate
         plans.append(candidate)
-    if not plans and given and all("has no option" in r for r in refusals):
-        key = sorted(given)[0]
-        owner = models.owner_of(key)
-        if owner is None:
-            known = sorted({f.name for n in models.names() for f in dataclasses.fields(models.get(n).options_type)})
-            raise InputError(f"solver.{key}", f"is not an option of any model{suggest(key, known)}; "
-                             "`layerjam options` lists them")
-        raise InputError(f"solver.{key}", f"is an option of model '{owner}', which model = \"auto\" does not choose; "
-                         f"set solver.model = \"{owner}\"")
     if not plans:
-        raise UnsupportedFeatureError("auto", "this case with any model that auto may choose",
-                                      "; ".join(refusals) or "no model is registered for auto")
+        raise choices.refused()
     best = max(plans, key=lambda p: (len(p.trusted_regimes), -models.get(p.model).capabilities.speed))
     return dataclasses.replace(best, reason=best.reason + "; no model is trusted over the whole path here, so this "
                                "answer is marked untrusted past first slip")
 
 
-def _resolve(problem: Problem, facts: Features, spec: models.Model, given: dict, resolved, requested: str) -> Plan:
-    """The plan of model `spec` with the [solver] keys `given` (or the options object `resolved`)."""
+def _resolve(facts: Features, spec: models.Model, given: dict, resolved, requested: str) -> _Resolved:
+    """The resolution of model `spec` with the [solver] keys `given` (or the options object `resolved`)."""
     caps = spec.capabilities
     fields = _fields(spec.options_type)
     values = dict(given)
@@ -172,12 +223,17 @@ def _resolve(problem: Problem, facts: Features, spec: models.Model, given: dict,
         options = resolved
     refusal = caps.refusal(facts, geometry, getattr(options, "contact_pressure", None))
     if refusal is not None:
-        raise UnsupportedFeatureError(spec.name, refusal, advice_for(problem, spec.name))
-    trusted = caps.trusted_regimes(facts, options, geometry)
+        raise UnsupportedFeatureError(spec.name, refusal, _advice(facts, spec.name))
+    return _Resolved(spec, options, tuple(notes), caps.trusted_regimes(facts, options, geometry), requested)
+
+
+def _planned(problem: Problem, resolved: _Resolved) -> Plan:
+    """The plan of `problem` by `resolved`: the first-slip load, the label and the reason are the problem's."""
+    name, options, trusted = resolved.spec.name, resolved.options, resolved.trusted
     first = first_slip_factor(problem) if FULL_JAMMING in trusted and set(REGIMES) - trusted else math.nan
-    label = label_of(spec.name, options, problem)
-    why = _why(spec.name, trusted, problem, first, requested)
-    return Plan(problem, spec.name, options, label, "; ".join([why, *notes]), trusted, requested, first)
+    why = _why(name, trusted, problem, first, resolved.requested)
+    return Plan(problem, name, options, label_of(name, options, problem), "; ".join([why, *resolved.notes]),
+                trusted, resolved.requested, first)
 
 
 def _why(name: str, trusted: frozenset[str], problem: Problem, first: float, requested: str) -> str:
@@ -232,7 +288,10 @@ def label_of(name: str, options, problem: Problem) -> str:
 
 def advice_for(problem: Problem, refused_by: str | None = None) -> str:
     """Which models can solve `problem` (for a refusal's hint): only names a case would accept."""
-    facts = features(problem)
+    return _advice(features(problem), refused_by)
+
+
+def _advice(facts: Features, refused_by: str | None = None) -> str:
     able = [n for n in models.names() if n != refused_by and models.declared(n).refusal(facts, "small") is None]
     return f"models that solve this case: {', '.join(able)} (or model = \"auto\")" if able else ""
 

@@ -25,8 +25,8 @@ def run_chunk(payload) -> list[dict]:
     """Rows of a chunk of designs: payload = (problem, model spec, [solver] keys, at_deflection, density, landed,
     [(design id, values), ...]) or its cloudpickle bytes; `landed` maps the repr of a plan's options to the load
     factors the continuum solver lands on with them (the same for every design the batch path covers). Every
-    design is planned as `layerjam run` plans its case (layerjam.planner) and solved by that plan; `trusted` and
-    `model` say what the plan and its verdict are."""
+    design is planned as `layerjam run` plans its case (layerjam.planner, with one memo per chunk) and solved by
+    that plan; `trusted` and `model` say what the plan and its verdict are."""
     if isinstance(payload, bytes):
         import cloudpickle
 
@@ -35,13 +35,13 @@ def run_chunk(payload) -> list[dict]:
     from ..cljm.batch import applies
     from ..planner import plan, solve_plan
 
-    rows, batched, steps = [], {}, dict(landed)
+    rows, batched, steps, memo = [], {}, dict(landed), {}
     for design_id, values in chunk:
         row = {"design": design_id, **{P.column(k): v for k, v in values.items()}}
         rows.append(row)
         try:
             trial = P.apply(problem, values)
-            planned = plan(trial, spec, solver)
+            planned = plan(trial, spec, solver, memo)
             if applies(trial, planned.model, planned.options):
                 key = repr(planned.options)
                 if key not in steps:  # the landed load factors: the same for every design of this kind
