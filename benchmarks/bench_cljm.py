@@ -2,23 +2,35 @@
 and evaluations), the section law's throughput, the cost of thin layers, the consistent formulations beside the
 paper's, and two-support beams.
 
-Run: python benchmarks/bench_cljm.py   (prints medians and ratios measured side by side in one run)
+The default curve of the experiment case (`lj.solve(paper_experiment(4), "cljm")`, planned: finite-n, large
+geometry, curvature contact law) is printed as a multiple of one banded factorisation of the layer-wise system
+(scipy cholesky_banded, 10 800 unknowns, half-bandwidth 28) measured in the same run (issue 18: ≤ 2×).
+Run: python benchmarks/bench_cljm.py   (prints medians and ratios measured side by side in one run; one BLAS
+thread)
 """
 
 from __future__ import annotations
 
-import statistics
-import time
+import os
 
-import numpy as np
+for _name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ[_name] = "1"
 
-from layerjam import Beam, Clamped, Loads, Problem, ThreePointBending, paper_experiment, paper_fea
-from layerjam.cljm import CljmOptions, solve
-from layerjam.cljm.section import SectionLaw
+import statistics  # noqa: E402
+import time  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+import layerjam as lj  # noqa: E402
+from layerjam import Beam, Clamped, Loads, Problem, ThreePointBending, paper_experiment, paper_fea  # noqa: E402
+from layerjam.cljm import CljmOptions, solve  # noqa: E402
+from layerjam.cljm.section import SectionLaw  # noqa: E402
 
 TARGET_CURVE_S = 0.020
 TARGET_LARGE_CURVE_S = 0.005  # issue 11, Speed: the paper's large-geometry curve of the experiment case
 TARGET_POINTS_PER_S = 1e7
+TARGET_DEFAULT_CURVE = 2.0  # issue 18: the default finite-n large curve, in banded factorisations
+FACTOR_DOFS, FACTOR_KD = 10_800, 28  # the layer-wise system of the FEA case, n = 25, 400 elements
 
 
 def cpu_time(fn, repeat: int = 20) -> float:
@@ -42,7 +54,44 @@ def median_time(fn, repeat: int = 15) -> float:
     return statistics.median(times)
 
 
+def factorisation_cpu(repeat: int = 30) -> float:
+    """Median CPU time (s) of one scipy banded Cholesky of a positive definite band of FACTOR_DOFS unknowns and
+    half-bandwidth FACTOR_KD (as benchmarks/bench_layers.py measures it)."""
+    from scipy.linalg import cholesky_banded
+
+    band = np.random.default_rng(0).uniform(-1.0, 1.0, (FACTOR_KD + 1, FACTOR_DOFS))
+    band[FACTOR_KD] = 2.0 * (FACTOR_KD + 1)  # the diagonal (diagonally dominant)
+    times = []
+    for _ in range(repeat):
+        start = time.process_time()
+        cholesky_banded(band)
+        times.append(time.process_time() - start)
+    return float(statistics.median(times))
+
+
+def default_curve() -> None:
+    """The experiment case as `lj.solve` plans it (finite-n, large geometry, curvature law), CPU time as a multiple
+    of one banded factorisation measured just before and after it."""
+    problem = paper_experiment(4.0)
+    factor = factorisation_cpu()
+    times = []
+    lj.solve(problem, "cljm")  # warm-up: imports, compiled kernels
+    for _ in range(15):
+        start = time.process_time()
+        result = lj.solve(problem, "cljm")
+        times.append(time.process_time() - start)
+    factor = min(factor, factorisation_cpu())
+    curve = float(statistics.median(times))
+    info = result.info
+    print(f"experiment case to 4 N as lj.solve plans it ({result.label}, geometry {result.info['plan']['geometry']}"
+          f"): {1e3 * curve:.1f} ms CPU = {curve / factor:.1f} banded factorisations of {FACTOR_DOFS} "
+          f"unknowns, half-bandwidth {FACTOR_KD} ({1e3 * factor:.2f} ms; target ≤ {TARGET_DEFAULT_CURVE:g}, ratio "
+          f"{curve / factor / TARGET_DEFAULT_CURVE:.2f}); {info['accepted_steps']} steps, {info['evaluations']} "
+          f"section-law evaluations, {info['newton_steps']} Newton steps")
+
+
 def main() -> None:
+    default_curve()
     problem = paper_experiment(4.0)
     curve = median_time(lambda: solve(problem, CljmOptions(sections=401)))
     print(f"experiment case, geometry large, 401 sections: {1e3 * curve:.1f} ms per curve "
