@@ -14,6 +14,7 @@ stresses MPa, compliance 1/(N·mm²).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -110,7 +111,6 @@ class DiscreteLaw:
     levels: np.ndarray = field(init=False)  # |y| of that level, mm
     tangent: np.ndarray = field(init=False)  # tangent inertia after that onset, mm⁴
     psi: np.ndarray = field(init=False)  # ψ at that onset, 1/(N·mm)
-    gain: np.ndarray = field(init=False)  # ∂onsets/∂(limit of each level), N/MPa (the curvature contact law)
 
     def __post_init__(self):
         sec = self.section
@@ -135,10 +135,11 @@ class DiscreteLaw:
         object.__setattr__(self, "levels", levels)
         object.__setattr__(self, "tangent", tangents)
         object.__setattr__(self, "psi", np.cumsum(psi))
-        object.__setattr__(self, "gain", self._gain())
 
-    def _gain(self) -> np.ndarray:
-        """G with onsets = G·L when interface level j slips at the friction limit L_j (MPa) instead of μp: the
+    @cached_property
+    def gain(self) -> np.ndarray:
+        """∂onsets/∂(limit of each level) for the curvature contact law, made on first use (the vacuum law needs
+        none): G with onsets = G·L when interface level j slips at the friction limit L_j (MPa) instead of μp: the
         onsets above with μp of each slipped interface replaced by its own limit (docs/cljm.md), (m, m) in N/MPa.
         q_0 = L_0·(2/3)·b·h/(1 − 4y_0²/h²); after level k (block thickness t_k) the couple of the slipped
         interfaces b·Σ L_j·a_j (a_j the distance between the centroids either side, both halves) plus the own
