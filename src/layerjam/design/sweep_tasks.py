@@ -16,6 +16,8 @@ from ..errors import InputError, LayerjamError
 from . import params as P
 from .metrics import METRICS, metrics, result_row
 
+#: chunks handed to each started local process at a time (`_local`)
+QUEUED = 2
 #: what a worker imports before its first task (optional ones that fail to import are skipped)
 PRELOAD = ("cloudpickle", "layerjam.design.sweep_tasks", "layerjam.planner", "layerjam.cljm.solver",
            "layerjam.cljm.batch", "layerjam.layers.solver", "layerjam.classic", "layerjam.sequential")
@@ -91,15 +93,34 @@ def execute(payloads, workers, scheduler):
         for p in payloads:
             yield run_chunk(p)
         return
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+    yield from _local(payloads, min(workers, len(payloads)))
+
+
+def _local(payloads, workers: int):
+    """The payloads on `workers` local processes: this one and workers − 1 started ones. This process solves
+    chunks while the others start (their imports take a second or more) and between collecting their rows; each
+    started process gets one chunk to start with, then up to `QUEUED` at a time, so that it never waits for this
+    one."""
+    from collections import deque
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
     import cloudpickle
 
-    with ProcessPoolExecutor(max_workers=min(workers, len(payloads)), mp_context=_context()) as pool:
-        futures = [pool.submit(run_chunk, cloudpickle.dumps(p)) for p in payloads]
+    pending, futures, handed = deque(payloads), set(), workers - 1
+    with ProcessPoolExecutor(max_workers=workers - 1, mp_context=_context()) as pool:
         try:
-            for f in as_completed(futures):
-                yield f.result()
+            while pending or futures:
+                while pending and len(futures) < handed:
+                    futures.add(pool.submit(run_chunk, cloudpickle.dumps(pending.popleft())))
+                handed = QUEUED * (workers - 1)
+                finished = {f for f in futures if f.done()}
+                if not finished and not pending:
+                    finished = wait(futures, return_when=FIRST_COMPLETED).done
+                for f in finished:
+                    futures.discard(f)
+                    yield f.result()
+                if pending:
+                    yield run_chunk(pending.popleft())
         finally:
             for f in futures:
                 f.cancel()
