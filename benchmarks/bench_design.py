@@ -3,7 +3,8 @@ repository), side by side in one run, each measurement in a fresh process with o
 
 - sweep, continuum model: `cljm` in small geometry on the paper's FEA cantilever (n = 10 base), a grid of
   pressure × height × layers (`--designs`, default 2·10⁴), with 1 and 2 local worker processes;
-- sweep, layer-wise model: `layers` in small geometry, n ≤ 20 (`--layers-designs`, default 100), 1 and 2 workers;
+- sweep, layer-wise model: `layers` in small geometry, n ≤ 20 (`--layers-designs`, default 100), 1 and 2 workers
+  (both sweeps ask geometry small: the vacuum law, the plan printed below each sweep);
 - fit, layer-wise model: E and μ of the FEA case with n = 25 from 23 points to 4.6 N made by the finite-n
   continuum variant with 1 % noise, `layers` in small geometry.
 
@@ -17,6 +18,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -50,11 +52,20 @@ def measure_sweep(kind: str, count: int, workers: int, table_path: str) -> dict:
         per = max(1, count // 5)
         vary = {"layers": "4,8,12,16,20", "pressure": f"40kPa:100kPa:{per}"}
     problem = base_problem()
-    started = time.perf_counter()
+    started, cpu = time.perf_counter(), _cpu()
     table = lj.sweep(problem, vary, model=kind, options={"geometry": "small"}, workers=workers)
-    elapsed = time.perf_counter() - started
+    elapsed, cpu = time.perf_counter() - started, _cpu() - cpu
     table.to_pickle(table_path)
-    return {"designs": len(table), "time_s": elapsed, "errors": int((table["error"] != "").sum())}
+    return {"designs": len(table), "time_s": elapsed, "cpu_s": cpu, "errors": int((table["error"] != "").sum()),
+            "plans": sorted({re.sub(r"layers = \d+", "layers = n", m) for m in table["model"]})}
+
+
+def _cpu() -> float:
+    """CPU time (s) of this process and of its finished worker processes."""
+    import resource
+
+    own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
 
 
 def measure_fit() -> dict:
@@ -154,8 +165,10 @@ def main() -> None:
 
 
 def _sweeps(codes, args) -> None:
-    print(f"{'sweep':<8} {'code':<6} {'workers':>7} {'designs':>8} {'time s':>8} {'designs/min':>12} "
-          f"{'2w/1w':>6} {'this/other':>10}  tables")
+    print("time: wall clock; cpu: CPU time of the sweep's processes (workers included), the honest number on a "
+          "loaded machine; cpu t/o: other's CPU time / this one's")
+    print(f"{'sweep':<8} {'code':<6} {'workers':>7} {'designs':>8} {'time s':>8} {'cpu s':>7} {'designs/min':>12} "
+          f"{'2w/1w':>6} {'this/other':>10} {'cpu t/o':>7}  tables")
     with tempfile.TemporaryDirectory() as tmp:
         for kind, count in (("cljm", args.designs), ("layers", args.layers_designs)):
             rows = {}
@@ -168,14 +181,16 @@ def _sweeps(codes, args) -> None:
                     m, path = rows[name, workers]
                     rate = m["designs"] / m["time_s"] * 60
                     scaling = rows[name, 1][0]["time_s"] / m["time_s"] if workers == 2 else float("nan")
-                    versus = (rows["other", workers][0]["time_s"] / m["time_s"]
-                              if name == "this" and ("other", workers) in rows else float("nan"))
+                    theirs = rows["other", workers][0] if name == "this" and ("other", workers) in rows else None
+                    versus = theirs["time_s"] / m["time_s"] if theirs else float("nan")
+                    cpu = theirs["cpu_s"] / m["cpu_s"] if theirs and "cpu_s" in theirs else float("nan")
                     check = (same_tables(rows[name, 1][1], path, 0.0) + " vs 1 worker" if workers == 2 else
                              same_tables(rows["other", 1][1], path, 1e-9) + " vs other" if name == "this" and
                              ("other", 1) in rows else "")
-                    print(f"{kind:<8} {name:<6} {workers:>7} {m['designs']:>8} {m['time_s']:>8.2f} {rate:>12.4g} "
-                          f"{scaling:>6.2f} {versus:>10.2f}  {check}" + (f" ({m['errors']} errors)" if m["errors"]
-                                                                          else ""))
+                    print(f"{kind:<8} {name:<6} {workers:>7} {m['designs']:>8} {m['time_s']:>8.2f} "
+                          f"{m.get('cpu_s', float('nan')):>7.2f} {rate:>12.4g} {scaling:>6.2f} {versus:>10.2f} "
+                          f"{cpu:>7.2f}  {check}" + (f" ({m['errors']} errors)" if m["errors"] else ""))
+            print(f"{kind:<8} plans of the designs: {'; '.join(rows['this', 1][0].get('plans', []))}")
     print()
 
 
