@@ -65,6 +65,24 @@ def test_layers_data_fitted_with_finite_n_continuum():
     assert abs(result.correlation[0, 1]) <= 1
 
 
+def test_the_drawn_curves_are_the_fitted_and_the_start_models():
+    """fit() leaves the figures' curves to their first use: they are then the model at the fitted values (through
+    the data's points: measured + residual) and at the case's values, each drawn at DRAWN levels more."""
+    from layerjam.design.fitting import DRAWN
+
+    loads = np.linspace(0.2, 4.6, 23)
+    result = fit(start_problem(), from_arrays(loads, synthetic("cljm", loads)), model=FINITE_N_SMALL)
+    assert result.drawn == {}
+    (load, deflection), = result.curves
+    assert load.size > DRAWN and result.drawn["fitted"] is result.curves
+    model = result.measured.tests[0].deflection + result.residuals
+    np.testing.assert_allclose(np.interp(loads, load, deflection), model, rtol=1e-9)
+    (load0, deflection0), = result.start_curves
+    start = lj.solve(dataclasses.replace(start_problem(), loads=lj.Loads(tip_force=(0, -4.6))), "cljm",
+                     CljmOptions(formulation="finite_n", geometry="small"))
+    np.testing.assert_allclose(np.interp(2.0, load0, deflection0), start.deflection_at(2.0 / 4.6), rtol=1e-9)
+
+
 def test_finite_n_continuum_data_fitted_with_layers():
     loads = np.linspace(0.25, 4.5, 18)
     result = fit(start_problem(), from_arrays(loads, synthetic("cljm", loads, seed=3)), model="layers:geometry=small")
