@@ -61,11 +61,9 @@ def measure_sweep(kind: str, count: int, workers: int, table_path: str) -> dict:
 
 
 def _cpu() -> float:
-    """CPU time (s) of this process and of its finished worker processes."""
-    import resource
-
-    own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
-    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
+    """CPU time (s) of this process (the whole sweep with one worker; worker processes forked by the fork server
+    are not this process's children, so with two workers it is not the sweep's)."""
+    return time.process_time()
 
 
 def measure_fit() -> dict:
@@ -165,8 +163,8 @@ def main() -> None:
 
 
 def _sweeps(codes, args) -> None:
-    print("time: wall clock; cpu: CPU time of the sweep's processes (workers included), the honest number on a "
-          "loaded machine; cpu t/o: other's CPU time / this one's")
+    print("time: wall clock; cpu: CPU time of the one-worker sweep (the honest number on a loaded machine); "
+          "cpu t/o: other's CPU time / this one's")
     print(f"{'sweep':<8} {'code':<6} {'workers':>7} {'designs':>8} {'time s':>8} {'cpu s':>7} {'designs/min':>12} "
           f"{'2w/1w':>6} {'this/other':>10} {'cpu t/o':>7}  tables")
     with tempfile.TemporaryDirectory() as tmp:
@@ -183,12 +181,14 @@ def _sweeps(codes, args) -> None:
                     scaling = rows[name, 1][0]["time_s"] / m["time_s"] if workers == 2 else float("nan")
                     theirs = rows["other", workers][0] if name == "this" and ("other", workers) in rows else None
                     versus = theirs["time_s"] / m["time_s"] if theirs else float("nan")
-                    cpu = theirs["cpu_s"] / m["cpu_s"] if theirs and "cpu_s" in theirs else float("nan")
+                    known = theirs and "cpu_s" in theirs and workers == 1
+                    cpu = theirs["cpu_s"] / m["cpu_s"] if known else float("nan")
+                    own_cpu = m.get("cpu_s", float("nan")) if workers == 1 else float("nan")
                     check = (same_tables(rows[name, 1][1], path, 0.0) + " vs 1 worker" if workers == 2 else
                              same_tables(rows["other", 1][1], path, 1e-9) + " vs other" if name == "this" and
                              ("other", 1) in rows else "")
                     print(f"{kind:<8} {name:<6} {workers:>7} {m['designs']:>8} {m['time_s']:>8.2f} "
-                          f"{m.get('cpu_s', float('nan')):>7.2f} {rate:>12.4g} {scaling:>6.2f} {versus:>10.2f} "
+                          f"{own_cpu:>7.2f} {rate:>12.4g} {scaling:>6.2f} {versus:>10.2f} "
                           f"{cpu:>7.2f}  {check}" + (f" ({m['errors']} errors)" if m["errors"] else ""))
             print(f"{kind:<8} plans of the designs: {'; '.join(rows['this', 1][0].get('plans', []))}")
     print()

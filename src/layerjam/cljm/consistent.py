@@ -117,18 +117,13 @@ class DiscreteLaw:
         b, h, d, n, mu_p, E = sec.width, sec.height, sec.delta, sec.layers, sec.mu_p, self.youngs_modulus
         first = 0.0 if n % 2 == 0 else d / 2
         levels = np.arange(first, h / 2 - d / 2, d)
-        onsets, tangents = [], []
-        for k, y_k in enumerate(levels):
-            t = h / 2 - y_k
-            core_layers = round(2 * y_k / d)
-            i_own = 2 * b * t**3 / 12 + core_layers * b * d**3 / 12
-            if k == 0:
-                onsets.append(sec.q_slip / (1 - 4 * y_k**2 / h**2) if mu_p > 0 else 0.0)
-            else:
-                t_prev = t + d
-                onsets.append(mu_p * b * (h / 2 + y_k - d) + tangents[-1] * 2 * mu_p / (t_prev * (t_prev - d)))
-            tangents.append(i_own)
-        onsets, tangents = np.array(onsets), np.array(tangents)
+        t = h / 2 - levels  # block thickness after each level's onset
+        tangents = 2 * b * t**3 / 12 + np.round(2 * levels / d) * b * d**3 / 12  # the blocks' and core's own
+        onsets = np.empty(levels.size)
+        if levels.size:
+            onsets[0] = sec.q_slip / (1 - 4 * levels[0] ** 2 / h**2) if mu_p > 0 else 0.0
+            t_prev = t[1:] + d
+            onsets[1:] = mu_p * b * (h / 2 + levels[1:] - d) + tangents[:-1] * 2 * mu_p / (t_prev * (t_prev - d))
         psi = np.concatenate(([onsets[0] / (E * sec.width * h**3 / 12)],
                               np.diff(onsets) / (E * tangents[:-1])))
         object.__setattr__(self, "onsets", onsets)
