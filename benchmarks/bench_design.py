@@ -11,6 +11,7 @@ repository), side by side in one run, each measurement in a fresh process with o
 Printed: time, designs per minute, the 2-worker / 1-worker ratio, this / other ratio, and whether the tables
 agree (2 workers against 1 exactly; this checkout against the other to a relative 1e-9).
 Run: python benchmarks/bench_design.py [--against OTHER/src] [--designs N] [--layers-designs N] [--only sweep|fit]
+     [--repeats R] (the least times of R runs of each measurement)
 """
 
 from __future__ import annotations
@@ -104,6 +105,13 @@ def run(src: Path, *args) -> dict:
     return json.loads(proc.stdout.strip().splitlines()[-1])
 
 
+def best(src: Path, repeats: int, *args) -> dict:
+    """The measurement of `run` repeated, alternating with nothing else: the least wall and CPU times of `repeats`
+    runs (the other numbers from the first)."""
+    runs = [run(src, *args) for _ in range(max(1, repeats))]
+    return {**runs[0], **{k: min(r[k] for r in runs) for k in ("time_s", "cpu_s", "curves_s") if k in runs[0]}}
+
+
 def same_tables(a_path: str, b_path: str, rtol: float) -> str:
     """'exact', 'within 1e-9' or what differs."""
     import numpy as np
@@ -146,6 +154,7 @@ def main() -> None:
     parser.add_argument("--designs", type=int, default=20_000)
     parser.add_argument("--layers-designs", type=int, default=100)
     parser.add_argument("--only", choices=("sweep", "fit"), default=None)
+    parser.add_argument("--repeats", type=int, default=1, help="runs of each measurement, the least times kept")
     parser.add_argument("--measure", nargs="+", default=None, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.measure:
@@ -159,7 +168,7 @@ def main() -> None:
     if args.only != "fit":
         _sweeps(codes, args)
     if args.only != "sweep":
-        _fit(codes)
+        _fit(codes, args.repeats)
 
 
 def _sweeps(codes, args) -> None:
@@ -173,7 +182,7 @@ def _sweeps(codes, args) -> None:
             for workers in (1, 2):
                 for name, src in codes:
                     path = f"{tmp}/{kind}-{name}-{workers}.pkl"
-                    rows[name, workers] = (run(src, kind, count, workers, path), path)
+                    rows[name, workers] = (best(src, args.repeats, kind, count, workers, path), path)
             for name, _ in codes:
                 for workers in (1, 2):
                     m, path = rows[name, workers]
@@ -194,12 +203,12 @@ def _sweeps(codes, args) -> None:
     print()
 
 
-def _fit(codes) -> None:
+def _fit(codes, repeats: int) -> None:
     """time: wall time of fit(); cpu: its CPU time (the honest number on a loaded machine); curves: the drawn
     curves of the figures after it (solved inside fit() by checkouts without lazy curves, so near 0 there)."""
     print(f"{'fit (layers, n = 25, small geometry)':<38} {'code':<6} {'time s':>8} {'cpu s':>7} {'curves s':>8} "
           f"{'evaluations':>11} {'E MPa':>12} {'mu':>12} {'this/other':>10} {'cpu t/o':>7}")
-    out = {name: run(src, "fit") for name, src in codes}
+    out = {name: best(src, repeats, "fit") for name, src in codes}
     for name, m in out.items():
         other = out.get("other") if name == "this" else None
         versus = other["time_s"] / m["time_s"] if other else float("nan")
