@@ -58,7 +58,16 @@ def measure_sweep(kind: str, count: int, workers: int, table_path: str) -> dict:
     elapsed, cpu = time.perf_counter() - started, _cpu() - cpu
     table.to_pickle(table_path)
     return {"designs": len(table), "time_s": elapsed, "cpu_s": cpu, "errors": int((table["error"] != "").sum()),
-            "plans": sorted({re.sub(r"layers = \d+", "layers = n", m) for m in table["model"]})}
+            "plans": sorted({re.sub(r"layers = \d+", "layers = n", m) for m in table["model"]}),
+            "base_plan": _plan_text(problem, kind)}
+
+
+def _plan_text(problem, kind: str) -> str:
+    """The base design's plan: model, geometry and contact law."""
+    from layerjam.planner import plan
+
+    chosen = plan(problem, kind, {"geometry": "small"})
+    return f"{chosen.model}, geometry {chosen.geometry}, contact law {chosen.contact_pressure}"
 
 
 def _cpu() -> float:
@@ -199,7 +208,9 @@ def _sweeps(codes, args) -> None:
                     print(f"{kind:<8} {name:<6} {workers:>7} {m['designs']:>8} {m['time_s']:>8.2f} "
                           f"{own_cpu:>7.2f} {rate:>12.4g} {scaling:>6.2f} {versus:>10.2f} "
                           f"{cpu:>7.2f}  {check}" + (f" ({m['errors']} errors)" if m["errors"] else ""))
-            print(f"{kind:<8} plans of the designs: {'; '.join(rows['this', 1][0].get('plans', []))}")
+            first = rows["this", 1][0]
+            print(f"{kind:<8} plans of the designs: {'; '.join(first.get('plans', []))} (the base design: "
+                  f"{first.get('base_plan', '?')})")
     print()
 
 
