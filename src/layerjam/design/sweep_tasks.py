@@ -16,6 +16,8 @@ from ..errors import InputError, LayerjamError
 from . import params as P
 from .metrics import METRICS, metrics, result_row
 
+#: chunks handed to each started local process at a time (`_local`)
+QUEUED = 2
 #: what a worker imports before its first task (optional ones that fail to import are skipped)
 PRELOAD = ("cloudpickle", "layerjam.design.sweep_tasks", "layerjam.planner", "layerjam.cljm.solver",
            "layerjam.cljm.batch", "layerjam.layers.solver", "layerjam.classic", "layerjam.sequential")
@@ -25,8 +27,8 @@ def run_chunk(payload) -> list[dict]:
     """Rows of a chunk of designs: payload = (problem, model spec, [solver] keys, at_deflection, density, landed,
     [(design id, values), ...]) or its cloudpickle bytes; `landed` maps the repr of a plan's options to the load
     factors the continuum solver lands on with them (the same for every design the batch path covers). Every
-    design is planned as `layerjam run` plans its case (layerjam.planner) and solved by that plan; `trusted` and
-    `model` say what the plan and its verdict are."""
+    design is planned as `layerjam run` plans its case (layerjam.planner, with one memo per chunk) and solved by
+    that plan; `trusted` and `model` say what the plan and its verdict are."""
     if isinstance(payload, bytes):
         import cloudpickle
 
@@ -35,13 +37,13 @@ def run_chunk(payload) -> list[dict]:
     from ..cljm.batch import applies
     from ..planner import plan, solve_plan
 
-    rows, batched, steps = [], {}, dict(landed)
+    rows, batched, steps, memo = [], {}, dict(landed), {}
     for design_id, values in chunk:
         row = {"design": design_id, **{P.column(k): v for k, v in values.items()}}
         rows.append(row)
         try:
             trial = P.apply(problem, values)
-            planned = plan(trial, spec, solver)
+            planned = plan(trial, spec, solver, memo)
             if applies(trial, planned.model, planned.options):
                 key = repr(planned.options)
                 if key not in steps:  # the landed load factors: the same for every design of this kind
@@ -91,15 +93,34 @@ def execute(payloads, workers, scheduler):
         for p in payloads:
             yield run_chunk(p)
         return
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+    yield from _local(payloads, min(workers, len(payloads)))
+
+
+def _local(payloads, workers: int):
+    """The payloads on `workers` local processes: this one and workers − 1 started ones. This process solves
+    chunks while the others start (their imports take a second or more) and between collecting their rows; each
+    started process gets one chunk to start with, then up to `QUEUED` at a time, so that it never waits for this
+    one."""
+    from collections import deque
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
     import cloudpickle
 
-    with ProcessPoolExecutor(max_workers=min(workers, len(payloads)), mp_context=_context()) as pool:
-        futures = [pool.submit(run_chunk, cloudpickle.dumps(p)) for p in payloads]
+    pending, futures, handed = deque(payloads), set(), workers - 1
+    with ProcessPoolExecutor(max_workers=workers - 1, mp_context=_context()) as pool:
         try:
-            for f in as_completed(futures):
-                yield f.result()
+            while pending or futures:
+                while pending and len(futures) < handed:
+                    futures.add(pool.submit(run_chunk, cloudpickle.dumps(pending.popleft())))
+                handed = QUEUED * (workers - 1)
+                finished = {f for f in futures if f.done()}
+                if not finished and not pending:
+                    finished = wait(futures, return_when=FIRST_COMPLETED).done
+                for f in finished:
+                    futures.discard(f)
+                    yield f.result()
+                if pending:
+                    yield run_chunk(pending.popleft())
         finally:
             for f in futures:
                 f.cancel()
