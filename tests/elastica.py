@@ -4,7 +4,7 @@ solve_bvp: the independent reference of the large-geometry layer-wise model (tes
 from __future__ import annotations
 
 import numpy as np
-from scipy.integrate import solve_bvp
+from scipy.integrate import cumulative_trapezoid, solve_bvp
 
 
 def elastica(length: float, bending: float, axial: float, force: tuple[float, float], moment: float = 0.0,
@@ -82,3 +82,43 @@ def simply_supported_continued(span, bending, axial, force, offset=0.0, stages=1
         out = simply_supported(span, bending, axial, a * force, offset, guess)
         guess = out[-1]
     return out[:-1]
+
+
+def curved(length: float, bending: float, axial: float, force: tuple[float, float], moment: float = 0.0,
+           kappa0=lambda s: 0.0 * s, nodes: int = 401, guess=None):
+    """(s, θ, x, y, M, z) of an initially curved cantilever: clamped at the origin along +x, reference curvature
+    κ0(s) (1/mm; 1/R on an arc), bending stiffness EI (N·mm²) on κ − κ0, axial stiffness EA (N), dead tip force
+    (N) and tip moment (N·mm, CCW): θ' = κ0 + M/EI, r' = (1 + N/EA)·t, M' = (1 + N/EA)·(fx·sin θ − fy·cos θ),
+    N = F·t; started from `guess` (a previous answer's z) or from the unloaded shape."""
+    fx, fy = force
+    s = np.linspace(0.0, length, nodes)
+
+    def rhs(t, z):
+        theta, m = z[0], z[1]
+        stretch = 1 + (fx * np.cos(theta) + fy * np.sin(theta)) / axial
+        return np.vstack([kappa0(t) + m / bending, stretch * (fx * np.sin(theta) - fy * np.cos(theta)),
+                          stretch * np.cos(theta), stretch * np.sin(theta)])
+
+    def bc(za, zb):
+        return np.array([za[0], zb[1] - moment, za[2], za[3]])
+
+    if guess is None:
+        theta = cumulative_trapezoid(kappa0(s), s, initial=0.0)
+        guess = np.vstack([theta, np.zeros_like(s), cumulative_trapezoid(np.cos(theta), s, initial=0.0),
+                           cumulative_trapezoid(np.sin(theta), s, initial=0.0)])
+    sol = solve_bvp(rhs, bc, s, guess, tol=1e-10, max_nodes=200000)
+    if not sol.success:
+        raise RuntimeError(sol.message)
+    z = sol.sol(s)
+    return s, z[0], z[2], z[3], z[1], z
+
+
+def curved_continued(length, bending, axial, force, moment=0.0, kappa0=lambda s: 0.0 * s, stages=12):
+    """`curved` at the full load, reached through `stages` proportional load levels; also the unloaded shape:
+    ((s, θ, x, y, M) loaded, (x, y) unloaded)."""
+    start = curved(length, bending, axial, (0.0, 0.0), 0.0, kappa0)
+    guess = start[-1]
+    for a in np.linspace(0, 1, stages + 1)[1:]:
+        out = curved(length, bending, axial, (a * force[0], a * force[1]), a * moment, kappa0, guess=guess)
+        guess = out[-1]
+    return out[:-1], (start[2], start[3])

@@ -7,6 +7,7 @@ ROLLERS = frozenset({"three_point", "four_point", "simply_supported"})
 CAPABILITIES = Capabilities(
     large_geometry=frozenset({"cantilever", *ROLLERS}),
     large_loads=frozenset({"tip_force", "tip_moment", "distributed", "force", "point_forces"}), large_rollers=ROLLERS,
+    curved=frozenset({"cantilever"}),  # in large geometry (layers/curved.py); small geometry refuses it
     large_unpressed=False,  # free sheets in large geometry: its Newton does not converge (tests/test_caveats.py)
     contact_laws=frozenset({"vacuum", "curvature"}), surface=True, speed=1, auto=True, reference=True,
     trust=(

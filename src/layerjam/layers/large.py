@@ -59,9 +59,9 @@ def check_supported(problem: Problem) -> None:
     elif not support.large_geometry:
         raise UnsupportedFeatureError(NAME, f"geometry = 'large' with support.type = '{support.type}'",
                                       "use geometry = 'small'")
-    if not problem.beam.is_straight:
-        raise UnsupportedFeatureError(NAME, "an initially curved beam (beam.arc_radius or beam.initial_angle)",
-                                      "give a straight beam")
+    if not problem.beam.is_straight and not support.cantilevered:  # curved cantilevers: layers/curved.py
+        raise UnsupportedFeatureError(NAME, "an initially curved beam (beam.arc_radius or beam.initial_angle) on "
+                                      f"support.type = '{support.type}'", "give a straight beam or a cantilever")
 
 
 class LargeSolver(Solver):

@@ -1,5 +1,6 @@
 """`layers.solve`: the layer-wise model in small geometry (`solver.Solver`), in large geometry on a cantilever
-(`large.LargeSolver`) or on two rollers (`rollers.RollerSolver`), each followed along the load path."""
+(`large.LargeSolver`; initially curved: `curved.CurvedSolver`) or on two rollers (`rollers.RollerSolver`), each
+followed along the load path."""
 
 from __future__ import annotations
 
@@ -7,6 +8,7 @@ import time
 
 from ..contact import ContactLaw
 from ..problem import Problem
+from .curved import CurvedHistory, CurvedSolver
 from .large import LargeHistory, LargeSolver
 from .large import check_supported as check_large
 from .options import LayersOptions
@@ -24,9 +26,10 @@ def solve(problem: Problem, options: LayersOptions | None = None, progress=None)
     started = time.perf_counter()
     if options.geometry == "large":
         check_large(problem)
-        kind = RollerSolver if on_rollers(problem.support) else LargeSolver
+        curved = not problem.beam.is_straight
+        kind = RollerSolver if on_rollers(problem.support) else CurvedSolver if curved else LargeSolver
         run = kind(problem, options, ContactLaw.of(problem, options.contact_pressure), progress)
-        history = LargeHistory(run)
+        history = (CurvedHistory if curved else LargeHistory)(run)
         return follow(run, history, history.result, started)
     check_supported(problem, options)
     run = Solver(problem, options, progress)

@@ -53,8 +53,8 @@ AHEAD_ITERATIONS = 20
 def check_supported(problem: Problem, options: LayersOptions) -> None:
     """Reject what the model does not do, naming the feature."""
     if not problem.beam.is_straight:
-        raise UnsupportedFeatureError(NAME, "an initially curved beam (beam.arc_radius or beam.initial_angle)",
-                                      "give a straight beam")
+        raise UnsupportedFeatureError(NAME, "an initially curved beam (beam.arc_radius or beam.initial_angle) in "
+                                      "geometry = 'small'", "give geometry = 'large' (a cantilever) or a straight beam")
 
 
 def stick_stiffness(problem: Problem, options: LayersOptions) -> float:
