@@ -98,7 +98,8 @@ class Capabilities:
     `large_loads`, the load kinds it takes there, and whether it takes pressure 0 there (`large_unpressed`);
     `large_rollers`, the supports of `large_geometry` over whose rollers the stack slides (it needs overhangs there,
     and shared load transfer);
-    `loads`, the load kinds; `curved`, the supports on which it takes an initially curved beam; `contact_laws`,
+    `loads`, the load kinds; `curved`, the supports on which it takes an initially curved beam (in small geometry
+    too unless `curved_small` is False); `contact_laws`,
     and whether the curvature law follows reversals
     (`curvature_cycles`); whether it follows load paths with reversals (`cycles`), pressure 0 (`unpressed`),
     single-sheet load transfer (`surface`), axial forces (`axial`); `speed` (0 ms, 1 seconds, 2 minutes), whether
@@ -113,6 +114,7 @@ class Capabilities:
     large_rollers: frozenset[str] = frozenset()
     loads: frozenset[str] = ALL_LOADS
     curved: frozenset[str] = frozenset()
+    curved_small: bool = True
     contact_laws: frozenset[str] = frozenset({"vacuum"})
     curvature_cycles: bool = True
     cycles: bool = True
@@ -146,6 +148,8 @@ class Capabilities:
             return "geometry = 'large' with load.pressure = 0"
         if not facts.straight and facts.support not in self.curved:
             return f"an initially curved beam with support.type = '{facts.support}'"
+        if not facts.straight and geometry == "small" and not self.curved_small:
+            return "an initially curved beam in geometry = 'small'"
         if contact is not None and contact not in self.contact_laws:
             return f"contact_pressure = '{contact}'"
         if contact == "curvature" and facts.cyclic and not self.curvature_cycles and not facts.frictionless:
