@@ -71,13 +71,15 @@ def test_compare_without_models_on_a_large_geometry_case(tmp_path, capsys):
 
 
 def test_compare_without_models_skips_a_model_that_cannot_solve_the_case(tmp_path, capsys):
-    assert main(["compare", str(EXAMPLES / "gripper_arc.toml"), "--out", str(tmp_path / "cmp"), "--no-figures"]) == 0
+    case = tmp_path / "unpressed_arc.toml"  # layers: no large geometry at p = 0, no small geometry on an arc
+    case.write_text((EXAMPLES / "gripper_arc.toml").read_text().replace('"80 kPa"', '"0 kPa"'))
+    assert main(["compare", str(case), "--out", str(tmp_path / "cmp"), "--no-figures"]) == 0
     printed = capsys.readouterr().out
-    assert "note: layers skipped: model 'layers' does not support an initially curved beam" in printed
+    assert "note: layers skipped: model 'layers' does not support geometry = 'large' with load.pressure = 0" in printed
     table = (tmp_path / "cmp" / "comparison.txt").read_text()
     assert "differences relative to auto: finite-n (layers = 12)" in table and "note: layers skipped" in table
     # asked for explicitly, a model that cannot solve the case is an error (exit code 2)
-    assert main(["compare", str(EXAMPLES / "gripper_arc.toml"), "--models", "cljm,layers", "--out",
+    assert main(["compare", str(case), "--models", "cljm,layers", "--out",
                  str(tmp_path / "cmp3"), "--no-figures"]) == 2
 
 

@@ -104,24 +104,25 @@ def test_every_regime_is_covered_by_evidence():
 
 
 def test_auto_falls_back_to_the_most_trusted_model_and_marks_it():
-    """Where no auto candidate is trusted over the whole path (a curved gripper finger bent past slip: no model
-    here has a check of curved stacks through slip), auto takes the one trusted in most regimes, says why, and the
-    answer is not trusted."""
+    """Where no auto candidate is trusted over the whole path (a curved gripper finger bent past slip with the
+    paper's vacuum law: no model here is trusted past slip with it in large geometry), auto takes the one trusted in
+    most regimes, says why, and the answer is not trusted."""
     from pathlib import Path
 
     from layerjam.config import load_case
 
     problem = load_case(Path(__file__).parents[1] / "examples" / "gripper_arc.toml").problem
-    chosen = plan(problem)
+    vacuum = {"contact_pressure": "vacuum"}
+    chosen = plan(problem, options=vacuum)
     assert not chosen.covers_path
     assert "no model is trusted over the whole path here" in chosen.reason
     for name in (n for n in models.names() if models.declared(n).auto):
         try:
-            other = plan(problem, name)
+            other = plan(problem, name, vacuum)
         except lj.errors.LayerjamError:
             continue
         assert not other.covers_path and len(other.trusted_regimes) <= len(chosen.trusted_regimes), name
-    result = lj.solve(problem)
+    result = lj.solve(problem, options=vacuum)
     assert result.regime != "full jamming" and result.trusted is False, result.regime
 
 
