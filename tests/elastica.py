@@ -1,5 +1,6 @@
-"""The elastica of an extensible, shear-rigid cantilever under a dead tip force and tip moment, by scipy
-solve_bvp: the independent reference of the large-geometry layer-wise model (tests only)."""
+"""The elastica of an extensible, shear-rigid cantilever under a dead tip force and tip moment (straight, or
+initially curved: `curved`), and of a strip on two rollers, by scipy solve_bvp: the independent references of the
+large-geometry layer-wise model (tests only)."""
 
 from __future__ import annotations
 
