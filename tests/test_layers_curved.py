@@ -22,10 +22,10 @@ FREE = N_LAYERS * E * B * (H / N_LAYERS) ** 3 / 12
 GRIPPER = Path(__file__).parents[1] / "examples" / "gripper_arc.toml"
 
 
-def arc(friction=0.5, force=(0.0, -1.0), moment=0.0, **beam):
+def arc(friction=0.5, force=(0.0, -1.0), moment=0.0, path=(0.0, 1.0), **beam):
     fields = dict(length=L, width=B, height=H, layers=N_LAYERS, youngs_modulus=E, friction=friction, arc_radius=R)
     return lj.Problem(beam=lj.Beam(**{**fields, **beam}), pressure=0.1,
-                      loads=lj.Loads(tip_force=force, tip_moment=moment))
+                      loads=lj.Loads(tip_force=force, tip_moment=moment), path=path)
 
 
 def large(problem, **options):
@@ -140,6 +140,28 @@ def test_the_curvature_law_presses_with_the_current_curvature_not_its_change():
                       lambda self, x: self.law.stack_pressure(*self.sections(x)).T.ravel())  # κ − κ0
         change = lj.solve(problem, "layers", {})
     assert change.deflection_at(1.0) == pytest.approx(cljm.deflection_at(1.0), rel=1e-2)
+
+
+@pytest.mark.parametrize("contact", ["vacuum", "curvature"])
+def test_an_arc_curving_down_is_the_mirror_image_of_one_curving_up(contact):
+    """R < 0 under the mirrored load: the mirrored answer through slip, the pressure of the mirrored interfaces."""
+    up = large(arc(force=(0.0, -4.0)), contact_pressure=contact)
+    down = large(arc(force=(0.0, 4.0), arc_radius=-R), contact_pressure=contact)
+    assert up.fields["state"].max() > 0
+    np.testing.assert_allclose(down.tip_dx, up.tip_dx, atol=1e-9)
+    np.testing.assert_allclose(down.tip_dy, -up.tip_dy, atol=1e-9)
+    np.testing.assert_allclose(down.fields["theta"], -up.fields["theta"], atol=1e-12)
+    np.testing.assert_allclose(down.extras["pressure"], up.extras["pressure"][:, ::-1], atol=1e-9)
+
+
+@pytest.mark.parametrize("contact", ["vacuum", "curvature"])
+def test_a_load_cycle_on_the_arc_closes_its_energy_balance(contact):
+    """The load potential on the curved reference: work of the loads = stored energy + friction work."""
+    result = large(arc(force=(0.0, -4.0), path=(0.0, 1.0, -0.7, 0.9, 0.0)), steps=40, contact_pressure=contact)
+    work = result.extras["external_work"]
+    balance = result.extras["elastic_energy"] + result.dissipated
+    assert result.dissipated[-1] > 0.05 * np.max(work)
+    assert np.max(np.abs(work - balance)) <= 1e-3 * np.max(work)
 
 
 def test_distributed_load_and_point_force_are_equilibrium_on_the_curved_shape():
