@@ -192,6 +192,12 @@ def test_auto_picks_the_layer_wise_model_on_a_curved_finger_past_slip():
     assert vacuum.trusted_regimes == {"full jamming"}
 
 
+def test_a_tight_arc_is_flagged_as_beyond_the_thin_curved_beam_reading():
+    assert not any("initial curvature" in f for f in large(arc(), steps=2).flags)  # h/(2R) = 0.05
+    tight = large(arc(arc_radius=20.0, length=np.pi * 10), steps=2)  # h/(2R) = 0.125
+    assert any("initial curvature: h/2 is 0.125 of the smallest initial radius" in f for f in tight.flags)
+
+
 def test_curved_beams_on_two_supports_and_in_small_geometry_are_refused():
     beam = arc().beam
     rollers = lj.Problem(beam=lj.Beam(length=100.0, width=B, height=H, layers=N_LAYERS, youngs_modulus=E,

@@ -26,6 +26,9 @@ from ..result import Result
 from .corotational import Mesh
 from .large import LargeHistory, LargeSolver, _to_nodes
 
+#: largest h/2·|κ0| (the relative strain the thin-curved-beam reading drops at the outer sheets) left unflagged
+THIN_LIMIT = 0.1
+
 
 class CurvedSolver(LargeSolver):
     """`LargeSolver` on the curved reference θ0(s) of `problem.beam`; x holds ψ = θ − θ0 and the sheets' u."""
@@ -47,6 +50,15 @@ class CurvedSolver(LargeSolver):
         """(θ = θ0 + ψ, x, y) of the centre line at the nodes, clamp at the origin."""
         psi, px, py = super().positions(x)
         return psi + self.theta0, px, py
+
+    def notes(self) -> list[str]:
+        """A flag where the thin-curved-beam reading drops more than THIN_LIMIT of a sheet's strain (h/2 · |κ0|)."""
+        ratio = 0.5 * self.mesh.h * float(np.max(np.abs(self.kappa0)))
+        if ratio <= THIN_LIMIT:
+            return []
+        return [f"initial curvature: h/2 is {ratio:.3g} of the smallest initial radius; the sheets' reference lengths "
+                "are taken along the centre line (a thin curved beam, docs/curved-stacks.md), which is off by about "
+                "that fraction in the outer sheets' strains"]
 
     def pressure(self, x: np.ndarray) -> np.ndarray:
         """Interface pressure p_k at every interface point (rows (node, interface)), MPa, on κ = κ0 + ψ'."""
