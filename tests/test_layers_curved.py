@@ -179,7 +179,7 @@ def test_distributed_load_and_point_force_are_equilibrium_on_the_curved_shape():
     moment = -sheets + FREE * mechanical  # the sheets' axial forces: tension above (y > 0) bends negatively
     statics = 0.5 * (result.fields["M"][-1][1:] + result.fields["M"][-1][:-1])
     inner = slice(5, -5)
-    assert np.allclose(moment[inner], statics[inner], atol=2e-2 * np.abs(statics).max())
+    assert np.allclose(moment[inner], statics[inner], atol=3e-3 * np.abs(statics).max())  # 7e-4 measured
 
 
 def test_auto_picks_the_layer_wise_model_on_a_curved_finger_past_slip():

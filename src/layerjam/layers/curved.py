@@ -1,7 +1,7 @@
 """An initially curved cantilever stack in large geometry (`beam.arc_radius` or `beam.initial_angle`,
 docs/curved-stacks.md): the corotational stack of `large.LargeSolver` with a curved reference configuration.
 
-Reference: the centre line leaves the clamp along +x with the tangent angle θ0(s) (s/R on an arc), the sheets at
+Reference: the centre line leaves the clamp (the origin) with the tangent angle θ0(s) (s/R on an arc), the sheets at
 their offsets y_i along its normal. The dofs are the rotation from the reference, ψ = θ − θ0, and the sheets'
 axial displacements u_i, so that
 
