@@ -118,7 +118,7 @@ def test_small_loads_and_the_vacuum_law_through_slip_equal_the_continuum_model_o
 def test_the_curvature_law_presses_with_the_current_curvature_not_its_change():
     """p_k = p − κ·(S_k − f_k·N)/b with κ = θ' of the current shape (κ0 + ψ'), from the result's θ and sheet forces;
     the continuum model's curvature law takes its section law's κ − κ0 instead: with that reading the layer-wise
-    model is its curve within 1 % (1.35 N), with the current curvature it is 44 % stiffer there (the initial
+    model is its curve within 1 % (1.35 N), with the current curvature it deflects 44 % less there (the initial
     curvature 1/R presses the compressed concave sheets on the interfaces below them, 1.2–1.6 p at the clamp)."""
     problem = gripper(-1.35, (0.6, 1.0))
     result = lj.solve(problem, "layers", {})
