@@ -95,49 +95,69 @@ class LargeSolver(Solver):
         return Mesh.cantilever(problem, elements)
 
     # ---- geometry of the loads -----------------------------------------------------------------------
-    def frame(self, x: np.ndarray, load_factor: float) -> tuple[float, np.ndarray]:
+    def kinematics(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(θ of x at the nodes, rad; the centre line's stretch ē per element): linear in x, so that along a
+        line x₀ + α·dx they are kin(x₀) + α·kin(dx)."""
+        theta, u = self.mesh.nodal(x)
+        return theta, (u[:, 1:] - u[:, :-1]).mean(axis=0) / self.mesh.le
+
+    def frame(self, kin, load_factor: float) -> tuple[float, np.ndarray]:
         """(rigid rotation φ added to θ of x, rad; (elements, 2) resultant F_e of the forces outboard of each
-        element, N): the clamp's frame and the dead loads at `load_factor`."""
+        element, N) at the kinematics `kin` of x: the clamp's frame and the dead loads at `load_factor`."""
         return 0.0, load_factor * self.outboard
 
-    def _element_terms(self, x: np.ndarray, load_factor: float):
-        mesh = self.mesh
-        theta, u = mesh.nodal(x)
-        phi, g = self.frame(x, load_factor)
+    def _element_terms(self, kin, load_factor: float):
+        theta, stretch = kin
+        phi, g = self.frame(kin, load_factor)
         mid = 0.5 * (theta[1:] + theta[:-1]) + phi
-        stretch = (u[:, 1:] - u[:, :-1]).mean(axis=0) / mesh.le
         c, sn = np.cos(mid), np.sin(mid)
         axial = g[:, 0] * c + g[:, 1] * sn  # F_out·t (Eq. 2)
         shear = g[:, 0] * sn - g[:, 1] * c  # −F_out·n (Eq. 2)
         return mid, stretch, axial, shear
 
+    def loads(self, kin, load_factor: float):
+        """The dead loads' generalised forces at the kinematics `kin`, per element: (−half on θ at both nodes,
+        N·mm; axial/n on every sheet, + at the end node, − at the start, N; extra on θ at the nodes or None)."""
+        _, stretch, axial, shear = self._element_terms(kin, load_factor)
+        return 0.5 * self.mesh.le * (1 + stretch) * shear, axial, None
+
     def residual_loads(self, x: np.ndarray, load_factor: float) -> np.ndarray:
         """−∂(load potential)/∂x at x: the generalised external forces of the dead loads on the current shape."""
         mesh = self.mesh
-        _, stretch, axial, shear = self._element_terms(x, load_factor)
-        half = 0.5 * mesh.le * (1 + stretch) * shear  # on θ at both nodes of the element
-        share = axial / mesh.n  # on every sheet: +share at the element's end node, −share at its start
+        half, axial, extra = self.loads(self.kinematics(x), load_factor)
+        share = axial / mesh.n
         out = np.zeros((mesh.elements + 1, mesh.m))  # rows: the nodes
         out[1:, 0] -= half
         out[:-1, 0] -= half
+        if extra is not None:
+            out[:, 0] += extra
         out[1:, 1:] += share[:, None]
         out[:-1, 1:] -= share[:, None]
         return mesh.condense(out) + load_factor * self.moment
 
+    def loads_along(self, kin, dkin, load_factor: float) -> float:
+        """residual_loads(x)·dx without the tip moment's constant share, from kin = kinematics(x) and
+        dkin = kinematics(dx): per element, not per dof (Σ_i Δdu_i = n·l·dē)."""
+        half, axial, extra = self.loads(kin, load_factor)
+        dtheta, dstretch = dkin
+        out = dot(axial, self.mesh.le * dstretch) - dot(half, dtheta[1:] + dtheta[:-1])
+        return out if extra is None else out + dot(extra, dtheta)
+
     def load_potential(self, x: np.ndarray) -> float:
         """Work conjugate of the loads at load factor 1: Σ F_e·(Δr_e − Δr_e,0) + f_M·x, N·mm."""
-        mid, stretch, _, _ = self._element_terms(x, 1.0)
+        mid, stretch, _, _ = self._element_terms(self.kinematics(x), 1.0)
         le = self.mesh.le
         chord = np.stack([(1 + stretch) * np.cos(mid) - 1, (1 + stretch) * np.sin(mid)], axis=1) * le[:, None]
         return float(np.sum(self.outboard * chord)) + dot(self.moment, x)
 
     def positions(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(θ, x, y) of the centre line at the nodes, clamp at the origin."""
-        mid, stretch, _, _ = self._element_terms(x, 0.0)
+        kin = self.kinematics(x)
+        mid, stretch, _, _ = self._element_terms(kin, 0.0)
         le = self.mesh.le
         px = np.concatenate([[0.0], np.cumsum(le * (1 + stretch) * np.cos(mid))])
         py = np.concatenate([[0.0], np.cumsum(le * (1 + stretch) * np.sin(mid))])
-        return self.mesh.nodal(x)[0], px, py
+        return kin[0], px, py
 
     # ---- equilibrium ----------------------------------------------------------------------------------
     def residual(self, x: np.ndarray, tau: np.ndarray, load_factor: float) -> np.ndarray:
@@ -154,7 +174,7 @@ class LargeSolver(Solver):
         if fresh or self.factor is None or self.factor.stale(stick, LOW_RANK, NEW_COLUMNS):
             tangent = self.kt * np.where(stick, 1.0, self.slip_tangent)
             band = self.bulk_band + (self.band_map @ tangent).reshape(self.bulk_band.shape)
-            _, stretch, axial, _ = self._element_terms(x, self.load_factor)
+            _, stretch, axial, _ = self._element_terms(self.kinematics(x), self.load_factor)
             mesh.add_theta_pairs(band, 0.25 * mesh.le * (1 + stretch) * axial)  # ∂²(−λF·Δr)/∂θ̄² · (½)²
             self.factor = self.factorise(band, stick)
         return self.factor.solve(stick, rhs, self.slip_op, self.kt * (1.0 - self.slip_tangent) * self.weight)
@@ -193,7 +213,8 @@ class LargeSolver(Solver):
     def line_search(self, start, dx: np.ndarray, load_factor: float):
         """State at x + α·dx where the slope R·dx has dropped to LINE_SEARCH_SLOPE of its start (Illinois
         regula falsi; α = 1 if it has there). Along the line R(α)·dx = x₀·K·dx + α·dx·K·dx + c·τ(α)·(B·dx) −
-        f(x₀ + α·dx)·dx, so a trial length costs a return mapping and the loads, no matrix product."""
+        f(x₀ + α·dx)·dx, so a trial length costs a return mapping and the loads per element (`loads_along`), no
+        matrix product."""
         slope0 = dot(start[-1], dx)
         full = self.state(start[0] + dx, load_factor)
         if slope0 >= 0:
@@ -204,13 +225,15 @@ class LargeSolver(Solver):
         x0, tau0, g0 = start[0], start[1], start[3]
         dg = self.slip_op @ dx
         weighted = self.weight * dg
-        fixed = slope0 - dot(tau0, weighted) + dot(self.residual_loads(x0, load_factor), dx)  # x₀·K·dx
+        kin0, dkin = self.kinematics(x0), self.kinematics(dx)
+        fixed = slope0 - dot(tau0, weighted) + self.loads_along(kin0, dkin, load_factor)  # x₀·K·dx − λ·f_M·dx
         curvature = dot(dx, self.bulk @ dx)
 
         def slope(alpha: float) -> float:
             trial = self.kt * (g0 + alpha * dg - self.gp)
+            kin = (kin0[0] + alpha * dkin[0], kin0[1] + alpha * dkin[1])
             return fixed + alpha * curvature + dot(np.clip(trial, -self.cap, self.cap), weighted) \
-                - dot(self.residual_loads(x0 + alpha * dx, load_factor), dx)
+                - self.loads_along(kin, dkin, load_factor)
 
         return self.state(x0 + illinois(slope, slope0, fb) * dx, load_factor)
 

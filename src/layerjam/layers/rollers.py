@@ -79,6 +79,7 @@ class RollerSolver(LargeSolver):
         floating = not self.symmetric and beam.friction > 0
         self.contact = np.array([0.0, 0.0, *ends])  # (φ, Y, s_1, s_2)
         self.cache: tuple | None = None
+        self.reaction_cache: tuple | None = None
         self.pin_peak = self.pull = self.lost = 0.0
         mesh = Mesh(problem, s, self.ref, [0] if floating else None)
         self.floating = floating
@@ -94,17 +95,17 @@ class RollerSolver(LargeSolver):
         try:
             return super().step(load_factor, start)
         except ContactLost:
-            self.contact, self.cache = kept, None
+            self.contact, self.cache, self.reaction_cache = kept, None, None
             self.lost = max(self.lost, abs(load_factor))
             return None
 
     # ---- the contact of the rollers -------------------------------------------------------------------
-    def body(self, x: np.ndarray):
-        """(ψ at the nodes, chords (elements, 2) and nodes ρ (nodes, 2) in the reference node's frame)."""
+    def body(self, kin):
+        """(ψ at the nodes, chords (elements, 2) and nodes ρ (nodes, 2) in the reference node's frame) of the
+        kinematics `kin` (`kinematics`)."""
         mesh = self.mesh
-        psi, u = mesh.nodal(x)
+        psi, stretch = kin
         mid = 0.5 * (psi[1:] + psi[:-1])
-        stretch = (u[:, 1:] - u[:, :-1]).mean(axis=0) / mesh.le
         chords = (mesh.le * (1 + stretch))[:, None] * np.stack([np.cos(mid), np.sin(mid)], axis=1)
         rho = np.concatenate([[[0.0, 0.0]], np.cumsum(chords, axis=0)])
         return psi, chords, rho - rho[self.ref]
@@ -121,13 +122,13 @@ class RollerSolver(LargeSolver):
         dq = chords[e] / mesh.le[e] + self.offset * (psi[e + 1] - psi[e]) / mesh.le[e] * tangent
         return e, t, q, dq, angle
 
-    def geometry(self, x: np.ndarray):
-        """The contact state of x: (φ, Y, s_c, body, surface points), by Newton on the contact conditions from
-        the last one (cached for the last x)."""
-        key = x.tobytes()
+    def geometry(self, kin):
+        """The contact state of the kinematics `kin` of x: (φ, Y, s_c, body, surface points), by Newton on the
+        contact conditions from the last one (cached for the last kin)."""
+        key = kin[0].tobytes() + kin[1].tobytes()
         if self.cache is not None and self.cache[0] == key:
             return self.cache[1]
-        body = self.body(x)
+        body = self.body(kin)
         z = self.contact.copy()
         length, span = self.problem.beam.length, float(np.ptp(self.rollers[:, 0]))
         x_ref = self.mesh.s[self.ref]
@@ -153,11 +154,16 @@ class RollerSolver(LargeSolver):
         self.cache = (key, out)
         return out
 
-    def reactions(self, x: np.ndarray, load_factor: float):
-        """(F_c (2, 2) on the stack, N; nodal positions (nodes, 2); contact points P_c (2, 2)) at x: moment and
-        vertical balance and F_c normal to θ(s_c), the stack's tangent interpolated linearly (continuous along s;
-        the normal of the chord ∂q/∂s jumps where s_c crosses a node, and Newton cycled there)."""
-        phi, y_ref, _, body, points = self.geometry(x)
+    def reactions(self, kin, load_factor: float):
+        """(F_c (2, 2) on the stack, N; nodal positions (nodes, 2); contact points P_c (2, 2)) at the kinematics
+        `kin` of x: moment and vertical balance and F_c normal to θ(s_c), the stack's tangent interpolated
+        linearly (continuous along s; the normal of the chord ∂q/∂s jumps where s_c crosses a node, and Newton
+        cycled there). Cached for the last (kin, load factor)."""
+        geometry = self.geometry(kin)
+        if self.reaction_cache is not None and self.reaction_cache[0] is geometry \
+                and self.reaction_cache[1] == load_factor:
+            return self.reaction_cache[2]
+        phi, y_ref, _, body, points = geometry
         rot = _rotation(phi)
         ref = np.array([self.mesh.s[self.ref], y_ref])
         nodes = ref + body[2] @ rot.T
@@ -170,17 +176,19 @@ class RollerSolver(LargeSolver):
         for c, p in enumerate(points):
             a[2 + c, 2 * c:2 * c + 2] = rot @ np.array([np.cos(p[4]), np.sin(p[4])])  # F_c·t(θ(s_c)) = 0
         rhs = np.array([-np.sum(_cross(nodes - ref, f)), -np.sum(f[:, 1]), 0.0, 0.0])
-        return np.linalg.solve(a, rhs).reshape(2, 2), nodes, contacts
+        out = np.linalg.solve(a, rhs).reshape(2, 2), nodes, contacts
+        self.reaction_cache = (geometry, load_factor, out)
+        return out
 
-    def frame(self, x: np.ndarray, load_factor: float) -> tuple[float, np.ndarray]:
+    def frame(self, kin, load_factor: float) -> tuple[float, np.ndarray]:
         """(φ, resultant outboard of each element from the reference node: the loads and the reactions)."""
-        phi, _, _, _, points = self.geometry(x)
+        phi, _, _, _, points = self.geometry(kin)
         mesh, ref = self.mesh, self.ref
         f = load_factor * self.forces
         out = np.zeros((mesh.elements, 2))
         if load_factor == 0:
             return phi, out
-        reaction = self.reactions(x, load_factor)[0]
+        reaction = self.reactions(kin, load_factor)[0]
         out[ref:] = np.cumsum(f[::-1], axis=0)[::-1][ref + 1:]  # e ≥ ref: the nodes beyond e
         out[:ref] = -np.cumsum(f, axis=0)[:ref]  # e < ref: minus the nodes up to e
         for (e, t, *_), force in zip(points, reaction, strict=True):
@@ -192,19 +200,19 @@ class RollerSolver(LargeSolver):
                 out[e] -= (1 - t) * force
         return phi, out
 
-    def residual_loads(self, x: np.ndarray, load_factor: float) -> np.ndarray:
+    def loads(self, kin, load_factor: float):
         """The large model's, plus the work of the reactions on θ through the offset −d·n of the surface."""
-        out = super().residual_loads(x, load_factor)
+        half, axial, _ = super().loads(kin, load_factor)
         if load_factor == 0:
-            return out
-        phi, _, _, _, points = self.geometry(x)
-        reaction = self.reactions(x, load_factor)[0]
-        extra = np.zeros((self.mesh.elements + 1, self.mesh.m))
+            return half, axial, None
+        phi, _, _, _, points = self.geometry(kin)
+        reaction = self.reactions(kin, load_factor)[0]
+        extra = np.zeros(self.mesh.elements + 1)
         for (e, t, _, _, angle), force in zip(points, reaction, strict=True):
             along = self.offset * (force[0] * np.cos(angle + phi) + force[1] * np.sin(angle + phi))  # d·F·t
-            extra[e, 0] += (1 - t) * along
-            extra[e + 1, 0] += t * along
-        return out + self.mesh.condense(extra)
+            extra[e] += (1 - t) * along
+            extra[e + 1] += t * along
+        return half, axial, extra
 
     def load_potential(self, x: np.ndarray) -> float:
         """Work conjugate of the loads at load factor 1: Σ f_k·(r_k − r_k,0), N·mm (the rollers do no work)."""
@@ -214,18 +222,19 @@ class RollerSolver(LargeSolver):
 
     def positions(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(θ, x, y) of the centre line at the nodes; the rollers at (s_c,0, −h/2), the straight stack on y = 0."""
-        phi, y_ref, _, body, _ = self.geometry(x)
+        phi, y_ref, _, body, _ = self.geometry(self.kinematics(x))
         nodes = np.array([self.mesh.s[self.ref], y_ref]) + body[2] @ _rotation(phi).T
         return body[0] + phi, nodes[:, 0], nodes[:, 1]
 
     # ---- results --------------------------------------------------------------------------------------
     def section_forces(self, x: np.ndarray, load_factor: float, theta, px, py):
         """(N, Q, M) at the nodes from the forces beyond each section (Eq. 1–2): loads, reactions and the pin."""
-        reaction, nodes, contacts = self.reactions(x, load_factor)
+        kin = self.kinematics(x)
+        reaction, nodes, contacts = self.reactions(kin, load_factor)
         f = load_factor * self.forces
         pin = -(reaction.sum(axis=0) + f.sum(axis=0))  # x only: the vertical balance holds
         s = self.mesh.s
-        at = np.concatenate([s, self.geometry(x)[2], [s[self.ref]]])
+        at = np.concatenate([s, self.geometry(kin)[2], [s[self.ref]]])
         where = np.concatenate([nodes, contacts, nodes[self.ref:self.ref + 1]])
         force = np.concatenate([f, reaction, [[pin[0], 0.0]]])
         beyond = (at[None, :] > s[:, None] + 1e-12 * s[-1]).astype(float)
@@ -237,11 +246,12 @@ class RollerSolver(LargeSolver):
     def step_extras(self, x: np.ndarray, load_factor: float) -> dict:
         """`contact_s` (2,) material points on the rollers (mm), `reactions` (2, 2) on the stack (N),
         `pin_force` the horizontal force of the mid-length pin (N)."""
-        reaction = self.reactions(x, load_factor)[0]
+        kin = self.kinematics(x)
+        reaction = self.reactions(kin, load_factor)[0]
         pin = -float(reaction[:, 0].sum() + load_factor * self.forces[:, 0].sum())
         self.pin_peak = max(self.pin_peak, abs(pin))
         self.pull = min(self.pull, float(reaction[:, 1].min()))
-        return {"contact_s": self.geometry(x)[2].copy(), "reactions": reaction, "pin_force": pin}
+        return {"contact_s": self.geometry(kin)[2].copy(), "reactions": reaction, "pin_force": pin}
 
     def info(self, started: float) -> dict:
         return {**super().info(started), "pin_force_N": self.pin_peak}
