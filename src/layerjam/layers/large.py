@@ -68,6 +68,10 @@ class LargeSolver(Solver):
     """State of one incremental solve in large geometry; reuses the small model's return mapping
     (`interface`), factorisation and predictor."""
 
+    #: refactorise after an iteration that converged slowly (`SLOW`) with an unchanged stick set and friction
+    #: limit: the lagging geometric stiffness of the loads on θ is then the likely cause
+    REFRESH = True
+
     def __init__(self, problem: Problem, options: LayersOptions, law: ContactLaw, progress=None):
         self.problem, self.options, self.law, self.progress = problem, options, law, progress
         self.mesh = mesh = self.make_mesh(problem, options.element_count(problem))
@@ -167,8 +171,8 @@ class LargeSolver(Solver):
         """Solve K_t·dx = rhs (`banded.Factor`): the factors are kept while at most LOW_RANK points differ from
         the factorised stick set (Woodbury updates), so that a slip front moving a node per iteration costs a
         few back substitutions, not a factorisation. The geometric part of the tangent (the loads on θ) lags
-        until the next factorisation, or is refreshed when `fresh` (the last iteration converged slowly with an
-        unchanged stick set)."""
+        until the next factorisation, or is refreshed when `fresh` (`REFRESH`: the last iteration converged
+        slowly with an unchanged stick set and friction limit)."""
         mesh = self.mesh
         stick = state == 0
         if fresh or self.factor is None or self.factor.stale(stick, LOW_RANK, NEW_COLUMNS):
@@ -199,7 +203,8 @@ class LargeSolver(Solver):
             size = norm(current[-1])
             if not moved and size <= limit:
                 return current
-            fresh = last is not None and size > SLOW * last[0] and np.array_equal(current[4], last[1])
+            fresh = self.REFRESH and not moved and last is not None and size > SLOW * last[0] \
+                and np.array_equal(current[4], last[1])
             last = (size, current[4])
             self.iterations += 1
             assumed = current[4] if ahead is None else np.where(ahead, 1, current[4]).astype(np.int8)

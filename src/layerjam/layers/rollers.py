@@ -55,6 +55,10 @@ def _cross(a: np.ndarray, f: np.ndarray) -> np.ndarray:
 class RollerSolver(LargeSolver):
     """`LargeSolver` of a stack on two rollers (see the module docstring)."""
 
+    #: no refactorisation for slow convergence: here it comes from the reactions left out of the tangent, which a
+    #: fresh geometric stiffness does not cure (Caruso's strip: 166 → 66 factorisations, 332 → 334 iterations)
+    REFRESH = False
+
     def make_mesh(self, problem: Problem, elements: int) -> Mesh:
         """Nodes at mid-length (the reference) and the point forces (`marked_nodes`); also sets the nodal loads,
         the rollers and the contact state."""
