@@ -135,3 +135,30 @@ def test_slip_fronts_guessed_ahead_save_iterations_not_accuracy(monkeypatch, con
     plain = large(p, elements=200, steps=10, contact_pressure=contact)
     assert np.allclose(guessed.tip_dy, plain.tip_dy, rtol=0, atol=1e-6 * np.abs(plain.tip_dy).max())
     assert guessed.info["newton_iterations"] < 0.9 * plain.info["newton_iterations"]
+
+
+@pytest.mark.parametrize("on_rollers", [False, True])
+def test_the_line_search_slope_per_element_is_the_loads_along_the_line(on_rollers):
+    """`loads_along` (the line search's load term, per element) is residual_loads(x)·dx without the tip moment's
+    constant share, at points x₀ + α·dx of a bent, stretched state, on the cantilever and on two rollers."""
+    from layerjam.contact import ContactLaw
+    from layerjam.layers.large import LargeSolver
+    from layerjam.layers.rollers import RollerSolver
+
+    if on_rollers:
+        beam = lj.Beam(length=100.0, width=B, height=H, layers=6, youngs_modulus=E, friction=0.5)
+        p = lj.Problem(beam=beam, pressure=0.1, support=lj.ThreePointBending(span=80.0), loads=lj.Loads(force=-8.0))
+    else:
+        p = problem(layers=6, force=(0.8, -5.0), moment=-40.0)
+    kind = RollerSolver if on_rollers else LargeSolver
+    run = kind(p, LayersOptions(geometry="large", elements=40), ContactLaw.of(p))
+    rng = np.random.default_rng(3)
+    x0 = 1e-3 * rng.normal(size=run.mesh.ndof)
+    x0[run.mesh.theta_dof[run.mesh.theta_dof >= 0]] = 0.2 * np.sin(np.linspace(0, 3, np.sum(run.mesh.theta_dof >= 0)))
+    dx = 1e-3 * rng.normal(size=run.mesh.ndof)
+    kin0, dkin = run.kinematics(x0), run.kinematics(dx)
+    for alpha in (0.0, 0.3, 1.0):
+        x = x0 + alpha * dx
+        kin = (kin0[0] + alpha * dkin[0], kin0[1] + alpha * dkin[1])
+        expected = float(run.residual_loads(x, 0.7) @ dx) - 0.7 * float(run.moment @ dx)
+        assert run.loads_along(kin, dkin, 0.7) == pytest.approx(expected, rel=1e-10, abs=1e-14)

@@ -119,22 +119,20 @@ class LargeSolver(Solver):
         shear = g[:, 0] * sn - g[:, 1] * c  # −F_out·n (Eq. 2)
         return mid, stretch, axial, shear
 
-    def loads(self, kin, load_factor: float):
+    def loads(self, kin, load_factor: float) -> tuple[np.ndarray, np.ndarray]:
         """The dead loads' generalised forces at the kinematics `kin`, per element: (−half on θ at both nodes,
-        N·mm; axial/n on every sheet, + at the end node, − at the start, N; extra on θ at the nodes or None)."""
+        N·mm; axial/n on every sheet, + at the end node, − at the start, N)."""
         _, stretch, axial, shear = self._element_terms(kin, load_factor)
-        return 0.5 * self.mesh.le * (1 + stretch) * shear, axial, None
+        return 0.5 * self.mesh.le * (1 + stretch) * shear, axial
 
     def residual_loads(self, x: np.ndarray, load_factor: float) -> np.ndarray:
         """−∂(load potential)/∂x at x: the generalised external forces of the dead loads on the current shape."""
         mesh = self.mesh
-        half, axial, extra = self.loads(self.kinematics(x), load_factor)
+        half, axial = self.loads(self.kinematics(x), load_factor)
         share = axial / mesh.n
         out = np.zeros((mesh.elements + 1, mesh.m))  # rows: the nodes
         out[1:, 0] -= half
         out[:-1, 0] -= half
-        if extra is not None:
-            out[:, 0] += extra
         out[1:, 1:] += share[:, None]
         out[:-1, 1:] -= share[:, None]
         return mesh.condense(out) + load_factor * self.moment
@@ -142,10 +140,9 @@ class LargeSolver(Solver):
     def loads_along(self, kin, dkin, load_factor: float) -> float:
         """residual_loads(x)·dx without the tip moment's constant share, from kin = kinematics(x) and
         dkin = kinematics(dx): per element, not per dof (Σ_i Δdu_i = n·l·dē)."""
-        half, axial, extra = self.loads(kin, load_factor)
+        half, axial = self.loads(kin, load_factor)
         dtheta, dstretch = dkin
-        out = dot(axial, self.mesh.le * dstretch) - dot(half, dtheta[1:] + dtheta[:-1])
-        return out if extra is None else out + dot(extra, dtheta)
+        return dot(axial, self.mesh.le * dstretch) - dot(half, dtheta[1:] + dtheta[:-1])
 
     def load_potential(self, x: np.ndarray) -> float:
         """Work conjugate of the loads at load factor 1: Σ F_e·(Δr_e − Δr_e,0) + f_M·x, N·mm."""

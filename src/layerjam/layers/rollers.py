@@ -18,11 +18,14 @@ conditions
 and F_c normal to the stack at s_c (to θ(s_c) interpolated, not to the chord: `reactions`), and the residual is the
 gradient of the potential reduced to x (the rollers do no work; up to F_c·(chord − tangent) of order F·κ·l): the
 large model's with the resultant outboard of each element (from the reference node) of the loads and the
-reactions. Newton's tangent keeps the reactions of the iterate (their change with x is left out: a few more
+reactions (their work on θ through the offset −d·n of the surface, d·F_c·t(θ(s_c)), is zero: F_c is normal to that
+tangent). Newton's tangent keeps the reactions of the iterate (their change with x is left out: a few more
 iterations, not accuracy).
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -115,15 +118,20 @@ class RollerSolver(LargeSolver):
         return psi, chords, rho - rho[self.ref]
 
     def surface(self, body, s: float):
-        """(element, fraction t, q(s), ∂q/∂s, θ of x there) of the bottom-surface point at material s."""
+        """(element, fraction t, q(s), ∂q/∂s (tuples, mm and 1), θ of x there) of the bottom-surface point at
+        material s (scalar arithmetic: it runs in the contact Newton of every iterate)."""
         psi, chords, rho = body
         mesh = self.mesh
-        e = int(np.clip(np.searchsorted(mesh.s, s, side="right") - 1, 0, mesh.elements - 1))
-        t = (s - mesh.s[e]) / mesh.le[e]
-        angle = psi[e] + t * (psi[e + 1] - psi[e])
-        tangent = np.array([np.cos(angle), np.sin(angle)])
-        q = rho[e] + t * chords[e] + self.offset * np.array([tangent[1], -tangent[0]])  # − d·n
-        dq = chords[e] / mesh.le[e] + self.offset * (psi[e + 1] - psi[e]) / mesh.le[e] * tangent
+        e = min(max(int(np.searchsorted(mesh.s, s, side="right")) - 1, 0), mesh.elements - 1)
+        le = float(mesh.le[e])
+        t = (s - float(mesh.s[e])) / le
+        start, turn = float(psi[e]), float(psi[e + 1] - psi[e])
+        angle = start + t * turn
+        c, sn = math.cos(angle), math.sin(angle)
+        cx, cy = float(chords[e, 0]), float(chords[e, 1])
+        d = self.offset
+        q = (float(rho[e, 0]) + t * cx + d * sn, float(rho[e, 1]) + t * cy - d * c)  # − d·n
+        dq = (cx / le + d * turn / le * c, cy / le + d * turn / le * sn)
         return e, t, q, dq, angle
 
     def geometry(self, kin):
@@ -135,20 +143,23 @@ class RollerSolver(LargeSolver):
         body = self.body(kin)
         z = self.contact.copy()
         length, span = self.problem.beam.length, float(np.ptp(self.rollers[:, 0]))
-        x_ref = self.mesh.s[self.ref]
+        x_ref = float(self.mesh.s[self.ref])
+        rollers = self.rollers.tolist()
         for _ in range(CONTACT_ITERATIONS):
-            rot = _rotation(z[0])
+            c0, s0 = math.cos(z[0]), math.sin(z[0])
             points = [self.surface(body, z[2 + c]) for c in range(2)]
-            h = np.concatenate([np.array([x_ref, z[1]]) + rot @ p[2] - self.rollers[c] for c, p in enumerate(points)])
+            h = np.empty(4)
+            jac = np.zeros((4, 4))
+            for c, (_, _, (qx, qy), (dx, dy), _) in enumerate(points):
+                h[2 * c] = x_ref + c0 * qx - s0 * qy - rollers[c][0]
+                h[2 * c + 1] = z[1] + s0 * qx + c0 * qy - rollers[c][1]
+                jac[2 * c, 0], jac[2 * c + 1, 0] = -(s0 * qx + c0 * qy), c0 * qx - s0 * qy  # R′(φ)·q
+                jac[2 * c + 1, 1] = 1.0
+                jac[2 * c, 2 + c], jac[2 * c + 1, 2 + c] = c0 * dx - s0 * dy, s0 * dx + c0 * dy  # R·∂q/∂s
             if np.max(np.abs(h)) <= CONTACT_TOLERANCE * span:
                 break
-            jac = np.zeros((4, 4))
-            for c, p in enumerate(points):
-                jac[2 * c:2 * c + 2, 0] = rot @ np.array([-p[2][1], p[2][0]])
-                jac[2 * c + 1, 1] = 1.0
-                jac[2 * c:2 * c + 2, 2 + c] = rot @ p[3]
             z = z - np.linalg.solve(jac, h)
-            z[2:] = np.clip(z[2:], 0.0, length)
+            z[2:] = np.minimum(np.maximum(z[2:], 0.0), length)
         else:
             raise ContactLost
         if np.any(z[2:] <= 0.0) or np.any(z[2:] >= length):
@@ -203,20 +214,6 @@ class RollerSolver(LargeSolver):
                 out[e + 1:ref] -= force
                 out[e] -= (1 - t) * force
         return phi, out
-
-    def loads(self, kin, load_factor: float):
-        """The large model's, plus the work of the reactions on θ through the offset −d·n of the surface."""
-        half, axial, _ = super().loads(kin, load_factor)
-        if load_factor == 0:
-            return half, axial, None
-        phi, _, _, _, points = self.geometry(kin)
-        reaction = self.reactions(kin, load_factor)[0]
-        extra = np.zeros(self.mesh.elements + 1)
-        for (e, t, _, _, angle), force in zip(points, reaction, strict=True):
-            along = self.offset * (force[0] * np.cos(angle + phi) + force[1] * np.sin(angle + phi))  # d·F·t
-            extra[e] += (1 - t) * along
-            extra[e + 1] += t * along
-        return half, axial, extra
 
     def load_potential(self, x: np.ndarray) -> float:
         """Work conjugate of the loads at load factor 1: Σ f_k·(r_k − r_k,0), N·mm (the rollers do no work)."""
