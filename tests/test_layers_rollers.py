@@ -136,3 +136,17 @@ def test_without_overhangs_the_stack_would_leave_its_rollers():
         large(short, elements=100, steps=10, max_cuts=2)
     assert any("left a roller" in flag for flag in stopped.value.partial.flags)
     assert stopped.value.partial.extras["contact_s"][-1][1] > 99.0  # at the end of the 0.5 mm overhang
+
+
+def test_mixed_newton_directions_save_iterations_not_accuracy(monkeypatch):
+    """`large.Secant` shapes only the direction of Newton's linear tail on rollers (the tangent leaves out the
+    reactions' change): Caruso's strip with the curvature law gives the unmixed curve within the tolerance, in
+    fewer iterations."""
+    from layerjam.layers.rollers import RollerSolver
+
+    p = dataclasses.replace(load_case(EXAMPLES / "three_point_caruso.toml").problem, profile_load_factors=())
+    mixed = large(p, elements=100, steps=10, contact_pressure="curvature")
+    monkeypatch.setattr(RollerSolver, "MIXING", False)
+    plain = large(p, elements=100, steps=10, contact_pressure="curvature")
+    assert np.allclose(mixed.deflection, plain.deflection, rtol=0, atol=1e-6 * np.abs(plain.deflection).max())
+    assert mixed.info["newton_iterations"] < 0.9 * plain.info["newton_iterations"]

@@ -42,6 +42,7 @@ from .solver import (
 from .supports import on_rollers
 
 CAP_TOLERANCE = 1e-6  # fixed point of the curvature friction limit, relative to μp
+SECANT_MEMORY = 5  # directions mixed by `Secant`
 SLOW = 0.1  # refactorise the tangent after an iteration that reduced the residual by less than this factor
 
 
@@ -71,6 +72,10 @@ class LargeSolver(Solver):
     #: refactorise after an iteration that converged slowly (`SLOW`) with an unchanged stick set and friction
     #: limit: the lagging geometric stiffness of the loads on θ is then the likely cause
     REFRESH = True
+    #: mix the Newton directions of iterations with the same tangent (`Secant`): no gain on the cantilever, whose
+    #: tangent is nearly consistent (measured, paper FEA case n = 25: vacuum law 311 iterations either way,
+    #: curvature law 579 without, 589 with)
+    MIXING = False
 
     def __init__(self, problem: Problem, options: LayersOptions, law: ContactLaw, progress=None):
         self.problem, self.options, self.law, self.progress = problem, options, law, progress
@@ -192,7 +197,7 @@ class LargeSolver(Solver):
         cap = self.cap
         current = self.state(self.u.copy() if start is None else start, load_factor)
         limit = self.options.tolerance * self.force_norm
-        last, ahead = None, None
+        last, ahead, secant = None, None, Secant() if self.MIXING else None
         for iteration in range(self.options.max_iterations):
             moved = self.law.curved and self.update_limit(current[0])
             if moved:
@@ -206,6 +211,9 @@ class LargeSolver(Solver):
             self.iterations += 1
             assumed = current[4] if ahead is None else np.where(ahead, 1, current[4]).astype(np.int8)
             dx = -self.solve_tangent(current[0], assumed, current[-1], fresh)
+            if secant is not None:
+                mixed = secant.direction(current[0], dx, (self.factorisations, assumed.tobytes()))
+                dx = mixed if dot(current[-1], mixed) < 0 else dx
             current = self.line_search(current, dx, load_factor)
             ahead = slip_ahead(assumed, current[4], self.kt * (current[3] - self.gp), current[1], self.cap,
                                self.weight, self.mesh.n - 1) if iteration < AHEAD_ITERATIONS else None
@@ -282,6 +290,32 @@ class LargeSolver(Solver):
             return False  # keep the limit x was solved with
         self.cap = new
         return True
+
+
+class Secant:
+    """Anderson mixing of a step's Newton directions while the factors and the assumed stick set stay: the
+    iteration x → x + dx then converges linearly (the tangent leaves out the reactions' change on rollers and the
+    curvature law's limit is explicit), and the mixing of the last `SECANT_MEMORY` directions removes the slow
+    modes, d = dx − (ΔX + ΔF)·γ with γ minimising |dx − ΔF·γ| (ΔX, ΔF differences of the iterates and of their
+    directions). It shapes the direction only: the residual decides convergence."""
+
+    def __init__(self):
+        self.xs: list[np.ndarray] = []
+        self.ds: list[np.ndarray] = []
+        self.key = None
+
+    def direction(self, x: np.ndarray, dx: np.ndarray, key) -> np.ndarray:
+        """The mixed direction at iterate x with Newton direction dx; `key` names the tangent (a new one
+        forgets the memory)."""
+        if key != self.key:
+            self.xs, self.ds, self.key = [], [], key
+        self.xs = [*self.xs[-SECANT_MEMORY:], x]
+        self.ds = [*self.ds[-SECANT_MEMORY:], dx]
+        if len(self.xs) < 2:
+            return dx
+        steps, changes = np.diff(np.array(self.xs), axis=0).T, np.diff(np.array(self.ds), axis=0).T
+        gamma = np.linalg.lstsq(changes, dx, rcond=None)[0]
+        return dx - (steps + changes) @ gamma
 
 
 def _to_nodes(values: np.ndarray) -> np.ndarray:

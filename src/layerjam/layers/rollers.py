@@ -61,6 +61,8 @@ class RollerSolver(LargeSolver):
     #: no refactorisation for slow convergence: here it comes from the reactions left out of the tangent, which a
     #: fresh geometric stiffness does not cure (Caruso's strip: 166 → 66 factorisations, 332 → 334 iterations)
     REFRESH = False
+    #: Newton's linear tail (the reactions' lag) sped up by mixing its directions (Caruso: 334 → 288 iterations)
+    MIXING = True
 
     def make_mesh(self, problem: Problem, elements: int) -> Mesh:
         """Nodes at mid-length (the reference) and the point forces (`marked_nodes`); also sets the nodal loads,
