@@ -223,8 +223,9 @@ class LargeSolver(Solver):
     def line_search(self, start, dx: np.ndarray, load_factor: float):
         """State at x + α·dx where the slope R·dx has dropped to LINE_SEARCH_SLOPE of its start (Illinois
         regula falsi; α = 1 if it has there). Along the line R(α)·dx = x₀·K·dx + α·dx·K·dx + c·τ(α)·(B·dx) −
-        f(x₀ + α·dx)·dx, so a trial length costs a return mapping and the loads per element (`loads_along`), no
-        matrix product."""
+        L(α), L(α) = f(x₀ + α·dx)·dx the loads' share: smooth (its kinks are in the return mapping's term), it is
+        taken as the quadratic through α = 0, ½ (`loads_along`) and 1 (from R(1)·dx), so that a trial length costs
+        a return mapping only. The trial lengths only choose α: the residual at x + α·dx is exact."""
         slope0 = dot(start[-1], dx)
         full = self.state(start[0] + dx, load_factor)
         if slope0 >= 0:
@@ -236,14 +237,19 @@ class LargeSolver(Solver):
         dg = self.slip_op @ dx
         weighted = self.weight * dg
         kin0, dkin = self.kinematics(x0), self.kinematics(dx)
-        fixed = slope0 - dot(tau0, weighted) + self.loads_along(kin0, dkin, load_factor)  # x₀·K·dx − λ·f_M·dx
+        l0 = self.loads_along(kin0, dkin, load_factor)
+        fixed = slope0 - dot(tau0, weighted) + l0  # x₀·K·dx − λ·f_M·dx
         curvature = dot(dx, self.bulk @ dx)
 
+        def friction(alpha: float) -> float:
+            return dot(np.clip(self.kt * (g0 + alpha * dg - self.gp), -self.cap, self.cap), weighted)
+
+        l1 = fixed + curvature + friction(1.0) - fb
+        lh = self.loads_along((kin0[0] + 0.5 * dkin[0], kin0[1] + 0.5 * dkin[1]), dkin, load_factor)
+        linear, square = 4 * lh - 3 * l0 - l1, 2 * (l0 + l1) - 4 * lh
+
         def slope(alpha: float) -> float:
-            trial = self.kt * (g0 + alpha * dg - self.gp)
-            kin = (kin0[0] + alpha * dkin[0], kin0[1] + alpha * dkin[1])
-            return fixed + alpha * curvature + dot(np.clip(trial, -self.cap, self.cap), weighted) \
-                - self.loads_along(kin, dkin, load_factor)
+            return fixed + alpha * curvature + friction(alpha) - (l0 + alpha * (linear + alpha * square))
 
         return self.state(x0 + illinois(slope, slope0, fb) * dx, load_factor)
 
