@@ -63,14 +63,21 @@ class Mesh:
         """Global dof of `slot` (0 θ, 1 + i sheet i) at `node`; −1 where held."""
         return self.index[np.asarray(node) * self.m + np.asarray(slot)]
 
-    def condense(self, full: np.ndarray) -> np.ndarray:
-        """The dof vector of a vector over every node and slot ((nodes, m), or flattened)."""
-        return np.asarray(full).ravel()[self.keep]
-
     def nodal(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(θ at the nodes, u (n, nodes)) of the dof vector x (zeros where held)."""
         xe = np.append(x, 0.0)
         return xe[self.theta_dof], xe[self.u_dof]
+
+    def kinematics_operator(self) -> sp.csr_matrix:
+        """The (nodes + elements) × dofs matrix A of [θ at the nodes; ē per element] = A·x, ē the mean of the
+        sheets' strains Δu_i/l (its transpose maps generalised forces on θ and ē back to the dofs)."""
+        nodes, ne, n = self.elements + 1, self.elements, self.n
+        e = np.arange(ne)
+        rows = np.concatenate([np.arange(nodes), np.repeat(nodes + e, n), np.repeat(nodes + e, n)])
+        cols = np.concatenate([self.theta_dof, self.u_dof[:, 1:].T.ravel(), self.u_dof[:, :-1].T.ravel()])
+        vals = np.concatenate([np.ones(nodes), np.repeat(1 / (n * self.le), n), np.repeat(-1 / (n * self.le), n)])
+        keep = cols >= 0
+        return sp.csr_matrix((vals[keep], (rows[keep], cols[keep])), shape=(nodes + ne, self.ndof))
 
     def add_theta_pairs(self, band: np.ndarray, k: np.ndarray) -> None:
         """Add k_e·(½, ½)ᵀ(½, ½)·4 per element, k_e on (θ_a, θ_a), (θ_b, θ_b) and (θ_a, θ_b), to the upper band."""

@@ -85,6 +85,8 @@ class LargeSolver(Solver):
         self.bulk_band, self.bulk = mesh.bulk_matrix()
         self.slip_op, self.weight, self.band_map = mesh.interface_operator()
         self.slip_op_t = self.slip_op.T.tocsr()
+        self.kinematics_op = mesh.kinematics_operator()
+        self.kinematics_op_t = self.kinematics_op.T.tocsr()
         self.outboard = mesh.outboard_forces(problem) if problem.support.cantilevered else None  # (ne, 2), λ = 1
         self.moment = mesh.moment_vector(problem)
         self.cap = np.full(self.slip_op.shape[0], law.friction_limit())
@@ -107,8 +109,8 @@ class LargeSolver(Solver):
     def kinematics(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(θ of x at the nodes, rad; the centre line's stretch ē per element): linear in x, so that along a
         line x₀ + α·dx they are kin(x₀) + α·kin(dx)."""
-        theta, u = self.mesh.nodal(x)
-        return theta, (u[:, 1:] - u[:, :-1]).mean(axis=0) / self.mesh.le
+        both = self.kinematics_op @ x
+        return both[:self.mesh.elements + 1], both[self.mesh.elements + 1:]
 
     def frame(self, kin, load_factor: float) -> tuple[float, np.ndarray]:
         """(rigid rotation φ added to θ of x, rad; (elements, 2) resultant F_e of the forces outboard of each
@@ -131,16 +133,13 @@ class LargeSolver(Solver):
         return 0.5 * self.mesh.le * (1 + stretch) * shear, axial
 
     def residual_loads(self, x: np.ndarray, load_factor: float) -> np.ndarray:
-        """−∂(load potential)/∂x at x: the generalised external forces of the dead loads on the current shape."""
-        mesh = self.mesh
+        """−∂(load potential)/∂x at x: the generalised external forces of the dead loads on the current shape,
+        Aᵀ·[on θ; axial·l] (`Mesh.kinematics_operator`)."""
         half, axial = self.loads(self.kinematics(x), load_factor)
-        share = axial / mesh.n
-        out = np.zeros((mesh.elements + 1, mesh.m))  # rows: the nodes
-        out[1:, 0] -= half
-        out[:-1, 0] -= half
-        out[1:, 1:] += share[:, None]
-        out[:-1, 1:] -= share[:, None]
-        return mesh.condense(out) + load_factor * self.moment
+        on_theta = np.zeros(self.mesh.elements + 1)  # −half at both nodes of each element
+        on_theta[1:] -= half
+        on_theta[:-1] -= half
+        return self.kinematics_op_t @ np.concatenate([on_theta, axial * self.mesh.le]) + load_factor * self.moment
 
     def loads_along(self, kin, dkin, load_factor: float) -> float:
         """residual_loads(x)·dx without the tip moment's constant share, from kin = kinematics(x) and
