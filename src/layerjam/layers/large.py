@@ -94,6 +94,7 @@ class LargeSolver(Solver):
         self.gp = np.zeros(self.slip_op.shape[0])
         self.force_norm = norm(self.residual_loads(self.u, 1.0)) or 1.0
         self.factor = None
+        self.elastic: tuple | None = None  # (x, load factor, K·x − f(x)) of `residual`
         self.factorisations = self.iterations = self.cuts = 0
         self.load_factor = 0.0
 
@@ -166,7 +167,11 @@ class LargeSolver(Solver):
 
     # ---- equilibrium ----------------------------------------------------------------------------------
     def residual(self, x: np.ndarray, tau: np.ndarray, load_factor: float) -> np.ndarray:
-        return self.bulk @ x + self.slip_op_t @ (self.weight * tau) - self.residual_loads(x, load_factor)
+        """K·x + Bᵀ·c·τ − f(x); K·x − f(x) is kept for the last (x, load factor), so that a new friction limit at
+        the same iterate (the curvature law) costs the interfaces' share only (x is never changed in place)."""
+        if self.elastic is None or self.elastic[0] is not x or self.elastic[1] != load_factor:
+            self.elastic = (x, load_factor, self.bulk @ x - self.residual_loads(x, load_factor))
+        return self.elastic[2] + self.slip_op_t @ (self.weight * tau)
 
     def solve_tangent(self, x: np.ndarray, state: np.ndarray, rhs: np.ndarray, fresh: bool) -> np.ndarray:
         """Solve K_t·dx = rhs (`banded.Factor`): the factors are kept while at most LOW_RANK points differ from
