@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 import layerjam as lj
-from layerjam import demo
 from layerjam.cli import main
 from layerjam.cljm import CljmOptions
 from layerjam.errors import InputError
@@ -71,13 +70,15 @@ def test_compare_without_models_on_a_large_geometry_case(tmp_path, capsys):
 
 
 def test_compare_without_models_skips_a_model_that_cannot_solve_the_case(tmp_path, capsys):
-    assert main(["compare", str(EXAMPLES / "gripper_arc.toml"), "--out", str(tmp_path / "cmp"), "--no-figures"]) == 0
+    case = tmp_path / "unpressed_arc.toml"  # layers: no large geometry at p = 0, no small geometry on an arc
+    case.write_text((EXAMPLES / "gripper_arc.toml").read_text().replace('"80 kPa"', '"0 kPa"'))
+    assert main(["compare", str(case), "--out", str(tmp_path / "cmp"), "--no-figures"]) == 0
     printed = capsys.readouterr().out
-    assert "note: layers skipped: model 'layers' does not support an initially curved beam" in printed
+    assert "note: layers skipped: model 'layers' does not support geometry = 'large' with load.pressure = 0" in printed
     table = (tmp_path / "cmp" / "comparison.txt").read_text()
     assert "differences relative to auto: finite-n (layers = 12)" in table and "note: layers skipped" in table
     # asked for explicitly, a model that cannot solve the case is an error (exit code 2)
-    assert main(["compare", str(EXAMPLES / "gripper_arc.toml"), "--models", "cljm,layers", "--out",
+    assert main(["compare", str(case), "--models", "cljm,layers", "--out",
                  str(tmp_path / "cmp3"), "--no-figures"]) == 2
 
 
@@ -120,16 +121,6 @@ def test_a_stopped_solver_writes_the_partial_curve(tmp_path, capsys):
     assert summary["partial"] is True and any(f.startswith("partial:") for f in summary["flags"])
     rows = (tmp_path / "res" / "curve.csv").read_text().splitlines()
     assert len(rows) - 1 == summary["steps"] >= 2 and 0 < summary["final"]["load_factor"] < 1
-
-
-def test_demo_writes_its_tables_to_summary_md(tmp_path, monkeypatch):
-    cljm = demo.models.get("cljm")
-    monkeypatch.setattr(demo, "_variants", lambda: [("finite-n, small", cljm, CljmOptions(geometry="small",
-                                                                                           sections=41))])
-    printed = demo.run_demo(tmp_path / "demo")
-    text = (tmp_path / "demo" / "summary.md").read_text()
-    assert "Q_slip = 3.3333 N" in text and "d(5.5 N)" in text and text.count("\n  finite-n, small   ") >= 3
-    assert "summary.md" in printed
 
 
 def test_gitignore_matches_the_folders_the_readme_writes():

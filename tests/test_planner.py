@@ -104,24 +104,25 @@ def test_every_regime_is_covered_by_evidence():
 
 
 def test_auto_falls_back_to_the_most_trusted_model_and_marks_it():
-    """Where no auto candidate is trusted over the whole path (a curved gripper finger bent past slip: no model
-    here has a check of curved stacks through slip), auto takes the one trusted in most regimes, says why, and the
-    answer is not trusted."""
+    """Where no auto candidate is trusted over the whole path (a curved gripper finger bent past slip with the
+    paper's vacuum law: no model here is trusted past slip with it in large geometry), auto takes the one trusted in
+    most regimes, says why, and the answer is not trusted."""
     from pathlib import Path
 
     from layerjam.config import load_case
 
     problem = load_case(Path(__file__).parents[1] / "examples" / "gripper_arc.toml").problem
-    chosen = plan(problem)
+    vacuum = {"contact_pressure": "vacuum"}
+    chosen = plan(problem, options=vacuum)
     assert not chosen.covers_path
     assert "no model is trusted over the whole path here" in chosen.reason
     for name in (n for n in models.names() if models.declared(n).auto):
         try:
-            other = plan(problem, name)
+            other = plan(problem, name, vacuum)
         except lj.errors.LayerjamError:
             continue
         assert not other.covers_path and len(other.trusted_regimes) <= len(chosen.trusted_regimes), name
-    result = lj.solve(problem)
+    result = lj.solve(problem, options=vacuum)
     assert result.regime != "full jamming" and result.trusted is False, result.regime
 
 
@@ -289,3 +290,38 @@ def test_a_geometry_is_advised_only_where_a_model_has_it():
     for n in models.names():
         assert models.declared(n).refusal(features(bent.problem), "large") is not None
     assert np.isfinite(bent.deflection[-1])
+
+
+def _same_plan(a, b) -> bool:
+    first = a.first_slip_factor == b.first_slip_factor or (math.isnan(a.first_slip_factor)
+                                                           and math.isnan(b.first_slip_factor))
+    return first and (a.problem, a.model, a.options, a.label, a.reason, a.trusted_regimes, a.requested) == (
+        b.problem, b.model, b.options, b.label, b.reason, b.trusted_regimes, b.requested)
+
+
+@pytest.mark.parametrize("model, options", [("auto", None), ("auto", {"geometry": "small"}), ("cljm", {}),
+                                            ("layers", {"steps": 20}), ("cljm:continuum", {"geometry": "auto"})])
+def test_a_memo_gives_the_plans_of_the_planner(model, options):
+    """A sweep's chunk plans its designs with one memo (what a plan resolves from the Features is resolved once):
+    every plan equals the planner's own, where the Features change from design to design too (p = 0, μ = 0, a
+    point force, a cycle, a curved beam, several supports)."""
+    base = _problem(lj.Cantilever(), lj.Loads(tip_force=(0, -2.0)))
+    designs = [base, dataclasses.replace(base, pressure=0.03), dataclasses.replace(base, pressure=0.0),
+               dataclasses.replace(base, beam=dataclasses.replace(STACK, friction=0.0)),
+               dataclasses.replace(base, beam=dataclasses.replace(STACK, layers=12, height=6)),
+               dataclasses.replace(base, loads=lj.Loads(tip_force=(0, -200.0))),
+               dataclasses.replace(base, loads=lj.Loads(points=(lj.PointLoad(60, (0, -2.0)),))),
+               dataclasses.replace(base, path=(0.0, 1.0, -1.0)),
+               dataclasses.replace(base, beam=dataclasses.replace(STACK, arc_radius=300.0)),
+               *CASES.values(), base]
+    memo = {}
+    for problem in designs:
+        try:
+            alone = plan(problem, model, options)
+        except lj.LayerjamError as exc:
+            with pytest.raises(type(exc), match=None) as caught:
+                plan(problem, model, options, memo)
+            assert str(caught.value) == str(exc)
+            continue
+        assert _same_plan(plan(problem, model, options, memo), alone), problem
+    assert 1 < len(memo) < len(designs)  # designs shared resolutions, and different Features got their own

@@ -42,6 +42,7 @@ from .solver import (
 from .supports import on_rollers
 
 CAP_TOLERANCE = 1e-6  # fixed point of the curvature friction limit, relative to μp
+SECANT_MEMORY = 5  # directions mixed by `Secant`
 SLOW = 0.1  # refactorise the tangent after an iteration that reduced the residual by less than this factor
 
 
@@ -59,14 +60,22 @@ def check_supported(problem: Problem) -> None:
     elif not support.large_geometry:
         raise UnsupportedFeatureError(NAME, f"geometry = 'large' with support.type = '{support.type}'",
                                       "use geometry = 'small'")
-    if not problem.beam.is_straight:
-        raise UnsupportedFeatureError(NAME, "an initially curved beam (beam.arc_radius or beam.initial_angle)",
-                                      "give a straight beam")
+    if not problem.beam.is_straight and not support.cantilevered:  # curved cantilevers: layers/curved.py
+        raise UnsupportedFeatureError(NAME, "an initially curved beam (beam.arc_radius or beam.initial_angle) on "
+                                      f"support.type = '{support.type}'", "give a straight beam or a cantilever")
 
 
 class LargeSolver(Solver):
     """State of one incremental solve in large geometry; reuses the small model's return mapping
     (`interface`), factorisation and predictor."""
+
+    #: refactorise after an iteration that converged slowly (`SLOW`) with an unchanged stick set and friction
+    #: limit: the lagging geometric stiffness of the loads on θ is then the likely cause
+    REFRESH = True
+    #: mix the Newton directions of iterations with the same tangent (`Secant`): no gain on the cantilever, whose
+    #: tangent is nearly consistent (measured, paper FEA case n = 25: vacuum law 311 iterations either way,
+    #: curvature law 579 without, 589 with)
+    MIXING = False
 
     def __init__(self, problem: Problem, options: LayersOptions, law: ContactLaw, progress=None):
         self.problem, self.options, self.law, self.progress = problem, options, law, progress
@@ -76,6 +85,8 @@ class LargeSolver(Solver):
         self.bulk_band, self.bulk = mesh.bulk_matrix()
         self.slip_op, self.weight, self.band_map = mesh.interface_operator()
         self.slip_op_t = self.slip_op.T.tocsr()
+        self.kinematics_op = mesh.kinematics_operator()
+        self.kinematics_op_t = self.kinematics_op.T.tocsr()
         self.outboard = mesh.outboard_forces(problem) if problem.support.cantilevered else None  # (ne, 2), λ = 1
         self.moment = mesh.moment_vector(problem)
         self.cap = np.full(self.slip_op.shape[0], law.friction_limit())
@@ -83,6 +94,7 @@ class LargeSolver(Solver):
         self.gp = np.zeros(self.slip_op.shape[0])
         self.force_norm = norm(self.residual_loads(self.u, 1.0)) or 1.0
         self.factor = None
+        self.elastic: tuple | None = None  # (x, load factor, K·x − f(x)) of `residual`
         self.factorisations = self.iterations = self.cuts = 0
         self.load_factor = 0.0
 
@@ -95,66 +107,84 @@ class LargeSolver(Solver):
         return Mesh.cantilever(problem, elements)
 
     # ---- geometry of the loads -----------------------------------------------------------------------
-    def frame(self, x: np.ndarray, load_factor: float) -> tuple[float, np.ndarray]:
+    def kinematics(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(θ of x at the nodes, rad; the centre line's stretch ē per element): linear in x, so that along a
+        line x₀ + α·dx they are kin(x₀) + α·kin(dx)."""
+        both = self.kinematics_op @ x
+        return both[:self.mesh.elements + 1], both[self.mesh.elements + 1:]
+
+    def frame(self, kin, load_factor: float) -> tuple[float, np.ndarray]:
         """(rigid rotation φ added to θ of x, rad; (elements, 2) resultant F_e of the forces outboard of each
-        element, N): the clamp's frame and the dead loads at `load_factor`."""
+        element, N) at the kinematics `kin` of x: the clamp's frame and the dead loads at `load_factor`."""
         return 0.0, load_factor * self.outboard
 
-    def _element_terms(self, x: np.ndarray, load_factor: float):
-        mesh = self.mesh
-        theta, u = mesh.nodal(x)
-        phi, g = self.frame(x, load_factor)
+    def _element_terms(self, kin, load_factor: float):
+        theta, stretch = kin
+        phi, g = self.frame(kin, load_factor)
         mid = 0.5 * (theta[1:] + theta[:-1]) + phi
-        stretch = (u[:, 1:] - u[:, :-1]).mean(axis=0) / mesh.le
         c, sn = np.cos(mid), np.sin(mid)
         axial = g[:, 0] * c + g[:, 1] * sn  # F_out·t (Eq. 2)
         shear = g[:, 0] * sn - g[:, 1] * c  # −F_out·n (Eq. 2)
         return mid, stretch, axial, shear
 
+    def loads(self, kin, load_factor: float) -> tuple[np.ndarray, np.ndarray]:
+        """The dead loads' generalised forces at the kinematics `kin`, per element: (−half on θ at both nodes,
+        N·mm; axial/n on every sheet, + at the end node, − at the start, N)."""
+        _, stretch, axial, shear = self._element_terms(kin, load_factor)
+        return 0.5 * self.mesh.le * (1 + stretch) * shear, axial
+
     def residual_loads(self, x: np.ndarray, load_factor: float) -> np.ndarray:
-        """−∂(load potential)/∂x at x: the generalised external forces of the dead loads on the current shape."""
-        mesh = self.mesh
-        _, stretch, axial, shear = self._element_terms(x, load_factor)
-        half = 0.5 * mesh.le * (1 + stretch) * shear  # on θ at both nodes of the element
-        share = axial / mesh.n  # on every sheet: +share at the element's end node, −share at its start
-        out = np.zeros((mesh.elements + 1, mesh.m))  # rows: the nodes
-        out[1:, 0] -= half
-        out[:-1, 0] -= half
-        out[1:, 1:] += share[:, None]
-        out[:-1, 1:] -= share[:, None]
-        return mesh.condense(out) + load_factor * self.moment
+        """−∂(load potential)/∂x at x: the generalised external forces of the dead loads on the current shape,
+        Aᵀ·[on θ; axial·l] (`Mesh.kinematics_operator`)."""
+        half, axial = self.loads(self.kinematics(x), load_factor)
+        on_theta = np.zeros(self.mesh.elements + 1)  # −half at both nodes of each element
+        on_theta[1:] -= half
+        on_theta[:-1] -= half
+        return self.kinematics_op_t @ np.concatenate([on_theta, axial * self.mesh.le]) + load_factor * self.moment
+
+    def loads_along(self, kin, dkin, load_factor: float) -> float:
+        """residual_loads(x)·dx without the tip moment's constant share, from kin = kinematics(x) and
+        dkin = kinematics(dx): per element, not per dof (Σ_i Δdu_i = n·l·dē)."""
+        half, axial = self.loads(kin, load_factor)
+        dtheta, dstretch = dkin
+        return dot(axial, self.mesh.le * dstretch) - dot(half, dtheta[1:] + dtheta[:-1])
 
     def load_potential(self, x: np.ndarray) -> float:
         """Work conjugate of the loads at load factor 1: Σ F_e·(Δr_e − Δr_e,0) + f_M·x, N·mm."""
-        mid, stretch, _, _ = self._element_terms(x, 1.0)
+        mid, stretch, _, _ = self._element_terms(self.kinematics(x), 1.0)
         le = self.mesh.le
         chord = np.stack([(1 + stretch) * np.cos(mid) - 1, (1 + stretch) * np.sin(mid)], axis=1) * le[:, None]
         return float(np.sum(self.outboard * chord)) + dot(self.moment, x)
 
     def positions(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(θ, x, y) of the centre line at the nodes, clamp at the origin."""
-        mid, stretch, _, _ = self._element_terms(x, 0.0)
+        kin = self.kinematics(x)
+        mid, stretch, _, _ = self._element_terms(kin, 0.0)
         le = self.mesh.le
         px = np.concatenate([[0.0], np.cumsum(le * (1 + stretch) * np.cos(mid))])
         py = np.concatenate([[0.0], np.cumsum(le * (1 + stretch) * np.sin(mid))])
-        return self.mesh.nodal(x)[0], px, py
+        return kin[0], px, py
 
     # ---- equilibrium ----------------------------------------------------------------------------------
     def residual(self, x: np.ndarray, tau: np.ndarray, load_factor: float) -> np.ndarray:
-        return self.bulk @ x + self.slip_op_t @ (self.weight * tau) - self.residual_loads(x, load_factor)
+        """K·x + Bᵀ·c·τ − f(x); K·x − f(x) is kept for the last (x, load factor), so that a new friction limit at
+        the same iterate (the curvature law) costs the interfaces' share only (x is never changed in place)."""
+        if self.elastic is None or self.elastic[0] is not x or self.elastic[1] != load_factor:
+            self.elastic = (x, load_factor, self.bulk @ x - self.residual_loads(x, load_factor))
+        return self.elastic[2] + self.slip_op_t @ (self.weight * tau)
 
     def solve_tangent(self, x: np.ndarray, state: np.ndarray, rhs: np.ndarray, fresh: bool) -> np.ndarray:
         """Solve K_t·dx = rhs (`banded.Factor`): the factors are kept while at most LOW_RANK points differ from
         the factorised stick set (Woodbury updates), so that a slip front moving a node per iteration costs a
         few back substitutions, not a factorisation. The geometric part of the tangent (the loads on θ) lags
-        until the next factorisation, or is refreshed when `fresh` (the last iteration converged slowly with an
-        unchanged stick set)."""
+        until the next factorisation, or is refreshed when `fresh` (`REFRESH`: the last iteration converged
+        slowly with an unchanged stick set and friction limit)."""
         mesh = self.mesh
         stick = state == 0
         if fresh or self.factor is None or self.factor.stale(stick, LOW_RANK, NEW_COLUMNS):
             tangent = self.kt * np.where(stick, 1.0, self.slip_tangent)
             band = self.bulk_band + (self.band_map @ tangent).reshape(self.bulk_band.shape)
-            _, stretch, axial, _ = self._element_terms(x, self.load_factor)
+            _, stretch, axial, _ = self._element_terms(self.kinematics(x), self.load_factor)
             mesh.add_theta_pairs(band, 0.25 * mesh.le * (1 + stretch) * axial)  # ∂²(−λF·Δr)/∂θ̄² · (½)²
             self.factor = self.factorise(band, stick)
         return self.factor.solve(stick, rhs, self.slip_op, self.kt * (1.0 - self.slip_tangent) * self.weight)
@@ -171,7 +201,7 @@ class LargeSolver(Solver):
         cap = self.cap
         current = self.state(self.u.copy() if start is None else start, load_factor)
         limit = self.options.tolerance * self.force_norm
-        last, ahead = None, None
+        last, ahead, secant = None, None, Secant() if self.MIXING else None
         for iteration in range(self.options.max_iterations):
             moved = self.law.curved and self.update_limit(current[0])
             if moved:
@@ -179,11 +209,15 @@ class LargeSolver(Solver):
             size = norm(current[-1])
             if not moved and size <= limit:
                 return current
-            fresh = last is not None and size > SLOW * last[0] and np.array_equal(current[4], last[1])
+            fresh = self.REFRESH and not moved and last is not None and size > SLOW * last[0] \
+                and np.array_equal(current[4], last[1])
             last = (size, current[4])
             self.iterations += 1
             assumed = current[4] if ahead is None else np.where(ahead, 1, current[4]).astype(np.int8)
             dx = -self.solve_tangent(current[0], assumed, current[-1], fresh)
+            if secant is not None:
+                mixed = secant.direction(current[0], dx, (self.factorisations, assumed.tobytes()))
+                dx = mixed if dot(current[-1], mixed) < 0 else dx
             current = self.line_search(current, dx, load_factor)
             ahead = slip_ahead(assumed, current[4], self.kt * (current[3] - self.gp), current[1], self.cap,
                                self.weight, self.mesh.n - 1) if iteration < AHEAD_ITERATIONS else None
@@ -193,7 +227,9 @@ class LargeSolver(Solver):
     def line_search(self, start, dx: np.ndarray, load_factor: float):
         """State at x + α·dx where the slope R·dx has dropped to LINE_SEARCH_SLOPE of its start (Illinois
         regula falsi; α = 1 if it has there). Along the line R(α)·dx = x₀·K·dx + α·dx·K·dx + c·τ(α)·(B·dx) −
-        f(x₀ + α·dx)·dx, so a trial length costs a return mapping and the loads, no matrix product."""
+        L(α), L(α) = f(x₀ + α·dx)·dx the loads' share: smooth (its kinks are in the return mapping's term), it is
+        taken as the quadratic through α = 0, ½ (`loads_along`) and 1 (from R(1)·dx), so that a trial length costs
+        a return mapping only. The trial lengths only choose α: the residual at x + α·dx is exact."""
         slope0 = dot(start[-1], dx)
         full = self.state(start[0] + dx, load_factor)
         if slope0 >= 0:
@@ -204,13 +240,20 @@ class LargeSolver(Solver):
         x0, tau0, g0 = start[0], start[1], start[3]
         dg = self.slip_op @ dx
         weighted = self.weight * dg
-        fixed = slope0 - dot(tau0, weighted) + dot(self.residual_loads(x0, load_factor), dx)  # x₀·K·dx
+        kin0, dkin = self.kinematics(x0), self.kinematics(dx)
+        l0 = self.loads_along(kin0, dkin, load_factor)
+        fixed = slope0 - dot(tau0, weighted) + l0  # x₀·K·dx − λ·f_M·dx
         curvature = dot(dx, self.bulk @ dx)
 
+        def friction(alpha: float) -> float:
+            return dot(np.clip(self.kt * (g0 + alpha * dg - self.gp), -self.cap, self.cap), weighted)
+
+        l1 = fixed + curvature + friction(1.0) - fb
+        lh = self.loads_along((kin0[0] + 0.5 * dkin[0], kin0[1] + 0.5 * dkin[1]), dkin, load_factor)
+        linear, square = 4 * lh - 3 * l0 - l1, 2 * (l0 + l1) - 4 * lh
+
         def slope(alpha: float) -> float:
-            trial = self.kt * (g0 + alpha * dg - self.gp)
-            return fixed + alpha * curvature + dot(np.clip(trial, -self.cap, self.cap), weighted) \
-                - dot(self.residual_loads(x0 + alpha * dx, load_factor), dx)
+            return fixed + alpha * curvature + friction(alpha) - (l0 + alpha * (linear + alpha * square))
 
         return self.state(x0 + illinois(slope, slope0, fb) * dx, load_factor)
 
@@ -257,6 +300,32 @@ class LargeSolver(Solver):
             return False  # keep the limit x was solved with
         self.cap = new
         return True
+
+
+class Secant:
+    """Anderson mixing of a step's Newton directions while the factors and the assumed stick set stay: the
+    iteration x → x + dx then converges linearly (the tangent leaves out the reactions' change on rollers and the
+    curvature law's limit is explicit), and the mixing of the last `SECANT_MEMORY` directions removes the slow
+    modes, d = dx − (ΔX + ΔF)·γ with γ minimising |dx − ΔF·γ| (ΔX, ΔF differences of the iterates and of their
+    directions). It shapes the direction only: the residual decides convergence."""
+
+    def __init__(self):
+        self.xs: list[np.ndarray] = []
+        self.ds: list[np.ndarray] = []
+        self.key = None
+
+    def direction(self, x: np.ndarray, dx: np.ndarray, key) -> np.ndarray:
+        """The mixed direction at iterate x with Newton direction dx; `key` names the tangent (a new one
+        forgets the memory)."""
+        if key != self.key:
+            self.xs, self.ds, self.key = [], [], key
+        self.xs = [*self.xs[-SECANT_MEMORY:], x]
+        self.ds = [*self.ds[-SECANT_MEMORY:], dx]
+        if len(self.xs) < 2:
+            return dx
+        steps, changes = np.diff(np.array(self.xs), axis=0).T, np.diff(np.array(self.ds), axis=0).T
+        gamma = np.linalg.lstsq(changes, dx, rcond=None)[0]
+        return dx - (steps + changes) @ gamma
 
 
 def _to_nodes(values: np.ndarray) -> np.ndarray:
