@@ -38,6 +38,11 @@ NAME = "layers"
 LINE_SEARCH_SLOPE = 0.01  # accept a step length once the slope of the potential has dropped to this fraction
 LINE_SEARCH_EVALUATIONS = 30
 ROUNDOFF_MARGIN = 1e3  # an exactly solved linear system may sit this far above `tolerance` by round-off
+#: largest Newton correction, relative to u, after which a step may count as exactly solved (`Solver.step`): the
+#: direct solve of a correction du errs by about κ·ε·|du| in a smooth mode that the residual's norm does not see
+#: but its sums do (three-point, 5 free sheets, 400 elements: a correction of |u| left the statics check at
+#: 1.7e-6; one more iteration, refinement on the same factor, at 1e-7), so a larger correction is refined once
+REFINED_CORRECTION = 1e-2
 #: multiple of ε·C·(|w_a| + |w_b|), the round-off of an element's chord force, allowed to an exactly solved step
 CHORD_ROUNDOFF = 16.0
 #: tangent stiffness of a slipping point, relative to k_t, where sheets can float (two supports holding only w, an
@@ -281,8 +286,9 @@ class Solver:
         followed by a line search on its slope R(u + α·du)·du (Illinois regula falsi), which keeps the
         iteration from cycling between stick sets. The step has converged when the residual is below
         `tolerance` (relative to the load vector), or when a full Newton step left every interface point in
-        the state its tangent assumed (the piecewise linear equations are then solved exactly) and the residual
-        is within its round-off (`roundoff`). With the curvature contact law the friction capacity is
+        the state its tangent assumed (the piecewise linear equations are then solved exactly), was no larger
+        than `REFINED_CORRECTION` of u (else refined once more) and the residual is within its round-off
+        (`roundoff`). With the curvature contact law the friction capacity is
         re-evaluated from every iterate (`Contact.update`, explicit in the return mapping) and the step has
         converged only once it has stopped moving."""
         self.load_factor = load_factor
@@ -307,6 +313,7 @@ class Solver:
             du = -self.solve_tangent(assumed, current[-1])
             following, full = self.line_search(current, du, load_factor)
             exact = full and ahead is None and np.array_equal(following[4], current[4]) \
+                and norm(du) <= REFINED_CORRECTION * norm(following[0]) \
                 and self.within_roundoff(following[0], following[-1], limit)
             ahead = slip_ahead(assumed, following[4], self.kt * (following[3] - self.gp), following[1], self.cap,
                                self.weight, self.mesh.n - 1) if iteration < AHEAD_ITERATIONS else None
