@@ -253,19 +253,18 @@ def first_hit_loops(tau, cap, rate, kt, direction, tolerance):
     return unloading, first
 
 
-def fields_loops(out, lf, u, dofs, tau_xy, slipping, le, ea, k_v, k_d, chord, qx, qy, y, y_int, weight, bulk, force,
-                 kt, geometry, rigid, point_x, states):
+def fields_loops(out, lf, u, dofs, tau_xy, slipping, le, ea, k_v, k_d, qx, qy, y, y_int, weight, force, kt, geometry,
+                 rigid, point_x, states):
     """`output.History.chunk` for every step at once, into the arrays `out` (`FIELDS`, of `field_shapes`; numpy
     allocates them: it asks the kernel for huge pages): `dofs` (n + 2, nodes) condensed dofs of w, θ, u_i (−1 held);
-    `k_v`, `k_d` the bending forces' factors (`History`) and `chord` C of each element; `geometry` = (b, δ,
-    sheet inertia b·δ³/12); `bulk` = (indptr, indices, data) of the sheets' own stiffness; `rigid` = (node or −1,
+    `k_v`, `k_d` the bending forces' factors (`History`), `ea` E·b·δ/l_e; `geometry` = (b, δ,
+    sheet inertia b·δ³/12); `rigid` = (node or −1,
     sheets held there); `states` = (full jamming, half slipping, full slipping). Returns the largest rigid-mode
     reaction (N)."""
     steps, ndof = u.shape
     n, nodes = dofs.shape[0] - 2, dofs.shape[1]
     ne, ni = nodes - 1, n - 1
     b, delta, inertia = geometry
-    indptr, indices, data = bulk
     u_mean, theta, w, tau, slip, slips, layer_n, m_layer, q_layer, sigma, y_s, state, normal, shear, moment, \
         energy, work = out
     sheets = np.empty((n, nodes))
@@ -300,18 +299,21 @@ def fields_loops(out, lf, u, dofs, tau_xy, slipping, le, ea, k_v, k_d, chord, qx
                     y_s[s, j] = max(y_s[s, j], abs(y_int[k]))
         for j in range(nodes):
             state[s, j] = states[0] if count[j] == 0 else states[2] if count[j] == ni else states[1]
+        stored, loads = 0.0, 0.0  # 2 × the bulk energy, element by element (`History.chunk`)
         for i in range(n):  # element forces (`section_forces`)
             for e in range(ne):
-                axial = ea[e] * (sheets[i, e + 1] - sheets[i, e])
+                stretch = sheets[i, e + 1] - sheets[i, e]
+                axial = ea[e] * stretch
+                stored += axial * stretch
                 r_a[i, e] = -axial - lam * qx[e, 0]
                 r_b[i, e] = axial - lam * qx[e, 1]
-        stored, loads = 0.0, 0.0
         for e in range(ne):
             half = 0.5 * le[e]
             amplitude = (w[s, e] - w[s, e + 1]) + half * (theta[s, e] + theta[s, e + 1])  # v·w_e
-            stored += chord[e] * amplitude * amplitude
+            turn = theta[s, e] - theta[s, e + 1]
+            stored += k_v[e] * amplitude * amplitude + k_d[e] * turn * turn
             bend = k_v[e] * amplitude
-            rotation = k_d[e] * (theta[s, e] - theta[s, e + 1])
+            rotation = k_d[e] * turn
             r_w[e, 0] = bend - lam * qy[e, 0]
             r_w[e, 1] = bend * half + rotation - lam * qy[e, 1]
             r_w[e, 2] = -bend - lam * qy[e, 2]
@@ -357,10 +359,6 @@ def fields_loops(out, lf, u, dofs, tau_xy, slipping, le, ea, k_v, k_d, chord, qx
                 sigma[s, i, 0, j] = mean + total[j]
                 sigma[s, i, 1, j] = mean - total[j]
         for r in range(ndof):
-            row = 0.0
-            for k in range(indptr[r], indptr[r + 1]):
-                row += data[k] * u[s, indices[k]]
-            stored += u[s, r] * row
             loads += u[s, r] * force[r]
         interface = 0.0
         for p in range(tau_xy.shape[1]):

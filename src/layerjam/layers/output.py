@@ -116,16 +116,15 @@ class History:
     def compiled_fields(self, compiled, lf) -> dict[str, np.ndarray]:
         """The fields of every step by the compiled kernel (`kernels.fields_loops`, the same as `chunk`)."""
         run, mesh = self.run, self.mesh
-        bulk = run.bulk_own
         dofs = mesh.index[np.concatenate([self.w_dof[None, :], self.t_dof[None, :], self.u_dof])]
         rigid = (-1, 0) if self.rigid_node is None else (self.rigid_node, mesh.n if self.rigid_sheets.stop is None
                                                          else self.rigid_sheets.stop)
         values = tuple(np.empty(shape, dtype) for shape, dtype in kernels.field_shapes(lf.size, mesh.n, mesh.s.size))
         reaction = compiled.fields(
             values, lf, self.recorded("u"), dofs, self.recorded("tau"), self.recorded("slipping"), mesh.le,
-            self.axial_stiffness, self.k_v, self.k_d, run.chord_stiffness, self.qx_e, self.qy_h, mesh.layer_y,
-            mesh.interface_y, run.weight, (bulk.indptr, bulk.indices, bulk.data), run.force, run.kt,
-            (mesh.b, mesh.delta, mesh.layer_inertia), rigid, self.point_x, (FULL_JAMMING, HALF_SLIPPING, FULL_SLIPPING))
+            self.axial_stiffness, self.k_v, self.k_d, self.qx_e, self.qy_h, mesh.layer_y, mesh.interface_y,
+            run.weight, run.force, run.kt, (mesh.b, mesh.delta, mesh.layer_inertia), rigid, self.point_x,
+            (FULL_JAMMING, HALF_SLIPPING, FULL_SLIPPING))
         out = dict(zip(kernels.FIELDS, values, strict=True))
         if self.rigid_node is not None:
             self.rigid_reaction = max(self.rigid_reaction, reaction)
@@ -168,9 +167,12 @@ class History:
         y_s = np.where(slipping, np.abs(mesh.interface_y)[None, :, None], 0.0).max(axis=1)
         count = slipping.sum(axis=1)
         state = np.where(count == 0, FULL_JAMMING, np.where(count == n - 1, FULL_SLIPPING, HALF_SLIPPING))
+        # the bulk energy ½·uᵀ·K_bulk·u element by element: ½·(Σ_i EA/l·Δu_i² + k_v·(v·w_e)² + k_d·Δθ²), the
+        # Hermite bending matrix being (12EI/l³)·v·vᵀ + (EI/l)·d·dᵀ (`History.__init__`); no sparse product
         amplitude = (w[:, :-1] - w[:, 1:]) + 0.5 * mesh.le * (theta[:, :-1] + theta[:, 1:])  # v·w_e
-        stored = 0.5 * (np.einsum("si,si->s", u, (run.bulk_own @ u.T).T) + amplitude**2 @ run.chord_stiffness) \
-            + (tau_xy**2 @ run.weight) / (2 * run.kt)
+        bulk = np.einsum("sie,e->s", np.diff(layer_u, axis=2) ** 2, self.axial_stiffness) \
+            + amplitude**2 @ self.k_v + np.diff(theta, axis=1) ** 2 @ self.k_d
+        stored = 0.5 * bulk + (tau_xy**2 @ run.weight) / (2 * run.kt)
         self._checks(lf, normal, shear, moment)
         return {"u": layer_u.mean(axis=1), "theta": theta, "w": w, "tau": tau,
                 "slip": layer_u[:, 1:] - layer_u[:, :-1] + mesh.delta * theta[:, None, :], "slipping": slipping,
