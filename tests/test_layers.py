@@ -209,3 +209,28 @@ def test_banded_factor_solves_stick_changes_exactly_and_indefinite_matrices():
     matrix = dense(run.kt * stick) - np.diag(np.full(run.mesh.ndof, 0.5 * np.median(band_of(run.kt * stick)[
         run.mesh.kd])))
     assert np.allclose(indefinite.base(rhs), np.linalg.solve(matrix, rhs), rtol=1e-8, atol=0)
+
+
+@pytest.mark.parametrize("problem", [
+    stack(layers=6, path=(0.0, 1.0, 0.2, -1.0, 0.0)),  # slip, reversals, unloading
+    lj.load_case("examples/three_point.toml").problem,
+])
+def test_quiet_stretches_give_the_step_by_step_answer(problem, monkeypatch):
+    """`follow` takes the steps of a quiet stretch at once (`events.stretch`, affine in λ): the same u, τ, slip
+    flags and friction work as solving them one by one."""
+    from layerjam.layers import events, solver
+
+    taken = []
+    monkeypatch.setattr(solver, "stretch", lambda *a: taken.append(events.stretch(*a)) or taken[-1])
+    options = dict(geometry="small", elements=60, steps=40)
+    fast = solve(problem, **options)
+    assert sum(len(t[0]) for t in taken if t is not None) > 20  # many steps are taken in stretches
+    monkeypatch.setattr(solver.Solver, "walks", property(lambda self: False))
+    plain = solve(problem, **options)
+    assert np.array_equal(fast.load_factor, plain.load_factor)
+    scale = np.max(np.abs(plain.deflection))
+    assert np.max(np.abs(fast.deflection - plain.deflection)) <= 1e-9 * scale
+    for key in ("tau", "slip", "layer_N", "elastic_energy"):
+        assert np.max(np.abs(fast.extras[key] - plain.extras[key])) <= 1e-7 * np.max(np.abs(plain.extras[key])), key
+    assert np.array_equal(fast.extras["slipping"], plain.extras["slipping"])
+    assert np.max(np.abs(fast.dissipated - plain.dissipated)) <= 1e-9 * max(plain.dissipated[-1], 1e-300)

@@ -28,6 +28,8 @@ WINDOW = 1e-2
 AT_CAP = 1e-9
 #: most re-solves of the rate problem at one event (a slipping point that would unload sticks, and back)
 RATE_PASSES = 4
+#: fewest load steps that `stretch` takes as one segment (a single step is as cheap by `quiet`)
+STRETCH_STEPS = 2
 
 
 def walk(run, previous, start: float, target: float) -> np.ndarray | None:
@@ -124,6 +126,57 @@ def quiet(run, tau: np.ndarray, cap: np.ndarray, direction: float, remaining: fl
     u = run.u + direction * remaining * v
     run.walked = (u, state)
     return u
+
+
+def stretch(run, targets: list[float], start: float):
+    """The quiet stretch ahead of the converged state of `run` at `start`: the leading `targets` (at least
+    STRETCH_STEPS, one sense of loading) up to which no interface point changes state under the rate that `rates`
+    has at hand, refined, with constant capacities (the vacuum law without surface transfer), as (their load
+    factors, an iterator of the converged (u, τ, g_p, friction work) of each); None where there is none.
+
+    Along such a stretch u, τ and g_p are affine in λ (u = u₀ + (λ − λ₀)·v; a stuck point's τ and a slipping
+    point's g_p move with g), so its steps are the points of one segment: only its end is solved, by the return
+    mapping from the start's g_p, which equals the steps' one by one, and it is accepted as `Solver.step` accepts
+    an exact walk (the same stick set, the residual within round-off). Between the ends the residual, affine in λ
+    too, is no larger than at one of them, and the friction work of each step is its share of the stretch's."""
+    if run.transfers or len(targets) < STRETCH_STEPS:
+        return None
+    direction = 1.0 if targets[0] > start else -1.0
+    loads = np.asarray(targets)
+    sense = np.diff(np.concatenate([[start], loads])) * direction > 0  # one sense of loading
+    count = int(np.argmin(sense)) if not sense.all() else loads.size
+    if count < STRETCH_STEPS or start * loads[count - 1] < 0:
+        return None
+    state = run.kernels.stick_state(run.tau, run.cap, AT_CAP)
+    if not (cached(run, state, None) and run.rate_cache[3]):
+        return None
+    v, rate = run.rate_cache[1], run.rate_cache[2]
+    unloading, first = run.kernels.first_hit(run.tau, run.cap, rate, run.kt, direction, AT_CAP)
+    count = min(count, int(np.searchsorted(np.abs(loads[:count] - start), first, side="right")))
+    if unloading or count < STRETCH_STEPS:
+        return None
+    loads = loads[:count]
+    end = loads[-1]
+    run.load_factor = end
+    u_end, tau_end, gp_end, _, end_state, residual = run.state(run.u + (end - start) * v, end)
+    if not (np.array_equal(end_state, state)
+            and run.within_roundoff(u_end, residual, run.options.tolerance * run.force_norm)):
+        return None
+    return loads, stretch_rows(run, loads, start, v, (u_end, tau_end, gp_end))
+
+
+def stretch_rows(run, loads: np.ndarray, start: float, v: np.ndarray, end):
+    """(u, τ, g_p, friction work) of the steps to `loads` of a quiet stretch from the converged state of `run` at
+    `start` with rate v to the converged state `end` = (u, τ, g_p) at its last load factor (`stretch`)."""
+    u0, tau0, gp0 = run.u, run.tau, run.gp
+    span = loads[-1] - start
+    work = run.dissipation(run.cap, end[2])  # Σ c·τ_c·|Δg_p| of the whole stretch, N·mm
+    before = 0.0
+    for load in loads[:-1]:
+        t = (load - start) / span
+        yield u0 + (load - start) * v, tau0 + t * (end[1] - tau0), gp0 + t * (end[2] - gp0), (t - before) * work
+        before = t
+    yield *end, (1.0 - before) * work
 
 
 def hits(tau, cap, a, e, slipping) -> tuple[np.ndarray, np.ndarray]:

@@ -28,7 +28,7 @@ from ..problem import Problem
 from ..schedule import TOLERANCE, legs
 from . import kernels
 from .banded import LOW_RANK, NEW_COLUMNS, Factor
-from .events import extrapolate, walk
+from .events import extrapolate, stretch, walk
 from .mesh import Mesh, dot, norm
 from .options import AUTO_STICK_FACTOR, LayersOptions
 from .pressure import Contact
@@ -174,6 +174,12 @@ class Solver:
         margin = tau1 - self.mu * self.contact[sign] / self.weight
         reached = margin > 0
         return float(np.min(self.mu_p / margin[reached])) if reached.any() else float("inf")
+
+    @property
+    def walks(self) -> bool:
+        """Whether `predict` follows the piecewise linear path of the small model with the vacuum law
+        (`events.walk`), so that `follow` may take its quiet stretches at once (`events.stretch`)."""
+        return type(self).predict is Solver.predict and not self.contact_state.law.curved
 
     def predict(self, previous, current: float, target: float) -> np.ndarray | None:
         """Start of the Newton iteration for a step current → target: with the vacuum law the end of the
@@ -418,7 +424,23 @@ def follow(run: Solver, history, result, started: float):
     options = run.options
     current = 0.0
     previous = None  # (load factor, u) of the step before the last one, for the predictor
-    for target in load_targets(run.problem, options.steps):
+    targets = load_targets(run.problem, options.steps)
+    reached = 0  # targets reached by a quiet stretch (`events.stretch`) ahead of the loop
+    for index, target in enumerate(targets):
+        if index < reached:
+            continue
+        ahead = stretch(run, targets[index:], current) if run.walks else None
+        if ahead is not None:
+            loads, rows = ahead
+            for load, (u, tau, gp, dissipated) in zip(loads, rows, strict=True):
+                previous = (current, run.u)
+                run.u, run.gp, run.tau = u, gp, tau
+                current = float(load)
+                history.record(current, u, tau, dissipated)
+                if run.progress is not None:
+                    run.progress(current, f"{history.steps} steps, {run.factorisations} factorisations")
+            reached = index + len(loads)
+            continue
         increment = target - current
         cuts = 0
         while current != target:
