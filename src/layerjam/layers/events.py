@@ -37,7 +37,13 @@ def walk(run, previous, start: float, target: float) -> np.ndarray | None:
     path from the converged state of `run` at `start`. Where a slip front runs (more than `LOW_RANK` points
     reach their capacity in the step after the first event), or the step crosses λ = 0, the previous step's
     increment scaled (`extrapolate`) instead, which follows a front better; None if a rate problem does not
-    settle."""
+    settle.
+
+    An event that needs a factorisation switches, with its own points, those that reach their capacity later in
+    the step at the rate before it (at most `LOW_RANK`): each point that the factors leave out costs a Woodbury
+    column (a back substitution, a sixth of a factorisation) at its event (FEA case n = 25: the clamp-end nodes of
+    each slipping interface pair, four events of two points after each pair, now one). Such a walk's end is not
+    exact: Newton, which corrects it in one iteration, decides."""
     if start * target < 0:
         return extrapolate(run.u, previous, start, target)
     direction = 1.0 if target > start else -1.0
@@ -98,9 +104,11 @@ def walk(run, previous, start: float, target: float) -> np.ndarray | None:
                 run.walked = (u, (sense * slipping).astype(np.int8))
             return u
         switch = hit <= first + WINDOW * remaining
-        exact = exact and not np.any(switch & (hit > first * (1 + AT_CAP)))
         if np.count_nonzero(hit < remaining) - np.count_nonzero(switch) > LOW_RANK:  # a slip front
             return stop(event)
+        if np.count_nonzero(switch) > LOW_RANK and run.needs_factorisation(~(slipping | switch)):
+            switch = hit < remaining  # the factorisation takes the step's later events with it (`walk`)
+        exact = exact and not np.any(switch & (hit > first * (1 + AT_CAP)))
         u += direction * first * v
         lam += direction * first
         tau = np.where(slipping, tau, tau + a * first)
