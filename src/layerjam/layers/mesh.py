@@ -175,6 +175,18 @@ class Mesh:
         op = sp.csr_matrix((self.chord_vectors()[keep], (rows[keep], cols[keep])), shape=(self.elements, self.ndof))
         return op, 12 * self.stack_inertia_e / self.le**3
 
+    def chord_band(self, stiffness: np.ndarray) -> np.ndarray:
+        """Upper band (`to_band`) of Vᵀ·C·V, the stack's share of the chord mode, for C = `stiffness` per element
+        (N/mm, `chord_operator`): C·v_a·v_b of each element at the pairs of its dofs, assembled without a sparse
+        matrix."""
+        dofs, v = self.chord_dofs(), self.chord_vectors()
+        a, b = dofs[:, :, None], dofs[:, None, :]
+        pair = np.broadcast_to((a >= 0) & (b >= 0) & (a <= b), (self.elements, 4, 4))
+        a, b = np.broadcast_to(a, pair.shape)[pair], np.broadcast_to(b, pair.shape)[pair]
+        values = (stiffness[:, None, None] * v[:, :, None] * v[:, None, :])[pair]
+        return np.bincount((self.kd + a - b) * self.ndof + b, values,
+                           minlength=(self.kd + 1) * self.ndof).reshape(self.kd + 1, self.ndof)
+
     @property
     def stack_inertia_e(self) -> float:
         """E·Σ b·δ·y_i² (N·mm²): the stack's bending stiffness beyond the sheets' own, E·b·(h³ − n·δ³)/12."""

@@ -28,7 +28,7 @@ from ..problem import Problem
 from ..schedule import TOLERANCE, legs
 from . import kernels
 from .banded import LOW_RANK, NEW_COLUMNS, Factor
-from .events import extrapolate, stretch, walk
+from .events import extrapolate, key_of, stretch, walk
 from .mesh import Mesh, dot, norm
 from .options import AUTO_STICK_FACTOR, LayersOptions
 from .pressure import Contact
@@ -98,10 +98,10 @@ class Solver:
         self.mu, self.pressure = problem.beam.friction, problem.pressure
         self.mu_p = self.mu * self.pressure
         self.contact_state = Contact(problem, options)  # p_k of the contact law (layers/pressure.py)
-        self.bulk_band, self.bulk = mesh.bulk_matrix()
-        self.bulk_own = mesh.bulk_matrix(chord=False)[1]  # the sheets' own stiffness, without the chord mode
+        own_band, self.bulk_own = mesh.bulk_matrix(chord=False)  # the sheets' own stiffness, without the chord mode
         chord_op, self.chord_stiffness = mesh.chord_operator()
         self.chord_op_t = chord_op.T.tocsr()
+        self.bulk_band = own_band + mesh.chord_band(self.chord_stiffness)  # K_bulk, upper band
         self.chord_elements = mesh.chord_dofs()  # (elements, 4)
         self.chord_dofs = self.chord_elements.T
         self.slip_op, self.weight, self.band_map = mesh.interface_operator()
@@ -125,6 +125,12 @@ class Solver:
         self.iterations = 0
         self.cuts = 0
         self.load_factor = 0.0
+
+    @cached_property
+    def bulk(self):
+        """K_bulk (CSR): the sheets' own stiffness plus the chord mode Vᵀ·C·V (the solve uses `bulk_product`)."""
+        chord_op = self.chord_op_t.T
+        return (self.bulk_own + chord_op.T @ chord_op.multiply(self.chord_stiffness[:, None])).tocsr()
 
     def contact_forces(self, problem: Problem) -> dict[int, np.ndarray]:
         """Normal force (N) that surface-transferred loads pass into each interface point at load factor +1 and
@@ -170,7 +176,9 @@ class Solver:
         # one step of iterative refinement: the stack's chord stiffness makes K_t's condition n² times larger
         u1 = u1 + self.solve_tangent(stuck, self.force - self.bulk_product(u1)
                                      - self.slip_op_t @ (self.weight * self.kt * (self.slip_op @ u1)))
-        tau1 = np.abs(self.kt * (self.slip_op @ u1))
+        g1 = self.slip_op @ u1
+        self.rate_cache = (key_of(stuck, None), u1, g1, True)  # also the walk's refined all-stick rate (`rates`)
+        tau1 = np.abs(self.kt * g1)
         margin = tau1 - self.mu * self.contact[sign] / self.weight
         reached = margin > 0
         return float(np.min(self.mu_p / margin[reached])) if reached.any() else float("inf")
