@@ -50,11 +50,12 @@ class BandMap:
     (`band_map @ k`, as a sparse matrix would be applied; a weighted bincount, cheap to build)."""
 
     def __init__(self, cols: np.ndarray, vals: np.ndarray, weight: np.ndarray, kd: int, ndof: int):
-        ci, cj = cols[:, :, None], cols[:, None, :]
-        pair = (ci >= 0) & (cj >= 0) & (ci <= cj)
-        ci, cj = np.broadcast_to(ci, pair.shape)[pair], np.broadcast_to(cj, pair.shape)[pair]
-        self.coefficient = (weight[:, None, None] * vals[:, :, None] * vals[:, None, :])[pair]
-        self.point = np.broadcast_to(np.arange(cols.shape[0])[:, None, None], pair.shape)[pair]
+        ci, cj = cols.T[:, None, :], cols.T[None, :, :]  # (a, b, row): numpy's loops run along the rows
+        pair = ((ci >= 0) & (cj >= 0) & (ci <= cj)).transpose(2, 0, 1)
+        point, a, b = np.nonzero(pair)  # the pairs (a, b) of each row's dofs, row by row
+        ci, cj = cols[point, a], cols[point, b]
+        self.coefficient = weight[point] * vals[point, a] * vals[point, b]
+        self.point = point
         self.flat = (kd + ci - cj) * ndof + cj
         self.size = (kd + 1) * ndof
 
