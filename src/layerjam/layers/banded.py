@@ -40,6 +40,7 @@ class Factor:
         self.kd, self.stick = kd, stick
         self.columns: dict[int, np.ndarray] = {}  # point -> K⁻¹·b_pᵀ
         self.fixed: tuple[np.ndarray, np.ndarray] | None = None  # (rhs, K⁻¹·rhs) of the last `solve(fixed=True)`
+        self.block: tuple[bytes | None, np.ndarray | None] = (None, None)  # (changed points, their columns Z)
         self.kernels = kernels.active()
         n = band.shape[1]
         self.cholesky, info = lapack.dpbtrf(band if lower else self.kernels.lower_band(band, kd), lower=1,
@@ -88,7 +89,10 @@ class Factor:
             np.add.at(rows, (cols[missing], np.arange(len(missing))[:, None]), vals[missing])
             solved = self.base(rows)
             self.columns.update(zip(missing, solved.T, strict=True))
-        z = np.stack([self.columns[p] for p in changed], axis=1)
+        key = changed.tobytes()
+        if self.block[0] != key:  # Z of this set of changed points, kept for the next solves with the same set
+            self.block = key, np.stack([self.columns[p] for p in changed], axis=1)
+        z = self.block[1]
         c, v = cols[changed], vals[changed]
         d = np.where(stick[changed], 1.0, -1.0) * stiffness[changed]
         capacitance = np.diag(1.0 / d) + np.einsum("rk,rkc->rc", v, z[c])
