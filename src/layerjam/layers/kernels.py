@@ -126,8 +126,9 @@ def solve_vector(lower, rhs):
     """`solve_numpy` for one right-hand side, sweeping the columns of the lower band."""
     kd, n = lower.shape[0] - 1, lower.shape[1]
     x = rhs.copy()
+    inverse = 1.0 / lower[0]  # the pivots' reciprocals: a product, not a division, in each sweep's chain
     for j in range(n):  # L·y = rhs
-        xj = x[j] / lower[0, j]
+        xj = x[j] * inverse[j]
         x[j] = xj
         for d in range(1, min(kd, n - 1 - j) + 1):
             x[j + d] -= lower[d, j] * xj
@@ -135,7 +136,7 @@ def solve_vector(lower, rhs):
         total = x[j]
         for d in range(1, min(kd, n - 1 - j) + 1):
             total -= lower[d, j] * x[j + d]
-        x[j] = total / lower[0, j]
+        x[j] = total * inverse[j]
     return x
 
 
@@ -147,20 +148,21 @@ def solve_columns(lower, rhs):
     for c in range(m):
         for j in range(n):
             x[c, j] = rhs[j, c]
+    inverse = 1.0 / lower[0]
     for j in range(n):
-        pivot, last = lower[0, j], min(kd, n - 1 - j)
+        pivot, last = inverse[j], min(kd, n - 1 - j)
         for c in range(m):
-            xj = x[c, j] / pivot
+            xj = x[c, j] * pivot
             x[c, j] = xj
             for d in range(1, last + 1):
                 x[c, j + d] -= lower[d, j] * xj
     for j in range(n - 1, -1, -1):
-        pivot, last = lower[0, j], min(kd, n - 1 - j)
+        pivot, last = inverse[j], min(kd, n - 1 - j)
         for c in range(m):
             total = x[c, j]
             for d in range(1, last + 1):
                 total -= lower[d, j] * x[c, j + d]
-            x[c, j] = total / pivot
+            x[c, j] = total * pivot
     return x.T
 
 
