@@ -259,10 +259,9 @@ def fields_loops(out, lf, u, dofs, tau_xy, slipping, le, ea, k_v, k_d, qx, qy, y
                  rigid, point_x, states):
     """`output.History.chunk` for every step at once, into the arrays `out` (`FIELDS`, of `field_shapes`; numpy
     allocates them: it asks the kernel for huge pages): `dofs` (n + 2, nodes) condensed dofs of w, θ, u_i (−1 held);
-    `k_v`, `k_d` the bending forces' factors (`History`), `ea` E·b·δ/l_e; `geometry` = (b, δ,
-    sheet inertia b·δ³/12); `rigid` = (node or −1,
-    sheets held there); `states` = (full jamming, half slipping, full slipping). Returns the largest rigid-mode
-    reaction (N)."""
+    `ea` E·b·δ/l_e and `k_v`, `k_d` the bending forces' factors of each element (`History`); `geometry` = (b, δ,
+    sheet inertia b·δ³/12); `rigid` = (node or −1, sheets held there); `states` = (full jamming, half slipping,
+    full slipping). Returns the largest rigid-mode reaction (N)."""
     steps, ndof = u.shape
     n, nodes = dofs.shape[0] - 2, dofs.shape[1]
     ne, ni = nodes - 1, n - 1
@@ -304,9 +303,9 @@ def fields_loops(out, lf, u, dofs, tau_xy, slipping, le, ea, k_v, k_d, qx, qy, y
         stored, loads = 0.0, 0.0  # 2 × the bulk energy, element by element (`History.chunk`)
         for i in range(n):  # element forces (`section_forces`)
             for e in range(ne):
-                stretch = sheets[i, e + 1] - sheets[i, e]
-                axial = ea[e] * stretch
-                stored += axial * stretch
+                extension = sheets[i, e + 1] - sheets[i, e]
+                axial = ea[e] * extension
+                stored += axial * extension
                 r_a[i, e] = -axial - lam * qx[e, 0]
                 r_b[i, e] = axial - lam * qx[e, 1]
         for e in range(ne):
