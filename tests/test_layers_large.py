@@ -126,15 +126,16 @@ def test_other_supports_are_rejected(support):
 
 @pytest.mark.parametrize("contact", ["vacuum", "curvature"])
 def test_slip_fronts_guessed_ahead_save_iterations_not_accuracy(monkeypatch, contact):
-    """`solver.slip_ahead` shapes only the tangent: the curve is the plain active-set Newton's within the
-    tolerance, in fewer iterations (fronts run along s in large geometry)."""
+    """`solver.slip_ahead` shapes only the tangent of the active-set search (`LargeSolver.model_direction`): the
+    curve is the plain active-set search's within the tolerance, in fewer of its iterations (fronts run along s in
+    large geometry)."""
     from layerjam.layers import large as large_module
     p = problem(layers=25)
     guessed = large(p, elements=200, steps=10, contact_pressure=contact)
     monkeypatch.setattr(large_module, "AHEAD_ITERATIONS", 0)
     plain = large(p, elements=200, steps=10, contact_pressure=contact)
     assert np.allclose(guessed.tip_dy, plain.tip_dy, rtol=0, atol=1e-6 * np.abs(plain.tip_dy).max())
-    assert guessed.info["newton_iterations"] < 0.9 * plain.info["newton_iterations"]
+    assert guessed.info["model_iterations"] < 0.9 * plain.info["model_iterations"]
 
 
 @pytest.mark.parametrize("on_rollers", [False, True])
@@ -162,3 +163,40 @@ def test_the_line_search_slope_per_element_is_the_loads_along_the_line(on_roller
         kin = (kin0[0] + alpha * dkin[0], kin0[1] + alpha * dkin[1])
         expected = float(run.residual_loads(x, 0.7) @ dx) - 0.7 * float(run.moment @ dx)
         assert run.loads_along(kin, dkin, 0.7) == pytest.approx(expected, rel=1e-10, abs=1e-14)
+
+
+@pytest.mark.parametrize("on_rollers", [False, True])
+def test_the_active_set_model_has_the_factorised_tangent_and_solves_its_own_equations(monkeypatch, on_rollers):
+    """`model_direction`'s stiffness K_e (`elastic_product`) is the factorised tangent less the sticking points'
+    c·k_t·Bᵀ·B, geometric part included (a bent stack under load), and its direction solves the piecewise linear
+    model m(dx) = R + K_e·dx + Bᵀ·c·(τ(g + B·dx) − τ(g)) to MODEL_REDUCTION of |R| (given the iterations: the
+    state here is far from equilibrium)."""
+    from layerjam.contact import ContactLaw
+    from layerjam.layers import large as large_module
+    from layerjam.layers.rollers import RollerSolver
+
+    if on_rollers:
+        beam = lj.Beam(length=100.0, width=B, height=H, layers=6, youngs_modulus=E, friction=0.5)
+        p = lj.Problem(beam=beam, pressure=0.1, support=lj.ThreePointBending(span=80.0), loads=lj.Loads(force=-8.0))
+    else:
+        p = problem(layers=6, force=(0.8, -5.0))
+    run = (RollerSolver if on_rollers else large_module.LargeSolver)(p, LayersOptions(geometry="large", elements=40),
+                                                                      ContactLaw.of(p))
+    rng = np.random.default_rng(5)
+    theta = run.mesh.theta_dof[run.mesh.theta_dof >= 0]
+    x = 1e-4 * rng.normal(size=run.mesh.ndof)
+    x[theta] = 0.1 * np.sin(np.linspace(0, 3, theta.size))
+    run.load_factor = 0.8
+    current = run.state(x, 0.8)
+    assert np.count_nonzero(current[4]) and not np.all(current[4])  # some points slip, some stick
+    rhs = rng.normal(size=run.mesh.ndof)
+    v = run.solve_tangent(x, current[4], rhs, True)
+    stick = run.weight * run.kt * (current[4] == 0)
+    assert run.elastic_product(v) + run.slip_op_t @ (stick * (run.slip_op @ v)) == pytest.approx(rhs, abs=1e-8)
+    monkeypatch.setattr(large_module, "MODEL_ITERATIONS", 200)
+    dx, _ = run.model_direction(current, False)
+    g = run.slip_op @ (x + dx)
+    trial = run.kt * (g - run.gp)
+    tau = np.clip(trial, -run.cap, run.cap)
+    model = current[-1] + run.elastic_product(dx) + run.slip_op_t @ (run.weight * (tau - current[1]))
+    assert np.linalg.norm(model) <= large_module.MODEL_REDUCTION * np.linalg.norm(current[-1])

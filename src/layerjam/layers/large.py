@@ -6,10 +6,12 @@ slipping by g_k = u_{k+1} − u_k + δ·θ, elastic–perfectly-plastic with the
 Each load step is solved by Newton–Raphson (tangent: the linear stiffness, the stick stiffness at sticking
 points and the geometric stiffness of the loads on θ; the small coupling of θ with the stack's mean stretch
 through the loads is left out of the tangent, so that the half-bandwidth stays n + 1, which costs a few more
-iterations, not accuracy) with a line search on the slope R(x + α·dx)·dx; the LU factors are kept across stick/
-slip changes by Woodbury updates. With the curvature contact law the friction limit is explicit in the return
-mapping and re-evaluated from every Newton iterate; a step has converged when the residual is small and the limit
-has moved by less than `CAP_TOLERANCE`·μp in the last iteration.
+iterations, not accuracy) with a line search on the slope R(x + α·dx)·dx; each Newton direction solves the step's
+piecewise linear model on the factors (`LargeSolver.model_direction`: the stick/slip search costs back
+substitutions, not residuals); the LU factors are kept across stick/slip changes by Woodbury updates. With the
+curvature contact law the friction limit is explicit in the return mapping and re-evaluated from every Newton
+iterate; a step has converged when the residual is small and the limit has moved by less than `CAP_TOLERANCE`·μp
+in the last iteration.
 """
 
 from __future__ import annotations
@@ -43,6 +45,10 @@ from .supports import on_rollers
 
 CAP_TOLERANCE = 1e-6  # fixed point of the curvature friction limit, relative to μp
 SECANT_MEMORY = 5  # directions mixed by `Secant`
+#: most active-set iterations on the step's piecewise linear model per Newton iteration (`model_direction`)
+MODEL_ITERATIONS = 10
+#: `model_direction` stops once the model's residual is this fraction of the true one at its start
+MODEL_REDUCTION = 1e-2
 SLOW = 0.1  # refactorise the tangent after an iteration that reduced the residual by less than this factor
 
 
@@ -95,7 +101,7 @@ class LargeSolver(Solver):
         self.force_norm = norm(self.residual_loads(self.u, 1.0)) or 1.0
         self.factor = None
         self.elastic: tuple | None = None  # (x, load factor, K·x − f(x)) of `residual`
-        self.factorisations = self.iterations = self.cuts = 0
+        self.factorisations = self.iterations = self.cuts = self.model_iterations = 0
         self.load_factor = 0.0
 
     def predict(self, previous, current: float, target: float) -> np.ndarray | None:
@@ -185,7 +191,8 @@ class LargeSolver(Solver):
             tangent = self.kt * np.where(stick, 1.0, self.slip_tangent)
             band = self.bulk_band + (self.band_map @ tangent).reshape(self.bulk_band.shape)
             _, stretch, axial, _ = self._element_terms(self.kinematics(x), self.load_factor)
-            mesh.add_theta_pairs(band, 0.25 * mesh.le * (1 + stretch) * axial)  # ∂²(−λF·Δr)/∂θ̄² · (½)²
+            self.geometric = 0.25 * mesh.le * (1 + stretch) * axial
+            mesh.add_theta_pairs(band, self.geometric)  # ∂²(−λF·Δr)/∂θ̄² · (½)²
             self.factor = self.factorise(band, stick)
         return self.factor.solve(stick, rhs, self.slip_op, self.kt * (1.0 - self.slip_tangent) * self.weight)
 
@@ -201,8 +208,8 @@ class LargeSolver(Solver):
         cap = self.cap
         current = self.state(self.u.copy() if start is None else start, load_factor)
         limit = self.options.tolerance * self.force_norm
-        last, ahead, secant = None, None, Secant() if self.MIXING else None
-        for iteration in range(self.options.max_iterations):
+        last, secant = None, Secant() if self.MIXING else None
+        for _ in range(self.options.max_iterations):
             moved = self.law.curved and self.update_limit(current[0])
             if moved:
                 current = self.state(current[0], load_factor)
@@ -213,16 +220,79 @@ class LargeSolver(Solver):
                 and np.array_equal(current[4], last[1])
             last = (size, current[4])
             self.iterations += 1
-            assumed = current[4] if ahead is None else np.where(ahead, 1, current[4]).astype(np.int8)
-            dx = -self.solve_tangent(current[0], assumed, current[-1], fresh)
+            dx, assumed = self.model_direction(current, fresh)
             if secant is not None:
                 mixed = secant.direction(current[0], dx, (self.factorisations, assumed.tobytes()))
                 dx = mixed if dot(current[-1], mixed) < 0 else dx
             current = self.line_search(current, dx, load_factor)
-            ahead = slip_ahead(assumed, current[4], self.kt * (current[3] - self.gp), current[1], self.cap,
-                               self.weight, self.mesh.n - 1) if iteration < AHEAD_ITERATIONS else None
         self.cap = cap
         return None
+
+    def elastic_product(self, v: np.ndarray) -> np.ndarray:
+        """K_e·v: the linear stiffness and the geometric stiffness of the current factors, k_e·(v_a + v_b) on both
+        θ of each element (`Mesh.add_theta_pairs`)."""
+        theta = self.mesh.theta_dof
+        padded = np.append(v, 0.0)[theta]
+        share = self.geometric * (padded[1:] + padded[:-1])
+        nodal = np.zeros(theta.size)
+        nodal[1:] += share
+        nodal[:-1] += share
+        out = self.bulk @ v
+        held = theta >= 0
+        out[theta[held]] += nodal[held]
+        return out
+
+    def model_direction(self, current, fresh: bool):
+        """(Newton's direction at `current`, the stick set of its last tangent): the solution of the step's
+        piecewise linear model m(dx) = R(x) + K_e·dx + Bᵀ·c·(τ(g + B·dx) − τ(g)), K_e the linear and geometric
+        stiffness of the factors and τ the exact return mapping at the friction limit of x, by active-set Newton
+        with a line search on the model (its iterations cost a back substitution and a return mapping, no loads,
+        contact or friction limit), until m is MODEL_REDUCTION of R or exactly solved. The stick/slip search
+        (slip fronts, points whose slip turns back) happens here; Newton's iterations (`step`) are left with the
+        geometry, the loads and the curvature law's limit. The slip fronts are guessed ahead (`slip_ahead`)."""
+        x, tau, g, state, m = current[0], current[1], current[3], current[4], current[-1]
+        kt, weight, cap = self.kt, self.weight, self.cap
+        dx = np.zeros_like(x)
+        target = MODEL_REDUCTION * norm(m)
+        ahead = None
+        for iteration in range(MODEL_ITERATIONS):
+            self.model_iterations += 1
+            guess = state if ahead is None else np.where(ahead, 1, state).astype(np.int8)
+            delta = -self.solve_tangent(x, guess, m, fresh and iteration == 0)
+            dg = self.slip_op @ delta
+            k_delta = self.elastic_product(delta)
+            alpha = self.model_length(g, tau, dg, dot(m, delta), dot(delta, k_delta))
+            dx = dx + alpha * delta
+            g = g + alpha * dg
+            trial = kt * (g - self.gp)
+            stick = np.abs(trial) <= cap
+            new_tau = np.where(stick, trial, cap * np.sign(trial))
+            new_state = np.where(stick, 0, np.sign(trial)).astype(np.int8)
+            m = m + alpha * k_delta + self.slip_op_t @ (weight * (new_tau - tau))
+            exact = alpha == 1.0 and ahead is None and np.array_equal(new_state, guess)
+            ahead = slip_ahead(guess, new_state, trial, new_tau, cap, weight, self.mesh.n - 1) \
+                if iteration < AHEAD_ITERATIONS else None
+            ahead = ahead if ahead is not None and ahead.any() else None
+            tau, state = new_tau, new_state
+            if exact or norm(m) <= target:
+                break
+        return dx, guess
+
+    def model_length(self, g: np.ndarray, tau: np.ndarray, dg: np.ndarray, slope0: float, curvature: float) -> float:
+        """Step length α along a direction δ of `model_direction` (slip change dg = B·δ, slope m·δ = `slope0`,
+        δ·K_e·δ = `curvature`): 1, or where the model's slope m(dx + α·δ)·δ = slope0 + α·curvature +
+        c·(τ(g + α·dg) − τ)·dg, exact between the return mapping's kinks, has dropped to LINE_SEARCH_SLOPE of
+        its start (`illinois`)."""
+        if slope0 >= 0:
+            return 1.0
+        kt, cap, weighted = self.kt, self.cap, self.weight * dg
+        fixed = slope0 - dot(tau, weighted)
+
+        def slope(alpha: float) -> float:
+            return fixed + alpha * curvature + dot(np.clip(kt * (g + alpha * dg - self.gp), -cap, cap), weighted)
+
+        fb = slope(1.0)
+        return 1.0 if fb <= LINE_SEARCH_SLOPE * abs(slope0) else illinois(slope, slope0, fb)
 
     def line_search(self, start, dx: np.ndarray, load_factor: float):
         """State at x + α·dx where the slope R·dx has dropped to LINE_SEARCH_SLOPE of its start (Illinois
@@ -262,7 +332,8 @@ class LargeSolver(Solver):
         return float(np.sum(self.weight * 0.5 * (start_cap + self.cap) * np.abs(gp - self.gp)))
 
     def info(self, started: float) -> dict:
-        return {**super().info(started), "contact_pressure": self.options.contact_pressure}
+        return {**super().info(started), "contact_pressure": self.options.contact_pressure,
+                "model_iterations": self.model_iterations}
 
     def section_forces(self, x: np.ndarray, load_factor: float, theta, px, py):
         """(N, Q, M) of the stack at the nodes (N, N, N·mm; Eq. 1–2) at equilibrium state x on the shape
