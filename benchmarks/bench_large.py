@@ -51,9 +51,10 @@ def auto_child() -> None:
     cpu = time.process_time() - clock
     info = result.info
     print(json.dumps({"cpu": cpu, "factor": factorisation_cpu(info["dofs"], info["half_bandwidth"]),
-                      "model": result.model, "geometry": info["options"]["geometry"],
+                      "solver": result.model, "geometry": info["options"]["geometry"],
                       "contact": info["options"]["contact_pressure"], "iterations": info["newton_iterations"],
-                      "factorisations": info["factorisations"], "deflection": float(result.deflection[-1])}))
+                      "factorisations": info["factorisations"], "model": info.get("model_iterations", 0),
+                      "deflection": float(result.deflection[-1])}))
 
 
 def caruso_auto(ref: str, repeats: int) -> None:
@@ -73,10 +74,10 @@ def caruso_auto(ref: str, repeats: int) -> None:
                     best[code] = row
     print(f"Caruso's strip, model auto, CPU time, one BLAS thread, best of {repeats} (target {AUTO_TARGET_S:g} s)")
     for code, row in best.items():
-        print(f"{code:<6s} {row['model']} {row['geometry']} {row['contact']}: {row['cpu']:6.3f} s CPU "
+        print(f"{code:<6s} {row['solver']} {row['geometry']} {row['contact']}: {row['cpu']:6.3f} s CPU "
               f"({row['cpu'] / row['factor']:6.1f} × one factorisation of {1e3 * row['factor']:.2f} ms)  "
-              f"{row['iterations']:4d} Newton iterations  {row['factorisations']:4d} factorisations  deflection "
-              f"{row['deflection']:.8f} mm")
+              f"{row['iterations']:4d} Newton iterations ({row['model']:4d} of the active-set model)  "
+              f"{row['factorisations']:4d} factorisations  deflection {row['deflection']:.8f} mm")
     change = best["this"]["deflection"] / best[ref]["deflection"] - 1
     print(f"ratio this / {ref}: {best['this']['cpu'] / best[ref]['cpu']:5.2f}; deflection change {change:+.2e}; "
           f"{'PASS' if best['this']['cpu'] <= AUTO_TARGET_S else 'MISS'} ≤ {AUTO_TARGET_S:g} s")
@@ -126,7 +127,8 @@ def curves() -> None:
             info = result.info
             print(f"{geometry:>5s} geometry, {contact:>9s} contact, {steps:3d} steps: {wall:6.2f} s wall "
                   f"{cpu:6.2f} s CPU ({wall / TARGET_S:4.2f} × target)  {info['newton_iterations']:4d} Newton "
-                  f"iterations  {info['factorisations']:4d} factorisations  tip deflection "
+                  f"iterations ({info.get('model_iterations', 0):4d} of the active-set model)  "
+                  f"{info['factorisations']:4d} factorisations  tip deflection "
                   f"{result.deflection[-1]:8.4f} mm")
         print(f"{'':>5s} {geometry} geometry, {steps} steps: curvature / vacuum = "
               f"{times['curvature'] / times['vacuum']:4.2f}")
