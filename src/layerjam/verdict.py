@@ -160,7 +160,9 @@ def result_caveats(result: Result) -> list[str]:
     if "x" in result.fields and result.steps:
         x, y = result.fields["x"], result.fields["y"]
         checked = sorted({*range(0, result.steps, max(1, result.steps // 50)), result.steps - 1})
-        crossing = next((k for k in checked if _self_intersects(x[k], y[k])), None)
+        turning = _turning(x[checked], y[checked])
+        crossing = next((k for k, turn in zip(checked, turning, strict=True)
+                         if turn >= STRAIGHT_TURNING and _self_intersects(x[k], y[k])), None)
         if crossing is not None:
             notes.append(f"the deformed shape passes through itself from load {result.load[crossing]:.4g} N: the "
                          "models do not represent contact of the beam with itself")
@@ -192,18 +194,31 @@ def peak_stress(result: Result) -> float:
     return stress
 
 
+#: a polyline whose segments turn through less than this (rad) in all cannot cross itself: its projection on the
+#: direction of the middle tangent grows along it (`_turning`)
+STRAIGHT_TURNING = np.pi - 1e-9
+
+
+def _turning(x: np.ndarray, y: np.ndarray, points: int = 200) -> np.ndarray:
+    """Range (rad) of the segment directions of each polyline (rows of x, y, mm) resampled to about `points`
+    vertices, as `_self_intersects` samples it; a zero-length segment (doubled sections) takes the direction of
+    the one before it (at the start: 0, which can only widen the range)."""
+    step = max(1, x.shape[-1] // points)
+    dx, dy = np.diff(x[..., ::step], axis=-1), np.diff(y[..., ::step], axis=-1)
+    if dx.shape[-1] < 3:
+        return np.zeros(dx.shape[:-1])
+    place = np.where((dx != 0) | (dy != 0), np.arange(dx.shape[-1]), 0)
+    angle = np.take_along_axis(np.arctan2(dy, dx), np.maximum.accumulate(place, axis=-1), axis=-1)
+    return np.ptp(np.unwrap(angle, axis=-1), axis=-1)
+
+
 def _self_intersects(x: np.ndarray, y: np.ndarray, points: int = 200) -> bool:
     """Whether the polyline (x, y), resampled to about `points` vertices, crosses itself (non-adjacent segments).
-    A polyline whose segments turn through less than π in all cannot: its projection on the direction of the
-    middle tangent grows along it. Only the others are tested pair by pair."""
+    One that turns through less than `STRAIGHT_TURNING` cannot; only the others are tested pair by pair."""
     step = max(1, len(x) // points)
     px, py = x[::step], y[::step]
     ax, ay, bx, by = px[:-1], py[:-1], px[1:], py[1:]
-    if len(ax) < 3:
-        return False
-    dx, dy = bx - ax, by - ay
-    moving = (dx != 0) | (dy != 0)  # (doubled sections give zero-length segments)
-    if np.ptp(np.unwrap(np.arctan2(dy[moving], dx[moving]))) < np.pi - 1e-9:
+    if len(ax) < 3 or _turning(x, y, points) < STRAIGHT_TURNING:
         return False
 
     # orientation of three points, 0 within round-off: collinear stretches (a straight overhang) never "cross"
