@@ -11,6 +11,7 @@ import pytest
 import layerjam as lj
 from elastica import simply_supported, simply_supported_continued
 from layerjam.config import load_case
+from layerjam.errors import SolverError
 from layerjam.layers import LayersOptions
 
 E, B, H, L, SPAN = 755.0, 20.0, 5.0, 100.0, 80.0
@@ -150,3 +151,17 @@ def test_mixed_newton_directions_save_iterations_not_accuracy(monkeypatch):
     plain = large(p, elements=100, steps=10, contact_pressure="curvature")
     assert np.allclose(mixed.deflection, plain.deflection, rtol=0, atol=1e-6 * np.abs(plain.deflection).max())
     assert mixed.info["newton_iterations"] < 0.9 * plain.info["newton_iterations"]
+
+
+def test_past_its_peak_load_a_stack_drawn_through_the_rollers_stops_and_says_so():
+    """Ten frictionless sheets (n·E·b·δ³/12) on rollers 80 mm apart: the elastica of the strip sliding over them
+    holds 1.775 N with a slope of 5 % of its first (and finds no solution at 1.78 N: its limit load); under
+    load control to 3 N the run stops between 1.77 and 1.78 N with the peak named, not Newton's limits."""
+    beam = lj.Beam(length=160.0, width=B, height=H, layers=10, youngs_modulus=E, friction=0.0)
+    p = lj.Problem(beam=beam, pressure=0.06, support=lj.ThreePointBending(span=SPAN), loads=lj.Loads(force=-3.0))
+    with pytest.raises(SolverError, match="the load is at its peak") as caught:
+        large(p, elements=100, steps=20)
+    assert 1.77 <= abs(caught.value.partial.load[-1]) <= 1.78
+    bending = 10 * E * B * (H / 10) ** 3 / 12
+    below, at = (simply_supported_continued(SPAN, bending, E * B * H, f, H / 2)[0] for f in (1.77, 1.775))
+    assert 0.005 / (at - below) < 0.06 * 48 * bending / SPAN**3  # the elastica's slope there: 5 % of its first

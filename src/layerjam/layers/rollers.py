@@ -160,7 +160,10 @@ class RollerSolver(LargeSolver):
                 jac[2 * c, 2 + c], jac[2 * c + 1, 2 + c] = c0 * dx - s0 * dy, s0 * dx + c0 * dy  # R·∂q/∂s
             if np.max(np.abs(h)) <= CONTACT_TOLERANCE * span:
                 break
-            z = z - np.linalg.solve(jac, h)
+            try:
+                z = z - np.linalg.solve(jac, h)
+            except np.linalg.LinAlgError:  # both contact points at the stack's ends, or at one place
+                raise ContactLost from None
             z[2:] = np.minimum(np.maximum(z[2:], 0.0), length)
         else:
             raise ContactLost

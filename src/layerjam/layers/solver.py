@@ -43,6 +43,8 @@ ROUNDOFF_MARGIN = 1e3  # an exactly solved linear system may sit this far above 
 #: but its sums do (three-point, 5 free sheets, 400 elements: a correction of |u| left the statics check at
 #: 1.7e-6; one more iteration, refinement on the same factor, at 1e-7), so a larger correction is refined once
 REFINED_CORRECTION = 1e-2
+#: a run that stops with its curve's last slope below this fraction of its first is at a load peak (`stop_reason`)
+PEAK_SLOPE = 0.05
 #: multiple of ε·C·(|w_a| + |w_b|), the round-off of an element's chord force, allowed to an exactly solved step
 CHORD_ROUNDOFF = 16.0
 #: tangent stiffness of a slipping point, relative to k_t, where sheets can float (two supports holding only w, an
@@ -423,6 +425,23 @@ def illinois(slope, slope0: float, slope1: float) -> float:
 
 
 
+def stop_reason(partial, options: LayersOptions) -> tuple[str, str]:
+    """(reason, fix) of a run whose step could not be completed, from its curve so far (`partial`, a Result): at
+    a load peak (the curve's last slope below `PEAK_SLOPE` of its first) no state beyond exists under load control;
+    else Newton's limits are the cause."""
+    load, deflection = np.abs(partial.load), np.abs(partial.deflection)
+    if load.size >= 3 and deflection[1] > 0 and deflection[-1] > deflection[-2]:
+        first = load[1] / deflection[1]
+        last = (load[-1] - load[-2]) / (deflection[-1] - deflection[-2])
+        if last < PEAK_SLOPE * first:
+            return (f"the load is at its peak, about {load[-1]:.4g} N at {deflection[-1]:.4g} mm (the curve's slope "
+                    f"fell to {100 * last / first:.2g} % of its initial slope): no state beyond it exists under load "
+                    "control (on rollers: the stack is drawn through them)",
+                    "lower the load below the peak, or raise the pressure or friction")
+    return (f"Newton did not converge in {options.max_iterations} iterations after {options.max_cuts} step halvings",
+            "raise solver.max_iterations or solver.max_cuts, or solver.steps")
+
+
 def follow(run: Solver, history, result, started: float):
     """Follow the load path of `run.problem` with `run` (small or large geometry), recording every converged
     step in `history`; `result(info)` makes the `Result` (also the partial one of a `SolverError`).
@@ -459,10 +478,9 @@ def follow(run: Solver, history, result, started: float):
                 cuts += 1
                 run.cuts += 1
                 if cuts > options.max_cuts:
-                    raise SolverError(NAME, current, f"Newton did not converge in {options.max_iterations} "
-                                      f"iterations after {options.max_cuts} step halvings",
-                                      "raise solver.max_iterations or solver.max_cuts, or solver.steps",
-                                      partial=result(run.info(started)))
+                    partial = result(run.info(started))
+                    reason, fix = stop_reason(partial, options)
+                    raise SolverError(NAME, current, reason, fix, partial=partial)
                 increment /= 2
                 continue
             u, tau, gp = state[0], state[1], state[2]
