@@ -2,12 +2,14 @@
 large-geometry shape iteration solves the linearised shape equations (checked against finite differences of the
 shape map itself), and the cached quantities of the formulations equal their direct evaluation."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
 from layerjam import Beam, Cantilever, Loads, PointLoad, Problem
 from layerjam.cljm import CljmOptions
-from layerjam.cljm.solver import _Run
+from layerjam.cljm.solver import _Run, _shear_measure
 from layerjam.statics import centre_line, internal_forces
 
 
@@ -21,20 +23,33 @@ def _loaded_run(formulation: str) -> _Run:
     return _Run(problem, CljmOptions(formulation=formulation, geometry="large", sections=61), None)
 
 
+def _tip_loaded_run() -> _Run:
+    """The finite-n formulation on a cantilever under a tip force and moment, large geometry, with the shear measure
+    that `solve` chooses there: the outboard mean of Q (`_Run._law_shear`)."""
+    beam = Beam(length=100.0, width=20.0, height=5.0, layers=10, youngs_modulus=300.0, friction=0.5)
+    loads = Loads(tip_force=(0.4, -5.0), tip_moment=15.0)  # slipping at α = 0.8
+    problem = Problem(beam=beam, pressure=0.1, loads=loads, support=Cantilever())
+    run = _Run(problem, CljmOptions(formulation="finite_n", geometry="large", sections=61, shear_measure="outboard"),
+               None)
+    return run
+
+
 def _shape_map(run: _Run, theta: np.ndarray, alpha: float):
     """G(θ): the shape that the forces on θ produce, and the linearisation data the Newton step takes."""
     trig = np.cos(theta), np.sin(theta)
     x, y = centre_line(run.s, theta, half_ds=run.half_ds, trig=trig)
     loads = run.problem.loads
     N, Q, M = internal_forces(run.s, theta, x, y, loads, alpha, run.q, loads.points, trig)
-    updated, _, _, q_eff, compliance = run._response(Q, M, N, with_compliance=True)
-    slope = run.form.curvature_slope(Q, M, q_eff, run.state, run.branches[-1]) * N
-    return updated, (trig, N, Q, compliance, slope)
+    shear = run._law_shear(Q, M)
+    updated, _, _, q_eff, compliance = run._response(shear, M, N, with_compliance=True)
+    slope = run.form.curvature_slope(shear, M, q_eff, run.state, run.branches[-1])
+    return updated, (trig, N, Q, *run._law_tangent(compliance, slope, N))
 
 
-@pytest.mark.parametrize("formulation", ["finite_n", "paper"])
+@pytest.mark.parametrize("formulation", ["finite_n", "paper", "outboard"])
 def test_banded_newton_step_solves_the_linearised_shape_equations(formulation):
-    run = _loaded_run(formulation)
+    """Also with the outboard shear measure, whose δQ_law = −δM/(s_F − s) the step folds into the compliance."""
+    run = _tip_loaded_run() if formulation == "outboard" else _loaded_run(formulation)
     alpha = 0.8
     theta = run.theta0.copy()
     for _ in range(3):  # a bent shape near equilibrium, every section loaded
@@ -64,14 +79,15 @@ def test_paper_step_start_compliance_is_that_of_the_state_it_is_called_from():
             np.testing.assert_allclose(compliance, 0.5 * (form.compliance(y_s) + end), rtol=1e-15)
 
 
-def _plain_and_jumping(problem, geometry: str):
-    """The paper formulation's curve with its jumps (`_Run._free_jump`) and with the plain steps alone (the
-    formulation's `bounds` hidden)."""
+def _plain_and_jumping(problem, geometry: str, options: dict | None = None):
+    """The curve of a formulation (default the paper's) with its jumps (`_Run._free_jump`) and with the plain steps
+    alone (the formulation's `bounds` hidden)."""
     from layerjam.cljm import solve
     from layerjam.schedule import legs
 
-    options = CljmOptions(formulation="paper", geometry=geometry)
-    plain = _Run(problem, options, None)
+    options = CljmOptions(**(options or dict(formulation="paper", geometry=geometry)))
+    measure = _shear_measure(problem, options)  # as `solve` resolves it
+    plain = _Run(problem, dataclasses.replace(options, shear_measure=measure), None)
     plain.form.bounds = lambda state: None
     for _, end in legs(problem):
         plain.advance_to(end)
@@ -98,6 +114,33 @@ def test_paper_jumps_keep_the_plain_steps_answers_and_their_steps_through_slip(g
     assert through.size > 10 and through[0] > first
     nearest = jumping.load_factor[np.abs(jumping.load_factor[:, None] - through).argmin(axis=0)]
     np.testing.assert_allclose(nearest, through, rtol=0, atol=1e-12)  # every plain step through slip is taken
+
+
+@pytest.mark.parametrize(("geometry", "contact"), [("small", "vacuum"), ("large", "vacuum"), ("large", "curvature")])
+def test_secant_jumps_keep_the_plain_steps_answers_and_every_step_after_first_slip(geometry, contact):
+    """The finite-n (secant) law jumps over its fully jammed steps (`Formulation.bounds`), to the plain rule's last
+    step before the first onset: every plain step from there on is taken, with the same answers (large geometry:
+    to the shape iteration's tolerance), and the answers at the jammed steps it keeps are the plain ones."""
+    from layerjam import paper_experiment
+
+    problem = paper_experiment(4.0)
+    options = dict(formulation="finite_n", geometry=geometry, contact_pressure=contact)
+    plain, jumping = _plain_and_jumping(problem, geometry, options)
+    assert jumping.info["accepted_steps"] < 0.7 * plain.info["accepted_steps"]
+    slipped = (plain.fields["state"] > 0).any(axis=1)
+    after = plain.load_factor[np.argmax(slipped) - 1:]
+    assert after.size > 10
+    np.testing.assert_allclose(jumping.load_factor[-after.size:], after, rtol=0, atol=1e-12)
+    common = np.abs(plain.load_factor[:, None] - jumping.load_factor).argmin(axis=0)
+    rel = 1e-6 if geometry == "large" else 1e-12
+    np.testing.assert_allclose(jumping.tip_dy, plain.tip_dy[common], rtol=rel, atol=0)
+
+
+def test_secant_bounds_are_full_jamming():
+    run = _loaded_run("finite_n")
+    onset = run.form.first_onset
+    q = np.array([0.0, 0.5 * onset, onset * (1 - 1e-12), onset, 2 * onset])
+    np.testing.assert_array_equal(run.form.bounds(dict(q_eff=q)), [-1, -1, -1, 0, 0])
 
 
 def test_paper_bounds_are_full_jamming_and_full_slipping():

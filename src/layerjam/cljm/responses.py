@@ -238,6 +238,13 @@ class ConsistentFormulation(Formulation):
     def step_error(self, old, new) -> float:
         return 0.0
 
+    def bounds(self, state):
+        """−1 where the branch's shear measure is below the first onset (full jamming: the solid compliance, so
+        κ is linear in M there), else 0. A secant law's answer never depends on the steps; this lets the solver
+        jump over the jammed steps to the plain rule's last point before the onset, so the steps from there on
+        (and the curve's points) stay the plain rule's."""
+        return -(state["q_eff"] < self.first_onset).astype(np.int8)
+
 
 class DiscreteFormulation(ConsistentFormulation):
     """The finite-n variant: slip boundary on the real interfaces, the slipped core's own bending kept."""

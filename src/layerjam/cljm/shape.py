@@ -69,10 +69,9 @@ class _Shape:
                 if not newton:
                     theta = updated
                 else:  # Newton on θ − G(θ) = 0, G the shape that the forces on θ produce
-                    # ∂κ_i/∂θ_i through the slip state: ∂Q_i/∂θ_i = N_i for dead loads (Eq. 1–2)
-                    # (with the outboard measure this keeps the local term only: a quasi-Newton step)
-                    slope = self.form.curvature_slope(shear, M, q_eff, self.state, self.branches[-1]) * N
-                    theta = theta + self._newton_step(trig, alpha, N, Q, compliance, slope, residual)
+                    slope = self.form.curvature_slope(shear, M, q_eff, self.state, self.branches[-1])
+                    theta = theta + self._newton_step(trig, alpha, N, Q, *self._law_tangent(compliance, slope, N),
+                                                      residual)
                     self.newton_steps += 1
                 last = size
             else:
@@ -157,6 +156,18 @@ class _Shape:
         arm = self.s[end] - self.s
         with np.errstate(divide="ignore", invalid="ignore"):
             return np.where(arm > 0, (M[end] - M) / arm, Q)
+
+    def _law_tangent(self, compliance: np.ndarray, slope: np.ndarray, N: np.ndarray):
+        """(∂κ/∂M, ∂κ/∂θ of the section itself) for `_newton_step`, from the compliance and ∂κ/∂Q_law (`slope`).
+        Local Q: ∂Q_i/∂θ_i = N_i for dead loads (Eq. 1–2). Outboard measure: Q_law = (M(s_F) − M)/(s_F − s) with
+        M(s_F) dead (the loads beyond s_F are a couple), so δQ_law = −δM/(s_F − s) and the slope joins the
+        compliance (the banded system stays exact); the local term beyond s_F."""
+        if not self.outboard:
+            return compliance, slope * N
+        arm = self.s[self.load_end] - self.s
+        inside = arm > 0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(inside, compliance - slope / arm, compliance), np.where(inside, 0.0, slope * N)
 
     def _response(self, Q: np.ndarray, M: np.ndarray, N: np.ndarray, with_compliance: bool = False):
         """(θ, κ, y_s, q) of the sections under Q, M and N on the current branch (and the compliance used)."""
