@@ -200,3 +200,49 @@ def test_compiled_kernel_is_one_numpy_evaluation():
     for a, b in zip(got[:10], (updated, x, y, N, Q, M, y_s, q_eff, kappa, compliance), strict=True):
         np.testing.assert_allclose(a, b, rtol=1e-14, atol=1e-300)
     assert (run.state["y_s"] > 0).any() and (y_s > 0).any()
+
+
+def test_band_solve_is_lapack_gbsv():
+    """`fast_band.band_solve` (run as plain Python) solves a band that needs row interchanges as LAPACK's gbsv
+    does, and reports a zero pivot as gbsv's info."""
+    from scipy.linalg.lapack import dgbsv
+
+    from layerjam.cljm import fast_band
+
+    rng = np.random.default_rng(1)
+    n, kl, ku = 40, 2, 2
+    ab = np.zeros((2 * kl + ku + 1, n))
+    ab[kl:] = rng.uniform(-1.0, 1.0, (kl + ku + 1, n))
+    ab[kl + ku, 0] = 0.0  # a zero first pivot: only row interchanges solve it
+    b = rng.uniform(-1.0, 1.0, n)
+    expected = dgbsv(kl, ku, ab.copy(), b.copy())[2]
+    got, work = b.copy(), ab.copy()
+    assert fast_band.band_solve(work, got, kl, ku) == 0
+    np.testing.assert_allclose(got, expected, rtol=1e-11, atol=1e-12 * np.max(np.abs(expected)))
+    singular = ab.copy()
+    singular[kl:, 5] = 0.0  # a zero column
+    assert fast_band.band_solve(singular, b.copy(), kl, ku) == 6
+
+
+@pytest.mark.parametrize("formulation", ["finite_n", "paper"])
+def test_compiled_newton_step_is_the_lapack_one(formulation, monkeypatch):
+    """The shape Newton step by `fast_band` (compiled, and its source run as Python) equals the gbsv path with every
+    dead load (tip force and moment, a point force, a distributed load) on a slipping, bent shape."""
+    from layerjam.cljm import fast_band
+
+    run = _loaded_run(formulation)
+    alpha, theta = 0.8, run.theta0.copy()
+    for _ in range(3):
+        theta = _shape_map(run, theta, alpha)[0]
+    updated, (trig, N, Q, compliance, slope) = _shape_map(run, theta, alpha)
+    residual = updated - theta
+    steps = {}
+    for name, kernel in (("lapack", None), ("python", fast_band.shape_step), ("compiled", fast_band.kernel())):
+        if name == "compiled" and kernel is None:
+            continue  # numba is not installed (the extra 'fast')
+        monkeypatch.setattr(fast_band, "kernel", lambda k=kernel: k)
+        steps[name] = run._newton_step(trig, alpha, N, Q, compliance, slope, residual)
+    scale = np.max(np.abs(steps["lapack"]))
+    assert scale > 0 and (formulation == "paper" or np.any(slope))  # the finite-n law slips here
+    for name in steps:
+        np.testing.assert_allclose(steps[name], steps["lapack"], rtol=0, atol=1e-12 * scale)

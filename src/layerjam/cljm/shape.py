@@ -11,6 +11,7 @@ from scipy.linalg.lapack import dgbsv
 
 from ..kinematics import compatibility, elastic_line
 from ..statics import centre_line, cumulative, internal_forces
+from . import fast_band
 
 SHAPE_TOLERANCE = 1e-9  # rad, absolute part of the convergence test of the shape iteration within a step
 # and its relative part, of the step's largest change of θ: 1e-4 moves tip deflections by < 1e-6 of their value
@@ -126,6 +127,12 @@ class _Shape:
         ey = N[:-1] * sn[:-1] - Q[:-1] * c[:-1]
         if self.q is not None:
             ex, ey = ex - alpha * hd * self.q[0][:-1], ey - alpha * hd * self.q[1][:-1]
+        compiled = fast_band.kernel()
+        if compiled is not None:  # the same band, assembled and solved in plain loops (cljm/fast_band.py)
+            step, info = compiled(c, sn, ex, ey, hd, compliance, slope, residual)
+            if info:
+                raise np.linalg.LinAlgError(f"singular shape Jacobian (band_solve info = {info})")
+            return step
         n = len(c)
         ab = np.zeros((7, 2 * n))  # LAPACK's band storage: 2 rows for the fill-in of the pivoting, then bands +2 … −2
         band = ab[2:]
