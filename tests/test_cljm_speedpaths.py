@@ -10,6 +10,7 @@ import pytest
 from layerjam import Beam, Cantilever, Loads, PointLoad, Problem
 from layerjam.cljm import CljmOptions
 from layerjam.cljm.solver import _Run, _shear_measure
+from layerjam.schedule import legs
 from layerjam.statics import centre_line, internal_forces
 
 
@@ -83,7 +84,6 @@ def _plain_and_jumping(problem, geometry: str, options: dict | None = None):
     """The curve of a formulation (default the paper's) with its jumps (`_Run._free_jump`) and with the plain steps
     alone (the formulation's `bounds` hidden)."""
     from layerjam.cljm import solve
-    from layerjam.schedule import legs
 
     options = CljmOptions(**(options or dict(formulation="paper", geometry=geometry)))
     measure = _shear_measure(problem, options)  # as `solve` resolves it
@@ -246,3 +246,50 @@ def test_compiled_newton_step_is_the_lapack_one(formulation, monkeypatch):
     assert scale > 0 and (formulation == "paper" or np.any(slope))  # the finite-n law slips here
     for name in steps:
         np.testing.assert_allclose(steps[name], steps["lapack"], rtol=0, atol=1e-12 * scale)
+
+
+@pytest.mark.parametrize("measure", ["outboard", "local"])
+def test_compiled_tip_forces_are_the_numpy_ones(measure):
+    """`fast.tip_forces` (its source run as Python) gives the centre line, N, Q, M and the law's shear of the numpy
+    path bit for bit, with a horizontal tip force component and a tip moment (the terms a vertical force skips)."""
+    from layerjam.cljm import fast
+
+    beam = Beam(length=100.0, width=20.0, height=5.0, layers=10, youngs_modulus=300.0, friction=0.5)
+    for loads in (Loads(tip_force=(0.4, -5.0), tip_moment=15.0), Loads(tip_force=(0.0, -5.0))):
+        problem = Problem(beam=beam, pressure=0.1, loads=loads, support=Cantilever())
+        run = _Run(problem, CljmOptions(formulation="finite_n", geometry="large", sections=61, shear_measure=measure),
+                   None)
+        theta, alpha = -0.4 * np.sin(np.linspace(0.0, 1.5, run.s.size)), 0.8
+        run.forces_kernel = fast.tip_forces
+        x, y, c, sn, N, Q, M, shear = run._tip_forces(theta, alpha)
+        trig = np.cos(theta), np.sin(theta)
+        expected_x, expected_y = centre_line(run.s, theta, half_ds=run.half_ds, trig=trig)
+        expected = internal_forces(run.s, theta, expected_x, expected_y, loads, alpha, run.q, loads.points, trig)
+        for got, want in zip((x, y, c, sn, N, Q, M, shear), (expected_x, expected_y, *trig, *expected,
+                                                            run._law_shear(expected[1], expected[2])), strict=True):
+            np.testing.assert_array_equal(got, want)
+        assert measure == "local" or not np.allclose(shear, Q)  # the outboard mean differs from the local Q
+
+
+def test_compiled_tip_forces_give_the_numpy_paths_curve():
+    """The default experiment curve (finite-n, curvature contact law) with and without the compiled forces."""
+    from layerjam import paper_experiment
+    from layerjam.cljm import fast
+
+    problem = paper_experiment(4.0)
+    options = CljmOptions(geometry="large", contact_pressure="curvature", shear_measure="outboard")
+    results = []
+    for compiled in (True, False):
+        run = _Run(problem, options, None)
+        assert (run.forces_kernel is not None) == (fast.forces_kernel() is not None)
+        if not compiled:
+            run.forces_kernel = None
+        for _, end in legs(problem):
+            run.advance_to(end)
+        results.append(run.result(0.0))
+    if fast.forces_kernel() is None:
+        pytest.skip("numba is not installed (the extra 'fast')")
+    kernel, plain = results
+    np.testing.assert_array_equal(kernel.load_factor, plain.load_factor)
+    for key in ("theta", "x", "y", "N", "Q", "M", "y_s"):
+        np.testing.assert_array_equal(kernel.fields[key], plain.fields[key])

@@ -59,6 +59,45 @@ def paper_tip_shape(theta, half_ds, fx, fy, moment, kappa_old, M_old, start, Q_o
     return updated, x, y, N, Q, M, y_s, q, kappa, compliance, end, c, sn, size, change
 
 
+def tip_forces(theta, half_ds, fx, fy, moment, arm):
+    """The shape's centre line and forces under the tip force (fx, fy) (N) and tip moment (N·mm), already scaled by
+    the load factor, for any formulation: (x, y, cos θ, sin θ, N, Q, M, Q_law), Q_law the outboard mean of Q,
+    (M(L) − M)/arm with `arm` = L − s (> 0; the local Q where arm = 0), or Q itself if `arm` is empty. The operations
+    of `statics.centre_line`, `statics.internal_forces` and `_Run._law_shear` in their order (Eq. 1–2)."""
+    n = theta.size
+    x, y, c, sn = centre_line(theta, half_ds)
+    N, Q, M, shear = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    for i in range(n):
+        value = (x[n - 1] - x[i]) * fy
+        if fx != 0.0:
+            value -= (y[n - 1] - y[i]) * fx
+        if moment != 0.0:
+            value += moment
+        M[i] = value
+        if fx == 0.0:  # a vertical tip force alone
+            N[i], Q[i] = fy * sn[i], -fy * c[i]
+        else:
+            N[i], Q[i] = fx * c[i] + fy * sn[i], fx * sn[i] - fy * c[i]
+    for i in range(n):
+        shear[i] = (M[n - 1] - M[i]) / arm[i] if arm.size and arm[i] > 0 else Q[i]
+    return x, y, c, sn, N, Q, M, shear
+
+
+@cache
+def forces_kernel():
+    """The compiled `tip_forces`, or None without numba (the optional extra 'fast')."""
+    if kernels() is None:
+        return None
+    return njit_cached(tip_forces)
+
+
+def njit_cached(function):
+    """`function` compiled by numba (cached on disk); numba must be installed."""
+    from numba import njit
+
+    return njit(cache=True)(function)
+
+
 @cache
 def kernels():
     """(compiled `paper_tip_shape`, compiled `centre_line`), or None without numba (the optional extra 'fast')."""

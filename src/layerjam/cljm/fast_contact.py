@@ -20,11 +20,11 @@ import numpy as np
 
 
 def discrete_params(form):
-    """The finite-n formulation's constants: ((onsets, steps d, tangent compliances), gain, S_j − f_j·N table,
-    (μp, solid compliance, μ, b, p))."""
+    """The finite-n formulation's constants: ((onsets, steps d, tangent compliances), gain, the S_j − f_j·N table
+    transposed (slip levels + 1, 3m: a slip level's row contiguous), (μp, solid compliance, μ, b, p))."""
     numbers = [form.law.mu_p, form.solid, form.contact.friction, form.law.width, form.contact.pressure]
     return (np.array([form.model.onsets, form.steps, form.tangent_compliance]), np.ascontiguousarray(form.model.gain),
-            form.table_less_fn, np.array(numbers, dtype=float))
+            np.ascontiguousarray(form.table_less_fn.T), np.array(numbers, dtype=float))
 
 
 def continuum_params(form):
@@ -96,43 +96,57 @@ def discrete_limits(params, N, M, kappa, slip):
     """The finite-n limits μ·max(p_j, 0) (`CurvatureDiscreteFormulation._limits`), (sections, levels)."""
     table = params[2]
     mu, width, pressure = params[3][2], params[3][3], params[3][4]
-    levels = table.shape[0] // 3
+    levels = table.shape[1] // 3
     out = np.empty((kappa.size, levels))
     base = mu * pressure
     for i in range(kappa.size):
         c = (-mu / width) * kappa[i]
-        column = int(slip[i]) + 1
+        row = table[int(slip[i]) + 1]
         cn, cm, ck = c * N[i], c * M[i], c * kappa[i]
         for j in range(levels):
-            value = table[j, column] * cn + table[levels + j, column] * cm + table[2 * levels + j, column] * ck + base
+            value = row[j] * cn + row[levels + j] * cm + row[2 * levels + j] * ck + base
             out[i, j] = max(value, 0.0)
     return out
 
 
 def discrete_secant(params, q, carried):
     """The finite-n secant compliance and slip level (`CurvatureDiscreteFormulation._secant`) for carried limits
-    (levels, sections): the onsets of the lower-triangular gain, made non-decreasing, up to the first above q."""
+    (levels, sections): the onsets of the lower-triangular gain, made non-decreasing, up to the first above q; level
+    by level for all sections at once (the rows of `carried` are contiguous), each section's sums in the same order
+    as section by section."""
     vectors, gain, numbers = params[0], params[1], params[3]
     onsets0, steps, tangent, mu_p, solid = vectors[0], vectors[1], vectors[2], numbers[0], numbers[1]
-    levels = onsets0.size
-    compliance, level = np.empty(q.size), np.empty(q.size)
-    for a in range(q.size):
-        psi, top, k = 0.0, 0.0, -1
-        for i in range(levels):
-            onset = onsets0[i]
-            for j in range(i + 1):
-                onset += gain[i, j] * (carried[j, a] - mu_p)
-            top = max(top, onset)  # non-decreasing (and ≥ 0)
-            if top > q[a]:
-                break
-            psi += top * steps[i]
-            k = i
+    levels, size = onsets0.size, q.size
+    psi, top, onset = np.zeros(size), np.zeros(size), np.empty(size)
+    level = np.full(size, -1.0)
+    open_ = np.ones(size, dtype=np.bool_)  # the sections whose onsets so far are all ≤ q
+    for i in range(levels):
+        onset[:] = onsets0[i]
+        for j in range(i + 1):
+            g, row = gain[i, j], carried[j]
+            for a in range(size):
+                onset[a] += g * (row[a] - mu_p)
+        step, more = steps[i], False
+        for a in range(size):
+            if open_[a]:
+                highest = max(top[a], onset[a])  # non-decreasing (and ≥ 0)
+                if highest > q[a]:
+                    open_[a] = False
+                else:
+                    top[a] = highest
+                    psi[a] += highest * step
+                    level[a] = i
+                    more = True
+        if not more:
+            break
+    compliance = np.empty(size)
+    for a in range(size):
+        k = int(level[a])
         if k < 0:
-            compliance[a], level[a] = solid, -1.0
-            continue
-        psi += q[a] * tangent[k]
-        compliance[a] = psi / q[a] if q[a] > 0 else tangent[k]
-        level[a] = k
+            compliance[a] = solid
+        else:
+            total = psi[a] + q[a] * tangent[k]
+            compliance[a] = total / q[a] if q[a] > 0 else tangent[k]
     return compliance, level
 
 
@@ -311,13 +325,12 @@ def pressure(continuum, params, N, M, kappa, slip, heights, levels):
                 out[j, i] = vacuum + factor * (t2 - eta * eta)
         return out
     table, width, vacuum = params[2], numbers[3], numbers[4]
-    count = table.shape[0] // 3
+    count = table.shape[1] // 3
     for i in range(kappa.size):
-        c, column = -kappa[i] / width, int(slip[i]) + 1
+        c, row = -kappa[i] / width, table[int(slip[i]) + 1]
         for j in range(levels.size):
             k = levels[j]
-            out[j, i] = vacuum + c * (table[k, column] * N[i] + table[count + k, column] * M[i]
-                                      + table[2 * count + k, column] * kappa[i])
+            out[j, i] = vacuum + c * (row[k] * N[i] + row[count + k] * M[i] + row[2 * count + k] * kappa[i])
     return out
 
 

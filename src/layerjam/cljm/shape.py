@@ -54,11 +54,14 @@ class _Shape:
                         self._kernel_shape(theta, alpha)
                     shear = Q
                 else:
-                    trig = np.cos(theta), np.sin(theta)
-                    x, y = centre_line(self.s, theta, half_ds=self.half_ds, trig=trig)
-                    N, Q, M = internal_forces(self.s, theta, x, y, self.problem.loads, alpha, self.q,
-                                              self.problem.loads.points, trig)  # Eq. 1–2
-                    shear = self._law_shear(Q, M)
+                    if self.forces_kernel is not None:  # compiled (cljm/fast.py): the same operations
+                        x, y, *trig, N, Q, M, shear = self._tip_forces(theta, alpha)
+                    else:
+                        trig = np.cos(theta), np.sin(theta)
+                        x, y = centre_line(self.s, theta, half_ds=self.half_ds, trig=trig)
+                        N, Q, M = internal_forces(self.s, theta, x, y, self.problem.loads, alpha, self.q,
+                                                  self.problem.loads.points, trig)  # Eq. 1–2
+                        shear = self._law_shear(Q, M)
                     updated, kappa, y_s, q_eff, compliance = self._response(shear, M, N, with_compliance=True)
                     size, change = np.abs(updated - theta).max(), np.abs(updated - old["theta"]).max()
                 residual = updated - theta
@@ -95,6 +98,13 @@ class _Shape:
         out = self.form.tip_shape(self.kernel[0], theta, self.half_ds, tip, self.state, self.branches[-1])
         self.evaluations += 1
         return out
+
+    def _tip_forces(self, theta: np.ndarray, alpha: float):
+        """(x, y, cos θ, sin θ, N, Q, M, Q_law) on the shape θ under the tip loads at load factor α by the compiled
+        `fast.tip_forces` (a straight cantilever under tip loads alone, large geometry)."""
+        loads = self.problem.loads
+        fx, fy = alpha * loads.tip_force[0], alpha * loads.tip_force[1]
+        return self.forces_kernel(theta, self.half_ds, fx, fy, alpha * loads.tip_moment, self.arm)
 
     def _predictor(self, t: float, points: int = PREDICTOR_POINTS) -> np.ndarray:
         """θ at distance t along the branch extrapolated from its last accepted states (Lagrange polynomial

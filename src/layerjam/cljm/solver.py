@@ -155,6 +155,8 @@ class _Run(_Shape, _Output):
         ends = [p.at for p in problem.point_loads] + ([beam.length] if loads.tip_moment else [])
         self.load_end = int(np.argmin(np.abs(self.s - max(ends, default=beam.length))))
         self.kernel = self._kernel(problem, options)
+        self.forces_kernel = self._forces_kernel(problem)
+        self.arm = self.s[-1] - self.s if self.outboard else np.zeros(0)  # L − s for the outboard mean of Q
         self.basis: tuple = ()  # the redundants' unit fields (Q_k, M_k) of an indeterminate support
         self.restrain_at = None  # load factor of first slip where stuck overhangs start to clamp the span
         self.kappa_ref = np.zeros_like(self.s)  # the curvature the redundants' compatibility is measured from
@@ -209,6 +211,14 @@ class _Run(_Shape, _Output):
         applies = (form.tip_kernel and not self.small and not self.curved and not loads.has_distributed
                    and not loads.points and not self.outboard and form.law.mu_p > 0)
         return fast.kernels() if applies else None
+
+    def _forces_kernel(self, problem: Problem):
+        """`fast.forces_kernel()` where it applies (numba installed, large geometry, a straight cantilever under tip
+        loads alone, the outboard mean of Q, if used, taken to the tip), else None."""
+        loads = problem.loads
+        applies = (self.kernel is None and not self.small and not self.curved and not loads.has_distributed
+                   and not loads.points and (not self.outboard or self.load_end == self.s.size - 1))
+        return fast.forces_kernel() if applies else None
 
     # -- the load path ----------------------------------------------------------------------------------
     def advance_to(self, end: float) -> None:
