@@ -132,7 +132,7 @@ def test_secant_jumps_keep_the_plain_steps_answers_and_every_step_after_first_sl
     assert after.size > 10
     np.testing.assert_allclose(jumping.load_factor[-after.size:], after, rtol=0, atol=1e-12)
     common = np.abs(plain.load_factor[:, None] - jumping.load_factor).argmin(axis=0)
-    rel = 1e-6 if geometry == "large" else 1e-12
+    rel = 2e-6 if geometry == "large" else 1e-12  # large: two solves, each within 1e-6 of a tight one
     np.testing.assert_allclose(jumping.tip_dy, plain.tip_dy[common], rtol=rel, atol=0)
 
 
@@ -293,3 +293,28 @@ def test_compiled_tip_forces_give_the_numpy_paths_curve():
     np.testing.assert_array_equal(kernel.load_factor, plain.load_factor)
     for key in ("theta", "x", "y", "N", "Q", "M", "y_s"):
         np.testing.assert_array_equal(kernel.fields[key], plain.fields[key])
+
+
+def test_partial_responses_converge_with_the_shape(monkeypatch):
+    """With the curvature contact law the shape iteration caps the fixed point of each response while the shape is
+    far from converged (`shape.PARTIAL_RESPONSE`): fewer evaluations of the limits, the answers of full responses
+    to the shape tolerance, and every accepted state's own response converged in full."""
+    import layerjam as lj
+    from layerjam import paper_experiment
+    from layerjam.cljm import fixed_point, shape
+
+    problem = paper_experiment(4.0)
+    record = fixed_point.CurvatureLaw.record
+
+    def checked(self, state, alpha):
+        assert self.converged  # the response of the accepted shape met the tolerance of the limits
+        record(self, state, alpha)
+
+    monkeypatch.setattr(fixed_point.CurvatureLaw, "record", checked)
+    partial = lj.solve(problem, "cljm")
+    assert partial.info["options"]["contact_pressure"] == "curvature"
+    monkeypatch.setattr(shape, "PARTIAL_RESPONSE", None)
+    full = lj.solve(problem, "cljm")
+    assert partial.extras["pressure_evaluations"] < 0.8 * full.extras["pressure_evaluations"]
+    np.testing.assert_allclose(partial.load_factor, full.load_factor, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(partial.tip_dy, full.tip_dy, rtol=2e-6, atol=0)  # each within 1e-6 of a tight solve

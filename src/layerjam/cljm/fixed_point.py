@@ -53,10 +53,11 @@ class CurvatureLaw:
 
     Per response: the limits L (heights, sections) from κ and the slip state (`_limits`), carried along s
     (`Carried`), give each section's secant compliance and slip state (`_secant`) and so κ, until no limit moves
-    by more than `tolerance`·μp (at most `iterations` evaluations of the limits). Started from the limits of the
-    last response of the step or else extrapolated from the last two accepted states (with the iterate they come
-    from), and accelerated by an Anderson update on κ of the sections that may slip, whose difference pairs are
-    kept from one response to the next; a section below the vacuum law's first onset q_slip is
+    by more than `tolerance`·μp (at most `iterations` evaluations of the limits, or `budget` when the solver sets
+    it: the large-geometry shape iteration lets the fixed point converge along with the shape). Started from the
+    limits of the last response of the step or else extrapolated from the last two accepted states (with the
+    iterate they come from), and accelerated by an Anderson update on κ of the sections that may slip, whose
+    difference pairs are kept from one response to the next; a section below the vacuum law's first onset q_slip is
     fully jammed whatever its limit (p ≥ p_vac on a monotonic path: docs/cljm.md), so its κ is the solid one and
     is not iterated. The pressure of the accepted states is evaluated once, in `review`.
     Monotonic load paths only (no Masing branches)."""
@@ -64,6 +65,9 @@ class CurvatureLaw:
     heights: np.ndarray  # |y| (mm) at which the limits are evaluated
     mixed_slip = False  # whether the slip state is a continuous y_s that the Anderson update mixes with κ
     kernel = None  # `fast_contact.kernel()`: the compiled fixed point and pressure (numba), or None: numpy
+    # the limits are not in the shape Newton's Jacobian, so the shape iteration converges linearly: a tighter stop
+    # keeps tip deflections within 1e-6 of a solve converged to 1e-13 rad (1e-4: 2–4e-6; docs/cljm.md)
+    shape_relative = 3e-5
     params: tuple  # the formulation's constants for the kernel
 
     def _fixed_point(self, contact, tolerance: float, iterations: int):
@@ -83,6 +87,11 @@ class CurvatureLaw:
         # fixed point, kept across responses, and how many rows are set
         self.latest_x = None  # the iterate (κ, scaled y_s) `latest` was evaluated at
         self.scale = 0.0  # of y_s against κ in the iterate (continuum): fixed at the first slip
+
+    @property
+    def converged(self) -> bool:
+        """Whether the last response's limits met the tolerance (before any: the unloaded start, nothing to solve)."""
+        return self.last is None or bool(self.last[2])
 
     @property
     def accuracy(self) -> float:
@@ -166,7 +175,7 @@ class CurvatureLaw:
         if self.kernel is not None:
             arrays = (q[active], dm[active], kappa0[active], active, N, M, kappa, slip.astype(float), limits,
                       np.empty(0) if x is None else x, dg, df)
-            scalars = (count, self.scale, evaluations, self.iterations, threshold, self.law.height)
+            scalars = (count, self.scale, evaluations, self.budget or self.iterations, threshold, self.law.height)
             c_a, s_a, limits, x, count, self.scale, evaluations, done = self.kernel["fixed_point"](
                 self.mixed_slip, self.params, arrays, scalars)
             self.pairs = (dg, df, count)
@@ -177,7 +186,7 @@ class CurvatureLaw:
         carried, previous, done = Carried(M), None, False
         while True:
             c_a, s_a = self._secant(q_a, carried(limits)[:, active])
-            if done or evaluations >= self.iterations:
+            if done or evaluations >= (self.budget or self.iterations):
                 break
             g = k0_a + dm_a * c_a
             if self.mixed_slip:  # y_s is continuous and feeds the pressure: mix it with κ (scaled to κ)

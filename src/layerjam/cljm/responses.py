@@ -7,6 +7,8 @@ A formulation answers, for the sections of a beam on the current branch of the l
   at the trial forces (N the axial force, used by the curvature contact law), from the last accepted state `old`
   (a dict of arrays: M, kappa, y_s, q_eff); `section_state(state)`, `record(state, α)` on accepted states;
 - `curvature_slope(Q, M, q, old, origin)`: ∂κ/∂Q at fixed M (for Newton on the shape or the redundants);
+- `budget`, `converged`: a law solved by iteration takes at most `budget` evaluations in `response` (None: until
+  its tolerance) and says whether the last one met its tolerance (the shape iteration converges both);
 - `branch_start(Q, old, origin)`: y_s at the start of a branch; `step_error(old, new)`: the step-size error
   measure (> 1: the step is too big); `bounds(state)`: which sections sit at a bound of the slip state where the
   response is linear (the step may then exceed max_step, docs/cljm.md); `review(fields, at)`: the flags it raises
@@ -37,6 +39,8 @@ class Formulation:
 
     model = None  # the section response: slip_boundary(q), state(q), shear_stress(q, y)
     accuracy = 0.0  # relative accuracy of `response` (a law solved by iteration), 0: exact to rounding
+    budget: int | None = None  # a law solved by iteration: at most this many evaluations in `response` (None: its own)
+    shape_relative: float | None = None  # relative stop of the large-geometry shape iteration (None: the solver's)
     tip_kernel = False  # whether `tip_shape` evaluates its response by the compiled kernel of `fast`
 
     def __init__(self, section: SectionLaw, youngs_modulus: float):
@@ -52,6 +56,11 @@ class Formulation:
     def extras(self) -> dict:
         """Formulation-specific thresholds for `Result.extras`."""
         return {}
+
+    @property
+    def converged(self) -> bool:
+        """Whether the last `response` met its own tolerance (always for the closed-form laws)."""
+        return True
 
     @staticmethod
     def measure(Q, origin) -> np.ndarray:

@@ -15,8 +15,12 @@ from . import fast_band
 
 SHAPE_TOLERANCE = 1e-9  # rad, absolute part of the convergence test of the shape iteration within a step
 # and its relative part, of the step's largest change of θ: 1e-4 moves tip deflections by < 1e-6 of their value
-# (1e-6 before: one more iteration in most slipping steps, docs/cljm.md)
+# (1e-6 before: one more iteration in most slipping steps, docs/cljm.md); a formulation may ask for its own
+# (`Formulation.shape_relative`)
 SHAPE_RELATIVE = 1e-4
+# the fixed point of an iterated response (the curvature contact law) takes at most this many evaluations while the
+# shape is still this many times its tolerance away: the shape iteration converges both (docs/cljm.md)
+PARTIAL_RESPONSE, PARTIAL_ABOVE = 1, 10.0
 PREDICTOR_POINTS = 4  # accepted states of the branch the large-geometry predictor extrapolates θ from (cubic)
 FIXED_POINT_ITERATIONS = 8  # plain iterations of the shape before Newton takes over (soft or slipped stacks)
 LAG = 0.3  # Newton takes over as soon as a plain iteration shrinks the residual by less than this factor
@@ -47,7 +51,8 @@ class _Shape:
         else:
             theta = self._predictor(self.path[-1][0] + abs(alpha - self.alpha), 2 if jump else PREDICTOR_POINTS)
             newton, last = self.newton, np.inf  # Newton from the start when the last step needed it
-            relative = 0.0 if jump else SHAPE_RELATIVE
+            relative = 0.0 if jump else self.form.shape_relative or SHAPE_RELATIVE
+            self.form.budget = None  # the first response of a step in full
             for iteration in range(self.options.max_iterations):
                 if self.kernel is not None:  # the compiled evaluation (cljm/fast.py): the same operations
                     updated, x, y, N, Q, M, y_s, q_eff, kappa, compliance, size, change, trig = \
@@ -65,9 +70,14 @@ class _Shape:
                     updated, kappa, y_s, q_eff, compliance = self._response(shear, M, N, with_compliance=True)
                     size, change = np.abs(updated - theta).max(), np.abs(updated - old["theta"]).max()
                 residual = updated - theta
-                if size <= SHAPE_TOLERANCE + relative * change:
-                    theta = updated
-                    break
+                tolerance = SHAPE_TOLERANCE + relative * change
+                if size <= tolerance:
+                    if self.form.budget is None or self.form.converged:
+                        theta = updated
+                        break
+                    self.form.budget = None  # an accepted shape's response converged in full
+                else:
+                    self.form.budget = PARTIAL_RESPONSE if size > PARTIAL_ABOVE * tolerance else None
                 # plain iteration while it contracts fast; Newton once it diverges or lags
                 newton = newton or size > LAG * last or iteration >= FIXED_POINT_ITERATIONS
                 if not newton:
