@@ -87,7 +87,8 @@ def default_curve() -> None:
           f"): {1e3 * curve:.1f} ms CPU = {curve / factor:.1f} banded factorisations of {FACTOR_DOFS} "
           f"unknowns, half-bandwidth {FACTOR_KD} ({1e3 * factor:.2f} ms; target ≤ {TARGET_DEFAULT_CURVE:g}, ratio "
           f"{curve / factor / TARGET_DEFAULT_CURVE:.2f}); {info['accepted_steps']} steps, {info['evaluations']} "
-          f"section-law evaluations, {info['newton_steps']} Newton steps")
+          f"section-law evaluations, {result.extras.get('pressure_evaluations', 0)} of the contact limits, "
+          f"{info['newton_steps']} Newton steps")
 
 
 def main() -> None:
