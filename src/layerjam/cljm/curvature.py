@@ -55,6 +55,7 @@ class CurvatureDiscreteFormulation(CurvatureLaw, DiscreteFormulation):
         self.tangent_compliance = 1.0 / (E * model.tangent)
         self.steps = np.concatenate([[self.solid], self.tangent_compliance[:-1]]) - self.tangent_compliance  # d
         self.params = fast_contact.discrete_params(self)
+        self.boundaries = np.concatenate([[0.0], model.levels])  # y_s of slip level k at k + 1 (mm)
 
     def _limits(self, N, M, kappa, slip):
         """μ·max(p_j, 0) with p_j of `_pressure`, the f_j·N term folded into the table: p − κ·(S_j − f_j·N)/b."""
@@ -97,7 +98,7 @@ class CurvatureDiscreteFormulation(CurvatureLaw, DiscreteFormulation):
         return np.where(slip == len(self.model.onsets) - 1, FULL_SLIPPING, code).astype(np.int8)
 
     def _boundary(self, slip):
-        return np.where(slip >= 0, self.model.levels[np.maximum(slip, 0)], 0.0)
+        return self.boundaries[slip + 1]  # 0 at −1 (jammed), else the level's |y|
 
     def _tangent(self, slip):
         return np.where(slip >= 0, self.tangent_compliance[np.maximum(slip, 0)], self.solid)

@@ -161,7 +161,7 @@ class CurvatureLaw:
         self.latest = limits
         self.slope_at = (slip, compliance)
         self.last = (slip, evaluations, done)
-        kappa = origin.kappa + (M - origin.M) * compliance
+        kappa = origin.kappa + (dm if active.size else M - origin.M) * compliance
         return kappa, self._boundary(slip), q, compliance
 
     def _iterate(self, q, M, N, dm, kappa0, active, kappa, slip, limits, x, evaluations):
@@ -173,8 +173,9 @@ class CurvatureLaw:
         dg, df, count = self.pairs
         threshold = self.tolerance * self.law.mu_p
         if self.kernel is not None:
-            arrays = (q[active], dm[active], kappa0[active], active, N, M, kappa, slip.astype(float), limits,
-                      np.empty(0) if x is None else x, dg, df)
+            picked = (q, dm, kappa0) if active.size == q.size else (q[active], dm[active], kappa0[active])
+            arrays = (*picked, active, N, M, kappa, slip.astype(float), limits, np.empty(0) if x is None else x, dg,
+                      df)  # (the kernel reads q, ΔM, κ_o and writes κ, the slip state and the pairs)
             scalars = (count, self.scale, evaluations, self.budget or self.iterations, threshold, self.law.height)
             c_a, s_a, limits, x, count, self.scale, evaluations, done = self.kernel["fixed_point"](
                 self.mixed_slip, self.params, arrays, scalars)
