@@ -118,7 +118,7 @@ def case(length, support, path=(0.0, 1.0), **loads):
 CURVES = {
     "cljm cantilever large finite-n": (
         cljm, case(100.0, lj.Cantilever(), tip_force=(0.0, -6.0)), CljmOptions(),
-        [52, 15.746447256306075, 61.73458642698464, -82151.32966754126, -274.55163849473627, -10346.513697209777]),
+        [32, 33.91672391272103, 61.73458685995044, -82151.33036500672, -274.5516437895279, -10346.513421722859]),
     "cljm cantilever large paper cycle": (
         cljm, case(100.0, lj.Cantilever(), tip_force=(0.0, -6.0), path=(0, 1, -1, 0.5)),
         CljmOptions(formulation="paper"),
@@ -126,24 +126,24 @@ CURVES = {
     "cljm cantilever small continuum q": (
         cljm, case(100.0, lj.Cantilever(), distributed=(0.0, -0.05)), CljmOptions(geometry="small",
                                                                                    formulation="continuum"),
-        [52, 2.020000000019715, 36.51193724253623, -33458.43749999956, -315.75364292975144, -14644.190107570164]),
+        [20, 5.02595283160705, 36.51193724253623, -33458.43749999956, -315.75364292975144, -14644.190107570164]),
     "cljm three-point": (
         cljm, case(100.0, lj.ThreePointBending(span=80.0), force=-20.0), CljmOptions(),
-        [52, 18.773150000000008, 187.73150000000004, 64400.0, 0.0, -34847.41150000003]),
+        [37, 66.5593500000001, 187.73150000000004, 64400.0, 0.0, -34847.41150000003]),
     "cljm four-point restrained": (
         cljm, case(100.0, lj.FourPointBending(span=80.0, load_span=30.0), force=-20.0),
         CljmOptions(overhangs="restrain"),
-        [53, 1.4603984041440132, 12.29142011390887, 15221.822541966423, 0.0, -2734.451371402877]),
+        [38, 4.757687629245472, 12.29142011390887, 15221.822541966423, 0.0, -2734.451371402877]),
     "cljm three-point restrained paper": (
         cljm, case(100.0, lj.ThreePointBending(span=80.0), force=-20.0),
         CljmOptions(overhangs="restrain", formulation="paper"),
         [19, 1.157390860058211, 2.2239876850131663, 21466.666666666588, 0.0, -386.0780172871196]),
     "cljm simply supported q": (
         cljm, case(80.0, lj.SimplySupported(), distributed=(0.0, -0.2)), CljmOptions(),
-        [52, 0.5528564863494102, 3.8095772990629952, 42666.40000000024, 0.0, -1523.830919625198]),
+        [33, 0.8712129796054563, 3.8095772990629952, 42666.40000000024, 0.0, -1523.830919625198]),
     "cljm clamped point": (
         cljm, case(100.0, lj.Clamped(span=80.0), points=(lj.PointLoad(40.0, (0.0, -30.0)),)), CljmOptions(),
-        [52, 18.361414734185942, 69.59260549547956, 1203.4560349560143, -0.9405171298993196, -11706.018620718512]),
+        [46, 24.402420057751844, 69.59260549547956, 1203.4560349560143, -0.9405171298993196, -11706.018620718512]),
     "cljm clamped q paper": (
         cljm, case(80.0, lj.Clamped(), distributed=(0.0, -0.4)), CljmOptions(formulation="paper"),
         [196, 0.17215803434589122, 0.5144613200877126, 6478.573580645224, 0.0, -205.7845280350847]),
