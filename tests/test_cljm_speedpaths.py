@@ -136,6 +136,22 @@ def test_secant_jumps_keep_the_plain_steps_answers_and_every_step_after_first_sl
     np.testing.assert_allclose(jumping.tip_dy, plain.tip_dy[common], rtol=rel, atol=0)
 
 
+@pytest.mark.parametrize("geometry", ["small", "large"])
+def test_secant_jumps_keep_the_energy_balance_of_a_cycle(geometry):
+    """A jump's work is the midpoint rule in the load factor, exact in small geometry (jumps taken, the same
+    dissipated energy to rounding); in large geometry a load cycle with its energy balance keeps the plain steps."""
+    from layerjam import paper_fea
+
+    problem = paper_fea(25, 4.0, path=(0, 1, -1, 1))
+    plain, jumping = _plain_and_jumping(problem, geometry, dict(formulation="finite_n", geometry=geometry))
+    if geometry == "small":
+        assert jumping.info["accepted_steps"] < 0.5 * plain.info["accepted_steps"]
+        assert jumping.dissipated[-1] == pytest.approx(plain.dissipated[-1], rel=1e-12)
+    else:
+        np.testing.assert_array_equal(jumping.load_factor, plain.load_factor)
+        np.testing.assert_array_equal(jumping.dissipated, plain.dissipated)
+
+
 def test_secant_bounds_are_full_jamming():
     run = _loaded_run("finite_n")
     onset = run.form.first_onset

@@ -32,9 +32,12 @@ def make(problem, options):
         if not problem.is_monotonic:
             raise UnsupportedFeatureError("cljm", "contact_pressure = 'curvature' on a load path with a reversal",
                                           "give a monotonic load.path or use model = 'layers'")
-        if options.discrete_layers:
-            return CurvatureDiscreteFormulation(section, E, contact)
-        return CurvatureContinuumFormulation(section, E, contact)
-    if options.discrete_layers:
-        return DiscreteFormulation(section, E)
-    return ConsistentFormulation(section, E)
+        form = (CurvatureDiscreteFormulation if options.discrete_layers else CurvatureContinuumFormulation)(
+            section, E, contact)
+    else:
+        form = (DiscreteFormulation if options.discrete_layers else ConsistentFormulation)(section, E)
+    # a jump's work is the midpoint rule in the load factor: exact where the displacements are linear in it (small
+    # geometry); in large geometry the energy balance keeps the plain steps (jumps moved the dissipated energy of a
+    # cycle by 2.6e-4)
+    form.jumps = options.geometry == "small" or not options.wants_energy(problem)
+    return form

@@ -91,6 +91,10 @@ class CljmOptions:
             raise InputError("solver.min_step", f"must not exceed solver.max_step = {self.max_step:g}, "
                              f"got {self.min_step:g}")
 
+    def wants_energy(self, problem) -> bool:
+        """Whether a solve of `problem` computes the energy balance (`energy`; default: when its path reverses)."""
+        return not problem.is_monotonic if self.energy is None else self.energy
+
     @property
     def label(self) -> str:
         """What a legend calls this model ('finite-n', 'continuum', 'paper CLJM', with its non-default choices)."""

@@ -214,6 +214,7 @@ class ConsistentFormulation(Formulation):
     A secant law in the branch's largest shear measure so far: no step-size error through the slip state."""
 
     law_type = ConsistentLaw
+    jumps = True  # whether `bounds` lets the solver jump over the jammed steps (`formulations.make` decides)
 
     def __init__(self, section: SectionLaw, youngs_modulus: float):
         super().__init__(section, youngs_modulus)
@@ -249,9 +250,11 @@ class ConsistentFormulation(Formulation):
 
     def bounds(self, state):
         """−1 where the branch's shear measure is below the first onset (full jamming: the solid compliance, so
-        κ is linear in M there), else 0. A secant law's answer never depends on the steps; this lets the solver
-        jump over the jammed steps to the plain rule's last point before the onset, so the steps from there on
-        (and the curve's points) stay the plain rule's."""
+        κ is linear in M there), else 0; None when `jumps` is off. A secant law's answer never depends on the steps;
+        this lets the solver jump over the jammed steps to the plain rule's last point before the onset, so the
+        steps from there on (and the curve's points) stay the plain rule's."""
+        if not self.jumps:
+            return None
         return -(state["q_eff"] < self.first_onset).astype(np.int8)
 
 

@@ -196,7 +196,7 @@ class _Run(_Shape, _Output):
         self.history: dict[str, list] = {k: [] for k in (*RECORDED, "state")}
         self.load_factor: list[float] = []
         self.work: list[float] = [0.0]
-        self.energy = not problem.is_monotonic if options.energy is None else options.energy
+        self.energy = options.wants_energy(problem)
         self.heights = (np.arange(ENERGY_POINTS) + 0.5) / ENERGY_POINTS * beam.height - beam.height / 2
         self.stored: list[float] = []
         self.sigma = 0.0
