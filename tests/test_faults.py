@@ -53,7 +53,7 @@ def earlier(tmp_path, capsys) -> Path:
 
 def test_solver_that_runs_out_of_steps_stops_with_solver_error(tmp_path, capsys, earlier):
     with pytest.raises(SolverError) as info:
-        solve(paper_fea(10, 3.0), CljmOptions(geometry="small", sections=41, max_steps=3))
+        solve(paper_fea(10, 4.0), CljmOptions(geometry="small", sections=41, max_steps=3))  # past first slip
     message = str(info.value)
     assert "cljm" in message and "load factor" in message and "solver.max_steps" in message and "\n" not in message
     before = snapshot(earlier)
