@@ -11,7 +11,7 @@ from layerjam import Beam, Cantilever, Loads, PointLoad, Problem
 from layerjam.cljm import CljmOptions
 from layerjam.cljm.solver import _Run, _shear_measure
 from layerjam.schedule import legs
-from layerjam.statics import centre_line, internal_forces
+from layerjam.statics import centre_line, cumulative, internal_forces
 
 
 def _loaded_run(formulation: str) -> _Run:
@@ -267,7 +267,8 @@ def test_compiled_newton_step_is_the_lapack_one(formulation, monkeypatch):
 @pytest.mark.parametrize("measure", ["outboard", "local"])
 def test_compiled_tip_forces_are_the_numpy_ones(measure):
     """`fast.tip_forces` (its source run as Python) gives the centre line, N, Q, M and the law's shear of the numpy
-    path bit for bit, with a horizontal tip force component and a tip moment (the terms a vertical force skips)."""
+    path bit for bit, with a horizontal tip force component and a tip moment (the terms a vertical force skips), and
+    `fast.integrated` the shape ∫κ and its distances as `statics.cumulative` and numpy's maxima."""
     from layerjam.cljm import fast
 
     beam = Beam(length=100.0, width=20.0, height=5.0, layers=10, youngs_modulus=300.0, friction=0.5)
@@ -276,7 +277,7 @@ def test_compiled_tip_forces_are_the_numpy_ones(measure):
         run = _Run(problem, CljmOptions(formulation="finite_n", geometry="large", sections=61, shear_measure=measure),
                    None)
         theta, alpha = -0.4 * np.sin(np.linspace(0.0, 1.5, run.s.size)), 0.8
-        run.forces_kernel = fast.tip_forces
+        run.forces_kernel = fast.tip_forces, fast.integrated
         x, y, c, sn, N, Q, M, shear = run._tip_forces(theta, alpha)
         trig = np.cos(theta), np.sin(theta)
         expected_x, expected_y = centre_line(run.s, theta, half_ds=run.half_ds, trig=trig)
@@ -285,6 +286,11 @@ def test_compiled_tip_forces_are_the_numpy_ones(measure):
                                                             run._law_shear(expected[1], expected[2])), strict=True):
             np.testing.assert_array_equal(got, want)
         assert measure == "local" or not np.allclose(shear, Q)  # the outboard mean differs from the local Q
+        kappa, old = np.cos(3.0 * run.s / run.s[-1]) * 1e-3, 0.9 * theta
+        updated, size, change = fast.integrated(kappa, run.half_ds, theta, old)  # Eq. 19 and the two maxima
+        expected_theta = cumulative(kappa, run.s, half_ds=run.half_ds)
+        np.testing.assert_array_equal(updated, expected_theta)
+        assert (size, change) == (np.abs(expected_theta - theta).max(), np.abs(expected_theta - old).max())
 
 
 def test_compiled_tip_forces_give_the_numpy_paths_curve():

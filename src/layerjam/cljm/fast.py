@@ -83,12 +83,28 @@ def tip_forces(theta, half_ds, fx, fy, moment, arm):
     return x, y, c, sn, N, Q, M, shear
 
 
+def integrated(kappa, half_ds, theta, theta_old):
+    """The shape ∫κ (Eq. 19, trapezoidal, θ = 0 at the clamp) of a straight cantilever and its largest distances
+    from the iterate θ and from the last accepted θ_old: (θ_new, max|θ_new − θ|, max|θ_new − θ_old|), as
+    `statics.cumulative` and numpy's maxima give them."""
+    n = kappa.size
+    updated = np.empty(n)
+    updated[0] = 0.0
+    for i in range(n - 1):
+        updated[i + 1] = updated[i] + (kappa[i + 1] + kappa[i]) * half_ds[i]
+    size = change = 0.0
+    for i in range(n):
+        size = max(size, abs(updated[i] - theta[i]))
+        change = max(change, abs(updated[i] - theta_old[i]))
+    return updated, size, change
+
+
 @cache
 def forces_kernel():
-    """The compiled `tip_forces`, or None without numba (the optional extra 'fast')."""
+    """(compiled `tip_forces`, compiled `integrated`), or None without numba (the optional extra 'fast')."""
     if kernels() is None:
         return None
-    return njit_cached(tip_forces)
+    return njit_cached(tip_forces), njit_cached(integrated)
 
 
 def njit_cached(function):

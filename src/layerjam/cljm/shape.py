@@ -58,15 +58,17 @@ class _Shape:
                     updated, x, y, N, Q, M, y_s, q_eff, kappa, compliance, size, change, trig = \
                         self._kernel_shape(theta, alpha)
                     shear = Q
+                elif self.forces_kernel is not None:  # compiled (cljm/fast.py): the numpy path's operations
+                    x, y, *trig, N, Q, M, shear = self._tip_forces(theta, alpha)
+                    kappa, y_s, q_eff, compliance = self.form.response(shear, M, self.state, self.branches[-1], N)
+                    self.evaluations += 1
+                    updated, size, change = self.forces_kernel[1](kappa, self.half_ds, theta, old["theta"])  # Eq. 19
                 else:
-                    if self.forces_kernel is not None:  # compiled (cljm/fast.py): the same operations
-                        x, y, *trig, N, Q, M, shear = self._tip_forces(theta, alpha)
-                    else:
-                        trig = np.cos(theta), np.sin(theta)
-                        x, y = centre_line(self.s, theta, half_ds=self.half_ds, trig=trig)
-                        N, Q, M = internal_forces(self.s, theta, x, y, self.problem.loads, alpha, self.q,
-                                                  self.problem.loads.points, trig)  # Eq. 1–2
-                        shear = self._law_shear(Q, M)
+                    trig = np.cos(theta), np.sin(theta)
+                    x, y = centre_line(self.s, theta, half_ds=self.half_ds, trig=trig)
+                    N, Q, M = internal_forces(self.s, theta, x, y, self.problem.loads, alpha, self.q,
+                                              self.problem.loads.points, trig)  # Eq. 1–2
+                    shear = self._law_shear(Q, M)
                     updated, kappa, y_s, q_eff, compliance = self._response(shear, M, N, with_compliance=True)
                     size, change = np.abs(updated - theta).max(), np.abs(updated - old["theta"]).max()
                 residual = updated - theta
@@ -114,7 +116,7 @@ class _Shape:
         `fast.tip_forces` (a straight cantilever under tip loads alone, large geometry)."""
         loads = self.problem.loads
         fx, fy = alpha * loads.tip_force[0], alpha * loads.tip_force[1]
-        return self.forces_kernel(theta, self.half_ds, fx, fy, alpha * loads.tip_moment, self.arm)
+        return self.forces_kernel[0](theta, self.half_ds, fx, fy, alpha * loads.tip_moment, self.arm)
 
     def _predictor(self, t: float, points: int = PREDICTOR_POINTS) -> np.ndarray:
         """θ at distance t along the branch extrapolated from its last accepted states (Lagrange polynomial
