@@ -156,7 +156,10 @@ class CurvatureLaw:
             c_a, s_a, limits, x, evaluations, done = self._iterate(q, M, N, dm, origin.kappa, active, kappa, slip,
                                                                    limits, x, evaluations)
             self.latest_x = x
-            compliance[active], slip[active] = c_a, s_a
+            if active.size == q.size:  # every section may slip (the arrays are the fixed point's own)
+                compliance, slip = c_a, s_a
+            else:
+                compliance[active], slip[active] = c_a, s_a
         self.evaluations += evaluations
         self.latest = limits
         self.slope_at = (slip, compliance)
