@@ -28,6 +28,8 @@ WINDOW = 1e-2
 AT_CAP = 1e-9
 #: most re-solves of the rate problem at one event (a slipping point that would unload sticks, and back)
 RATE_PASSES = 4
+#: fewest load steps that `stretch` takes as one segment (a single step is as cheap by `quiet`)
+STRETCH_STEPS = 2
 
 
 def walk(run, previous, start: float, target: float) -> np.ndarray | None:
@@ -35,7 +37,13 @@ def walk(run, previous, start: float, target: float) -> np.ndarray | None:
     path from the converged state of `run` at `start`. Where a slip front runs (more than `LOW_RANK` points
     reach their capacity in the step after the first event), or the step crosses λ = 0, the previous step's
     increment scaled (`extrapolate`) instead, which follows a front better; None if a rate problem does not
-    settle."""
+    settle.
+
+    An event that needs a factorisation switches, with its own points, those that reach their capacity later in
+    the step at the rate before it (at most `LOW_RANK`): each point that the factors leave out costs a Woodbury
+    column (a back substitution, a sixth of a factorisation) at its event (FEA case n = 25: the clamp-end nodes of
+    each slipping interface pair, four events of two points after each pair, now one). Such a walk's end is not
+    exact: Newton, which corrects it in one iteration, decides."""
     if start * target < 0:
         return extrapolate(run.u, previous, start, target)
     direction = 1.0 if target > start else -1.0
@@ -43,9 +51,13 @@ def walk(run, previous, start: float, target: float) -> np.ndarray | None:
     surface = run.transfers
     cap_rate = side * run.mu * run.contact[side] / run.weight if surface else None  # dτ_c/dλ, MPa
     kt = run.kt
-    u = run.u.copy()
     tau, lam = run.tau, start
     cap = run.capacity(lam)
+    if not surface:  # most steps: no point changes state, the rate is known and refined (`quiet`)
+        u = quiet(run, tau, cap, direction, abs(target - start))
+        if u is not None:
+            return u
+    u = run.u.copy()
     sense = np.sign(tau)
     slipping = np.abs(tau) >= (1 - AT_CAP) * cap
     factorisations = run.factorisations
@@ -92,9 +104,11 @@ def walk(run, previous, start: float, target: float) -> np.ndarray | None:
                 run.walked = (u, (sense * slipping).astype(np.int8))
             return u
         switch = hit <= first + WINDOW * remaining
-        exact = exact and not np.any(switch & (hit > first * (1 + AT_CAP)))
         if np.count_nonzero(hit < remaining) - np.count_nonzero(switch) > LOW_RANK:  # a slip front
             return stop(event)
+        if np.count_nonzero(switch) > LOW_RANK and run.needs_factorisation(~(slipping | switch)):
+            switch = hit < remaining  # the factorisation takes the step's later events with it (`walk`)
+        exact = exact and not np.any(switch & (hit > first * (1 + AT_CAP)))
         u += direction * first * v
         lam += direction * first
         tau = np.where(slipping, tau, tau + a * first)
@@ -105,6 +119,72 @@ def walk(run, previous, start: float, target: float) -> np.ndarray | None:
         tau = np.where(switch, sense * cap, tau)
         slipping |= switch
     return u + direction * abs(target - lam) * v
+
+
+def quiet(run, tau: np.ndarray, cap: np.ndarray, direction: float, remaining: float) -> np.ndarray | None:
+    """`walk`'s answer, in two compiled passes (`kernels.stick_state`, `kernels.first_hit`), for a step with
+    constant capacities in which no point changes state and whose rate `rates` has at hand, refined; else None."""
+    state = run.kernels.stick_state(tau, cap, AT_CAP)
+    if not (cached(run, state, None) and run.rate_cache[3]):
+        return None
+    v, rate = run.rate_cache[1], run.rate_cache[2]
+    unloading, first = run.kernels.first_hit(tau, cap, rate, run.kt, direction, AT_CAP)
+    if unloading or first < remaining:
+        return None
+    u = run.u + direction * remaining * v
+    run.walked = (u, state)
+    return u
+
+
+def stretch(run, targets: list[float], start: float):
+    """The quiet stretch ahead of the converged state of `run` at `start`: the leading `targets` (at least
+    STRETCH_STEPS, one sense of loading) up to which no interface point changes state under the rate that `rates`
+    has at hand, refined, with constant capacities (the vacuum law without surface transfer), as (their load
+    factors, an iterator of the converged (u, τ, g_p, friction work) of each); None where there is none.
+
+    Along such a stretch u, τ and g_p are affine in λ (u = u₀ + (λ − λ₀)·v; a stuck point's τ and a slipping
+    point's g_p move with g), so its steps are the points of one segment: only its end is solved, by the return
+    mapping from the start's g_p, which equals the steps' one by one, and it is accepted as `Solver.step` accepts
+    an exact walk (the same stick set, the residual within round-off). Between the ends the residual, affine in λ
+    too, is no larger than at one of them, and the friction work of each step is its share of the stretch's."""
+    if run.transfers or len(targets) < STRETCH_STEPS:
+        return None
+    direction = 1.0 if targets[0] > start else -1.0
+    loads = np.asarray(targets)
+    sense = np.diff(np.concatenate([[start], loads])) * direction > 0  # one sense of loading
+    count = int(np.argmin(sense)) if not sense.all() else loads.size
+    if count < STRETCH_STEPS or start * loads[count - 1] < 0:
+        return None
+    state = run.kernels.stick_state(run.tau, run.cap, AT_CAP)
+    if not (cached(run, state, None) and run.rate_cache[3]):
+        return None
+    v, rate = run.rate_cache[1], run.rate_cache[2]
+    unloading, first = run.kernels.first_hit(run.tau, run.cap, rate, run.kt, direction, AT_CAP)
+    count = min(count, int(np.searchsorted(np.abs(loads[:count] - start), first, side="right")))
+    if unloading or count < STRETCH_STEPS:
+        return None
+    loads = loads[:count]
+    end = loads[-1]
+    run.load_factor = end
+    u_end, tau_end, gp_end, _, end_state, residual = run.state(run.u + (end - start) * v, end)
+    if not (np.array_equal(end_state, state)
+            and run.within_roundoff(u_end, residual, run.options.tolerance * run.force_norm)):
+        return None
+    return loads, stretch_rows(run, loads, start, v, (u_end, tau_end, gp_end))
+
+
+def stretch_rows(run, loads: np.ndarray, start: float, v: np.ndarray, end):
+    """(u, τ, g_p, friction work) of the steps to `loads` of a quiet stretch from the converged state of `run` at
+    `start` with rate v to the converged state `end` = (u, τ, g_p) at its last load factor (`stretch`)."""
+    u0, tau0, gp0 = run.u, run.tau, run.gp
+    span = loads[-1] - start
+    work = run.dissipation(run.cap, end[2])  # Σ c·τ_c·|Δg_p| of the whole stretch, N·mm
+    before = 0.0
+    for load in loads[:-1]:
+        t = (load - start) / span
+        yield u0 + (load - start) * v, tau0 + t * (end[1] - tau0), gp0 + t * (end[2] - gp0), (t - before) * work
+        before = t
+    yield *end, (1.0 - before) * work
 
 
 def hits(tau, cap, a, e, slipping) -> tuple[np.ndarray, np.ndarray]:
@@ -141,7 +221,7 @@ def rates(run, state: np.ndarray, held: np.ndarray | None, refine: bool = False)
     key = key_of(state, held)
     rhs = run.force if held is None else run.force - run.slip_op_t @ (run.weight * held)
     if getattr(run, "rate_cache", (None,))[0] != key:
-        v = run.solve_tangent(state, rhs)
+        v = run.solve_tangent(state, rhs, fixed=held is None)
         run.rate_cache = (key, v, run.slip_op @ v, False)
     if refine and not run.rate_cache[3]:
         v = run.rate_cache[1]

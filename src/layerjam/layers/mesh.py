@@ -50,11 +50,12 @@ class BandMap:
     (`band_map @ k`, as a sparse matrix would be applied; a weighted bincount, cheap to build)."""
 
     def __init__(self, cols: np.ndarray, vals: np.ndarray, weight: np.ndarray, kd: int, ndof: int):
-        ci, cj = cols[:, :, None], cols[:, None, :]
-        pair = (ci >= 0) & (cj >= 0) & (ci <= cj)
-        ci, cj = np.broadcast_to(ci, pair.shape)[pair], np.broadcast_to(cj, pair.shape)[pair]
-        self.coefficient = (weight[:, None, None] * vals[:, :, None] * vals[:, None, :])[pair]
-        self.point = np.broadcast_to(np.arange(cols.shape[0])[:, None, None], pair.shape)[pair]
+        ci, cj = cols.T[:, None, :], cols.T[None, :, :]  # (a, b, row): numpy's loops run along the rows
+        pair = ((ci >= 0) & (cj >= 0) & (ci <= cj)).transpose(2, 0, 1)
+        point, a, b = np.nonzero(pair)  # the pairs (a, b) of each row's dofs, row by row
+        ci, cj = cols[point, a], cols[point, b]
+        self.coefficient = weight[point] * vals[point, a] * vals[point, b]
+        self.point = point
         self.flat = (kd + ci - cj) * ndof + cj
         self.size = (kd + 1) * ndof
 
@@ -175,6 +176,18 @@ class Mesh:
         op = sp.csr_matrix((self.chord_vectors()[keep], (rows[keep], cols[keep])), shape=(self.elements, self.ndof))
         return op, 12 * self.stack_inertia_e / self.le**3
 
+    def chord_band(self, stiffness: np.ndarray) -> np.ndarray:
+        """Upper band (`to_band`) of Vᵀ·C·V, the stack's share of the chord mode, for C = `stiffness` per element
+        (N/mm, `chord_operator`): C·v_a·v_b of each element at the pairs of its dofs, assembled without a sparse
+        matrix."""
+        dofs, v = self.chord_dofs(), self.chord_vectors()
+        a, b = dofs[:, :, None], dofs[:, None, :]
+        pair = np.broadcast_to((a >= 0) & (b >= 0) & (a <= b), (self.elements, 4, 4))
+        a, b = np.broadcast_to(a, pair.shape)[pair], np.broadcast_to(b, pair.shape)[pair]
+        values = (stiffness[:, None, None] * v[:, :, None] * v[:, None, :])[pair]
+        return np.bincount((self.kd + a - b) * self.ndof + b, values,
+                           minlength=(self.kd + 1) * self.ndof).reshape(self.kd + 1, self.ndof)
+
     @property
     def stack_inertia_e(self) -> float:
         """E·Σ b·δ·y_i² (N·mm²): the stack's bending stiffness beyond the sheets' own, E·b·(h³ − n·δ³)/12."""
@@ -214,10 +227,10 @@ class Mesh:
 
     def to_band(self, matrix: sp.spmatrix) -> np.ndarray:
         """Upper banded storage ab[kd + i − j, j] = A[i, j] (i ≤ j) of a symmetric sparse matrix."""
-        coo = sp.triu(matrix).tocoo()
-        band = np.zeros((self.kd + 1, self.ndof))
-        np.add.at(band, (self.kd + coo.row - coo.col, coo.col), coo.data)
-        return band
+        coo = matrix.tocoo()
+        upper = coo.row <= coo.col
+        flat = (self.kd + coo.row[upper] - coo.col[upper]) * self.ndof + coo.col[upper]
+        return np.bincount(flat, coo.data[upper], minlength=(self.kd + 1) * self.ndof).reshape(self.kd + 1, self.ndof)
 
     def interface_operator(self) -> tuple[sp.csr_matrix, np.ndarray, BandMap]:
         """Slip operator B (g = B·u at every interface point, rows ordered (node, interface)), the

@@ -19,14 +19,16 @@ from __future__ import annotations
 
 import dataclasses
 import time
+from functools import cached_property
 
 import numpy as np
 
 from ..errors import SolverError, UnsupportedFeatureError
 from ..problem import Problem
 from ..schedule import TOLERANCE, legs
+from . import kernels
 from .banded import LOW_RANK, NEW_COLUMNS, Factor
-from .events import extrapolate, walk
+from .events import extrapolate, key_of, stretch, walk
 from .mesh import Mesh, dot, norm
 from .options import AUTO_STICK_FACTOR, LayersOptions
 from .pressure import Contact
@@ -36,6 +38,11 @@ NAME = "layers"
 LINE_SEARCH_SLOPE = 0.01  # accept a step length once the slope of the potential has dropped to this fraction
 LINE_SEARCH_EVALUATIONS = 30
 ROUNDOFF_MARGIN = 1e3  # an exactly solved linear system may sit this far above `tolerance` by round-off
+#: largest Newton correction, relative to u, after which a step may count as exactly solved (`Solver.step`): the
+#: direct solve of a correction du errs by about κ·ε·|du| in a smooth mode that the residual's norm does not see
+#: but its sums do (three-point, 5 free sheets, 400 elements: a correction of |u| left the statics check at
+#: 1.7e-6; one more iteration, refinement on the same factor, at 1e-7), so a larger correction is refined once
+REFINED_CORRECTION = 1e-2
 #: multiple of ε·C·(|w_a| + |w_b|), the round-off of an element's chord force, allowed to an exactly solved step
 CHORD_ROUNDOFF = 16.0
 #: tangent stiffness of a slipping point, relative to k_t, where sheets can float (two supports holding only w, an
@@ -91,11 +98,12 @@ class Solver:
         self.mu, self.pressure = problem.beam.friction, problem.pressure
         self.mu_p = self.mu * self.pressure
         self.contact_state = Contact(problem, options)  # p_k of the contact law (layers/pressure.py)
-        self.bulk_band, self.bulk = mesh.bulk_matrix()
-        self.bulk_own = mesh.bulk_matrix(chord=False)[1]
+        own_band, self.bulk_own = mesh.bulk_matrix(chord=False)  # the sheets' own stiffness, without the chord mode
         chord_op, self.chord_stiffness = mesh.chord_operator()
         self.chord_op_t = chord_op.T.tocsr()
-        self.chord_dofs = mesh.chord_dofs().T
+        self.bulk_band = own_band + mesh.chord_band(self.chord_stiffness)  # K_bulk, upper band
+        self.chord_elements = mesh.chord_dofs()  # (elements, 4)
+        self.chord_dofs = self.chord_elements.T
         self.slip_op, self.weight, self.band_map = mesh.interface_operator()
         self.contact = self.contact_forces(problem)
         self.transfers = any(np.any(value) for value in self.contact.values())
@@ -117,6 +125,12 @@ class Solver:
         self.iterations = 0
         self.cuts = 0
         self.load_factor = 0.0
+
+    @cached_property
+    def bulk(self):
+        """K_bulk (CSR): the sheets' own stiffness plus the chord mode Vᵀ·C·V (the solve uses `bulk_product`)."""
+        chord_op = self.chord_op_t.T
+        return (self.bulk_own + chord_op.T @ chord_op.multiply(self.chord_stiffness[:, None])).tocsr()
 
     def contact_forces(self, problem: Problem) -> dict[int, np.ndarray]:
         """Normal force (N) that surface-transferred loads pass into each interface point at load factor +1 and
@@ -158,14 +172,22 @@ class Solver:
         λ·|τ₁| reaches μp + λ·μT₁/(b·l). inf if no point ever slips."""
         sign = 1 if self.problem.path[1] > 0 else -1
         stuck = np.zeros(len(self.gp), np.int8)
-        u1 = self.solve_tangent(stuck, self.force)
+        u1 = self.solve_tangent(stuck, self.force, fixed=True)
         # one step of iterative refinement: the stack's chord stiffness makes K_t's condition n² times larger
         u1 = u1 + self.solve_tangent(stuck, self.force - self.bulk_product(u1)
                                      - self.slip_op_t @ (self.weight * self.kt * (self.slip_op @ u1)))
-        tau1 = np.abs(self.kt * (self.slip_op @ u1))
+        g1 = self.slip_op @ u1
+        self.rate_cache = (key_of(stuck, None), u1, g1, True)  # also the walk's refined all-stick rate (`rates`)
+        tau1 = np.abs(self.kt * g1)
         margin = tau1 - self.mu * self.contact[sign] / self.weight
         reached = margin > 0
         return float(np.min(self.mu_p / margin[reached])) if reached.any() else float("inf")
+
+    @property
+    def walks(self) -> bool:
+        """Whether `predict` follows the piecewise linear path of the small model with the vacuum law
+        (`events.walk`), so that `follow` may take its quiet stretches at once (`events.stretch`)."""
+        return type(self).predict is Solver.predict and not self.contact_state.law.curved
 
     def predict(self, previous, current: float, target: float) -> np.ndarray | None:
         """Start of the Newton iteration for a step current → target: with the vacuum law the end of the
@@ -177,13 +199,22 @@ class Solver:
     def interface(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Return mapping at every interface point: slip g, traction τ_xy (MPa), new plastic slip, and the
         signed state (0 stick, ±1 slipping in the sense of ±g)."""
-        g = self.slip_op @ u
-        trial = self.kt * (g - self.gp)
-        cap = self.cap
-        stick = np.abs(trial) <= cap
-        tau = np.where(stick, trial, cap * np.sign(trial))
-        gp = np.where(stick, self.gp, g - tau / self.kt)
-        return g, tau, gp, np.where(stick, 0, np.sign(trial)).astype(np.int8)
+        return self.mapped(u)[:4]
+
+    def mapped(self, u: np.ndarray):
+        """`interface` at u and the interface forces Bᵀ·(c·τ) on the dofs (`kernels.interface`)."""
+        cols, vals = self.slip_rows
+        return self.kernels.interface(u, cols, vals, self.gp, self.kt, self.cap, self.weight, u.size)
+
+    @cached_property
+    def slip_rows(self) -> tuple[np.ndarray, np.ndarray]:
+        """The slip operator's rows (cols, vals) of `kernels.slip_rows`."""
+        return kernels.slip_rows(self.slip_op)
+
+    @cached_property
+    def kernels(self):
+        """The compiled kernels, or their numpy twins without numba (`kernels.active`)."""
+        return kernels.active()
 
     def residual(self, u: np.ndarray, tau: np.ndarray, load_factor: float) -> np.ndarray:
         return self.bulk_product(u) + self.slip_op_t @ (self.weight * tau) - load_factor * self.force
@@ -192,10 +223,9 @@ class Solver:
         """K_bulk·u, with the stack's share of the chord mode as Vᵀ·(C·(V·u)) (`Mesh.chord_operator`): formed
         from each element's chord amplitude first, its round-off is ε·C·|l_e·θ| instead of ε·C·|w|, which in a
         slipped stack (C is n² times the sheets' own bending) would exceed the Newton tolerance."""
-        padded = np.append(u, 0.0)  # index −1: a held dof
-        wa, ta, wb, tb = (padded[d] for d in self.chord_dofs)
-        amplitude = (wa - wb) + 0.5 * self.mesh.le * (ta + tb)  # v·w_e, w_a − w_b first (`Mesh.chord_vectors`)
-        return self.bulk_own @ u + self.chord_op_t @ (self.chord_stiffness * amplitude)
+        own = self.bulk_own
+        return self.kernels.bulk_product(u, own.indptr, own.indices, own.data, self.chord_elements, self.mesh.le,
+                                         self.chord_stiffness)  # v·w_e with w_a − w_b first (`Mesh.chord_vectors`)
 
     def within_roundoff(self, u: np.ndarray, residual: np.ndarray, limit: float) -> bool:
         """Whether `residual` at u is no larger than that of an exactly solved step (`roundoff`)."""
@@ -213,20 +243,21 @@ class Solver:
                                    * (padded[self.chord_dofs[0]] + padded[self.chord_dofs[2]]))
         return max(ROUNDOFF_MARGIN * limit, norm(floor))
 
-    def solve_tangent(self, state: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    def solve_tangent(self, state: np.ndarray, rhs: np.ndarray, fixed: bool = False) -> np.ndarray:
         """Solve K_t·x = rhs with the consistent tangent of the signed interface `state` (`banded.Factor`): the
         factors of a recent stick set (the all-stick one and the last `KEPT_FACTORS` others) are reused by the
-        Woodbury identity where at most `LOW_RANK` points changed state, otherwise K_t is factorised afresh."""
+        Woodbury identity where at most `LOW_RANK` points changed state, otherwise K_t is factorised afresh.
+        `fixed`: rhs is an array never changed (`Factor.solve`)."""
         stick = state == 0
         if self.needs_factorisation(stick):
             tangent = self.kt * np.where(stick, 1.0, self.slip_tangent)
-            self.factor = self.factorise(self.bulk_band + (self.band_map @ tangent).reshape(self.bulk_band.shape),
-                                         stick)
+            self.factor = self.factorise(self.kernels.tangent_lower(*self.lower_map, tangent), stick, lower=True)
             if stick.all():  # kept for good: every unloading returns to it
                 self.stuck = self.factor
             else:
                 self.factors = [self.factor, *self.factors[:KEPT_FACTORS - 1]]
-        return self.factor.solve(stick, rhs, self.slip_op, self.kt * (1.0 - self.slip_tangent) * self.weight)
+        return self.factor.solve(stick, rhs, self.slip_rows, self.kt * (1.0 - self.slip_tangent) * self.weight,
+                                 fixed)
 
     def needs_factorisation(self, stick: np.ndarray) -> bool:
         """Whether no kept factor serves the stick set `stick` (else the first that does becomes `factor`)."""
@@ -236,20 +267,30 @@ class Solver:
                 return False
         return True
 
-    def factorise(self, band: np.ndarray, stick: np.ndarray) -> Factor:
-        """`banded.Factor` of the tangent with upper band `band` for the stick set `stick`."""
+    @cached_property
+    def lower_map(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(K_bulk's lower band as rows (dofs, kd + 1), and of each pair of `band_map` its place there, coefficient
+        and point): `kernels.tangent_lower` assembles the tangent's lower band from these."""
+        kd, ndof, pairs = self.mesh.kd, self.mesh.ndof, self.band_map
+        cj = pairs.flat % ndof
+        ci = pairs.flat // ndof - kd + cj  # A[ci, cj], ci ≤ cj, at lower[cj − ci, ci]
+        return (np.ascontiguousarray(self.kernels.lower_band(self.bulk_band, kd).T), ci * (kd + 1) + cj - ci,
+                pairs.coefficient, pairs.point)
+
+    def factorise(self, band: np.ndarray, stick: np.ndarray, lower: bool = False) -> Factor:
+        """`banded.Factor` of the tangent with upper band `band` (or lower, `Factor`) for the stick set `stick`."""
         self.factorisations += 1
 
         def singular(info):
             return SolverError(NAME, self.load_factor, f"the tangent stiffness is singular (LAPACK gbtrf info "
                                f"{info})", "check the beam data and the supports")
 
-        return Factor(band, self.mesh.kd, stick, singular)
+        return Factor(band, self.mesh.kd, stick, singular, lower)
 
     def state(self, u: np.ndarray, load_factor: float):
         """(u, τ, g_p, g, signed interface state, residual) of displacement u at `load_factor`."""
-        g, tau, gp, state = self.interface(u)
-        return u, tau, gp, g, state, self.residual(u, tau, load_factor)
+        g, tau, gp, state, forces = self.mapped(u)
+        return u, tau, gp, g, state, self.bulk_product(u) + forces - load_factor * self.force
 
     def step(self, load_factor: float, start: np.ndarray | None = None):
         """Newton iterations at `load_factor` from the last converged state: the converged (u, τ, g_p, g,
@@ -259,8 +300,9 @@ class Solver:
         followed by a line search on its slope R(u + α·du)·du (Illinois regula falsi), which keeps the
         iteration from cycling between stick sets. The step has converged when the residual is below
         `tolerance` (relative to the load vector), or when a full Newton step left every interface point in
-        the state its tangent assumed (the piecewise linear equations are then solved exactly) and the residual
-        is within its round-off (`roundoff`). With the curvature contact law the friction capacity is
+        the state its tangent assumed (the piecewise linear equations are then solved exactly), was no larger
+        than `REFINED_CORRECTION` of u (else refined once more) and the residual is within its round-off
+        (`roundoff`). With the curvature contact law the friction capacity is
         re-evaluated from every iterate (`Contact.update`, explicit in the return mapping) and the step has
         converged only once it has stopped moving."""
         self.load_factor = load_factor
@@ -285,6 +327,7 @@ class Solver:
             du = -self.solve_tangent(assumed, current[-1])
             following, full = self.line_search(current, du, load_factor)
             exact = full and ahead is None and np.array_equal(following[4], current[4]) \
+                and norm(du) <= REFINED_CORRECTION * norm(following[0]) \
                 and self.within_roundoff(following[0], following[-1], limit)
             ahead = slip_ahead(assumed, following[4], self.kt * (following[3] - self.gp), following[1], self.cap,
                                self.weight, self.mesh.n - 1) if iteration < AHEAD_ITERATIONS else None
@@ -389,7 +432,23 @@ def follow(run: Solver, history, result, started: float):
     options = run.options
     current = 0.0
     previous = None  # (load factor, u) of the step before the last one, for the predictor
-    for target in load_targets(run.problem, options.steps):
+    targets = load_targets(run.problem, options.steps)
+    reached = 0  # targets reached by a quiet stretch (`events.stretch`) ahead of the loop
+    for index, target in enumerate(targets):
+        if index < reached:
+            continue
+        ahead = stretch(run, targets[index:], current) if run.walks else None
+        if ahead is not None:
+            loads, rows = ahead
+            for load, (u, tau, gp, dissipated) in zip(loads, rows, strict=True):
+                previous = (current, run.u)
+                run.u, run.gp, run.tau = u, gp, tau
+                current = float(load)
+                history.record(current, u, tau, dissipated)
+                if run.progress is not None:
+                    run.progress(current, f"{history.steps} steps, {run.factorisations} factorisations")
+            reached = index + len(loads)
+            continue
         increment = target - current
         cuts = 0
         while current != target:
