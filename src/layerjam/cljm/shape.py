@@ -11,11 +11,16 @@ from scipy.linalg.lapack import dgbsv
 
 from ..kinematics import compatibility, elastic_line
 from ..statics import centre_line, cumulative, internal_forces
+from . import fast_band
 
 SHAPE_TOLERANCE = 1e-9  # rad, absolute part of the convergence test of the shape iteration within a step
 # and its relative part, of the step's largest change of θ: 1e-4 moves tip deflections by < 1e-6 of their value
-# (1e-6 before: one more iteration in most slipping steps, docs/cljm.md)
+# (1e-6 before: one more iteration in most slipping steps, docs/cljm.md); a formulation may ask for its own
+# (`Formulation.shape_relative`)
 SHAPE_RELATIVE = 1e-4
+# the fixed point of an iterated response (the curvature contact law) takes at most this many evaluations while the
+# shape is still this many times its tolerance away: the shape iteration converges both (docs/cljm.md)
+PARTIAL_RESPONSE, PARTIAL_ABOVE = 1, 10.0
 PREDICTOR_POINTS = 4  # accepted states of the branch the large-geometry predictor extrapolates θ from (cubic)
 FIXED_POINT_ITERATIONS = 8  # plain iterations of the shape before Newton takes over (soft or slipped stacks)
 LAG = 0.3  # Newton takes over as soon as a plain iteration shrinks the residual by less than this factor
@@ -46,12 +51,18 @@ class _Shape:
         else:
             theta = self._predictor(self.path[-1][0] + abs(alpha - self.alpha), 2 if jump else PREDICTOR_POINTS)
             newton, last = self.newton, np.inf  # Newton from the start when the last step needed it
-            relative = 0.0 if jump else SHAPE_RELATIVE
+            relative = 0.0 if jump else self.form.shape_relative or SHAPE_RELATIVE
+            self.form.budget = None  # the first response of a step in full
             for iteration in range(self.options.max_iterations):
                 if self.kernel is not None:  # the compiled evaluation (cljm/fast.py): the same operations
                     updated, x, y, N, Q, M, y_s, q_eff, kappa, compliance, size, change, trig = \
                         self._kernel_shape(theta, alpha)
                     shear = Q
+                elif self.forces_kernel is not None:  # compiled (cljm/fast.py): the numpy path's operations
+                    x, y, *trig, N, Q, M, shear = self._tip_forces(theta, alpha)
+                    kappa, y_s, q_eff, compliance = self.form.response(shear, M, self.state, self.branches[-1], N)
+                    self.evaluations += 1
+                    updated, size, change = self.forces_kernel[1](kappa, self.half_ds, theta, old["theta"])  # Eq. 19
                 else:
                     trig = np.cos(theta), np.sin(theta)
                     x, y = centre_line(self.s, theta, half_ds=self.half_ds, trig=trig)
@@ -61,18 +72,22 @@ class _Shape:
                     updated, kappa, y_s, q_eff, compliance = self._response(shear, M, N, with_compliance=True)
                     size, change = np.abs(updated - theta).max(), np.abs(updated - old["theta"]).max()
                 residual = updated - theta
-                if size <= SHAPE_TOLERANCE + relative * change:
-                    theta = updated
-                    break
+                tolerance = SHAPE_TOLERANCE + relative * change
+                if size <= tolerance:
+                    if self.form.budget is None or self.form.converged:
+                        theta = updated
+                        break
+                    self.form.budget = None  # an accepted shape's response converged in full
+                else:
+                    self.form.budget = PARTIAL_RESPONSE if size > PARTIAL_ABOVE * tolerance else None
                 # plain iteration while it contracts fast; Newton once it diverges or lags
                 newton = newton or size > LAG * last or iteration >= FIXED_POINT_ITERATIONS
                 if not newton:
                     theta = updated
                 else:  # Newton on θ − G(θ) = 0, G the shape that the forces on θ produce
-                    # ∂κ_i/∂θ_i through the slip state: ∂Q_i/∂θ_i = N_i for dead loads (Eq. 1–2)
-                    # (with the outboard measure this keeps the local term only: a quasi-Newton step)
-                    slope = self.form.curvature_slope(shear, M, q_eff, self.state, self.branches[-1]) * N
-                    theta = theta + self._newton_step(trig, alpha, N, Q, compliance, slope, residual)
+                    slope = self.form.curvature_slope(shear, M, q_eff, self.state, self.branches[-1])
+                    theta = theta + self._newton_step(trig, alpha, N, Q, *self._law_tangent(compliance, slope, N),
+                                                      residual)
                     self.newton_steps += 1
                 last = size
             else:
@@ -95,6 +110,13 @@ class _Shape:
         out = self.form.tip_shape(self.kernel[0], theta, self.half_ds, tip, self.state, self.branches[-1])
         self.evaluations += 1
         return out
+
+    def _tip_forces(self, theta: np.ndarray, alpha: float):
+        """(x, y, cos θ, sin θ, N, Q, M, Q_law) on the shape θ under the tip loads at load factor α by the compiled
+        `fast.tip_forces` (a straight cantilever under tip loads alone, large geometry)."""
+        loads = self.problem.loads
+        fx, fy = alpha * loads.tip_force[0], alpha * loads.tip_force[1]
+        return self.forces_kernel[0](theta, self.half_ds, fx, fy, alpha * loads.tip_moment, self.arm)
 
     def _predictor(self, t: float, points: int = PREDICTOR_POINTS) -> np.ndarray:
         """θ at distance t along the branch extrapolated from its last accepted states (Lagrange polynomial
@@ -127,6 +149,12 @@ class _Shape:
         ey = N[:-1] * sn[:-1] - Q[:-1] * c[:-1]
         if self.q is not None:
             ex, ey = ex - alpha * hd * self.q[0][:-1], ey - alpha * hd * self.q[1][:-1]
+        compiled = fast_band.kernel()
+        if compiled is not None:  # the same band, assembled and solved in plain loops (cljm/fast_band.py)
+            step, info = compiled(c, sn, ex, ey, hd, compliance, slope, residual)
+            if info:
+                raise np.linalg.LinAlgError(f"singular shape Jacobian (band_solve info = {info})")
+            return step
         n = len(c)
         ab = np.zeros((7, 2 * n))  # LAPACK's band storage: 2 rows for the fill-in of the pivoting, then bands +2 … −2
         band = ab[2:]
@@ -157,6 +185,18 @@ class _Shape:
         arm = self.s[end] - self.s
         with np.errstate(divide="ignore", invalid="ignore"):
             return np.where(arm > 0, (M[end] - M) / arm, Q)
+
+    def _law_tangent(self, compliance: np.ndarray, slope: np.ndarray, N: np.ndarray):
+        """(∂κ/∂M, ∂κ/∂θ of the section itself) for `_newton_step`, from the compliance and ∂κ/∂Q_law (`slope`).
+        Local Q: ∂Q_i/∂θ_i = N_i for dead loads (Eq. 1–2). Outboard measure: Q_law = (M(s_F) − M)/(s_F − s) with
+        M(s_F) dead (the loads beyond s_F are a couple), so δQ_law = −δM/(s_F − s) and the slope joins the
+        compliance (the banded system stays exact); the local term beyond s_F."""
+        if not self.outboard:
+            return compliance, slope * N
+        arm = self.s[self.load_end] - self.s
+        inside = arm > 0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(inside, compliance - slope / arm, compliance), np.where(inside, 0.0, slope * N)
 
     def _response(self, Q: np.ndarray, M: np.ndarray, N: np.ndarray, with_compliance: bool = False):
         """(θ, κ, y_s, q) of the sections under Q, M and N on the current branch (and the compliance used)."""
