@@ -54,19 +54,12 @@ def median_time(fn, repeat: int = 15) -> float:
     return statistics.median(times)
 
 
-def factorisation_cpu(repeat: int = 30) -> float:
-    """Median CPU time (s) of one scipy banded Cholesky of a positive definite band of FACTOR_DOFS unknowns and
-    half-bandwidth FACTOR_KD (as benchmarks/bench_layers.py measures it)."""
-    from scipy.linalg import cholesky_banded
+def factorisation_cpu() -> float:
+    """Median CPU time (s) of one scipy banded Cholesky of FACTOR_DOFS unknowns and half-bandwidth FACTOR_KD, as
+    benchmarks/bench_layers.py measures it."""
+    from bench_layers import factorisation_cpu as banded
 
-    band = np.random.default_rng(0).uniform(-1.0, 1.0, (FACTOR_KD + 1, FACTOR_DOFS))
-    band[FACTOR_KD] = 2.0 * (FACTOR_KD + 1)  # the diagonal (diagonally dominant)
-    times = []
-    for _ in range(repeat):
-        start = time.process_time()
-        cholesky_banded(band)
-        times.append(time.process_time() - start)
-    return float(statistics.median(times))
+    return banded(FACTOR_DOFS, FACTOR_KD)
 
 
 def default_curve() -> None:
