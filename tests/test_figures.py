@@ -169,3 +169,47 @@ def test_a_curve_running_far_past_its_slip_onsets_gets_a_panel_on_the_first_part
     zoom = ax.figure.axes[1]
     assert ax.get_xlim()[1] == 90.0 and zoom.get_xlim()[1] < 0.25 * 90.0
     matplotlib.pyplot.close(ax.figure)
+
+
+WRITE_ONCE = """
+import sys
+import matplotlib.figure
+import layerjam as lj
+from layerjam.cljm import CljmOptions
+from layerjam.plot import comparison_figures
+draws = []
+real = matplotlib.figure.Figure.draw
+matplotlib.figure.Figure.draw = lambda fig, renderer: (draws.append(fig), real(fig, renderer))[1]
+problem = lj.paper_fea(10, 5.0, stations=(10.0,), profile_load_factors=(1.0,))
+written = comparison_figures([lj.solve(problem, "cljm", CljmOptions(geometry="small"))], sys.argv[1],
+                             formats=("png", "svg"), dpi=60)
+print(len(written), len(draws), "matplotlib.pyplot" in sys.modules)
+"""
+
+
+def test_written_figures_are_drawn_once_per_file_without_pyplot(tmp_path):
+    """`comparison_figures` (what `layerjam run` writes) never imports pyplot and draws each file once: the
+    layout runs once per figure, not in a draw of its own inside every savefig."""
+    import subprocess
+    import sys
+
+    proc = subprocess.run([sys.executable, "-c", WRITE_ONCE, str(tmp_path)], capture_output=True, text=True,
+                          timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    files, draws, pyplot = proc.stdout.split()
+    assert int(files) == 10 and int(draws) == 10 and pyplot == "False"  # 5 figures × (png, svg)
+
+
+def test_write_figure_lays_out_as_savefig_would(tmp_path):
+    """A figure written by `write_figure` (one layout, then no engine) has the pixels of the same figure saved
+    with its constrained layout by savefig."""
+    from layerjam.plot import PNG_COMPRESSION, bare_figures, plot_profiles, write_figure
+
+    problem = lj.paper_fea(10, 5.0, stations=(1.0, 10.0), profile_load_factors=(0.6, 1.0))
+    result = lj.solve(problem, "cljm", CljmOptions(geometry="small"))
+    with bare_figures():
+        write_figure(plot_profiles(result, "tau"), tmp_path / "once", dpi=90)
+        plot_profiles(result, "tau").savefig(tmp_path / "savefig.png", dpi=90,
+                                              pil_kwargs={"compress_level": PNG_COMPRESSION})
+    once, reference = mpimg.imread(tmp_path / "once.png"), mpimg.imread(tmp_path / "savefig.png")
+    assert once.shape == reference.shape and np.array_equal(once, reference)

@@ -9,6 +9,8 @@ solved steps; near slip onsets those steps are as fine as the model's own step c
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import functools
 import math
 from pathlib import Path
@@ -41,18 +43,47 @@ def _pyplot():
     return plt
 
 
+_BARE = contextvars.ContextVar("bare_figures", default=False)
+
+
+@contextlib.contextmanager
+def bare_figures():
+    """New figures drawn inside are plain `Figure`s on an Agg canvas, unknown to pyplot (which is not imported):
+    for figures that are only written to files. Outside, new figures are pyplot's (shown by `plt.show()` and
+    in notebooks)."""
+    token = _BARE.set(True)
+    try:
+        yield
+    finally:
+        _BARE.reset(token)
+
+
+def new_figure(figsize, layout="constrained"):
+    """A new figure of `figsize` (in), pyplot's or a bare one (`bare_figures`)."""
+    if not _BARE.get():
+        return _pyplot().figure(figsize=figsize, layout=layout)
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=figsize, layout=layout)
+    FigureCanvasAgg(fig)
+    return fig
+
+
 def _styled(function):
     """Draw inside the column-width style."""
     @functools.wraps(function)
     def wrapper(*args, **kwargs):
-        with _pyplot().rc_context(STYLE):
+        import matplotlib
+
+        with matplotlib.rc_context(STYLE):
             return function(*args, **kwargs)
     return wrapper
 
 
 def _axes(ax, size=(COLUMN, 2.6)):
     if ax is None:
-        _, ax = _pyplot().subplots(figsize=size, constrained_layout=True)
+        ax = new_figure(size).subplots()
     return ax
 
 
@@ -100,7 +131,7 @@ def plot_curve(results: list[Result] | Result, ax=None, reference=None, deflecti
     informative = _informative(listed)
     zoomed = ax is None and None not in (informative, deflection_limit) and deflection_limit > ZOOM * informative
     if zoomed:
-        _, (ax, zoom) = _pyplot().subplots(2, 1, figsize=(COLUMN, 4.4), layout="constrained")
+        ax, zoom = new_figure((COLUMN, 4.4)).subplots(2, 1)
     ax = _axes(ax)
     for target in (ax, zoom) if zoomed else (ax,):
         _draw_curves(target, listed, reference)
@@ -172,7 +203,9 @@ def plot_shapes(result: Result, ax=None, count: int = 5):
     load = np.abs(result.load_factor) * magnitude
     steps = shape_steps(result, count)
     shown = [k for k in steps if plausible(result, k)]
-    cmap = _pyplot().get_cmap("viridis")
+    from matplotlib import colormaps
+
+    cmap = colormaps["viridis"]
     for i, k in enumerate(shown):
         ax.plot(result.fields["x"][k], result.fields["y"][k], color=cmap(i / max(len(shown) - 1, 1)),
                 label=f"{load[k]:.3g} {unit}")
@@ -216,7 +249,6 @@ def _supports(ax, result: Result, step: int) -> None:
 def plot_state_map(result: Result, ax=None):
     """Section state over arc length s (mm) and load."""
     ax = _axes(ax)
-    plt = _pyplot()
     if "state" not in result.fields:
         ax.text(0.5, 0.5, f"{name_of(result)}: no section states", ha="center", transform=ax.transAxes)
         return ax
@@ -227,7 +259,7 @@ def plot_state_map(result: Result, ax=None):
     rows = result.load_factor * applied_load(result.problem)[1] if monotonic else np.arange(result.steps)
     mesh = ax.pcolormesh(result.s, rows, result.fields["state"], cmap=cmap, vmin=-0.5, vmax=2.5, shading="nearest",
                          rasterized=True)
-    bar = plt.colorbar(mesh, ax=ax, ticks=list(STATE_NAMES))
+    bar = ax.figure.colorbar(mesh, ax=ax, ticks=list(STATE_NAMES))
     bar.ax.set_yticklabels(list(STATE_NAMES.values()))
     ax.set_xlabel("arc length s (mm)")
     ax.set_ylabel(_axis_label(result) if monotonic else "solved step along the load path")
@@ -242,13 +274,12 @@ def plot_profiles(results: list[Result] | Result, quantity: str = "tau", load_fa
     from matplotlib.ticker import MaxNLocator
 
     results = _listed(results)
-    plt = _pyplot()
     stations = sorted({p.s for r in results for p in r.profiles})
     levels = list(load_factors) if load_factors is not None else \
         list(dict.fromkeys(p.load_factor for r in results for p in r.profiles))
     rows, cols = max(len(levels), 1), max(len(stations), 1)
-    fig, axes = plt.subplots(rows, cols, figsize=(1.75 * cols + 0.5, 1.5 * rows + 0.8), sharey=True,
-                             squeeze=False, constrained_layout=True)
+    fig = new_figure((1.75 * cols + 0.5, 1.5 * rows + 0.8))
+    axes = fig.subplots(rows, cols, sharey=True, squeeze=False)
     name, magnitude, unit = applied_load(results[0].problem)
     mu_p = results[0].problem.beam.friction * results[0].problem.pressure
     for i, a in enumerate(levels):
@@ -287,10 +318,9 @@ def plot_contact_pressure(results: list[Result] | Result, load_factors):
     results = [r for r in _listed(results) if "pressure" in r.extras]
     if not results:
         raise ValueError("no result recorded the interface pressure; solve with contact_pressure = 'curvature'")
-    plt = _pyplot()
     levels = list(load_factors)
-    fig, axes = plt.subplots(1, len(levels), figsize=(1.75 * len(levels) + 0.5, 2.3), sharey=True,
-                             squeeze=False, constrained_layout=True)
+    fig = new_figure((1.75 * len(levels) + 0.5, 2.3))
+    axes = fig.subplots(1, len(levels), sharey=True, squeeze=False)
     name, magnitude, unit = applied_load(results[0].problem)
     for ax, a in zip(axes[0], levels, strict=True):
         for k, r in enumerate(results):
@@ -325,15 +355,17 @@ def comparison_figures(results: list[Result], folder: Path, prefix: str = "", re
     `load_factors`: the levels of the profile figures (default: every recorded one); `curves`: the results whose
     load–deflection curves are drawn (default `results`; pass `compare.refined` ones so that chords between
     solved steps stay within `compare.CHORD_TOLERANCE` of each model's curve)."""
-    plt = _pyplot()
+    with bare_figures():
+        return _comparison_figures(results, folder, prefix, reference, deflection_limit, formats, dpi,
+                                   load_factors, curves)
+
+
+def _comparison_figures(results, folder, prefix, reference, deflection_limit, formats, dpi, load_factors,
+                        curves) -> list[Path]:
     written = []
 
     def save(fig, name):
-        for kind in formats:
-            path = Path(folder) / f"{prefix}{name}.{kind}"
-            fig.savefig(path, dpi=dpi, metadata={"CreationDate": None} if kind == "pdf" else None)
-            written.append(path)
-        plt.close(fig)
+        written.extend(write_figure(fig, Path(folder) / f"{prefix}{name}", formats, dpi))
 
     ax = plot_curve(curves or results, reference=reference, deflection_limit=deflection_limit)
     save(ax.figure, "curve")
@@ -349,6 +381,31 @@ def comparison_figures(results: list[Result], folder: Path, prefix: str = "", re
         peak = max(float(np.max(np.abs(r.load_factor))) for r in pressed)
         levels = list(load_factors) if load_factors else [peak * f for f in (0.25, 0.5, 0.75, 1.0)]
         save(plot_contact_pressure(pressed, levels), "contact_pressure")
+    return written
+
+
+PNG_COMPRESSION = 1  # zlib level of the PNGs written (1 of 0-9; matplotlib's default 6 takes longer to write)
+
+
+def write_figure(fig, stem: Path, formats=("png",), dpi: int = 200) -> list[Path]:
+    """Write `fig` as `stem`.png/.svg/.pdf (`formats`) at `dpi`, laid out once for all of them: its layout engine
+    (constrained layout) runs here at `dpi` and is then removed: savefig draws a figure with an engine twice
+    (a draw without rendering to lay it out, then the real one), one without once. Returns the paths."""
+    import matplotlib
+
+    fig.set_dpi(dpi)
+    engine = fig.get_layout_engine()
+    if engine is not None:
+        engine.execute(fig)
+        with matplotlib.rc_context({"figure.autolayout": False, "figure.constrained_layout.use": False}):
+            fig.set_layout_engine(None)  # None, not "none": "none" leaves a placeholder engine, drawn twice
+    written = []
+    for kind in formats:
+        path = Path(f"{stem}.{kind}")
+        options = {"pil_kwargs": {"compress_level": PNG_COMPRESSION}} if kind == "png" else \
+            {"metadata": {"CreationDate": None}} if kind == "pdf" else {}
+        fig.savefig(path, dpi=dpi, **options)
+        written.append(path)
     return written
 
 

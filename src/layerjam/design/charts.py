@@ -94,14 +94,16 @@ def _untrusted(table):
 
 def sweep_charts(table, keys: list[str], folder: Path) -> None:
     """metrics_vs_KEY.png for every varied key, slip_map.png and pareto.png into `folder`."""
-    from ..plot import STYLE, _pyplot
+    import matplotlib
 
-    plt = _pyplot()
-    with plt.rc_context(STYLE):
-        _charts(plt, table, keys, folder)
+    from ..plot import STYLE, bare_figures
+
+    with matplotlib.rc_context(STYLE), bare_figures():
+        _charts(table, keys, folder)
 
 
-def _charts(plt, table, keys, folder: Path) -> None:
+def _charts(table, keys, folder: Path) -> None:
+    from ..plot import new_figure, write_figure
     from .ranking import pareto
 
     ok = table[table["error"] == ""]
@@ -110,7 +112,8 @@ def _charts(plt, table, keys, folder: Path) -> None:
     for key, col in zip(keys, columns, strict=True):
         others = [c for c in columns if c != col]
         group = others[0] if others and ok[others[0]].nunique() <= 8 else None
-        fig, axes = plt.subplots(2, 3, figsize=(7.2, 5.0), layout="constrained")
+        fig = new_figure((7.2, 5.0))
+        axes = fig.subplots(2, 3)
         for ax, metric in zip(axes.flat, SHOWN, strict=True):
             if group is not None:
                 for value, part in ok.groupby(group):
@@ -128,9 +131,9 @@ def _charts(plt, table, keys, folder: Path) -> None:
         if handles:
             fig.legend(handles, names, loc="outside lower center", ncols=legend_columns(names, fig.get_figwidth(), 4),
                        frameon=False)
-        fig.savefig(folder / f"metrics_vs_{key}.png", dpi=200)
-        plt.close(fig)
-    fig, ax = plt.subplots(figsize=(3.5, 2.8), layout="constrained")
+        write_figure(fig, folder / f"metrics_vs_{key}")
+    fig = new_figure((3.5, 2.8))
+    ax = fig.subplots()
     points = ax.scatter(ok["first_slip_N"], ok["stiffness_range"], c=ok[columns[0]], s=10, cmap="viridis")
     bar = fig.colorbar(points, ax=ax, label=label(columns[0]))
     if columns[0] == P.column("layers"):
@@ -144,9 +147,9 @@ def _charts(plt, table, keys, folder: Path) -> None:
     ax.set_xlabel(label("first_slip_N"))
     ax.set_ylabel(label("stiffness_range"))
     _log_unless_constant(ax, ok["stiffness_range"])
-    fig.savefig(folder / "slip_map.png", dpi=200)
-    plt.close(fig)
-    fig, ax = plt.subplots(figsize=(3.5, 3.0), layout="constrained")
+    write_figure(fig, folder / "slip_map")
+    fig = new_figure((3.5, 3.0))
+    ax = fig.subplots()
     pool = ok[ok["meets"]] if "meets" in ok else ok
     front = pareto(pool) if len(pool) else np.zeros(0, dtype=bool)
     ax.plot(ok["first_slip_N"], ok["stiffness_range"], ".", color="0.75", ms=4, label="all designs")
@@ -162,5 +165,4 @@ def _charts(plt, table, keys, folder: Path) -> None:
     _log_unless_constant(ax, ok["stiffness_range"])
     ax.set_title("Pareto front: stiffness range, first slip, mass")
     fig.legend(loc="outside lower center", ncols=2, frameon=False)
-    fig.savefig(folder / "pareto.png", dpi=200)
-    plt.close(fig)
+    write_figure(fig, folder / "pareto")

@@ -26,29 +26,25 @@ def fitted_values(result) -> str:
 
 def fit_figures(result, folder: Path) -> list[Path]:
     """Write the fit figures of `result` to `folder`; returns their paths."""
-    from ..plot import _pyplot
+    from ..plot import bare_figures, write_figure
 
-    plt = _pyplot()
     written = []
-    for s in result.sets:
-        name = "fit.png" if len(result.sets) == 1 else f"fit_{slug(s.name)}.png"
-        fig = fit_figure(result, s)
-        fig.savefig(Path(folder) / name, dpi=200)
-        plt.close(fig)
-        written.append(Path(folder) / name)
-    fig = residual_figure(result)
-    fig.savefig(Path(folder) / "residuals.png", dpi=200)
-    plt.close(fig)
-    return written + [Path(folder) / "residuals.png"]
+    with bare_figures():
+        for s in result.sets:
+            name = "fit" if len(result.sets) == 1 else f"fit_{slug(s.name)}"
+            written += write_figure(fit_figure(result, s), Path(folder) / name)
+        return written + write_figure(residual_figure(result), Path(folder) / "residuals")
 
 
 def fit_figure(result, curve_set):
     """Load (N) against deflection (mm) of one curve set: data, fitted and start curves."""
-    from ..plot import COLUMN, STYLE, _pyplot
+    import matplotlib
 
-    plt = _pyplot()
-    with plt.rc_context(STYLE):
-        fig, ax = plt.subplots(figsize=(COLUMN, 2.8), layout="constrained")
+    from ..plot import COLUMN, STYLE, new_figure
+
+    with matplotlib.rc_context(STYLE):
+        fig = new_figure((COLUMN, 2.8))
+        ax = fig.subplots()
         extent_d, extent_f = [0.0], [0.0]
         for j, k in enumerate(curve_set.tests):
             test = result.measured.tests[k]
@@ -94,11 +90,13 @@ def _limits(ax, d, f) -> None:
 
 def residual_figure(result):
     """Model − measured deflection (mm) against the load (N), each test a line; the verdict as the title."""
-    from ..plot import COLUMN, STYLE, _pyplot
+    import matplotlib
 
-    plt = _pyplot()
-    with plt.rc_context(STYLE):
-        fig, ax = plt.subplots(figsize=(COLUMN, 2.4), layout="constrained")
+    from ..plot import COLUMN, STYLE, new_figure
+
+    with matplotlib.rc_context(STYLE):
+        fig = new_figure((COLUMN, 2.4))
+        ax = fig.subplots()
         start = 0
         for j, test in enumerate(result.measured.tests):
             r = result.residuals[start:start + test.force.size]
