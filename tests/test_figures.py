@@ -200,16 +200,52 @@ def test_written_figures_are_drawn_once_per_file_without_pyplot(tmp_path):
     assert int(files) == 10 and int(draws) == 10 and pyplot == "False"  # 5 figures × (png, svg)
 
 
-def test_write_figure_lays_out_as_savefig_would(tmp_path):
-    """A figure written by `write_figure` (one layout, then no engine) has the pixels of the same figure saved
-    with its constrained layout by savefig."""
-    from layerjam.plot import PNG_COMPRESSION, bare_figures, plot_profiles, write_figure
+def test_write_figure_places_the_axes_where_constrained_layout_does(tmp_path):
+    """`write_figure` lays a grid of panels out as constrained layout does (within 2.5 px at 200 dpi), with
+    nothing overlapping or cut: profile panels with a legend below, the zoomed curve's two panels, shapes with
+    equal axes, and (by constrained layout itself) the state map with its colorbar."""
+    from figure_check import problems
+    from layerjam.plot import bare_figures, plot_profiles, plot_shapes, plot_state_map, write_figure
 
     problem = lj.paper_fea(10, 5.0, stations=(1.0, 10.0), profile_load_factors=(0.6, 1.0))
     result = lj.solve(problem, "cljm", CljmOptions(geometry="small"))
+    strip = _classic_strip()
+    figures = {"profiles": lambda: plot_profiles(result, "tau"), "shapes": lambda: plot_shapes(result).figure,
+               "zoom": lambda: plot_curve([strip], deflection_limit=90.0).figure,
+               "states": lambda: plot_state_map(result).figure}
     with bare_figures():
-        write_figure(plot_profiles(result, "tau"), tmp_path / "once", dpi=90)
-        plot_profiles(result, "tau").savefig(tmp_path / "savefig.png", dpi=90,
-                                              pil_kwargs={"compress_level": PNG_COMPRESSION})
-    once, reference = mpimg.imread(tmp_path / "once.png"), mpimg.imread(tmp_path / "savefig.png")
-    assert once.shape == reference.shape and np.array_equal(once, reference)
+        for name, draw in figures.items():
+            fig, reference = draw(), draw()
+            write_figure(fig, tmp_path / name, dpi=200)
+            reference.set_dpi(200)
+            reference.canvas.draw()  # laid out by its constrained layout
+            placed = np.array([ax.get_window_extent().extents for ax in fig.axes])
+            expected = np.array([ax.get_window_extent().extents for ax in reference.axes])
+            assert np.max(np.abs(placed - expected)) <= 2.5, name
+            assert problems(fig) == [], name
+
+
+def test_grid_layout_measures_again_where_the_new_size_changes_the_ticks(tmp_path):
+    """Shrunk under a tall legend, the axes get other y ticks (steps of 0.25, wider labels, instead of 0.2): the
+    first measurement is stale, and the layout, measured again, still lands where constrained layout puts it."""
+    from matplotlib import rc_context
+
+    from layerjam.plot import STYLE, bare_figures, new_figure, write_figure
+
+    def draw():
+        with rc_context(STYLE):
+            fig = new_figure((3.5, 2.6))
+            ax = fig.subplots()
+            for k in range(3):
+                ax.plot([0, 1], [0, 1.1 * (k + 1) / 3], label=f"line {k}")
+            fig.legend(loc="outside lower center", frameon=False)
+        return fig, ax
+
+    with bare_figures():
+        (fig, ax), (reference, expected) = draw(), draw()
+        default = list(ax.get_yticks())
+        write_figure(fig, tmp_path / "shrunk", dpi=200)
+        reference.set_dpi(200)
+        reference.canvas.draw()
+    assert list(ax.get_yticks()) != default and list(ax.get_yticks()) == list(expected.get_yticks())
+    assert np.max(np.abs(ax.get_window_extent().extents - expected.get_window_extent().extents)) <= 0.5

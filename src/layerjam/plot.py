@@ -20,7 +20,7 @@ import numpy as np
 
 from .files import slug
 from .levels import applied_load, shape_steps
-from .plot_layout import columns, legend_outside
+from .plot_layout import columns, grid_layout, legend_outside
 from .schedule import at_level
 from .states import STATE_NAMES
 
@@ -388,15 +388,18 @@ PNG_COMPRESSION = 1  # zlib level of the PNGs written (1 of 0-9; matplotlib's de
 
 
 def write_figure(fig, stem: Path, formats=("png",), dpi: int = 200) -> list[Path]:
-    """Write `fig` as `stem`.png/.svg/.pdf (`formats`) at `dpi`, laid out once for all of them: its layout engine
-    (constrained layout) runs here at `dpi` and is then removed: savefig draws a figure with an engine twice
-    (a draw without rendering to lay it out, then the real one), one without once. Returns the paths."""
+    """Write `fig` as `stem`.png/.svg/.pdf (`formats`) at `dpi`, laid out once for all of them, at `dpi`: by
+    `plot_layout.grid_layout` (constrained layout's placement, measured once) where the figure is a plain grid,
+    else by its layout engine (constrained layout); the engine is then removed: savefig draws a figure with an
+    engine twice (a draw without rendering to lay it out, then the real one), one without once. Returns the
+    paths."""
     import matplotlib
 
     fig.set_dpi(dpi)
     engine = fig.get_layout_engine()
     if engine is not None:
-        engine.execute(fig)
+        if not grid_layout(fig):
+            engine.execute(fig)
         with matplotlib.rc_context({"figure.autolayout": False, "figure.constrained_layout.use": False}):
             fig.set_layout_engine(None)  # None, not "none": "none" leaves a placeholder engine, drawn twice
     written = []

@@ -40,3 +40,60 @@ def legend_outside(ax, title: str | None = None, handles=None, labels=None, most
 
 def _is_colorbar(ax) -> bool:
     return hasattr(ax, "_colorbar") or ax.get_label() == "<colorbar>"
+
+
+PAD_IN = 3 / 72  # in, the space around every axes' decorations and at the figure's edges (constrained layout's)
+
+
+def grid_layout(fig) -> bool:
+    """Place the axes of `fig` when they are one grid of single-cell subplots (legends of the figure below them,
+    no colorbars), as constrained layout would but measuring each axes' decorations (tick labels, axis labels,
+    title) once instead of twice: each column's and row's margins are the largest of its axes', `PAD_IN` around
+    each and at the edges, the legends below the bottom row. Measured once more only if the new sizes changed
+    an axis's ticks. Returns False, having done nothing, for any other figure."""
+    axes = fig.axes
+    specs = [ax.get_subplotspec() for ax in axes]
+    if not axes or any(s is None for s in specs) or len({id(s.get_gridspec()) for s in specs}) != 1 or \
+            any(_is_colorbar(ax) for ax in axes) or fig.texts or getattr(fig, "_suptitle", None) is not None or \
+            any(lg._outside_loc != "lower" for lg in fig.legends):
+        return False
+    rows, cols = specs[0].get_gridspec().get_geometry()
+    cells = [(s.rowspan, s.colspan) for s in specs]
+    if any(len(r) != 1 or len(c) != 1 for r, c in cells):
+        return False
+    renderer = fig.canvas.get_renderer()
+    for _ in range(2):
+        ticks = _ticks(axes)
+        if not _place(fig, axes, [(r.start, c.start) for r, c in cells], rows, cols, renderer):
+            return False
+        if _ticks(axes) == ticks:
+            break
+    return True
+
+
+def _ticks(axes) -> list:
+    for ax in axes:
+        ax.apply_aspect()
+    return [(tuple(ax.xaxis.get_majorticklocs()), tuple(ax.yaxis.get_majorticklocs())) for ax in axes]
+
+
+def _place(fig, axes, cells, rows: int, cols: int, renderer) -> bool:
+    """One measurement of every axes' decorations (px), then positions from the largest margins; False where
+    the decorations leave no room for the axes."""
+    width, height = fig.bbox.width, fig.bbox.height
+    pad = PAD_IN * fig.dpi
+    left, right, bottom, top = [0.0] * cols, [0.0] * cols, [0.0] * rows, [0.0] * rows
+    for ax, (i, j) in zip(axes, cells, strict=True):
+        box, tight = ax.get_window_extent(renderer), ax.get_tightbbox(renderer, for_layout_only=True)
+        left[j], right[j] = max(left[j], box.x0 - tight.x0), max(right[j], tight.x1 - box.x1)
+        top[i], bottom[i] = max(top[i], tight.y1 - box.y1), max(bottom[i], box.y0 - tight.y0)
+    below = max((lg.get_window_extent(renderer).height + 2 * pad for lg in fig.legends), default=0.0)
+    w = (width - sum(left) - sum(right) - 2 * pad * cols) / cols
+    h = (height - below - sum(top) - sum(bottom) - 2 * pad * rows) / rows
+    if w <= 0 or h <= 0:
+        return False
+    for ax, (i, j) in zip(axes, cells, strict=True):
+        x0 = sum(left[:j + 1]) + sum(right[:j]) + pad * (2 * j + 1) + w * j
+        y1 = height - sum(top[:i + 1]) - sum(bottom[:i]) - pad * (2 * i + 1) - h * i
+        ax.set_position([x0 / width, (y1 - h) / height, w / width, h / height])
+    return True
