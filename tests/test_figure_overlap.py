@@ -62,3 +62,32 @@ def test_fit_figures_are_clean_smooth_and_on_the_data():
     assert len(fitted.get_xdata()) >= 100 and len(ax.get_title()) < 40
     assert ax.get_xlim()[1] < 1.1 * max(np.max(d), np.max(fitted.get_xdata()))  # the start runs to 3× farther
     assert problems(residual_figure(result)) == []
+
+
+def test_grid_layout_leaves_other_figures_to_constrained_layout():
+    """A colorbar, a suptitle, a figure text or a legend of the figure not below the panels: grid_layout places
+    nothing and says so (write_figure then runs constrained layout); a plain grid it places."""
+    from layerjam.plot import bare_figures, new_figure
+    from layerjam.plot_layout import grid_layout
+
+    def grid():
+        fig = new_figure((3.5, 2.6))
+        axes = fig.subplots(1, 2)
+        axes[0].plot([0, 1], [0, 1], label="a line")
+        return fig, axes
+
+    with bare_figures():
+        others = []
+        fig, axes = grid()
+        fig.colorbar(axes[0].pcolormesh(np.eye(2)), ax=axes[0])
+        others.append(fig)
+        for add in (lambda f: f.suptitle("a title"), lambda f: f.text(0.5, 0.5, "a note"),
+                    lambda f: f.legend(loc="outside right upper")):
+            fig, _ = grid()
+            add(fig)
+            others.append(fig)
+        assert [grid_layout(f) for f in others] == [False] * 4
+        fig, axes = grid()
+        before = axes[0].get_position().bounds
+        fig.legend(loc="outside lower center")
+        assert grid_layout(fig) and axes[0].get_position().bounds != before

@@ -1,7 +1,8 @@
-"""Where the figures of `plot` put their legends and notes: outside the data.
+"""Where the figures of `plot` put their legends and notes (outside the data) and their panels.
 
 A legend goes below the axes when its figure holds that axes alone (the figure grows by the legend's rows, so
 the axes keep their size), else to the right of the axes; its columns are as many as fit the figure's width.
+A plain grid of panels is placed by `grid_layout` (constrained layout's placement from one measurement).
 """
 
 from __future__ import annotations
@@ -47,15 +48,17 @@ PAD_IN = 3 / 72  # in, the space around every axes' decorations and at the figur
 
 def grid_layout(fig) -> bool:
     """Place the axes of `fig` when they are one grid of single-cell subplots (legends of the figure below them,
-    no colorbars), as constrained layout would but measuring each axes' decorations (tick labels, axis labels,
-    title) once instead of twice: each column's and row's margins are the largest of its axes', `PAD_IN` around
-    each and at the edges, the legends below the bottom row. Measured once more only if the new sizes changed
-    an axis's ticks. Returns False, having done nothing, for any other figure."""
+    no colorbars, no texts of the figure), as constrained layout would but measuring each axes' decorations
+    (tick labels, axis labels, title) once instead of twice: each column's and row's margins are the largest of
+    its axes', `PAD_IN` around each and at the edges, the legends below the bottom row. Measured once more only
+    if the new sizes changed an axis's ticks. False for any other figure, or where the decorations leave the
+    panels no room (for constrained layout to place)."""
     axes = fig.axes
     specs = [ax.get_subplotspec() for ax in axes]
+    # not: axes off the one grid (a colorbar's), texts of the figure (a suptitle's too), subfigures, legends
+    # other than "outside lower …" (matplotlib's attribute; where a version lacks it, constrained layout)
     if not axes or any(s is None for s in specs) or len({id(s.get_gridspec()) for s in specs}) != 1 or \
-            any(_is_colorbar(ax) for ax in axes) or fig.texts or getattr(fig, "_suptitle", None) is not None or \
-            any(lg._outside_loc != "lower" for lg in fig.legends):
+            fig.texts or fig.subfigs or any(getattr(lg, "_outside_loc", None) != "lower" for lg in fig.legends):
         return False
     rows, cols = specs[0].get_gridspec().get_geometry()
     cells = [(s.rowspan, s.colspan) for s in specs]
