@@ -391,8 +391,8 @@ def write_figure(fig, stem: Path, formats=("png",), dpi: int = 200) -> list[Path
     """Write `fig` as `stem`.png/.svg/.pdf (`formats`) at `dpi`, laid out once for all of them, at `dpi`: by
     `plot_layout.grid_layout` (constrained layout's placement, measured once) where the figure is a plain grid,
     else by its layout engine (constrained layout); the engine is then removed: savefig draws a figure with an
-    engine twice (a draw without rendering to lay it out, then the real one), one without once. Returns the
-    paths."""
+    engine twice (a draw without rendering to lay it out, then the real one), one without once (unless
+    rcParams["savefig.bbox"] is "tight", as in `STYLE`, which the sweep charts save within). Returns the paths."""
     import matplotlib
 
     fig.set_dpi(dpi)
