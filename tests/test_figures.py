@@ -169,3 +169,83 @@ def test_a_curve_running_far_past_its_slip_onsets_gets_a_panel_on_the_first_part
     zoom = ax.figure.axes[1]
     assert ax.get_xlim()[1] == 90.0 and zoom.get_xlim()[1] < 0.25 * 90.0
     matplotlib.pyplot.close(ax.figure)
+
+
+WRITE_ONCE = """
+import sys
+import matplotlib.figure
+import layerjam as lj
+from layerjam.cljm import CljmOptions
+from layerjam.plot import comparison_figures
+draws = []
+real = matplotlib.figure.Figure.draw
+matplotlib.figure.Figure.draw = lambda fig, renderer: (draws.append(fig), real(fig, renderer))[1]
+problem = lj.paper_fea(10, 5.0, stations=(10.0,), profile_load_factors=(1.0,))
+written = comparison_figures([lj.solve(problem, "cljm", CljmOptions(geometry="small"))], sys.argv[1],
+                             formats=("png", "svg"), dpi=60)
+print(len(written), len(draws), "matplotlib.pyplot" in sys.modules)
+"""
+
+
+def test_written_figures_are_drawn_once_per_file_without_pyplot(tmp_path):
+    """`comparison_figures` (what `layerjam run` writes) never imports pyplot and draws each file once: the
+    layout runs once per figure, not in a draw of its own inside every savefig."""
+    import subprocess
+    import sys
+
+    proc = subprocess.run([sys.executable, "-c", WRITE_ONCE, str(tmp_path)], capture_output=True, text=True,
+                          timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    files, draws, pyplot = proc.stdout.split()
+    assert int(files) == 10 and int(draws) == 10 and pyplot == "False"  # 5 figures × (png, svg)
+
+
+def test_write_figure_places_the_axes_where_constrained_layout_does(tmp_path):
+    """`write_figure` lays a grid of panels out as constrained layout does (within 2.5 px at 200 dpi), with
+    nothing overlapping or cut: profile panels with a legend below, the zoomed curve's two panels, shapes with
+    equal axes, and (by constrained layout itself) the state map with its colorbar."""
+    from figure_check import problems
+    from layerjam.plot import bare_figures, plot_profiles, plot_shapes, plot_state_map, write_figure
+
+    problem = lj.paper_fea(10, 5.0, stations=(1.0, 10.0), profile_load_factors=(0.6, 1.0))
+    result = lj.solve(problem, "cljm", CljmOptions(geometry="small"))
+    strip = _classic_strip()
+    figures = {"profiles": lambda: plot_profiles(result, "tau"), "shapes": lambda: plot_shapes(result).figure,
+               "zoom": lambda: plot_curve([strip], deflection_limit=90.0).figure,
+               "states": lambda: plot_state_map(result).figure}
+    with bare_figures():
+        for name, draw in figures.items():
+            fig, reference = draw(), draw()
+            write_figure(fig, tmp_path / name, dpi=200)
+            reference.set_dpi(200)
+            reference.canvas.draw()  # laid out by its constrained layout
+            placed = np.array([ax.get_window_extent().extents for ax in fig.axes])
+            expected = np.array([ax.get_window_extent().extents for ax in reference.axes])
+            assert np.max(np.abs(placed - expected)) <= 2.5, name
+            assert problems(fig) == [], name
+
+
+def test_grid_layout_measures_again_where_the_new_size_changes_the_ticks(tmp_path):
+    """Shrunk under a tall legend, the axes get other y ticks (steps of 0.25, wider labels, instead of 0.2): the
+    first measurement is stale, and the layout, measured again, still lands where constrained layout puts it."""
+    from matplotlib import rc_context
+
+    from layerjam.plot import STYLE, bare_figures, new_figure, write_figure
+
+    def draw():
+        with rc_context(STYLE):
+            fig = new_figure((3.5, 2.6))
+            ax = fig.subplots()
+            for k in range(3):
+                ax.plot([0, 1], [0, 1.1 * (k + 1) / 3], label=f"line {k}")
+            fig.legend(loc="outside lower center", frameon=False)
+        return fig, ax
+
+    with bare_figures():
+        (fig, ax), (reference, expected) = draw(), draw()
+        default = list(ax.get_yticks())
+        write_figure(fig, tmp_path / "shrunk", dpi=200)
+        reference.set_dpi(200)
+        reference.canvas.draw()
+    assert list(ax.get_yticks()) != default and list(ax.get_yticks()) == list(expected.get_yticks())
+    assert np.max(np.abs(ax.get_window_extent().extents - expected.get_window_extent().extents)) <= 0.5
