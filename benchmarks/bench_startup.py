@@ -6,7 +6,8 @@ time (user + system, interpreter start included) is read from its own resource u
 subtracted. Prints the best of R runs for this worktree's `src` and for a copy of `git archive <ref> src`, and
 the ratio of each start-up to that of numpy and scipy.linalg; with figures, also the CPU time of re-solving the
 drawn curve (`compare.refined`, called by `app.write_run`), which is part of the start-up measured.
-OPENBLAS_NUM_THREADS etc. are 1 in every child.
+OPENBLAS_NUM_THREADS etc. are 1 in every child. Every source runs once untimed first, so that its bytecode is
+cached as in an installed package (PYTHONDONTWRITEBYTECODE, if set, is dropped in the children).
 """
 
 from __future__ import annotations
@@ -46,6 +47,7 @@ finally:
 def measure(code: str, src: Path | None) -> tuple[float, float]:
     """(CPU time (s) of a fresh interpreter running `code` less its solve, CPU time of its `refined`)."""
     env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", MKL_NUM_THREADS="1", MPLBACKEND="Agg")
+    env.pop("PYTHONDONTWRITEBYTECODE", None)  # as installed: bytecode cached (numpy's and scipy's are, by pip)
     if src is not None:
         env["PYTHONPATH"] = str(src)
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
@@ -69,6 +71,9 @@ def main() -> None:
             argv = ["run", case, "--out", str(Path(tmp) / "out"), *extra]
             runs[label] = (RUN.replace("ARGS", repr(argv)), codes)
         best: dict[tuple[str, str | None], tuple[float, float]] = {}
+        for code, where in runs.values():  # untimed: writes each source's bytecode caches
+            for src in where.values():
+                measure(code, src)
         for _ in range(args.repeats):
             for label, (code, where) in runs.items():
                 for name, src in where.items():
