@@ -85,6 +85,67 @@ def simply_supported_continued(span, bending, axial, force, offset=0.0, stages=1
     return out[:-1]
 
 
+def four_point(span: float, load_span: float, bending: float, axial: float, force: float, offset: float = 0.0,
+               guess=None):
+    """The elastica of a strip in four-point bending with frictionless rollers at the supports `span` mm apart
+    and at the noses `load_span` mm apart, all of which the strip slides over, under the total downward force
+    `force` (N, > 0; the vertical part V = force/2 at each nose); the supports touch the face `offset` mm below the
+    centre line, the noses the face `offset` mm above it (h/2: the stack's surfaces), each force normal to the
+    strip there.
+
+    By symmetry, the half from mid-length (θ = 0, r = 0, M unknown) to the support contact at arc length ℓ, with
+    the nose contact at the interior arc length s_n: outboard of s_n the reaction V·(−tan θ_ℓ, 1), inboard of it
+    also the nose's V·(tan θ_n, −1) (the normal force jumps there). Two segments on s/s_n and (s − s_n)/(ℓ − s_n)
+    ∈ [0, 1] with the unknown parameters (θ_n, θ_ℓ, s_n, ℓ) and the conditions θ, x, y = 0 at mid-length, θ, M, x,
+    y continuous at s_n, θ(s_n) = θ_n, x(s_n) − offset·sin θ_n = load_span/2, M(ℓ) = 0, θ(ℓ) = θ_ℓ and
+    x(ℓ) + offset·sin θ_ℓ = span/2 (solve_bvp). Returns (the noses' vertical motion against the supports (mm),
+    s_n (mm), ℓ (mm), θ_n (rad), θ_ℓ (rad), z for continuation)."""
+    v = force / 2
+    t = np.linspace(0.0, 1.0, 201)
+
+    def segment(z, fx, fy, length):
+        theta, m = z[0], z[1]
+        stretch = 1 + (fx * np.cos(theta) + fy * np.sin(theta)) / axial
+        return length * np.vstack([m / bending, stretch * (fx * np.sin(theta) - fy * np.cos(theta)),
+                                   stretch * np.cos(theta), stretch * np.sin(theta)])
+
+    def rhs(_, z, p):
+        theta_n, theta_l, s_n, ell = p
+        support = (-v * np.tan(theta_l), v)
+        inner = segment(z[:4], support[0] + v * np.tan(theta_n), 0.0, s_n)
+        return np.vstack([inner, segment(z[4:], *support, ell - s_n)])
+
+    def bc(za, zb, p):
+        theta_n, theta_l = p[0], p[1]
+        return np.array([za[0], za[2], za[3], *(zb[:4] - za[4:]),
+                         zb[0] - theta_n, zb[2] - offset * np.sin(theta_n) - load_span / 2,
+                         zb[5], zb[4] - theta_l, zb[6] + offset * np.sin(theta_l) - span / 2])
+
+    if guess is None:
+        a, c = load_span / 2, span / 2
+        z0 = np.vstack([np.zeros_like(t), np.zeros_like(t), a * t, np.zeros_like(t),
+                        np.zeros_like(t), np.zeros_like(t), a + (c - a) * t, np.zeros_like(t)])
+        p0 = [0.0, 0.0, a, c]
+    else:
+        z0, p0 = guess
+    sol = solve_bvp(rhs, bc, t, z0, p=p0, tol=1e-10, max_nodes=200000)
+    if not sol.success:
+        raise RuntimeError(sol.message)
+    z = sol.sol(t)
+    theta_n, theta_l, s_n, ell = sol.p
+    y_nose, y_support = z[3, -1] + offset * np.cos(theta_n), z[7, -1] - offset * np.cos(theta_l)
+    return 2 * offset - (y_nose - y_support), s_n, ell, theta_n, theta_l, (z, sol.p)
+
+
+def four_point_continued(span, load_span, bending, axial, force, offset=0.0, stages=12):
+    """`four_point` at the full force, reached through `stages` proportional levels (continuation)."""
+    guess = None
+    for a in np.linspace(0, 1, stages + 1)[1:]:
+        out = four_point(span, load_span, bending, axial, a * force, offset, guess)
+        guess = out[-1]
+    return out[:-1]
+
+
 def curved(length: float, bending: float, axial: float, force: tuple[float, float], moment: float = 0.0,
            kappa0=lambda s: 0.0 * s, nodes: int = 401, guess=None):
     """(s, θ, x, y, M, z) of an initially curved cantilever: clamped at the origin along +x, reference curvature

@@ -1,7 +1,8 @@
 """The layer-wise model in large geometry on two rollers (layers/rollers.py): the elastica of a simply supported
-strip sliding over frictionless rollers (jammed and frictionless limits), the small-geometry model at small
-rotations (three-point through slip, four-point, an off-centre force), a case through slip (Caruso et al.'s strips),
-energy balance with both contact laws, equilibrium, the mid-length pin, what it refuses."""
+strip sliding over frictionless rollers (jammed and frictionless limits), the four-point elastica with rollers at
+the supports and the noses, the three-point nose roller equal to a dead force at mid-length, the small-geometry
+model at small rotations (three-point through slip, four-point, an off-centre force), a case through slip (Caruso
+et al.'s strips), energy balance with both contact laws, equilibrium, the mid-length pin, what it refuses."""
 
 import dataclasses
 
@@ -9,7 +10,7 @@ import numpy as np
 import pytest
 
 import layerjam as lj
-from elastica import simply_supported, simply_supported_continued
+from elastica import four_point, four_point_continued, simply_supported, simply_supported_continued
 from layerjam.config import load_case
 from layerjam.layers import LayersOptions
 
@@ -64,6 +65,55 @@ def test_jammed_and_frictionless_stacks_are_the_elastica_of_a_strip_sliding_over
     assert result.info["pin_force_N"] < 1e-9 * force
 
 
+def test_the_four_point_elastica_meets_the_beam_formula_at_small_loads():
+    """The noses' deflection F·a²·(3S − 4a)/(12EI) (a = 20 mm from the supports), the contacts where they start."""
+    bending = E * B * H**3 / 12
+    deflection, s_n, ell, _, _, _ = four_point(SPAN, 40.0, bending, E * B * H, 0.01, H / 2)
+    a = (SPAN - 40.0) / 2
+    assert deflection == pytest.approx(0.01 * a**2 * (3 * SPAN - 4 * a) / (12 * bending), rel=1e-5)
+    assert (s_n, ell) == pytest.approx((20.0, SPAN / 2), rel=1e-5)
+
+
+@pytest.mark.parametrize("friction, force, contact", [(1e4, 120.0, "vacuum"), (1e4, 120.0, "curvature"),
+                                                      (0.0, 1.2, "vacuum")])
+def test_four_point_stacks_are_the_elastica_of_a_strip_on_rollers_at_supports_and_noses(friction, force, contact):
+    """0.16 rad at the noses, 0.23 rad at the supports: the noses roll on the top surface (their contact points
+    slide out by 0.48 mm, their forces normal to the stack), the supports on the bottom one; the load point's
+    deflection is the noses' vertical motion. Vertical nose forces at the sliding contacts give 0.71 % more
+    deflection (so the 1e-3 here catches a nose force that is not normal), dead vertical forces at the noses'
+    material points 3.9 % (docs/large-deflections.md)."""
+    layers = 10
+    p = problem(layers=layers, friction=friction, force=-force, support=lj.FourPointBending(span=SPAN, load_span=40.0))
+    result = large(p, elements=200, steps=10, contact_pressure=contact)
+    bending = E * B * H**3 / 12 if friction else layers * E * B * (H / layers) ** 3 / 12
+    deflection, s_n, ell, theta_n, theta_l = four_point_continued(SPAN, 40.0, bending, E * B * H, force, H / 2)
+    assert theta_n > 0.15 and theta_l > 0.22
+    assert result.deflection[-1] == pytest.approx(deflection, rel=1e-3)
+    assert result.extras["nose_s"][-1] == pytest.approx([L / 2 - s_n, L / 2 + s_n], abs=1e-4)
+    assert result.extras["contact_s"][-1] == pytest.approx([L / 2 - ell, L / 2 + ell], abs=1e-4)
+    assert np.all(result.fields["state"] == (0 if friction else 2))
+    nose = result.extras["nose_forces"][-1]  # normal to the stack at the contact, the vertical parts F/2
+    assert nose[:, 1] == pytest.approx([-force / 2] * 2, rel=1e-12)
+    assert nose[1, 0] / nose[1, 1] == pytest.approx(-np.tan(theta_n), rel=1e-3)
+    assert result.info["pin_force_N"] < 1e-9 * force
+
+
+def test_the_three_point_nose_roller_is_a_dead_force_at_mid_length():
+    """By symmetry the stack is horizontal under the nose: its contact stays at mid-length and its force vertical,
+    so three-point bending gives the answer of a dead point force there (E = 30 MPa: 0.3 rad, through slip)."""
+    nose = problem(force=-4.5, youngs_modulus=30.0)
+    dead = problem(youngs_modulus=30.0, support=lj.SimplySupported(span=SPAN),
+                   loads=lj.Loads(points=(lj.PointLoad(L / 2, (0.0, -4.5)),)))
+    rolled, fixed = large(nose, elements=200, steps=10), large(dead, elements=200, steps=10)
+    assert np.abs(rolled.fields["theta"][-1]).max() > 0.25 and rolled.dissipated[-1] > 0
+    assert np.allclose(rolled.extras["nose_s"], L / 2, rtol=0, atol=1e-9)
+    assert np.abs(rolled.extras["nose_forces"][:, 0, 0]).max() < 1e-9
+    assert np.allclose(rolled.deflection, fixed.deflection, rtol=0, atol=1e-9)
+    for key in ("theta", "y", "M"):
+        assert np.allclose(rolled.fields[key], fixed.fields[key], rtol=0, atol=1e-9 * np.abs(fixed.fields[key]).max())
+    assert np.allclose(rolled.extras["contact_s"], fixed.extras["contact_s"], rtol=0, atol=1e-9)
+
+
 @pytest.mark.parametrize("support, loads", [
     (lj.ThreePointBending(span=SPAN), lj.Loads(force=-5.0)),
     (lj.FourPointBending(span=SPAN, load_span=40.0), lj.Loads(force=-5.0)),
@@ -99,12 +149,18 @@ def test_caruso_strips_match_small_geometry_at_small_loads_and_soften_past_slip(
     assert not big.flags
 
 
-@pytest.mark.parametrize("contact", ["vacuum", "curvature"])
-def test_a_load_cycle_on_rollers_closes_its_energy_balance(contact):
-    """The rollers do no work (frictionless, the reaction normal to the sliding stack); E = 30 MPa: 0.3 rad."""
-    p = problem(layers=10, force=-4.5, youngs_modulus=30.0, path=(0.0, 1.0, 0.3, 1.0))
+@pytest.mark.parametrize("contact, support", [("vacuum", lj.ThreePointBending(span=SPAN)),
+                                              ("curvature", lj.ThreePointBending(span=SPAN)),
+                                              ("vacuum", lj.FourPointBending(span=SPAN, load_span=40.0))])
+def test_a_load_cycle_on_rollers_closes_its_energy_balance(contact, support):
+    """The rollers do no work (frictionless, the reaction normal to the sliding stack), the noses F·Δy of their
+    vertical motion, which is the reported deflection; E = 30 MPa: 0.3 rad."""
+    p = problem(layers=10, force=-4.5, youngs_modulus=30.0, path=(0.0, 1.0, 0.3, 1.0), support=support)
     result = large(p, elements=200, steps=20, contact_pressure=contact)
     work = result.extras["external_work"]
+    trapezoid = np.concatenate([[0.0], np.cumsum(0.5 * (result.load[1:] + result.load[:-1])
+                                                 * np.diff(result.deflection))])
+    assert np.allclose(work, trapezoid, rtol=0, atol=1e-9 * np.max(work))  # load·d(deflection): one meaning
     balance = result.extras["elastic_energy"] + result.dissipated
     assert result.dissipated[-1] > 0.005 * np.max(work)  # it slips
     assert np.max(np.abs(work - balance)) <= 2e-3 * np.max(work)

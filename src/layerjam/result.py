@@ -98,7 +98,8 @@ class Result:
     def deflection(self) -> np.ndarray:
         """Displacement of the load point along the load at each step, relative to the supports, mm: the
         force-weighted mean Σ F_i·d_i/|Σ F_i| over the point forces (the mean of the two noses in four-point
-        bending; the tip deflection of a cantilever), ∫q·d ds/|∫q ds| for a distributed load alone."""
+        bending; the tip deflection of a cantilever), ∫q·d ds/|∫q ds| for a distributed load alone. Noses that
+        roll on the stack (extras `nose_dy`, layers in large geometry) count their own vertical motion."""
         problem = self.problem
         total = np.asarray(problem.total_load)
         norm = float(np.hypot(*total))
@@ -107,9 +108,11 @@ class Result:
             return -self.tip_dy
         if points:
             length, cantilever = problem.beam.length, problem.support.cantilevered
+            rolling = self.extras.get("nose_dy")  # noses that roll on the stack: their own vertical motion
             work = 0.0
-            for p in points:
-                dx, dy = (self.tip_dx, self.tip_dy) if p.at == length and cantilever else self.displacement_at(p.at)
+            for k, p in enumerate(points):
+                dx, dy = (0.0, rolling[:, k]) if rolling is not None else (self.tip_dx, self.tip_dy) \
+                    if p.at == length and cantilever else self.displacement_at(p.at)
                 work = work + dx * p.force[0] + dy * p.force[1]
             return work / norm
         dx, dy = self._relative_displacements()

@@ -2,8 +2,12 @@
 simply supported beams; docs/large-deflections.md, "On two rollers").
 
 Each roller is a fixed point C_c in space that the stack's bottom surface touches at a material point s_c, which
-moves along the beam as it bends; the reaction F_c is normal to the stack there (frictionless). The loads are
-dead forces at their material points (the small model's point forces: a nose's vertical force), distributed loads
+moves along the beam as it bends; the reaction F_c is normal to the stack there (frictionless). A bending test's
+loading noses are rollers too, on the top surface: nose k stays at its x (±load_span/2 from the centre) and moves
+vertically with the stack; its material contact point s_k solves x(top surface at s_k) = x_k and its force, normal
+to the stack there, has the vertical part λ·F/(number of noses) (load control: the machine force F = load.force is
+the sum of the noses' vertical parts, shared equally as by a pivoting load fixture), so the horizontal part
+−F_k,y·tan θ(s_k). The other loads are dead forces at their material points (load.point_forces), distributed loads
 lumped at the nodes. The rigid horizontal motion is removed by holding x of the material point at mid-length (a
 pin there; by symmetry it carries no force on a symmetric case, else `pin_force` records what it carries).
 
@@ -14,13 +18,15 @@ conditions
 
     r_ref + R(φ)·q(s_c) = C_c,   q(s) = ρ(s) − d·n(ψ(s))   (c = 1, 2; d = h/2, the bottom surface),
 
-ρ the centre line of x in the frame of the reference node. The reactions follow from moment and vertical balance
+ρ the centre line of x in the frame of the reference node; then each nose's s_k solves x_ref + [R(φ)·q⁺(s_k)]_x =
+x_k, q⁺(s) = ρ(s) + d·n(ψ(s)) (the top surface; 1-D Newton). The reactions follow from moment and vertical balance
 and F_c normal to the stack at s_c (to θ(s_c) interpolated, not to the chord: `reactions`), and the residual is the
 gradient of the potential reduced to x (the rollers do no work; up to F_c·(chord − tangent) of order F·κ·l): the
-large model's with the resultant outboard of each element (from the reference node) of the loads and the
-reactions (their work on θ through the offset −d·n of the surface, d·F_c·t(θ(s_c)), is zero: F_c is normal to that
-tangent). Newton's tangent keeps the reactions of the iterate (their change with x is left out: a few more
-iterations, not accuracy).
+large model's with the resultant outboard of each element (from the reference node) of the loads, the noses' forces
+and the reactions (their work on θ through the offset ∓d·n of the surface, d·F·t(θ(s)), is zero: each is normal to
+that tangent). The noses do the work F_k,y·Δy_k of their vertical motion (`load_potential`; the load-point
+deflection `nose_dy`), the rollers none. Newton's tangent keeps the reactions and the noses' forces of the iterate
+(their change with x is left out: a few more iterations, not accuracy).
 """
 
 from __future__ import annotations
@@ -73,9 +79,13 @@ class RollerSolver(LargeSolver):
         tributary = np.zeros(s.size)
         tributary[:-1] += np.diff(s) / 2
         tributary[1:] += np.diff(s) / 2
-        forces = np.zeros((s.size, 2))  # (nodes, 2) at load factor 1, N
-        for p in problem.point_loads:
+        forces = np.zeros((s.size, 2))  # (nodes, 2) at load factor 1, N: the dead loads
+        for p in problem.loads.points:
             forces[int(np.argmin(np.abs(s - p.at)))] += p.force
+        noses = problem.support.noses(beam) if problem.loads.force else ()
+        self.nose_x = np.array(noses, dtype=float)  # x_k of the nose rollers, mm (the straight stack: s = x)
+        self.nose_share = problem.loads.force / len(noses) if noses else 0.0  # F_k,y at load factor 1, N
+        self.nose_s = self.nose_x.copy()  # their material contact points s_k, mm
         if problem.loads.has_distributed:
             forces += np.stack(problem.loads.distributed_at(s), axis=1) * tributary[:, None]
         self.forces = forces
@@ -101,10 +111,11 @@ class RollerSolver(LargeSolver):
     def step(self, load_factor: float, start: np.ndarray | None = None):
         """`LargeSolver.step`; None (the step is cut) if an iterate leaves a roller."""
         kept = self.contact.copy()
+        kept_noses = self.nose_s.copy()
         try:
             return super().step(load_factor, start)
         except ContactLost:
-            self.contact, self.cache, self.reaction_cache = kept, None, None
+            self.contact, self.nose_s, self.cache, self.reaction_cache = kept, kept_noses, None, None
             self.lost = max(self.lost, abs(load_factor))
             return None
 
@@ -119,9 +130,10 @@ class RollerSolver(LargeSolver):
         rho = np.concatenate([[[0.0, 0.0]], np.cumsum(chords, axis=0)])
         return psi, chords, rho - rho[self.ref]
 
-    def surface(self, body, s: float):
+    def surface(self, body, s: float, top: bool = False):
         """(element, fraction t, q(s), ∂q/∂s (tuples, mm and 1), θ of x there) of the bottom-surface point at
-        material s (scalar arithmetic: it runs in the contact Newton of every iterate)."""
+        material s, q = ρ − d·n (the top surface's, q⁺ = ρ + d·n, if `top`; scalar arithmetic: it runs in the
+        contact Newton of every iterate)."""
         psi, chords, rho = body
         mesh = self.mesh
         e = min(max(int(np.searchsorted(mesh.s, s, side="right")) - 1, 0), mesh.elements - 1)
@@ -131,14 +143,14 @@ class RollerSolver(LargeSolver):
         angle = start + t * turn
         c, sn = math.cos(angle), math.sin(angle)
         cx, cy = float(chords[e, 0]), float(chords[e, 1])
-        d = self.offset
+        d = -self.offset if top else self.offset
         q = (float(rho[e, 0]) + t * cx + d * sn, float(rho[e, 1]) + t * cy - d * c)  # − d·n
         dq = (cx / le + d * turn / le * c, cy / le + d * turn / le * sn)
         return e, t, q, dq, angle
 
     def geometry(self, kin):
-        """The contact state of the kinematics `kin` of x: (φ, Y, s_c, body, surface points), by Newton on the
-        contact conditions from the last one (cached for the last kin)."""
+        """The contact state of the kinematics `kin` of x: (φ, Y, s_c, body, surface points, s_k, the noses'
+        surface points), by Newton on the contact conditions from the last one (cached for the last kin)."""
         key = kin[0].tobytes() + kin[1].tobytes()
         if self.cache is not None and self.cache[0] == key:
             return self.cache[1]
@@ -166,25 +178,46 @@ class RollerSolver(LargeSolver):
             raise ContactLost
         if np.any(z[2:] <= 0.0) or np.any(z[2:] >= length):
             raise ContactLost
+        noses = [self.nose_point(body, z[0], x_ref, k) for k in range(self.nose_x.size)]
         self.contact = z
-        out = (z[0], z[1], z[2:], body, points)
+        out = (z[0], z[1], z[2:], body, points, self.nose_s.copy(), noses)
         self.cache = (key, out)
         return out
 
+    def nose_point(self, body, phi: float, x_ref: float, k: int):
+        """`surface` of the top-surface point under nose k at rigid rotation φ: 1-D Newton on
+        x_ref + [R(φ)·q⁺(s_k)]_x = x_k from its last s_k (stored)."""
+        c0, s0 = math.cos(phi), math.sin(phi)
+        tolerance = CONTACT_TOLERANCE * float(np.ptp(self.rollers[:, 0]))
+        s, length = float(self.nose_s[k]), self.problem.beam.length
+        for _ in range(CONTACT_ITERATIONS):
+            point = self.surface(body, s, top=True)
+            (qx, qy), (dx, dy) = point[2], point[3]
+            miss = x_ref + c0 * qx - s0 * qy - float(self.nose_x[k])
+            if abs(miss) <= tolerance:
+                self.nose_s[k] = s
+                return point
+            s = min(max(s - miss / (c0 * dx - s0 * dy), 0.0), length)
+        raise ContactLost
+
     def reactions(self, kin, load_factor: float):
-        """(F_c (2, 2) on the stack, N; nodal positions (nodes, 2); contact points P_c (2, 2)) at the kinematics
-        `kin` of x: moment and vertical balance and F_c normal to θ(s_c), the stack's tangent interpolated
-        linearly (continuous along s; the normal of the chord ∂q/∂s jumps where s_c crosses a node, and Newton
-        cycled there). Cached for the last (kin, load factor)."""
+        """(F_c (2, 2) on the stack, N; nodal positions (nodes, 2); contact points P_c (2, 2); the noses' forces
+        F_k (k, 2) on the stack, N; their contact points P_k (k, 2)) at the kinematics `kin` of x: F_k normal to
+        θ(s_k) with the vertical part λ·F/k; moment and vertical balance and F_c normal to θ(s_c), the stack's
+        tangent interpolated linearly (continuous along s; the normal of the chord ∂q/∂s jumps where s_c crosses a
+        node, and Newton cycled there). Cached for the last (kin, load factor)."""
         geometry = self.geometry(kin)
         if self.reaction_cache is not None and self.reaction_cache[0] is geometry \
                 and self.reaction_cache[1] == load_factor:
             return self.reaction_cache[2]
-        phi, y_ref, _, body, points = geometry
+        phi, y_ref, _, body, points, _, noses = geometry
         rot = _rotation(phi)
         ref = np.array([self.mesh.s[self.ref], y_ref])
         nodes = ref + body[2] @ rot.T
         contacts = np.array([ref + rot @ p[2] for p in points])
+        pressed = np.array([ref + rot @ p[2] for p in noses]).reshape(-1, 2)
+        vertical = load_factor * self.nose_share
+        nose_forces = np.array([[-vertical * math.tan(phi + p[4]), vertical] for p in noses]).reshape(-1, 2)
         f = load_factor * self.forces
         a = np.zeros((4, 4))
         lever = contacts - ref
@@ -192,23 +225,25 @@ class RollerSolver(LargeSolver):
         a[1] = [0.0, 1.0, 0.0, 1.0]
         for c, p in enumerate(points):
             a[2 + c, 2 * c:2 * c + 2] = rot @ np.array([np.cos(p[4]), np.sin(p[4])])  # F_c·t(θ(s_c)) = 0
-        rhs = np.array([-np.sum(_cross(nodes - ref, f)), -np.sum(f[:, 1]), 0.0, 0.0])
-        out = np.linalg.solve(a, rhs).reshape(2, 2), nodes, contacts
+        rhs = np.array([-np.sum(_cross(nodes - ref, f)) - np.sum(_cross(pressed - ref, nose_forces)),
+                        -np.sum(f[:, 1]) - np.sum(nose_forces[:, 1]), 0.0, 0.0])
+        out = np.linalg.solve(a, rhs).reshape(2, 2), nodes, contacts, nose_forces, pressed
         self.reaction_cache = (geometry, load_factor, out)
         return out
 
     def frame(self, kin, load_factor: float) -> tuple[float, np.ndarray]:
-        """(φ, resultant outboard of each element from the reference node: the loads and the reactions)."""
-        phi, _, _, _, points = self.geometry(kin)
+        """(φ, resultant outboard of each element from the reference node: the loads, the noses' forces and the
+        reactions)."""
+        phi, _, _, _, points, _, noses = self.geometry(kin)
         mesh, ref = self.mesh, self.ref
         f = load_factor * self.forces
         out = np.zeros((mesh.elements, 2))
         if load_factor == 0:
             return phi, out
-        reaction = self.reactions(kin, load_factor)[0]
+        reaction, _, _, nose_forces, _ = self.reactions(kin, load_factor)
         out[ref:] = np.cumsum(f[::-1], axis=0)[::-1][ref + 1:]  # e ≥ ref: the nodes beyond e
         out[:ref] = -np.cumsum(f, axis=0)[:ref]  # e < ref: minus the nodes up to e
-        for (e, t, *_), force in zip(points, reaction, strict=True):
+        for (e, t, *_), force in zip([*points, *noses], [*reaction, *nose_forces], strict=True):
             if e >= ref:
                 out[ref:e] += force
                 out[e] += t * force
@@ -218,28 +253,37 @@ class RollerSolver(LargeSolver):
         return phi, out
 
     def load_potential(self, x: np.ndarray) -> float:
-        """Work conjugate of the loads at load factor 1: Σ f_k·(r_k − r_k,0), N·mm (the rollers do no work)."""
+        """Work conjugate of the loads at load factor 1: Σ f_k·(r_k − r_k,0) + Σ F_k,y·Δy_k (the noses' vertical
+        motion, `nose_dy`), N·mm (the rollers do no work)."""
         nodes = self.positions(x)[1:]
         moved = np.stack(nodes, axis=1) - np.stack([self.mesh.s, np.zeros_like(self.mesh.s)], axis=1)
-        return float(np.sum(self.forces * moved))
+        return float(np.sum(self.forces * moved)) + self.nose_share * float(np.sum(self.nose_dy(x)))
+
+    def nose_dy(self, x: np.ndarray) -> np.ndarray:
+        """Vertical motion of each nose (k,), mm: y of the top surface at s_k minus its start h/2."""
+        phi, y_ref, _, _, _, _, noses = self.geometry(self.kinematics(x))
+        c0, s0 = math.cos(phi), math.sin(phi)
+        return np.array([y_ref + s0 * p[2][0] + c0 * p[2][1] - self.offset for p in noses])
 
     def positions(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(θ, x, y) of the centre line at the nodes; the rollers at (s_c,0, −h/2), the straight stack on y = 0."""
-        phi, y_ref, _, body, _ = self.geometry(self.kinematics(x))
+        phi, y_ref, _, body, *_ = self.geometry(self.kinematics(x))
         nodes = np.array([self.mesh.s[self.ref], y_ref]) + body[2] @ _rotation(phi).T
         return body[0] + phi, nodes[:, 0], nodes[:, 1]
 
     # ---- results --------------------------------------------------------------------------------------
     def section_forces(self, x: np.ndarray, load_factor: float, theta, px, py):
-        """(N, Q, M) at the nodes from the forces beyond each section (Eq. 1–2): loads, reactions and the pin."""
+        """(N, Q, M) at the nodes from the forces beyond each section (Eq. 1–2): loads, noses, reactions and the
+        pin."""
         kin = self.kinematics(x)
-        reaction, nodes, contacts = self.reactions(kin, load_factor)
+        reaction, nodes, contacts, nose_forces, pressed = self.reactions(kin, load_factor)
+        geometry = self.geometry(kin)
         f = load_factor * self.forces
-        pin = -(reaction.sum(axis=0) + f.sum(axis=0))  # x only: the vertical balance holds
+        pin = -(reaction.sum(axis=0) + f.sum(axis=0) + nose_forces.sum(axis=0))  # x only: vertical balance holds
         s = self.mesh.s
-        at = np.concatenate([s, self.geometry(kin)[2], [s[self.ref]]])
-        where = np.concatenate([nodes, contacts, nodes[self.ref:self.ref + 1]])
-        force = np.concatenate([f, reaction, [[pin[0], 0.0]]])
+        at = np.concatenate([s, geometry[2], geometry[5], [s[self.ref]]])
+        where = np.concatenate([nodes, contacts, pressed, nodes[self.ref:self.ref + 1]])
+        force = np.concatenate([f, reaction, nose_forces, [[pin[0], 0.0]]])
         beyond = (at[None, :] > s[:, None] + 1e-12 * s[-1]).astype(float)
         gx, gy = beyond @ force[:, 0], beyond @ force[:, 1]
         moment = beyond @ _cross(where, force) - (px * gy - py * gx)
@@ -248,13 +292,19 @@ class RollerSolver(LargeSolver):
 
     def step_extras(self, x: np.ndarray, load_factor: float) -> dict:
         """`contact_s` (2,) material points on the rollers (mm), `reactions` (2, 2) on the stack (N),
-        `pin_force` the horizontal force of the mid-length pin (N)."""
+        `pin_force` the horizontal force of the mid-length pin (N); with noses `nose_s` (k,) their material
+        contact points (mm), `nose_forces` (k, 2) on the stack (N) and `nose_dy` (k,) their vertical motion
+        (mm, the load point's: `Result.deflection`)."""
         kin = self.kinematics(x)
-        reaction = self.reactions(kin, load_factor)[0]
-        pin = -float(reaction[:, 0].sum() + load_factor * self.forces[:, 0].sum())
+        reaction, _, _, nose_forces, _ = self.reactions(kin, load_factor)
+        pin = -float(reaction[:, 0].sum() + load_factor * self.forces[:, 0].sum() + nose_forces[:, 0].sum())
         self.pin_peak = max(self.pin_peak, abs(pin))
         self.pull = min(self.pull, float(reaction[:, 1].min()))
-        return {"contact_s": self.geometry(kin)[2].copy(), "reactions": reaction, "pin_force": pin}
+        geometry = self.geometry(kin)
+        out = {"contact_s": geometry[2].copy(), "reactions": reaction, "pin_force": pin}
+        if self.nose_x.size:
+            out.update(nose_s=geometry[5].copy(), nose_forces=nose_forces, nose_dy=self.nose_dy(x))
+        return out
 
     def info(self, started: float) -> dict:
         return {**super().info(started), "pin_force_N": self.pin_peak}
