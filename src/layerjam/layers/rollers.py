@@ -215,9 +215,12 @@ class RollerSolver(LargeSolver):
         ref = np.array([self.mesh.s[self.ref], y_ref])
         nodes = ref + body[2] @ rot.T
         contacts = np.array([ref + rot @ p[2] for p in points])
-        pressed = np.array([ref + rot @ p[2] for p in noses]).reshape(-1, 2)
-        vertical = load_factor * self.nose_share
-        nose_forces = np.array([[-vertical * math.tan(phi + p[4]), vertical] for p in noses]).reshape(-1, 2)
+        c0, s0, vertical = math.cos(phi), math.sin(phi), load_factor * self.nose_share
+        lever_n = [(c0 * p[2][0] - s0 * p[2][1], s0 * p[2][0] + c0 * p[2][1]) for p in noses]  # P_k − r_ref
+        pushes = [-vertical * math.tan(phi + p[4]) for p in noses]  # F_k,x: F_k normal to θ(s_k)
+        nose_moment = math.fsum(a * vertical - b * fx for (a, b), fx in zip(lever_n, pushes, strict=True))
+        pressed = ref + np.array(lever_n).reshape(-1, 2)
+        nose_forces = np.array([[fx, vertical] for fx in pushes]).reshape(-1, 2)
         f = load_factor * self.forces
         a = np.zeros((4, 4))
         lever = contacts - ref
@@ -225,8 +228,8 @@ class RollerSolver(LargeSolver):
         a[1] = [0.0, 1.0, 0.0, 1.0]
         for c, p in enumerate(points):
             a[2 + c, 2 * c:2 * c + 2] = rot @ np.array([np.cos(p[4]), np.sin(p[4])])  # F_c·t(θ(s_c)) = 0
-        rhs = np.array([-np.sum(_cross(nodes - ref, f)) - np.sum(_cross(pressed - ref, nose_forces)),
-                        -np.sum(f[:, 1]) - np.sum(nose_forces[:, 1]), 0.0, 0.0])
+        rhs = np.array([-np.sum(_cross(nodes - ref, f)) - nose_moment, -np.sum(f[:, 1]) - len(noses) * vertical,
+                        0.0, 0.0])
         out = np.linalg.solve(a, rhs).reshape(2, 2), nodes, contacts, nose_forces, pressed
         self.reaction_cache = (geometry, load_factor, out)
         return out
