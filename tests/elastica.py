@@ -128,7 +128,7 @@ def four_point(span: float, load_span: float, bending: float, axial: float, forc
         p0 = [0.0, 0.0, a, c]
     else:
         z0, p0 = guess
-    sol = solve_bvp(rhs, bc, t, z0, p=p0, tol=1e-10, max_nodes=200000)
+    sol = solve_bvp(rhs, bc, t, z0, p=p0, tol=1e-9, max_nodes=200000)  # 1e-10: round-off grows the mesh past 137 N
     if not sol.success:
         raise RuntimeError(sol.message)
     z = sol.sol(t)
