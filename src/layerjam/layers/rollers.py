@@ -92,6 +92,7 @@ class RollerSolver(LargeSolver):
         self.offset = beam.height / 2  # d: the rollers touch the bottom surface
         ends = np.asarray(problem.support.ends(beam), dtype=float)
         self.rollers = np.stack([ends, np.full(2, -self.offset)], axis=1)  # C_c, the centre line at y = 0
+        self.tolerance = CONTACT_TOLERANCE * float(ends[1] - ends[0])  # of the contact conditions, mm
         self.symmetric = bool(np.allclose(s + s[::-1], beam.length, rtol=0, atol=1e-9 * beam.length)
                               and np.all(forces[:, 0] == 0) and np.allclose(forces, forces[::-1], rtol=1e-12, atol=0)
                               and abs(ends.sum() - beam.length) <= 1e-9 * beam.length)
@@ -156,7 +157,7 @@ class RollerSolver(LargeSolver):
             return self.cache[1]
         body = self.body(kin)
         z = self.contact.copy()
-        length, span = self.problem.beam.length, float(np.ptp(self.rollers[:, 0]))
+        length = self.problem.beam.length
         x_ref = float(self.mesh.s[self.ref])
         rollers = self.rollers.tolist()
         for _ in range(CONTACT_ITERATIONS):
@@ -170,7 +171,7 @@ class RollerSolver(LargeSolver):
                 jac[2 * c, 0], jac[2 * c + 1, 0] = -(s0 * qx + c0 * qy), c0 * qx - s0 * qy  # R′(φ)·q
                 jac[2 * c + 1, 1] = 1.0
                 jac[2 * c, 2 + c], jac[2 * c + 1, 2 + c] = c0 * dx - s0 * dy, s0 * dx + c0 * dy  # R·∂q/∂s
-            if np.max(np.abs(h)) <= CONTACT_TOLERANCE * span:
+            if np.max(np.abs(h)) <= self.tolerance:
                 break
             try:
                 z = z - np.linalg.solve(jac, h)
@@ -191,8 +192,7 @@ class RollerSolver(LargeSolver):
         """`surface` of the top-surface point under nose k at rigid rotation φ: 1-D Newton on
         x_ref + [R(φ)·q⁺(s_k)]_x = x_k from its last s_k (stored)."""
         c0, s0 = math.cos(phi), math.sin(phi)
-        tolerance = CONTACT_TOLERANCE * float(np.ptp(self.rollers[:, 0]))
-        s, length = float(self.nose_s[k]), self.problem.beam.length
+        s, length, tolerance = float(self.nose_s[k]), self.problem.beam.length, self.tolerance
         for _ in range(CONTACT_ITERATIONS):
             point = self.surface(body, s, top=True)
             (qx, qy), (dx, dy) = point[2], point[3]
