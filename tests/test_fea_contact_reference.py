@@ -14,6 +14,7 @@ import layerjam as lj
 from elastica import continued
 from layerjam import validate_contact
 from layerjam.fea import FeaOptions, deck, solve
+from layerjam.layers import LayersOptions
 
 pytestmark = [pytest.mark.ccx, pytest.mark.skipif(
     shutil.which("ccx") is None and shutil.which("ccx_2.20") is None,
@@ -65,6 +66,25 @@ def test_jammed_pair_is_the_solid_elastica():
     cp = fe.extras["contact_pressure"]
     assert cp["pressure"].shape == (len(fe.load_factor), 1, len(cp["s"]))
     np.testing.assert_allclose(cp["pressure"][0, 0, 1:-1], problem.pressure, rtol=1e-3)
+
+
+def test_held_slab_runs_the_four_sheets_through_full_slip():
+    """`out_of_plane = "held"` (u_z held on every node, E and ν mapped to the plane-stress response) on the FEA case
+    with four sheets in NLGEOM under displacement control, 2 mm mesh: before slip (1 N) the tip deflection within
+    0.3 % of the small-geometry run (measured +0.14 %; unmapped constants, plane strain, would be 9 % stiffer);
+    it reaches the full 5.5 N with more than 90 % of the contact nodes slipping (the free slab stops at 4.28 N,
+    "increment size smaller than minimum"), between the laws and closer to the curvature law (measured +4.7 % /
+    −7.7 %; on a 0.5 mm mesh +0.7 % / −11.2 %)."""
+    problem = lj.paper_fea(layers=4, tip_force=5.5)
+    held = FeaOptions(mesh_size=2.0, geometry="large", control="displacement", out_of_plane="held")
+    fe = solve(problem, held)
+    small = solve(lj.paper_fea(layers=4, tip_force=1.0), FeaOptions(mesh_size=2.0))
+    assert float(np.interp(1.0, fe.load, fe.deflection)) == pytest.approx(small.deflection[-1], rel=0.003)
+    assert fe.load[-1] == pytest.approx(5.5) and fe.extras["slip_fraction"][-1].mean() > 0.9
+    laws = {law: lj.solve(problem, "layers", LayersOptions(geometry="large", contact_pressure=law)).deflection[-1]
+            for law in ("vacuum", "curvature")}
+    assert fe.deflection[-1] == pytest.approx(laws["curvature"], rel=0.06)
+    assert fe.deflection[-1] < 0.95 * laws["vacuum"]
 
 
 @pytest.fixture(scope="module")

@@ -172,8 +172,10 @@ def write(problem: Problem, options: FeaOptions) -> Deck:
     seated = sorted(set(held_y) & {nid for c in problem.support.constraints(beam) for nid in bottom_face(column(c.s))})
     tip = whole(nx)
     face0 = [node(layer, i, j, 0) for layer in range(n) for j in range(ny + 1) for i in range(nx + 1)]
+    held_z = options.out_of_plane == "held"  # u_z held on the face z = t too: a 2D model
+    face1 = [node(layer, i, j, 1) for layer in range(n) for j in range(ny + 1) for i in range(nx + 1)] if held_z else []
     out += (_nset("HOLDX", held_x) + _nset("SEAT", seated) + _nset("HOLDY", held_y) + _nset("TIP", tip)
-            + _nset("ZFACE", face0))
+            + _nset("ZFACE", face0) + _nset("ZBACK", face1))
 
     for layer in range(n):
         out.append(f"*SURFACE,NAME=TOP{layer + 1},TYPE=ELEMENT")
@@ -187,7 +189,8 @@ def write(problem: Problem, options: FeaOptions) -> Deck:
 
     e_model = beam.youngs_modulus * width_scale * k
     stiff = beam.youngs_modulus / delta * width_scale * k
-    out += ["*MATERIAL,NAME=SHEET", "*ELASTIC", f"{e_model:.12g},{options.poisson:.12g}",
+    e_slab, nu_slab = slab_constants(e_model, options.poisson, options.out_of_plane)
+    out += ["*MATERIAL,NAME=SHEET", "*ELASTIC", f"{e_slab:.12g},{nu_slab:.12g}",
             "*SOLID SECTION,ELSET=EALL,MATERIAL=SHEET"]
     pressure_model = problem.pressure * width_scale
     out += ["*SURFACE INTERACTION,NAME=INTERLAYER", "*SURFACE BEHAVIOR,PRESSURE-OVERCLOSURE=LINEAR",
@@ -198,6 +201,7 @@ def write(problem: Problem, options: FeaOptions) -> Deck:
     for layer in range(n - 1):
         out += [f"*CONTACT PAIR,INTERACTION=INTERLAYER,TYPE={kind}", f"BOT{layer + 2},TOP{layer + 1}"]
     out += ["*BOUNDARY"] + (["HOLDX,1,1"] if held_x else []) + (["SEAT,2,2"] if seated else []) + ["ZFACE,3,3"]
+    out += ["ZBACK,3,3"] if held_z else []
 
     stations = sorted(set(problem.stations))
     profile_elements = {}
@@ -225,7 +229,7 @@ def write(problem: Problem, options: FeaOptions) -> Deck:
             outer = [f"{element(layer, nx - 1, j)},P{FACE_RIGHT}" for layer in sorted({0, n - 1}) for j in range(ny)]
             outer += outer if n == 1 else []  # one sheet: both halves on its end face
             cover = end_film(corners, float(xs[-1]), heights, delta, t, pressure_model, n * per_layer + 3,
-                             n * nx * ny + 2, outer)
+                             n * nx * ny + 2, outer, held_z=held_z)
             at = out.index("*MATERIAL,NAME=SHEET")
             out[at:at] = cover.model
             at = out.index("ZFACE,3,3") + 1
@@ -276,6 +280,15 @@ def write(problem: Problem, options: FeaOptions) -> Deck:
                              for z in (0, 1)},
                 whole_columns=[whole(i) for i in range(nx + 1)], large=large,
                 cell_force=cell_force if displacement else 0.0)
+
+
+def slab_constants(youngs_modulus: float, poisson: float, out_of_plane: str) -> tuple[float, float]:
+    """E (MPa) and ν of the slab's material: as given with the face z = t free (σ_zz ≈ 0, plane stress); with u_z
+    held on every node (plane strain) E(1 + 2ν)/(1 + ν)² and ν/(1 + ν), whose in-plane response is the plane-stress
+    response of E and ν exactly (the standard plane-stress/plane-strain equivalence)."""
+    if out_of_plane == "held":
+        return youngs_modulus * (1 + 2 * poisson) / (1 + poisson)**2, poisson / (1 + poisson)
+    return youngs_modulus, poisson
 
 
 def free_deflection(problem: Problem) -> float | None:

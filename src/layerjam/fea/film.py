@@ -36,12 +36,14 @@ class Film:
 
 
 def film(corners: list[tuple[list[int], list[int]]], x_tip: float, ys: list[tuple[float, float]], delta: float,
-         thickness: float, pressure: float, first_node: int, first_element: int, end_faces: list[str]) -> Film:
+         thickness: float, pressure: float, first_node: int, first_element: int, end_faces: list[str],
+         held_z: bool = False) -> Film:
     """The film over the free end at x = `x_tip` (mm) of a stack whose sheet k has bottom-corner nodes
     `corners[k][0]` = (z = 0, z = t) and top-corner nodes `corners[k][1]` at heights `ys[k]` = (bottom, top)
     (mm); `pressure` in model MPa; `end_faces` = the *DLOAD element-face labels ("element,P4") of the bottom and
     top sheets' end faces, each pressed with half the pressure (a face listed twice gets it in full). Node and
-    element ids start at `first_node` and `first_element`."""
+    element ids start at `first_node` and `first_element`. The floating nodes are held in z on the face z = 0, and on
+    both faces with `held_z` (the deck's `out_of_plane = "held"`)."""
     n = len(corners)
     chords = [(corners[k][0], corners[k + 1][0], ys[k][0], ys[k + 1][0]) for k in range(n - 1)]
     chords += [(corners[k][1], corners[k + 1][1], ys[k][1], ys[k + 1][1]) for k in range(n - 1)]
@@ -54,7 +56,7 @@ def film(corners: list[tuple[list[int], list[int]]], x_tip: float, ys: list[tupl
                 inner[key] = nid
                 nodes.append(f"{nid},{x_tip - delta:.12g},{y:.12g},{z * thickness:.12g}")
                 nid += 1
-        floating += [inner[lower[0]], inner[upper[0]]]
+        floating += [inner[lower[0]], inner[upper[0]]] + ([inner[lower[1]], inner[upper[1]]] if held_z else [])
         # counter-clockwise in x–y: inner-lower, chord-lower, chord-upper, inner-upper; face 4 is the chord
         ids = [inner[lower[0]], lower[0], upper[0], inner[upper[0]],
                inner[lower[1]], lower[1], upper[1], inner[upper[1]]]

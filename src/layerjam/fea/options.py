@@ -57,6 +57,11 @@ class FeaOptions:
                            "(the whole stepped envelope, as the bag's film; see fea/film.py) or 'sheets' (each sheet's "
                            "end face only, leaving the strips uncovered by slip unpressed: an artificial stiffening)",
                            choices=("film", "sheets"))
+    out_of_plane: str = option("free", "the slab's out-of-plane displacement u_z: 'free' (held on the face "
+                               "z = 0 only, the other face free, so σ_zz ≈ 0: plane stress) or 'held' (held on every "
+                               "node, E and ν mapped to E(1 + 2ν)/(1 + ν)² and ν/(1 + ν), the plane-stress response "
+                               "exactly: a 2D model, no out-of-plane contact slip; passes full slip in NLGEOM)",
+                               choices=("free", "held"))
     keep_files: bool = option(False, "keep the ccx working folder (its path goes to result.info['workdir'])",
                               kind=bool)
 
