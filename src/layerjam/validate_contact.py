@@ -5,8 +5,8 @@ bag's film over the stepped free end: `fea.reference`), at loads through first s
 slipping of the FE's interfaces; the verdict names the law the FE supports past slip, and the contact pressure
 along the beam sits beside the curvature law's.
 
-`section(quick)` is the report's section: the paper's FEA case with four sheets (4 mm elements when `quick`, about
-10 s of ccx; 2 mm otherwise) and, unless `quick`, with ten (2 mm, about 2 min)."""
+`section(quick)` is the report's section: the paper's FEA case with four sheets (2 mm elements, about 6 s of ccx;
+4 mm is too coarse past full slip with u_z held, docs/fea.md) and, unless `quick`, with ten (2 mm, about 2 min)."""
 
 from __future__ import annotations
 
@@ -36,8 +36,7 @@ class ContactCase:
 def contact_cases(quick: bool) -> list[ContactCase]:
     """The FEA case with four sheets to 4.2 N (first slip near 3.3 N, 73 % of the FE's contact nodes slipping at the
     end) and, unless `quick`, with ten to 4.75 N (the FE with the film stops near 4.8 N)."""
-    four = ContactCase("FEA case, n = 4", paper_fea(4, 4.2), (2.0, 3.0, 3.5, 4.0, 4.2), (3.5, 4.0, 4.2),
-                       4.0 if quick else 2.0)
+    four = ContactCase("FEA case, n = 4", paper_fea(4, 4.2), (2.0, 3.0, 3.5, 4.0, 4.2), (3.5, 4.0, 4.2), 2.0)
     if quick:
         return [four]
     ten = ContactCase("FEA case, n = 10", paper_fea(10, 4.75), (3.0, 3.5, 4.0, 4.25, 4.5, 4.75), (4.0, 4.5, 4.75),

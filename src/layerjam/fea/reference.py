@@ -1,6 +1,6 @@
 """The FE reference past slip in large deflection (issue 21): the `calculix` model in NLGEOM under displacement
-control with the film over the stepped free end, beside the layer-wise model with the vacuum and the curvature
-contact laws (a cantilever with one tip force).
+control with the film over the stepped free end and u_z held on every node (a 2D model), beside the layer-wise
+model with the vacuum and the curvature contact laws (a cantilever with one tip force).
 
 `compare(problem, loads, profile_loads)` returns the rows of a verdict table, for `benchmarks/bench_fea_contact.py`
 or a validation report. The FE may stop before the end of the path (docs/fea.md, "Past slip in large deflection");
@@ -21,8 +21,9 @@ from ..problem import Problem
 from ..result import Result
 from .options import FeaOptions
 
-#: the FE settings of the reference (2 mm elements, the film is the default free end in large geometry)
-OPTIONS = FeaOptions(mesh_size=2.0, geometry="large", control="displacement", time_limit=3600)
+#: the FE settings of the reference (2 mm elements, the film is the default free end in large geometry; u_z held on
+#: every node: with the slab's face free the NLGEOM runs stop before full slip, docs/fea.md)
+OPTIONS = FeaOptions(mesh_size=2.0, geometry="large", control="displacement", out_of_plane="held", time_limit=3600)
 #: stations (mm) of the contact-pressure profiles (node columns of 2 and 4 mm meshes of the FEA case, off the clamp)
 STATIONS = (4.0, 12.0, 20.0, 32.0)
 
