@@ -1,8 +1,9 @@
 """The FE reference in large deflection past slip (issue 21): CalculiX NLGEOM under displacement control with the
-film over the stepped free end, beside the layer-wise model with the vacuum and the curvature contact laws
-(`layerjam.fea.reference.compare`).
+film over the stepped free end and u_z held on every node, beside the layer-wise model with the vacuum and the
+curvature contact laws (`layerjam.fea.reference.compare`).
 
-    python benchmarks/bench_fea_contact.py [case ...]      # cases: fea_n10 fea_n25 experiment outside_n4 outside_n8
+    python benchmarks/bench_fea_contact.py [--mesh MM] [case ...]
+    # cases: fea_n4 fea_n10 fea_n25 experiment outside_n4 outside_n8; --mesh: element length (default 2 mm)
 
 Prints, per case, the tip deflection (mm) along the load from the three models with the FE's share of slipping
 contact nodes, then the contact pressure p_c/p along the beam at three loads (FE: mean and range over the
@@ -12,10 +13,11 @@ the experiment: tens of minutes on a shared core).
 
 from __future__ import annotations
 
-import sys
+import argparse
+import dataclasses
 
 import layerjam as lj
-from layerjam.fea.reference import compare
+from layerjam.fea.reference import OPTIONS, compare
 
 
 def outside(layers: int) -> lj.Problem:
@@ -25,7 +27,9 @@ def outside(layers: int) -> lj.Problem:
 
 
 CASES = {  # problem, loads of the table (N), three loads of the pressure profiles (N)
-    "fea_n10": (lambda: lj.paper_fea(layers=10, tip_force=5.5), (3.0, 3.5, 4.0, 4.25, 4.5, 4.75), (4.0, 4.5, 4.75)),
+    "fea_n4": (lambda: lj.paper_fea(layers=4, tip_force=5.5), (3.0, 3.5, 4.0, 4.25, 4.5, 5.0, 5.5), (4.0, 4.5, 5.5)),
+    "fea_n10": (lambda: lj.paper_fea(layers=10, tip_force=5.5), (3.0, 3.5, 4.0, 4.25, 4.5, 4.75, 5.0, 5.25, 5.5),
+                (4.0, 4.75, 5.5)),
     "fea_n25": (lambda: lj.paper_fea(layers=25, tip_force=5.5), (3.0, 3.5, 4.0, 4.25, 4.5, 4.75), (4.0, 4.5, 4.75)),
     "experiment": (lambda: lj.paper_experiment(tip_force=4.0), (1.0, 2.0, 2.2, 2.3, 2.35), (2.2, 2.3, 2.35)),
     "outside_n4": (lambda: outside(4), (1.0, 1.2, 1.4, 1.6, 1.8, 1.9), (1.4, 1.6, 1.9)),
@@ -33,10 +37,11 @@ CASES = {  # problem, loads of the table (N), three loads of the pressure profil
 }
 
 
-def report(name: str) -> None:
+def report(name: str, mesh: float) -> None:
     make, loads, profile_loads = CASES[name]
-    out = compare(make(), loads, profile_loads)
-    print(f"\n## {name}: FE stopped at {out.stopped_at:.3f} N ({out.error or 'end of path'}), {out.seconds:.0f} s")
+    out = compare(make(), loads, profile_loads, dataclasses.replace(OPTIONS, mesh_size=mesh))
+    print(f"\n## {name} ({mesh:g} mm): FE stopped at {out.stopped_at:.3f} N ({out.error or 'end of path'}), "
+          f"{out.seconds:.0f} s")
     print("| load (N) | FE | slipping | vacuum | curvature | FE − vac | FE − curv |")
     print("|---|---|---|---|---|---|---|")
     for load, fe, share, vacuum, curvature in out.rows:
@@ -48,5 +53,11 @@ def report(name: str) -> None:
 
 
 if __name__ == "__main__":
-    for case in sys.argv[1:] or list(CASES):
-        report(case)
+    parser = argparse.ArgumentParser(description="the FE reference past slip in large deflection beside layers")
+    parser.add_argument("cases", nargs="*", help="cases (default: all): " + " ".join(CASES))
+    parser.add_argument("--mesh", type=float, default=OPTIONS.mesh_size, help="element length along the beam, mm")
+    args = parser.parse_args()
+    if set(args.cases) - set(CASES):
+        parser.error(f"unknown case {sorted(set(args.cases) - set(CASES))[0]!r}; cases: {' '.join(CASES)}")
+    for case in args.cases or list(CASES):
+        report(case, args.mesh)
