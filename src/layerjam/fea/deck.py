@@ -2,7 +2,8 @@
 contact.
 
 The plane-stress beam of width b is modelled as a slab of thickness t (`model_thickness`, one element across,
-u_z = 0 on the face z = 0, the other face free, so σ_zz ≈ 0). E, p, the contact penalty and the stick slope are
+u_z = 0 on the face z = 0, the other face free, so σ_zz ≈ 0; with `out_of_plane = "held"` u_z = 0 on every node and
+E, ν mapped to the plane-stress response, `slab_constants`). E, p, the contact penalty and the stick slope are
 multiplied by b/t so that forces per unit length along the beam are those of the real width; the tip force is
 kept. E, the penalty and the stick slope are further multiplied by `stiffness_scale` k with p and F kept, so
 the model's displacements and rotations are k times smaller; the parser multiplies displacements back by k.
