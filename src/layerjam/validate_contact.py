@@ -6,7 +6,8 @@ slipping of the FE's interfaces; the verdict names the law the FE supports past 
 along the beam sits beside the curvature law's.
 
 `section(quick)` is the report's section: the paper's FEA case with four sheets (2 mm elements, about 6 s of ccx;
-4 mm is too coarse past full slip with u_z held, docs/fea.md) and, unless `quick`, with ten (2 mm, about 2 min)."""
+4 mm is too coarse past full slip with u_z held, docs/fea.md) and, unless `quick`, with ten (0.5 mm, to 5.5 N,
+about 4 min)."""
 
 from __future__ import annotations
 
@@ -34,13 +35,14 @@ class ContactCase:
 
 
 def contact_cases(quick: bool) -> list[ContactCase]:
-    """The FEA case with four sheets to 4.2 N (first slip near 3.3 N, 73 % of the FE's contact nodes slipping at the
-    end) and, unless `quick`, with ten to 4.75 N (the FE with the film stops near 4.8 N)."""
+    """The FEA case with four sheets to 4.2 N (first slip near 3.3 N, 83 % of the FE's contact nodes slipping at the
+    end) and, unless `quick`, with ten to 5.5 N (85 % slipping; 0.5 mm elements: the FE converges at first order in
+    the mesh past full slip, docs/fea.md)."""
     four = ContactCase("FEA case, n = 4", paper_fea(4, 4.2), (2.0, 3.0, 3.5, 4.0, 4.2), (3.5, 4.0, 4.2), 2.0)
     if quick:
         return [four]
-    ten = ContactCase("FEA case, n = 10", paper_fea(10, 4.75), (3.0, 3.5, 4.0, 4.25, 4.5, 4.75), (4.0, 4.5, 4.75),
-                      2.0)
+    ten = ContactCase("FEA case, n = 10", paper_fea(10, 5.5), (3.0, 3.5, 4.0, 4.25, 4.5, 4.75, 5.0, 5.25, 5.5),
+                      (4.0, 4.75, 5.5), 0.5)
     return [four, ten]
 
 
