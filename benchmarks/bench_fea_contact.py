@@ -2,8 +2,9 @@
 film over the stepped free end and u_z held on every node, beside the layer-wise model with the vacuum and the
 curvature contact laws (`layerjam.fea.reference.compare`).
 
-    python benchmarks/bench_fea_contact.py [--mesh MM] [case ...]
-    # cases: fea_n4 fea_n10 fea_n25 experiment outside_n4 outside_n8; --mesh: element length (default 2 mm)
+    python benchmarks/bench_fea_contact.py [--mesh MM] [--stick-slope K] [case ...]
+    # cases: fea_n4 fea_n10 fea_n25 experiment outside_n4 outside_n8; --mesh: element length (default 2 mm);
+    # --stick-slope: Coulomb stick slope in E/δ (default 10; the experiment on 1 mm with 1 gets to 2.85 N)
 
 Prints, per case, the tip deflection (mm) along the load from the three models with the FE's share of slipping
 contact nodes, then the contact pressure p_c/p along the beam at three loads (FE: mean and range over the
@@ -30,18 +31,20 @@ CASES = {  # problem, loads of the table (N), three loads of the pressure profil
     "fea_n4": (lambda: lj.paper_fea(layers=4, tip_force=5.5), (3.0, 3.5, 4.0, 4.25, 4.5, 5.0, 5.5), (4.0, 4.5, 5.5)),
     "fea_n10": (lambda: lj.paper_fea(layers=10, tip_force=5.5), (3.0, 3.5, 4.0, 4.25, 4.5, 4.75, 5.0, 5.25, 5.5),
                 (4.0, 4.75, 5.5)),
-    "fea_n25": (lambda: lj.paper_fea(layers=25, tip_force=5.5), (3.0, 3.5, 4.0, 4.25, 4.5, 4.75), (4.0, 4.5, 4.75)),
-    "experiment": (lambda: lj.paper_experiment(tip_force=4.0), (1.0, 2.0, 2.2, 2.3, 2.35), (2.2, 2.3, 2.35)),
+    "fea_n25": (lambda: lj.paper_fea(layers=25, tip_force=5.5), (3.0, 3.5, 4.0, 4.25, 4.5, 4.75, 5.0, 5.5),
+                (3.5, 4.0, 4.75)),
+    "experiment": (lambda: lj.paper_experiment(tip_force=4.0), (1.0, 2.0, 2.2, 2.4, 2.6, 2.8, 3.0, 3.5, 4.0),
+                   (2.4, 2.6, 2.8)),
     "outside_n4": (lambda: outside(4), (1.0, 1.2, 1.4, 1.6, 1.8, 1.9), (1.4, 1.6, 1.9)),
     "outside_n8": (lambda: outside(8), (1.0, 1.2, 1.4, 1.6, 1.8, 1.9), (1.4, 1.6, 1.9)),
 }
 
 
-def report(name: str, mesh: float) -> None:
+def report(name: str, mesh: float, stick_slope: float) -> None:
     make, loads, profile_loads = CASES[name]
-    out = compare(make(), loads, profile_loads, dataclasses.replace(OPTIONS, mesh_size=mesh))
-    print(f"\n## {name} ({mesh:g} mm): FE stopped at {out.stopped_at:.3f} N ({out.error or 'end of path'}), "
-          f"{out.seconds:.0f} s")
+    out = compare(make(), loads, profile_loads, dataclasses.replace(OPTIONS, mesh_size=mesh, stick_slope=stick_slope))
+    print(f"\n## {name} ({mesh:g} mm, stick slope {stick_slope:g}·E/δ): FE stopped at {out.stopped_at:.3f} N "
+          f"({out.error or 'end of path'}), {out.seconds:.0f} s")
     print("| load (N) | FE | slipping | vacuum | curvature | FE − vac | FE − curv |")
     print("|---|---|---|---|---|---|---|")
     for load, fe, share, vacuum, curvature in out.rows:
@@ -56,8 +59,9 @@ if __name__ == "__main__":
     parser = argparse.ArgumentParser(description="the FE reference past slip in large deflection beside layers")
     parser.add_argument("cases", nargs="*", help="cases (default: all): " + " ".join(CASES))
     parser.add_argument("--mesh", type=float, default=OPTIONS.mesh_size, help="element length along the beam, mm")
+    parser.add_argument("--stick-slope", type=float, default=OPTIONS.stick_slope, help="Coulomb stick slope, E/δ")
     args = parser.parse_args()
     if set(args.cases) - set(CASES):
         parser.error(f"unknown case {sorted(set(args.cases) - set(CASES))[0]!r}; cases: {' '.join(CASES)}")
     for case in args.cases or list(CASES):
-        report(case, args.mesh)
+        report(case, args.mesh, args.stick_slope)
