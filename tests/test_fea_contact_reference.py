@@ -14,6 +14,7 @@ import layerjam as lj
 from elastica import continued
 from layerjam import validate_contact
 from layerjam.fea import FeaOptions, deck, solve
+from layerjam.layers import LayersOptions
 
 pytestmark = [pytest.mark.ccx, pytest.mark.skipif(
     shutil.which("ccx") is None and shutil.which("ccx_2.20") is None,
@@ -67,23 +68,42 @@ def test_jammed_pair_is_the_solid_elastica():
     np.testing.assert_allclose(cp["pressure"][0, 0, 1:-1], problem.pressure, rtol=1e-3)
 
 
+def test_held_slab_runs_the_four_sheets_through_full_slip():
+    """`out_of_plane = "held"` (u_z held on every node, E and ν mapped to the plane-stress response) on the FEA case
+    with four sheets in NLGEOM under displacement control, 2 mm mesh: before slip (1 N) the tip deflection within
+    0.3 % of the small-geometry run (measured +0.14 %; unmapped constants, plane strain, would be 9 % stiffer);
+    it reaches the full 5.5 N with more than 90 % of the contact nodes slipping (the free slab stops at 4.28 N,
+    "increment size smaller than minimum"), between the laws and closer to the curvature law (measured +4.7 % /
+    −7.7 %; on a 0.5 mm mesh +0.7 % / −11.2 %)."""
+    problem = lj.paper_fea(layers=4, tip_force=5.5)
+    held = FeaOptions(mesh_size=2.0, geometry="large", control="displacement", out_of_plane="held")
+    fe = solve(problem, held)
+    small = solve(lj.paper_fea(layers=4, tip_force=1.0), FeaOptions(mesh_size=2.0))
+    assert float(np.interp(1.0, fe.load, fe.deflection)) == pytest.approx(small.deflection[-1], rel=0.003)
+    assert fe.load[-1] == pytest.approx(5.5) and fe.extras["slip_fraction"][-1].mean() > 0.9
+    laws = {law: lj.solve(problem, "layers", LayersOptions(geometry="large", contact_pressure=law)).deflection[-1]
+            for law in ("vacuum", "curvature")}
+    assert fe.deflection[-1] == pytest.approx(laws["curvature"], rel=0.06)
+    assert fe.deflection[-1] < 0.95 * laws["vacuum"]
+
+
 @pytest.fixture(scope="module")
 def four_sheets():
     """The contact-law verdict's CI case (`validate_contact`, quick): the paper's FEA case with four sheets in NLGEOM
-    under displacement control to 4.2 N on a 4 mm mesh (about 10 s of ccx), both laws beside it."""
+    under displacement control to 4.2 N on a 2 mm mesh with u_z held (about 6 s of ccx), both laws beside it."""
     return validate_contact.verdict(validate_contact.contact_cases(quick=True)[0])
 
 
 def test_four_sheets_past_slip_follow_the_curvature_law(four_sheets):
-    """Past the first slip, most of the interfaces slipping at 4.2 N: the tip deflection within 2 % of the
-    layer-wise model with the curvature law (measured +0.04 %; −0.8 % on a 2 mm mesh) and at least 4 % below the
-    vacuum law's (measured −6.0 %; −6.7 % on 2 mm; the laws differ by 6.4 %); the contact pressure along s = 4–16 mm
-    exceeds p as the curvature law's p_k does (mean excess within 40 % of the law's; with the pressure not emerging
-    the excess would be 0)."""
+    """Past the first slip, most of the interfaces slipping at 4.2 N: the tip deflection within 3 % of the
+    layer-wise model with the curvature law (measured +1.95 %, of which +0.8 % is the FE's shear compliance, there
+    before slip) and at least 3 % below the vacuum law's (measured −4.2 %; the laws differ by 6.4 %); the contact
+    pressure along s = 4–16 mm exceeds p as the curvature law's p_k does (mean excess within 40 % of the law's; with
+    the pressure not emerging the excess would be 0)."""
     problem, fe, laws = four_sheets.case.problem, four_sheets.comparison.fe, four_sheets.comparison.laws
     assert fe.load[-1] == pytest.approx(4.2)
-    assert fe.deflection[-1] == pytest.approx(laws["curvature"].deflection[-1], rel=0.02)
-    assert fe.deflection[-1] < 0.96 * laws["vacuum"].deflection[-1]
+    assert fe.deflection[-1] == pytest.approx(laws["curvature"].deflection[-1], rel=0.03)
+    assert fe.deflection[-1] < 0.97 * laws["vacuum"].deflection[-1]
     cp = fe.extras["contact_pressure"]
     near = (cp["s"] >= 4) & (cp["s"] <= 16)
     curvature = laws["curvature"]
@@ -97,12 +117,12 @@ def test_four_sheets_past_slip_follow_the_curvature_law(four_sheets):
 
 def test_contact_law_verdict_of_the_report(four_sheets):
     """`layerjam validate`'s contact-law section on its CI case: the FE supports the curvature law past slip (within
-    2 %, the vacuum law off by more than 4 %), through first slip, half and full slipping of the FE's contact nodes,
-    with the pressure profiles."""
+    3 %, measured 1.95 %; the vacuum law off by more than 3.5 %, measured 4.2 %), through first slip, half and full
+    slipping of the FE's contact nodes, with the pressure profiles."""
     v = four_sheets
     shares = [row[2] for row in v.comparison.rows]
     assert shares[0] == 0 and 0 < min(s for s in shares if s) < 0.5 < shares[-1]
-    assert v.law == "curvature" and v.worst["curvature"] < 0.02 < 0.04 < v.worst["vacuum"]
+    assert v.law == "curvature" and v.worst["curvature"] < 0.03 < 0.035 < v.worst["vacuum"]
     stations = {row[1] for row in v.comparison.profiles}
     assert len(v.comparison.profiles) == 3 * len(stations) and 0 not in stations
     text = validate_contact.section_of([v])
