@@ -147,6 +147,28 @@ def test_bending_shapes_mark_the_supports_and_the_loading_point():
     matplotlib.pyplot.close(ax.figure)
 
 
+def test_large_geometry_noses_are_marked_where_they_touch_the_loaded_stack():
+    """Four-point bending on rollers in large geometry: ▲ at the rollers' contact points on the unloaded shape,
+    ▼ at the noses' contact points (extras `nose_s`) on the shape at the largest load drawn, which travels with
+    the noses (their vertical motion is the load point's deflection)."""
+    from layerjam.layers import LayersOptions
+    from layerjam.plot import plot_shapes
+
+    beam = lj.Beam(length=100.0, width=20.0, height=5.0, layers=5, youngs_modulus=755.0, friction=0.5)
+    problem = lj.Problem(beam=beam, pressure=0.06, support=lj.FourPointBending(span=80.0, load_span=40.0),
+                         loads=lj.Loads(force=-12.0))
+    result = lj.solve(problem, "layers", LayersOptions(geometry="large", elements=100, steps=5))
+    ax = plot_shapes(result)
+    marks = {line.get_marker(): line for line in ax.get_lines() if line.get_marker() in ("^", "v")}
+    last = result.steps - 1
+    at = result.extras["nose_s"][last]
+    assert marks["v"].get_xdata() == pytest.approx(np.interp(at, result.s, result.fields["x"][last]), abs=1e-9)
+    assert marks["v"].get_ydata() == pytest.approx(np.interp(at, result.s, result.fields["y"][last]), abs=1e-9)
+    assert np.mean(marks["v"].get_ydata()) < -0.5 * result.deflection[-1]  # on the loaded shape, not at y = 0
+    assert sorted(marks["^"].get_xdata()) == pytest.approx([10.0, 90.0], abs=1e-6)  # the rollers stay put
+    matplotlib.pyplot.close(ax.figure)
+
+
 def test_small_geometry_shapes_beyond_half_the_length_are_not_drawn_as_real():
     from layerjam.cases import paper_experiment
     from layerjam.plot import plot_shapes

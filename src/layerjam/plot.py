@@ -193,8 +193,9 @@ STYLES = ["-", "--", "-.", ":", (0, (5, 1)), (0, (3, 1, 1, 1))]
 @_styled
 def plot_shapes(result: Result, ax=None, count: int = 5):
     """Deformed centre lines (mm) at solved steps on round loads (requested with `shape_levels`), else at the
-    nearest solved steps, labelled with their own loads; the supports (▲) and loading points (▼) of a
-    bending test marked. A small-geometry shape deflected beyond L/2 is not drawn (its legend says how many)."""
+    nearest solved steps, labelled with their own loads; the supports (▲, on the unloaded shape) and loading points
+    (▼, on the shape at the largest load drawn) of a bending test marked. A small-geometry shape deflected beyond
+    L/2 is not drawn (its legend says how many)."""
     ax = _axes(ax)
     if "x" not in result.fields:
         ax.text(0.5, 0.5, f"{name_of(result)}: no shape recorded", ha="center", transform=ax.transAxes)
@@ -210,7 +211,7 @@ def plot_shapes(result: Result, ax=None, count: int = 5):
         ax.plot(result.fields["x"][k], result.fields["y"][k], color=cmap(i / max(len(shown) - 1, 1)),
                 label=f"{load[k]:.3g} {unit}")
     if shown:
-        _supports(ax, result, shown[0])
+        _supports(ax, result, shown[0], shown[-1])
     if len(shown) < len(steps):
         ax.plot([], [], " ", label=f"{len(steps) - len(shown)} beyond L/2 not drawn\n(small geometry)")
     ax.set_aspect("equal", adjustable="datalim")
@@ -230,19 +231,28 @@ def plausible(result: Result, step: int) -> bool:
     return float(np.nanmax(np.abs(y))) <= result.problem.beam.length / 2
 
 
-def _supports(ax, result: Result, step: int) -> None:
-    """▲ at the supports and ▼ at the loading points of a bending test, on the shape of `step`."""
+def _supports(ax, result: Result, unloaded: int, loaded: int) -> None:
+    """▲ at the supports on the shape of step `unloaded` (they stay where they are) and ▼ at the loading points on
+    the shape of step `loaded` (they travel with the stack), of a bending test: at the material points of the
+    supports and loads, or at the contact points where the model records them (rollers and noses in large
+    geometry, extras `contact_s` and `nose_s`)."""
     problem = result.problem
     if problem.support.cantilevered:
         return
     s = np.asarray(result.s, dtype=float)
-    x, y = result.fields["x"][step], result.fields["y"][step]
-    at = np.asarray(problem.support.ends(problem.beam), dtype=float)
-    ax.plot(np.interp(at, s, x), np.interp(at, s, y), "^", color="k", ms=5, ls="none", label="support")
-    noses = [p.at for p in problem.support.point_loads(problem.beam, problem.loads)]
-    if noses:
-        ax.plot(np.interp(noses, s, x), np.interp(noses, s, y), "v", color="C3", ms=5, ls="none",
-                label="loading point")
+
+    def mark(points, step, *style, **kwargs):
+        x, y = result.fields["x"][step], result.fields["y"][step]
+        ax.plot(np.interp(points, s, x), np.interp(points, s, y), *style, ms=5, ls="none", **kwargs)
+
+    rollers = result.extras.get("contact_s")
+    mark(rollers[unloaded] if rollers is not None else problem.support.ends(problem.beam), unloaded, "^", color="k",
+         label="support")
+    noses = result.extras.get("nose_s")
+    at = noses[loaded] if noses is not None else [p.at for p in problem.support.point_loads(problem.beam,
+                                                                                             problem.loads)]
+    if len(at):
+        mark(at, loaded, "v", color="C3", label="loading point")
 
 
 @_styled
