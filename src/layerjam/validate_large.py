@@ -42,8 +42,9 @@ def large_cases(quick: bool) -> list[LargeCase]:
 
 def large_variants(quick: bool, layers: int):
     """Every model with large geometry, under both contact laws; CalculiX NLGEOM unless `quick` (2 mm mesh,
-    displacement control: it gets past slip, force control stops there; docs/fea.md); the small-geometry layer-wise
-    model for scale."""
+    displacement control: it gets past slip, force control stops there; u_z held, the 2D model of the FE
+    reference: with the slab's face free the runs stop earlier and are too stiff past slip; docs/fea.md); the
+    small-geometry layer-wise model for scale."""
     elements = max(200, 32 * layers)
     out = [Variant(REFERENCE, "layers", dict(geometry="large", contact_pressure="curvature", elements=elements)),
            Variant("layer-wise, large, vacuum contact", "layers", dict(geometry="large", contact_pressure="vacuum",
@@ -55,7 +56,8 @@ def large_variants(quick: bool, layers: int):
                 for contact in ("curvature", "vacuum")]
     out.append(Variant("CLJM paper, large", "cljm", dict(geometry="large", formulation="paper")))
     if not quick:
-        out.append(Variant(FE, "calculix", dict(geometry="large", control="displacement", mesh_size=2.0)))
+        out.append(Variant(FE, "calculix", dict(geometry="large", control="displacement", mesh_size=2.0,
+                                                 out_of_plane="held")))
     out.append(Variant("layer-wise, small geometry", "layers", dict(geometry="small", elements=elements), extra=True))
     return out
 
@@ -148,7 +150,12 @@ def trust_rows(facts: list[dict]) -> list[str]:
             "`cljm` finite-n with `contact_pressure = \"curvature\"` for trends only (softer as the beam rotates, "
             "cause not identified: docs/cljm.md, Limits)")
     fe = [f for f in facts if FE in f]
-    reach = "; ".join(f"{f[FE]['reached']:.3g} N of {f['peak']:g} N" for f in fe) or "not run"
+    reach = "; ".join(f"{f[FE]['reached']:.3g} N of {f['peak']:g} N" for f in fe)
+    checked = (f"CalculiX NLGEOM with the bag film over the stepped free end and u_z held (2 mm elements: reached "
+               f"{reach}; within {worst(FE, 'before'):.1f} % before first slip) follows the curvature law past it "
+               f"(within {worst(FE, 'after'):.1f} % where it converges; on finer meshes to full slip: the section "
+               "'Contact law in large deflection' below, docs/fea.md)" if fe else
+               "CalculiX NLGEOM is not run in this report (`layerjam validate` without `--quick` runs it)")
     return [
         f"| large deflections, before first slip | `cljm` (finite-n, `geometry = \"large\"`, the default for a "
         f"cantilever) in milliseconds, or `layers` with `geometry = \"large\"` | finite-n within {cells[0]}, the "
@@ -158,10 +165,7 @@ def trust_rows(facts: list[dict]) -> list[str]:
         f"\"curvature\"`; {fast} (what `model = \"auto\"` and every door use in large geometry unless "
         f"`contact_pressure` is set) | finite-n with the curvature law within {gap:.1f} %; the vacuum law alone "
         f"(the paper's assumption, `contact_pressure = \"vacuum\"`) is softer by up to "
-        f"{worst(vacuum, 'after'):.0f} %. CalculiX NLGEOM with the bag film over the stepped free end (reached "
-        f"{reach}; within {worst(FE, 'before'):.1f} % before first slip) follows the curvature law past it where it "
-        "converges (within about 2 % on the FEA cases, 5 % on the experiment beam, 8–25 % below the vacuum law, "
-        "docs/large-deflections.md) |",
+        f"{worst(vacuum, 'after'):.0f} %. {checked} |",
         "| p_k ≤ 0 flagged (the sheets would separate) | none of these models: they keep the sheets in contact | "
         "the flag names the interface, the place and the load |",
     ]
