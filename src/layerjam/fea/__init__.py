@@ -50,9 +50,10 @@ def check_supported(problem: Problem, options: FeaOptions) -> None:
     if problem.pressure == 0:
         raise UnsupportedFeatureError(NAME, "load.pressure = 0 (unpressed sheets give the penalty contact nothing to "
                                       "start from)", "use model = \"layers\" or \"cljm\" for the unjammed stack")
-    if options.geometry == "large" and not problem.support.large_geometry:
+    if options.geometry == "large" and not (problem.support.large_geometry or on_rollers(problem)):
         raise UnsupportedFeatureError(NAME, f"geometry 'large' with support.type = '{problem.support.type}'",
-                                      "large deflections are run for the cantilever only; bending tests use "
+                                      "large deflections are run for the cantilever and for symmetric "
+                                      "three-point bending on rollers only; other bending tests use "
                                       "geometry = 'small'")
     if not beam.is_straight:
         raise UnsupportedFeatureError(NAME, "initial curvature (beam.arc_radius / beam.initial_angle)",
@@ -69,6 +70,29 @@ def check_supported(problem: Problem, options: FeaOptions) -> None:
         if len(problem.point_loads) != 1 or problem.path[0] != 0 or not np.all(steps * steps[0] > 0):
             raise UnsupportedFeatureError(NAME, "control = 'displacement' with several point loads or an unloading "
                                           "path", "use control = 'force'")
+
+
+def on_rollers(problem: Problem) -> bool:
+    """Symmetric three-point bending with shared load transfer and overhangs (a roller under the stack's very end
+    would let it slide off): the case run in large geometry on rigid frictionless rollers that the stack's bottom
+    face slides over (`deck.roller_blocks`)."""
+    support = problem.support
+    return (len(support.noses(problem.beam)) == 1 and support.statically_determinate
+            and support.has_overhangs(problem.beam)
+            and support.load_transfer == "shared" and deck_module.is_symmetric(problem))
+
+
+def contact_points(problem: Problem, s: np.ndarray, parsed) -> np.ndarray:
+    """(steps, 2) arc lengths (mm) of the stack's bottom-face points on the two rollers: where the bottom face's
+    x, x(s) + (h/2)·sin θ(s) of the mean column position, reaches each roller's x (each half monotonic)."""
+    beam = problem.beam
+    ends = problem.support.ends(beam)
+    out = np.empty((len(parsed.x), 2))
+    for step, (x, theta) in enumerate(zip(parsed.x, parsed.theta, strict=True)):
+        bottom = x + beam.height / 2 * np.sin(theta)
+        left, right = s <= beam.length / 2, s >= beam.length / 2
+        out[step] = (np.interp(ends[0], bottom[left], s[left]), np.interp(ends[1], bottom[right], s[right]))
+    return out
 
 
 def solve(problem: Problem, options: FeaOptions | None = None, progress=None) -> Result:
@@ -107,6 +131,7 @@ def _result(problem: Problem, options: FeaOptions, deck, parsed, output, start: 
     if options.geometry == "small" and rotation > ROTATION_LIMIT:
         flags.append(f"rotations inside the ccx model reach {rotation:.2g} rad > {ROTATION_LIMIT:g}: contact on the "
                      "deformed geometry couples the layers artificially; raise solver.stiffness_scale")
+    rolling = {"contact_s": contact_points(problem, deck.x, parsed)} if deck.rollers else {}
     return Result(
         model=NAME, problem=problem, s=deck.x.copy(), load_factor=parsed.load_factor, tip_dx=parsed.tip_dx,
         tip_dy=parsed.tip_dy,
@@ -115,7 +140,7 @@ def _result(problem: Problem, options: FeaOptions, deck, parsed, output, start: 
         first_slip=parsed.first_slip * float(np.hypot(*problem.total_load)),
         extras={"friction_ratio": ratio, "slip_fraction": parsed.slip_fraction,
                 "contact_pressure": {"s": deck.x.copy(), "load_factor": parsed.load_factor.copy(),
-                                     "pressure": parsed.pressure}}, flags=flags,
+                                     "pressure": parsed.pressure}, **rolling}, flags=flags,
         info={"run_time_s": time.perf_counter() - start, "ccx_time_s": output.seconds,
               "increments": output.increments, "options": dataclasses.asdict(options),
               "elements": (len(deck.x) - 1) * problem.beam.layers * options.elements_per_layer,

@@ -53,7 +53,8 @@ class Deck:
     `slave_nodes`: contact slave node id -> (interface index from the bottom, column index along x);
     `whole_columns[i]`: every node (all layers, both slab faces) at x[i]; `large`: NLGEOM steps;
     `cell_force`: with displacement control, the y force (model N) of the point load at load factor 1 (the load
-    factor of an increment is the load cell's reaction divided by it); 0 under force control.
+    factor of an increment is the load cell's reaction divided by it); 0 under force control; `rollers`: the
+    stack rests on rigid rollers through contact (`roller_blocks`), the deflection is against them.
     """
 
     text: str
@@ -70,6 +71,7 @@ class Deck:
     whole_columns: list[list[int]] = field(default_factory=list)
     large: bool = False
     cell_force: float = 0.0
+    rollers: bool = False
 
     def load_factor(self, time: float) -> float | None:
         """Load factor at ccx total time `time`; None inside the pressure step (time < 1)."""
@@ -170,6 +172,9 @@ def write(problem: Problem, options: FeaOptions) -> Deck:
     out.extend(f"L{layer + 1}" for layer in range(n))
 
     held_x, held_y, means = _holds(problem, column, whole, bottom_face, lambda i, layer: node(layer, i, 0, 0))
+    rollers = large and not problem.support.cantilevered  # the stack slides over rigid rollers (contact)
+    if rollers:
+        held_y, means = [], []
     seated = sorted(set(held_y) & {nid for c in problem.support.constraints(beam) for nid in bottom_face(column(c.s))})
     tip = whole(nx)
     face0 = [node(layer, i, j, 0) for layer in range(n) for j in range(ny + 1) for i in range(nx + 1)]
@@ -188,11 +193,15 @@ def write(problem: Problem, options: FeaOptions) -> Deck:
         terms = [f"{nid},2,1" for nid in ids]
         out += ["*EQUATION", str(len(terms))] + [",".join(terms[i:i + 4]) for i in range(0, len(terms), 4)]
 
+    if rollers:  # rigid frictionless rollers under the bottom face, contact with the bottom sheet
+        out += roller_blocks([xs[column(s)] for s in problem.support.ends(beam)], -beam.height / 2,
+                             beam.layer_thickness, t, n * per_layer + 3, n * nx * ny + 2)
     e_model = beam.youngs_modulus * width_scale * k
     stiff = beam.youngs_modulus / delta * width_scale * k
     e_slab, nu_slab = slab_constants(e_model, options.poisson, options.out_of_plane)
     out += ["*MATERIAL,NAME=SHEET", "*ELASTIC", f"{e_slab:.12g},{nu_slab:.12g}",
             "*SOLID SECTION,ELSET=EALL,MATERIAL=SHEET"]
+    out += ["*SOLID SECTION,ELSET=ROLLERS,MATERIAL=SHEET"] if rollers else []
     pressure_model = problem.pressure * width_scale
     out += ["*SURFACE INTERACTION,NAME=INTERLAYER", "*SURFACE BEHAVIOR,PRESSURE-OVERCLOSURE=LINEAR",
             f"{options.penalty * stiff:.12g},{1e-6 * pressure_model:.12g}"]
@@ -201,7 +210,12 @@ def write(problem: Problem, options: FeaOptions) -> Deck:
     kind = "NODE TO SURFACE" if options.contact == "node-to-surface" else "SURFACE TO SURFACE"
     for layer in range(n - 1):
         out += [f"*CONTACT PAIR,INTERACTION=INTERLAYER,TYPE={kind}", f"BOT{layer + 2},TOP{layer + 1}"]
+    if rollers:  # frictionless: no *FRICTION card
+        out += ["*SURFACE INTERACTION,NAME=ROLLER", "*SURFACE BEHAVIOR,PRESSURE-OVERCLOSURE=LINEAR",
+                f"{options.penalty * stiff:.12g},{1e-6 * pressure_model:.12g}",
+                "*CONTACT PAIR,INTERACTION=ROLLER,TYPE=NODE TO SURFACE", "ROLLERTOP,BOT1"]
     out += ["*BOUNDARY"] + (["HOLDX,1,1"] if held_x else []) + (["SEAT,2,2"] if seated else []) + ["ZFACE,3,3"]
+    out += ["ROLLERNODES,1,3"] if rollers else []
     out += ["ZBACK,3,3"] if held_z else []
 
     stations = sorted(set(problem.stations))
@@ -223,7 +237,9 @@ def write(problem: Problem, options: FeaOptions) -> Deck:
     out.extend(f"{element(n - 1, i, ny - 1)},P{FACE_TOP},{pressure_model:.12g}" for i in range(nx))
     if large:  # the bag presses the free ends too: a hydrostatic vacuum (see docs/fea.md, NLGEOM)
         free_ends = [(0, FACE_LEFT)] if 0 not in {round(c.s, 9) for c in problem.support.constraints(beam)} else []
-        if options.free_end == "film":  # the film over the stepped tip (fea/film.py)
+        if rollers:  # both ends free: each sheet's end faces pressed
+            free_ends = [(0, FACE_LEFT), (nx - 1, FACE_RIGHT)]
+        elif options.free_end == "film":  # the film over the stepped tip (fea/film.py)
             corners = [([node(layer, nx, 0, z) for z in (0, 1)], [node(layer, nx, ny, z) for z in (0, 1)])
                        for layer in range(n)]
             heights = [(-beam.height / 2 + layer * delta, -beam.height / 2 + (layer + 1) * delta) for layer in range(n)]
@@ -280,7 +296,7 @@ def write(problem: Problem, options: FeaOptions) -> Deck:
                 slave_nodes={node(layer + 1, i, 0, z): (layer, i) for layer in range(n - 1) for i in range(nx + 1)
                              for z in (0, 1)},
                 whole_columns=[whole(i) for i in range(nx + 1)], large=large,
-                cell_force=cell_force if displacement else 0.0)
+                cell_force=cell_force if displacement else 0.0, rollers=rollers)
 
 
 def slab_constants(youngs_modulus: float, poisson: float, out_of_plane: str) -> tuple[float, float]:
@@ -337,6 +353,31 @@ def _load_cell(column: list[int], node_id: int, element_id: int, stiffness: floa
              str(len(terms))] + [",".join(terms[i:i + 4]) for i in range(0, len(terms), 4)]
             + ["*ELEMENT,TYPE=SPRING2,ELSET=CELL", f"{element_id},{ref},{driver}", "*SPRING,ELSET=CELL", "2,2",
                f"{stiffness:.6e}", "*BOUNDARY", f"{ref},1,1", f"{ref},3,3", f"{driver},1,1", f"{driver},3,3"])
+
+
+def roller_blocks(positions: list[float], bottom: float, size: float, t: float, first_node: int,
+                  first_element: int) -> list[str]:
+    """Rigid frictionless rollers (every node held): under each support x (mm) a tent of two bricks whose apex
+    line touches the stack's bottom face y = `bottom` (mm) and whose roofs slope at 45° over `size` mm on each
+    side, so only the apex nodes can touch a stack turned by less than 45°. Node set ROLLERNODES, element set
+    ROLLERS, the roofs as surface ROLLERTOP (the slave side of the roller contact, the stack's bottom face the
+    master: the apex slides along it)."""
+    nodes, elements, roofs = ["*NODE,NSET=ROLLERNODES"], ["*ELEMENT,TYPE=C3D8,ELSET=ROLLERS"], []
+    number, element = first_node, first_element
+    for x in positions:
+        grid = [(x - size, bottom - 2 * size), (x, bottom - 2 * size), (x + size, bottom - 2 * size),
+                (x - size, bottom - size), (x, bottom), (x + size, bottom - size)]
+        ids = {}
+        for z in (0, 1):
+            for k, (gx, gy) in enumerate(grid):
+                ids[k, z] = number
+                nodes.append(f"{number},{gx:.12g},{gy:.12g},{z * t:.12g}")
+                number += 1
+        for quad in ((0, 1, 4, 3), (1, 2, 5, 4)):  # counter-clockwise, the roof the face S5 (nodes 3–4)
+            elements.append(f"{element}," + ",".join(str(ids[k, z]) for z in (0, 1) for k in quad))
+            roofs.append(f"{element},S{FACE_TOP}")
+            element += 1
+    return nodes + elements + ["*SURFACE,NAME=ROLLERTOP,TYPE=ELEMENT"] + roofs
 
 
 def _holds(problem: Problem, column, whole, bottom_face, sheet_node) -> tuple[list[int], list[int], list[list[int]]]:
