@@ -1,5 +1,6 @@
 """The `calculix` model: a 2D finite-element check of a layer jamming beam on any support with frictional
-contact, solved by CalculiX ccx (2.20), geometrically linear (`geometry = "large"`: NLGEOM, cantilever only).
+contact, solved by CalculiX ccx (2.20), geometrically linear (`geometry = "large"`: NLGEOM, the cantilever and
+symmetric three-point bending on rigid frictionless rollers the stack slides over).
 
 Each layer is its own mesh of bricks (a plane-stress slab, see `deck`); adjacent layers touch through
 node-to-surface contact with a linear penalty and Coulomb friction μ; the vacuum pressure p acts on the top and
@@ -149,7 +150,7 @@ def _result(problem: Problem, options: FeaOptions, deck, parsed, output, start: 
 
 
 CAPABILITIES = Capabilities(
-    large_geometry=frozenset({"cantilever"}), loads=frozenset({"tip_force", "point_forces", "force"}),
+    large_geometry=frozenset({"cantilever", "three_point"}), large_rollers=frozenset({"three_point"}), loads=frozenset({"tip_force", "point_forces", "force"}),
     unpressed=False, surface=True, axial=False, speed=2, reference=True,
     trust=(Claim(frozenset(REGIMES), "docs/VALIDATION.md: an independent FE check with frictional contact in small "
                  "deflections (docs/fea.md)", geometries=frozenset({"small"})),
@@ -157,6 +158,6 @@ CAPABILITIES = Capabilities(
                  "slip only (docs/fea.md)", supports=frozenset({"cantilever"}), geometries=frozenset({"large"}))))
 MODEL = Model(name=NAME, options_type=FeaOptions, solve=solve,
               summary="CalculiX 2D FE with frictional contact between layers (any support; "
-                      "NLGEOM for the cantilever)", capabilities=CAPABILITIES)
+                      "NLGEOM for the cantilever and three-point bending on rollers)", capabilities=CAPABILITIES)
 
 __all__ = ["MODEL", "FeaOptions", "solve", "check_supported"]

@@ -42,8 +42,10 @@ class FeaOptions:
     time_limit: float = option(1800.0, "wall-clock limit of one ccx run, s", low=0, low_open=True)
     threads: int = option(1, "threads for ccx (OMP_NUM_THREADS); 0 uses every CPU core; more than 1 helps only "
                           "on an idle machine (2 threads ran 5x slower with one core busy)", low=0, integer=True)
-    geometry: str = option("small", "kinematics: 'small' (geometrically linear) or 'large' (NLGEOM, cantilever "
-                           "only; the vacuum then also presses the free ends and stiffness_scale is not applied)",
+    geometry: str = option("small", "kinematics: 'small' (geometrically linear) or 'large' (NLGEOM, the "
+                           "cantilever and symmetric three-point bending, whose stack then slides over rigid "
+                           "frictionless roller contact; the vacuum then also presses the free ends and "
+                           "stiffness_scale is not applied)",
                            choices=("small", "large"))
     control: str = option("force", "how the load is applied: 'force' (the point force ramped) or 'displacement' (the "
                           "load column's mean y displacement prescribed through a stiff load cell, the load is its "
