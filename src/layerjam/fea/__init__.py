@@ -150,7 +150,8 @@ def _result(problem: Problem, options: FeaOptions, deck, parsed, output, start: 
 
 
 CAPABILITIES = Capabilities(
-    large_geometry=frozenset({"cantilever", "three_point"}), large_rollers=frozenset({"three_point"}), loads=frozenset({"tip_force", "point_forces", "force"}),
+    large_geometry=frozenset({"cantilever", "three_point"}), large_rollers=frozenset({"three_point"}),
+    loads=frozenset({"tip_force", "point_forces", "force"}),
     unpressed=False, surface=True, axial=False, speed=2, reference=True,
     trust=(Claim(frozenset(REGIMES), "docs/VALIDATION.md: an independent FE check with frictional contact in small "
                  "deflections (docs/fea.md)", geometries=frozenset({"small"})),
