@@ -73,3 +73,30 @@ def test_reduced_validation_report(tmp_path):
     row = next(line for line in text.splitlines() if line.startswith("| CalculiX |"))
     differences = [float(cell.split("(")[1].split("%")[0]) for cell in row.split("|")[2:-2]]
     assert np.max(np.abs(differences)) < 2.0
+
+
+
+def test_the_report_large_curve_has_one_legend_outside_its_data(tmp_path, monkeypatch):
+    """The large-deflection curve figure of the report: the curves' legend once, below the axes (it was drawn twice,
+    beside and below, and squeezed the axes)."""
+    import matplotlib.image as mpimg
+
+    import layerjam as lj
+    from layerjam import plot
+    from layerjam import validate_large as vl
+
+    case = vl.large_cases(True)[0]
+    chosen = (vl.REFERENCE, "layer-wise, large, vacuum contact", "CLJM finite-n, large, curvature contact")
+    solved = []
+    for v in (v for v in vl.large_variants(True, 10) if v.label in chosen):
+        result = lj.solve(case.problem, v.model, v.options)
+        result.info["wall_time_s"] = 0.0
+        solved.append((v, result))
+    drawn, real = [], plot.plot_curve
+    monkeypatch.setattr(plot, "plot_curve", lambda *a, **k: drawn.append(real(*a, **k)) or drawn[-1])
+    vl.large_section(case, solved, [], [], tmp_path)
+    fig = drawn[0].figure
+    assert len(fig.legends) + sum(a.get_legend() is not None for a in fig.axes) == 1
+    width = mpimg.imread(tmp_path / f"{case.tag}_curve.png").shape[1]
+    assert width > 350  # the axes keep the figure's width (a second legend beside them squeezed them: 480 px wide
+    # of which the axes 90 px)

@@ -77,7 +77,6 @@ def large_section(case: LargeCase, solved, failures: list[str], skipped: list[st
     ax = plot_curve([r for _, r in solved])
     ax.set_xlim(0, 1.3 * reference.deflection_at(force=peak))
     ax.set_title(case.title)
-    ax.legend(frameon=False, loc="center left", bbox_to_anchor=(1.0, 0.5), fontsize=7)  # nine curves: beside the axes
     ax.figure.savefig(folder / f"{case.tag}_curve.png", dpi=110, bbox_inches="tight")
     plt.close(ax.figure)
     pressed = [r for v, r in solved if v.options.get("contact_pressure") == "curvature"]
