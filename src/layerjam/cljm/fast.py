@@ -48,14 +48,7 @@ def paper_tip_shape(theta, half_ds, fx, fy, moment, kappa_old, M_old, start, Q_o
         end[i] = k / (h3 - y_s[i] * y_s[i] * y_s[i])  # Eq. 20
         compliance[i] = 0.5 * (start[i] + end[i])
         kappa[i] = kappa_old[i] + (M[i] - M_old[i]) * compliance[i]  # Eq. 19 in increments
-    updated = np.empty(n)
-    updated[0] = 0.0
-    for i in range(n - 1):
-        updated[i + 1] = updated[i] + (kappa[i + 1] + kappa[i]) * half_ds[i]
-    size = change = 0.0
-    for i in range(n):
-        size = max(size, abs(updated[i] - theta[i]))
-        change = max(change, abs(updated[i] - theta_old[i]))
+    updated, size, change = integrated(kappa, half_ds, theta, theta_old)
     return updated, x, y, N, Q, M, y_s, q, kappa, compliance, end, c, sn, size, change
 
 
@@ -104,7 +97,7 @@ def forces_kernel():
     """(compiled `tip_forces`, compiled `integrated`), or None without numba (the optional extra 'fast')."""
     if kernels() is None:
         return None
-    return njit_cached(tip_forces), njit_cached(integrated)
+    return njit_cached(tip_forces), integrated  # `kernels` compiled the shape integral
 
 
 def njit_cached(function):
@@ -117,10 +110,11 @@ def njit_cached(function):
 @cache
 def kernels():
     """(compiled `paper_tip_shape`, compiled `centre_line`), or None without numba (the optional extra 'fast')."""
-    global centre_line  # the compiled shape evaluation calls the compiled centre line
+    global centre_line, integrated  # the compiled shape evaluation calls the compiled centre line and integral
     try:
         from numba import njit
     except ImportError:
         return None
     centre_line = njit(cache=True)(centre_line)
+    integrated = njit(cache=True)(integrated)
     return njit(cache=True)(paper_tip_shape), centre_line
